@@ -1,0 +1,44 @@
+# flutter_ros — the two commands of the README:
+#   make demo   run the main job on the bundled default wing and flight
+#   make test   run every test
+# Both create .venv from the pinned requirements when it is missing or stale.
+
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: all demo test test-fast bench venv clean
+
+all: test
+
+venv: $(STAMP)
+
+# The stamp is older than requirements.txt or setup.py -> reinstall (idempotent: pip
+# skips what is already there). COLCON_IGNORE keeps colcon from crawling the venv.
+$(STAMP): requirements.txt setup.py setup.cfg
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	@touch $(VENV)/COLCON_IGNORE
+	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt
+	$(PY) -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation -e .
+	@# setup.cfg sends console scripts to lib/flutter_ros (where `ros2 run` looks); link the
+	@# user-facing commands into the venv's bin as well.
+	@for c in flutter-core flutter-replay; do ln -sf ../lib/flutter_ros/$$c $(VENV)/bin/$$c; done
+	@touch $(STAMP)
+
+demo: $(STAMP)
+	$(PY) -m flutter_ros.demo
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+# Everything but the tests marked slow, for iterating.
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -m "not slow"
+
+bench: $(STAMP)
+	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf build install log .pytest_cache

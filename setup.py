@@ -1,0 +1,43 @@
+"""ament_python package definition of flutter_ros (solver_core library + ROS 2 nodes)."""
+import glob
+import os
+
+from setuptools import find_packages, setup
+
+PACKAGE = "flutter_ros"
+
+
+def _config_files():
+    """data_files entries installing config/ into share/flutter_ros/config, keeping sub-folders."""
+    entries = {}
+    for path in glob.glob("config/**/*", recursive=True):
+        if os.path.isfile(path):
+            target = os.path.join("share", PACKAGE, os.path.dirname(path))
+            entries.setdefault(target, []).append(path)
+    return sorted(entries.items())
+
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(include=["solver_core", "solver_core.*", "flutter_ros", "flutter_ros.*"]),
+    package_data={"solver_core": ["py.typed"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+    ] + _config_files(),
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="flutter_ros maintainers",
+    maintainer_email="flutter-ros@example.org",
+    description="Supersonic flutter prediction and live flutter-margin monitoring for ROS 2",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "flutter-core = solver_core.cli:main",
+            "precompute = flutter_ros.precompute_node:main",
+            "monitor = flutter_ros.monitor_node:main",
+            "flutter-replay = flutter_ros.replay:main",
+        ],
+    },
+)

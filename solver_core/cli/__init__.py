@@ -1,0 +1,99 @@
+"""The ``flutter-core`` command line (also ``python -m solver_core``).
+
+Each subcommand is one module in :mod:`solver_core.cli.commands` defining
+
+    COMMAND: str                       the subcommand name, e.g. ``"modes"``
+    HELP: str                          one line for the subcommand list
+    add_arguments(parser) -> None      its options (argparse)
+    run(args) -> int                   the work; returns the exit status
+
+and importing its heavy dependencies inside ``run`` so that ``--help`` stays fast.
+Errors a user can cause (:class:`solver_core.errors.FlutterCoreError`) are printed as
+one line naming the field and value, with exit status 2, never as a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import math
+import pkgutil
+import sys
+from typing import Any, Sequence
+
+from solver_core import __version__
+from solver_core.errors import FlutterCoreError
+
+__all__ = ["main", "build_parser", "emit_json", "to_jsonable"]
+
+
+def _command_modules():
+    from solver_core.cli import commands
+
+    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
+        if not info.name.startswith("_"):
+            yield importlib.import_module(f"{commands.__name__}.{info.name}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The top-level parser with one sub-parser per command module."""
+    parser = argparse.ArgumentParser(
+        prog="flutter-core",
+        description="Supersonic flutter analysis: structure, BEM and piston-theory "
+        "aerodynamics, Q tables, K and p-k flutter solutions.",
+    )
+    parser.add_argument("--version", action="version", version=f"flutter-core {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for module in _command_modules():
+        p = sub.add_parser(module.COMMAND, help=module.HELP, description=module.HELP)
+        module.add_arguments(p)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def to_jsonable(value: Any) -> Any:
+    """Convert numpy scalars/arrays, complex numbers and non-finite floats for JSON.
+
+    Complex numbers become ``[re, im]``; NaN and infinities become ``null`` (JSON has
+    no representation for them and a consumer must not mistake them for numbers).
+    """
+    try:
+        import numpy as np
+    except ImportError:  # pragma: no cover - numpy is a hard dependency
+        np = None
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    if np is not None:
+        if isinstance(value, np.ndarray):
+            return to_jsonable(value.tolist())
+        if isinstance(value, np.generic):
+            value = value.item()
+    if isinstance(value, complex):
+        return [to_jsonable(value.real), to_jsonable(value.imag)]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def emit_json(obj: Any, stream=None) -> None:
+    """Print ``obj`` as JSON on stdout (machine-readable result of ``--json``)."""
+    stream = stream or sys.stdout
+    json.dump(to_jsonable(obj), stream, indent=2, allow_nan=False)
+    stream.write("\n")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``flutter-core`` with ``argv`` (default: sys.argv[1:]); returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args._run(args) or 0)
+    except FlutterCoreError as exc:
+        print(f"flutter-core {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"flutter-core {args.command}: interrupted", file=sys.stderr)
+        return 130

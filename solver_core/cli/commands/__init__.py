@@ -1,0 +1,1 @@
+"""One module per ``flutter-core`` subcommand (see :mod:`solver_core.cli`)."""
