@@ -1,0 +1,86 @@
+"""Sparse stiffness and mass matrices of a :class:`PlateModel` with pyfe3d elements.
+
+Quadrilaterals are pyfe3d ``Quad4`` (Nastran-CQUAD4-like first-order shear
+deformation plate, 6 DOF per node, Hughes et al. mixed integration, physics-based
+Allman/Hughes-Brezzi drilling stiffness, so the drilling rotation has no spurious
+zero-energy mode); triangles are ``Tria3DSG`` (discrete shear gap, the triangle
+pyfe3d recommends). Each element gets a ShellProp built by
+:func:`solver_core.structure.section.shell_property` from its own corner thicknesses.
+Concentrated masses are added to the mass matrix as (6, 6) node blocks.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import coo_matrix, csc_matrix
+
+from solver_core.structure.errors import StructureInputError
+from solver_core.structure.plate_model import DOF_PER_NODE, PlateModel
+from solver_core.structure.section import shell_property, thickness_moments
+
+__all__ = ["assemble"]
+
+
+def _element_label(model: PlateModel, e: int) -> str:
+    kind = "CTRIA3" if model.elements[e, 3] < 0 else "CQUAD4"
+    return f"{kind} {int(model.element_ids[e])}"
+
+
+def assemble(model: PlateModel) -> tuple[csc_matrix, csc_matrix]:
+    """Global stiffness K (N/m, N, N·m blocks) and mass M (kg, kg·m, kg·m²), both
+    (6·n_nodes, 6·n_nodes) sparse symmetric, unconstrained; DOF order node-major
+    (u, v, w, r_x, r_y, r_z)."""
+    from pyfe3d import INT, Quad4, Quad4Data, Quad4Probe, Tria3DSG, Tria3DSGData, Tria3DSGProbe
+
+    n_dof = DOF_PER_NODE * model.n_nodes
+    coords = np.ascontiguousarray(model.node_xyz, dtype=float).ravel()
+    quad_data, tria_data = Quad4Data(), Tria3DSGData()
+    quad_probe, tria_probe = Quad4Probe(), Tria3DSGProbe()
+    triangles = model.is_triangle
+    n_tri = int(triangles.sum())
+    n_quad = len(triangles) - n_tri
+    k_size = n_quad * quad_data.KC0_SPARSE_SIZE + n_tri * tria_data.KC0_SPARSE_SIZE
+    m_size = n_quad * quad_data.M_SPARSE_SIZE + n_tri * tria_data.M_SPARSE_SIZE
+    k_rows, k_cols = np.zeros(k_size, dtype=INT), np.zeros(k_size, dtype=INT)
+    m_rows, m_cols = np.zeros(m_size, dtype=INT), np.zeros(m_size, dtype=INT)
+    k_vals, m_vals = np.zeros(k_size), np.zeros(m_size)
+    mass_type = 0 if model.consistent_mass else 1
+
+    k_at = m_at = 0
+    mean_thickness = np.zeros(len(triangles))
+    for e, nodes in enumerate(model.elements):
+        if triangles[e]:
+            elem, data, n_corner = Tria3DSG(tria_probe), tria_data, 3
+        else:
+            elem, data, n_corner = Quad4(quad_probe), quad_data, 4
+        corner = [int(i) for i in nodes[:n_corner]]
+        elem.eid = int(model.element_ids[e])
+        elem.n1, elem.n2, elem.n3 = corner[0], corner[1], corner[2]
+        elem.c1, elem.c2, elem.c3 = (DOF_PER_NODE * i for i in corner[:3])
+        if n_corner == 4:
+            elem.n4 = corner[3]
+            elem.c4 = DOF_PER_NODE * corner[3]
+        elem.init_k_KC0, elem.init_k_M = k_at, m_at
+        elem.update_rotation_matrix(coords)
+        elem.update_probe_xe(coords)
+        elem.update_area()
+        if not elem.area > 0.0:
+            raise StructureInputError(f"{_element_label(model, e)}: area = {elem.area!r} m^2: degenerate element")
+        local_xy = np.asarray(elem.probe.xe).reshape(-1, 3)[:n_corner, :2]
+        mean_t, mean_t3 = thickness_moments(local_xy, model.corner_thickness[e, :n_corner])
+        mean_thickness[e] = mean_t
+        prop = shell_property(
+            mean_t, mean_t3, float(model.youngs_modulus[e]), float(model.poisson_ratio[e]),
+            float(model.density[e]), bending_factor=float(model.bending_factor[e]),
+            nonstructural_mass=float(model.nonstructural_mass[e]),
+            element=_element_label(model, e))
+        elem.update_KC0(k_rows, k_cols, k_vals, prop)
+        elem.update_M(m_rows, m_cols, m_vals, prop, mass_type)
+        k_at += data.KC0_SPARSE_SIZE
+        m_at += data.M_SPARSE_SIZE
+
+    stiffness = coo_matrix((k_vals, (k_rows, k_cols)), shape=(n_dof, n_dof)).tocsc()
+    mass = coo_matrix((m_vals, (m_rows, m_cols)), shape=(n_dof, n_dof)).tolil()
+    for point in model.point_masses:
+        block = slice(DOF_PER_NODE * point.node, DOF_PER_NODE * (point.node + 1))
+        mass[block, block] = mass[block, block].toarray() + point.matrix()
+    return stiffness, mass.tocsc()
