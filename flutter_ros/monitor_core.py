@@ -1,0 +1,289 @@
+"""The flutter monitor's logic without ROS: pairing of air-data samples, margins, levels.
+
+:class:`MonitorCore` receives the three air-data inputs one value at a time (Mach number,
+density in kg/m³, geometric altitude in m, each with its receipt time in s on the node's
+clock) and returns an :class:`Answer` whenever there is something to report. It owns no
+numerics: the flutter speed, frequency and modal damping come from an injected *solver*
+(in the product :class:`flutter_ros.table_solver.TableSolver` over a Q table, in tests
+any object with the same methods, e.g. a closed-form typical section), and the speed of
+sound from an injected standard atmosphere.
+
+Pairing (documented in docs/ROS.md): a sample is complete when each of the three topics
+has delivered a value since the last answered sample; it is answered at once with the
+latest value of each. Nothing is answered for a half-complete sample, except a STALE
+report when a Mach value arrives while another input is older than ``stale_timeout``.
+A watchdog (:meth:`MonitorCore.watchdog`) reports STALE when Mach itself falls silent.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Optional, Protocol
+
+from flutter_ros.margins import matched_mach, lowest_damping
+
+__all__ = [
+    "OK", "WARN", "ERROR", "STALE", "LEVEL_NAMES", "INPUTS",
+    "MonitorSettings", "Answer", "FlutterSolver", "MonitorCore",
+]
+
+#: Levels, numerically equal to diagnostic_msgs/DiagnosticStatus OK, WARN, ERROR, STALE.
+OK, WARN, ERROR, STALE = 0, 1, 2, 3
+LEVEL_NAMES = {OK: "OK", WARN: "WARN", ERROR: "ERROR", STALE: "STALE"}
+
+#: The three air-data inputs, in the order they are reported.
+INPUTS = ("mach", "density", "altitude")
+
+
+class FlutterSolver(Protocol):
+    """What the monitor asks of a solver (see :class:`flutter_ros.table_solver.TableSolver`)."""
+
+    #: (lowest, highest) Mach number the solver can stand behind.
+    mach_range: tuple[float, float]
+    #: strings naming the table the answers come from (path, hash, method, ...).
+    identity: Mapping[str, str]
+
+    def flutter(self, mach: float, density: float, previous: Any = None) -> Any:
+        """Flutter point at (mach, density): an object with flutter_speed (m/s or None),
+        flutter_frequency (Hz), critical_mode, reduced_frequency, divergence_speed
+        (m/s or None), converged (bool), message (str), speed_range ((lo, hi) m/s)."""
+
+    def modal_damping(self, mach: float, density: float, speed: float) -> Any:
+        """Damping g of every mode at true airspeed ``speed`` (m/s), a 1-D array."""
+
+
+@dataclass(frozen=True)
+class MonitorSettings:
+    """Thresholds of the monitor; every field is validated by the node's parameters.
+
+    warn_margin: WARN below this margin V_f/V − 1 (0.15 = 15 %, CS 25.629).
+    min_damping: WARN when the lowest modal damping g is below this (MIL-A-8870C: 0.03).
+    stale_timeout: s; an input older than this is STALE.
+    matched_point: compute the matched-point margin at constant altitude.
+    """
+
+    warn_margin: float = 0.15
+    min_damping: float = 0.03
+    stale_timeout: float = 0.5
+    matched_point: bool = True
+
+
+@dataclass
+class Answer:
+    """One report of the monitor: a level, a message and the values behind it.
+
+    ``values`` holds the numbers that were computed (keys: true_airspeed m/s,
+    speed_of_sound m/s, flutter_speed m/s, flutter_frequency Hz, critical_mode,
+    reduced_frequency, margin, margin_is_lower_bound, divergence_speed m/s,
+    matched_mach, matched_margin, lowest_damping, lowest_damping_mode); a key is absent
+    when that number cannot be stood behind. ``inputs`` is the sample answered:
+    value and receipt time (s) of each input.
+    """
+
+    level: int
+    message: str
+    sample: int
+    time: float
+    inputs: dict[str, tuple[float, float]] = field(default_factory=dict)
+    values: dict[str, Any] = field(default_factory=dict)
+    table: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def level_name(self) -> str:
+        return LEVEL_NAMES[self.level]
+
+    @property
+    def margin(self) -> Optional[float]:
+        return self.values.get("margin")
+
+
+def _is_physical(name: str, value: float) -> Optional[str]:
+    """None if ``value`` is a usable reading of input ``name``, else the reason."""
+    if not isinstance(value, (int, float)) or not math.isfinite(value):
+        return f"{name} = {value!r}: not a finite number"
+    if name == "mach" and value <= 0.0:
+        return f"mach = {value!r}: must be > 0"
+    if name == "density" and value <= 0.0:
+        return f"density = {value!r} kg/m^3: must be > 0"
+    return None
+
+
+class MonitorCore:
+    """Pairs air-data values into samples and turns each into an :class:`Answer`.
+
+    ``solver`` may be None until a table is loaded (every sample is then ERROR "no
+    table"). ``atmosphere(h)`` returns (T K, p Pa, rho kg/m³, a m/s) at altitude h (m)
+    and raises ValueError outside its range. ``start_time`` (s) is when watching
+    began: an input never heard from is stale ``stale_timeout`` after it.
+    """
+
+    def __init__(self, solver: Optional[FlutterSolver], settings: MonitorSettings,
+                 atmosphere: Callable[[float], tuple], start_time: float = 0.0):
+        self.settings = settings
+        self._atmosphere = atmosphere
+        self._solver = solver
+        self._start_time = float(start_time)
+        self._latest: dict[str, tuple[float, float]] = {}
+        self._fresh: set[str] = set()
+        self._sample = 0
+        self._previous = None          # last converged flutter result (warm start)
+        self._previous_matched = None  # last matched Mach (bracket hint)
+        self._last_answer_time: Optional[float] = None
+
+    # -- table --------------------------------------------------------------------------
+    @property
+    def solver(self) -> Optional[FlutterSolver]:
+        return self._solver
+
+    def set_solver(self, solver: FlutterSolver) -> None:
+        """Swap to another (already validated) solver; warm starts begin afresh."""
+        self._solver = solver
+        self._previous = None
+        self._previous_matched = None
+
+    # -- inputs -------------------------------------------------------------------------
+    def on_input(self, name: str, value: float, time: float) -> Optional[Answer]:
+        """Record input ``name`` (one of :data:`INPUTS`) received at ``time`` (s).
+
+        Returns the answer of the sample this value completes, a STALE answer when a
+        Mach value arrives while another input is stale, or None.
+        """
+        if name not in INPUTS:
+            raise KeyError(f"unknown input {name!r}; expected one of {INPUTS}")
+        if self._latest and time < max(t for _, t in self._latest.values()):
+            # The clock went back (a replay restarted, sim time reset): forget the past
+            # rather than compare ages across two time lines.
+            self._reset(time)
+        self._latest[name] = (float(value), float(time))
+        self._fresh.add(name)
+        if self._fresh.issuperset(INPUTS):
+            self._fresh.clear()
+            self._sample += 1
+            return self._evaluate(time)
+        if name == "mach":
+            stale = self._stale_inputs(time)
+            if stale:
+                return self._stale_answer(time, stale)
+        return None
+
+    def watchdog(self, time: float) -> Optional[Answer]:
+        """STALE answer if Mach has been silent for ``stale_timeout`` and nothing was
+        reported for as long; None otherwise. Call it periodically."""
+        timeout = self.settings.stale_timeout
+        mach_time = self._latest.get("mach", (None, self._start_time))[1]
+        if time - mach_time <= timeout:
+            return None
+        if self._last_answer_time is not None and time - self._last_answer_time < timeout:
+            return None
+        return self._stale_answer(time, self._stale_inputs(time))
+
+    def _reset(self, time: float) -> None:
+        self._latest.clear()
+        self._fresh.clear()
+        self._start_time = time
+        self._last_answer_time = None
+        self._previous = None
+        self._previous_matched = None
+
+    def _stale_inputs(self, time: float) -> list[str]:
+        timeout = self.settings.stale_timeout
+        return [n for n in INPUTS
+                if time - self._latest.get(n, (None, self._start_time))[1] > timeout]
+
+    def _answer(self, level: int, message: str, time: float, **values) -> Answer:
+        self._last_answer_time = time
+        table = dict(self._solver.identity) if self._solver is not None else {}
+        return Answer(level=level, message=message, sample=self._sample, time=time,
+                      inputs=dict(self._latest), values=values, table=table)
+
+    def _stale_answer(self, time: float, stale: list[str]) -> Answer:
+        ages = ", ".join(
+            f"{n} {'never received' if n not in self._latest else f'{time - self._latest[n][1]:.3f} s old'}"
+            for n in stale)
+        return self._answer(STALE, f"stale input: {ages} (timeout {self.settings.stale_timeout:g} s)",
+                            time)
+
+    # -- evaluation ---------------------------------------------------------------------
+    def _evaluate(self, time: float) -> Answer:
+        mach, density, altitude = (self._latest[n][0] for n in INPUTS)
+        for name, value in zip(INPUTS, (mach, density, altitude)):
+            reason = _is_physical(name, value)
+            if reason:
+                return self._answer(ERROR, f"non-physical input: {reason}", time)
+        if self._solver is None:
+            return self._answer(ERROR, "no flutter table loaded", time)
+        if mach <= 1.0:
+            return self._answer(ERROR, f"subsonic: mach = {mach:g} <= 1; the tables are "
+                                       "supersonic only", time)
+        lo, hi = self._solver.mach_range
+        if not lo <= mach <= hi:
+            return self._answer(ERROR, f"mach = {mach:g} outside the table [{lo:g}, {hi:g}]",
+                                time)
+        try:
+            speed_of_sound = float(self._atmosphere(altitude)[3])
+        except ValueError as exc:
+            return self._answer(ERROR, f"non-physical input: altitude = {altitude:g} m: {exc}",
+                                time)
+        true_airspeed = mach * speed_of_sound
+        try:
+            result = self._solver.flutter(mach, density, previous=self._previous)
+        except (ValueError, ArithmeticError, RuntimeError) as exc:
+            self._previous = None
+            return self._answer(ERROR, f"no trustworthy answer: solver failed: {exc}", time,
+                                true_airspeed=true_airspeed)
+        if not result.converged:
+            self._previous = None
+            return self._answer(ERROR, f"no trustworthy answer: solver not converged: "
+                                       f"{result.message}", time, true_airspeed=true_airspeed)
+        self._previous = result
+        return self._judge(mach, density, altitude, speed_of_sound, true_airspeed, result, time)
+
+    def _judge(self, mach, density, altitude, speed_of_sound, true_airspeed, result, time):
+        s = self.settings
+        values: dict[str, Any] = {"true_airspeed": true_airspeed,
+                                  "speed_of_sound": speed_of_sound}
+        notes = []
+        if result.flutter_speed is not None:
+            values.update(flutter_speed=float(result.flutter_speed),
+                          flutter_frequency=float(result.flutter_frequency),
+                          critical_mode=int(result.critical_mode),
+                          reduced_frequency=float(result.reduced_frequency),
+                          margin=float(result.flutter_speed) / true_airspeed - 1.0,
+                          margin_is_lower_bound=False)
+        else:
+            # No flutter below the top of the searched range: what we can stand behind is
+            # that the margin is at least that of the top of the range.
+            top = float(result.speed_range[1])
+            values.update(margin=top / true_airspeed - 1.0, margin_is_lower_bound=True)
+            notes.append(f"no flutter below {top:.1f} m/s")
+        if result.divergence_speed is not None:
+            values["divergence_speed"] = float(result.divergence_speed)
+            values["divergence_margin"] = float(result.divergence_speed) / true_airspeed - 1.0
+        try:
+            g, mode = lowest_damping(self._solver.modal_damping(mach, density, true_airspeed))
+            values.update(lowest_damping=g, lowest_damping_mode=mode)
+        except (ValueError, ArithmeticError, RuntimeError) as exc:
+            return self._answer(ERROR, f"no trustworthy answer: modal damping failed: {exc}",
+                                time, **values)
+        if s.matched_point:
+            matched, why = matched_mach(self._solver, mach, density, speed_of_sound,
+                                        previous=self._previous)
+            if matched is not None:
+                values.update(matched_mach=matched, matched_margin=matched / mach - 1.0)
+            else:
+                notes.append(f"matched point: {why}")
+        margin = min(values["margin"], values.get("divergence_margin", math.inf))
+        what = "divergence" if margin < values["margin"] else "flutter"
+        if margin <= 0.0:
+            level, head = ERROR, f"{what} margin {margin:.3f} <= 0"
+        elif values["lowest_damping"] < 0.0:
+            level, head = ERROR, (f"mode {values['lowest_damping_mode']} undamped at the "
+                                  f"current speed: g = {values['lowest_damping']:.4f}")
+        elif margin < s.warn_margin:
+            level, head = WARN, f"{what} margin {margin:.3f} < {s.warn_margin:g}"
+        elif values["lowest_damping"] < s.min_damping:
+            level, head = WARN, (f"lowest damping g = {values['lowest_damping']:.4f} "
+                                 f"(mode {values['lowest_damping_mode']}) < {s.min_damping:g}")
+        else:
+            level, head = OK, f"{what} margin {margin:.3f}"
+        return self._answer(level, "; ".join([head] + notes), time, **values)

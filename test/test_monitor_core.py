@@ -1,0 +1,297 @@
+"""MonitorCore (ROS-free): pairing, margins, matched point, levels, staleness.
+
+The solver injected here is a closed-form one, written in this file: a two-degree-of-
+freedom (plunge h, pitch α) typical section under first-order quasi-steady piston theory
+with the aerodynamic damping term left out. Its lift per unit span is L = (4q/M)·c·α
+acting at mid-chord (Ackeret's 4α/M in the piston limit), so the aerodynamic stiffness is
+Q = 4qc/M and the flutter condition is the coalescence of the two roots of
+
+    λ²(m I − S²) − λ[K_h I + m(K_α + Q e) − S Q] + K_h (K_α + Q e) = 0,   λ = ω²,
+
+(e = mid-chord aft of the elastic axis), i.e. a zero discriminant: a quadratic in Q whose
+smallest positive root Q_f gives V_f = sqrt(Q_f·M / (2cρ)), ω_f² = B/(2A). The matched
+point at constant altitude then is closed-form too: V_f(M) = M·a gives M* = Q_f/(2cρa²).
+The speed of sound comes from a separate ISA written here (troposphere lapse rate and
+isothermal lower stratosphere, ICAO Doc 7488 constants).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from flutter_ros.monitor_core import ERROR, OK, STALE, WARN, MonitorCore, MonitorSettings
+
+
+def isa(h):
+    """(T K, p Pa, rho kg/m^3, a m/s) of the ICAO standard atmosphere, 0-20 km."""
+    if not -500.0 <= h <= 20000.0:
+        raise ValueError(f"altitude {h} m outside 0-20 km")
+    g0, R, gamma = 9.80665, 287.05287, 1.4
+    if h <= 11000.0:
+        T = 288.15 - 0.0065 * h
+        p = 101325.0 * (T / 288.15) ** (g0 / (0.0065 * R))
+    else:
+        T = 216.65
+        p = 22632.06 * math.exp(-g0 * (h - 11000.0) / (R * T))
+    return T, p, p / (R * T), math.sqrt(gamma * R * T)
+
+
+@dataclass
+class Result:
+    flutter_speed: float | None
+    flutter_frequency: float
+    critical_mode: int
+    reduced_frequency: float
+    divergence_speed: float | None
+    converged: bool
+    message: str
+    speed_range: tuple
+
+
+class TypicalSection:
+    """Closed-form piston-theory typical section (see module docstring), unit span."""
+
+    def __init__(self, mach_range=(1.2, 4.0), structural_damping=0.0, speed_max=5000.0):
+        self.chord = 0.5
+        m, c = 10.0, self.chord
+        x_ea, x_cg = 0.35 * c, 0.55 * c
+        self.m, self.S = m, m * (x_cg - x_ea)
+        self.I = m * (0.25 * c) ** 2 + m * (x_cg - x_ea) ** 2   # about the elastic axis
+        self.e = 0.5 * c - x_ea
+        self.Kh = m * (2 * math.pi * 15.0) ** 2
+        self.Ka = self.I * (2 * math.pi * 36.0) ** 2
+        self.mach_range = mach_range
+        self.identity = {"path": "closed-form", "method": "piston-typical-section"}
+        self.g_s = structural_damping
+        self.speed_max = speed_max
+        self.calls = 0
+
+    def flutter_Q(self):
+        A = self.m * self.I - self.S ** 2
+        B0, b1 = self.Kh * self.I + self.m * self.Ka, self.m * self.e - self.S
+        C0, c1 = self.Kh * self.Ka, self.Kh * self.e
+        roots = np.roots([b1 ** 2, 2 * B0 * b1 - 4 * A * c1, B0 ** 2 - 4 * A * C0])
+        Q = min(r.real for r in roots if abs(r.imag) < 1e-9 and r.real > 0)
+        omega2 = (B0 + Q * b1) / (2 * A)
+        return Q, omega2
+
+    def exact_speed(self, mach, density):
+        Q, _ = self.flutter_Q()
+        return math.sqrt(Q * mach / (2 * self.chord * density))
+
+    def flutter(self, mach, density, previous=None):
+        self.calls += 1
+        Q, omega2 = self.flutter_Q()
+        vf = self.exact_speed(mach, density)
+        if vf > self.speed_max:
+            return Result(None, math.nan, -1, math.nan, None, True, "none", (1.0, self.speed_max))
+        w = math.sqrt(omega2)
+        return Result(vf, w / (2 * math.pi), 1, w * self.chord / 2 / vf, None, True, "ok",
+                      (1.0, self.speed_max))
+
+    def matrices(self, mach, density, speed):
+        q = 0.5 * density * speed ** 2
+        Q = 4 * q * self.chord / mach
+        M = np.array([[self.m, self.S], [self.S, self.I]])
+        # Hysteretic damping g_s on the total (structural + aerodynamic) stiffness keeps
+        # the flutter point where the closed form puts it: every root has g = g_s below it.
+        K = np.array([[self.Kh, Q], [0.0, self.Ka + Q * self.e]])
+        return M, K * (1 + 1j * self.g_s)
+
+    def modal_damping(self, mach, density, speed):
+        M, K = self.matrices(mach, density, speed)
+        lam = np.linalg.eigvals(np.linalg.solve(M, K))
+        return np.sort(lam.imag / lam.real)
+
+
+def feed(core, mach, density, altitude, t, order=("density", "altitude", "mach")):
+    values = {"mach": mach, "density": density, "altitude": altitude}
+    answers = [core.on_input(n, values[n], t) for n in order]
+    assert all(a is None for a in answers[:-1])
+    return answers[-1]
+
+
+def make(solver=None, **settings):
+    return MonitorCore(solver or TypicalSection(), MonitorSettings(**settings), isa)
+
+
+def test_closed_form_double_is_right():
+    """The typical section's eigenvalues coalesce at the closed-form speed."""
+    ts = TypicalSection()
+    vf = ts.exact_speed(2.0, 0.4)
+    for factor, complex_expected in ((0.999, False), (1.001, True)):
+        M, K = ts.matrices(2.0, 0.4, factor * vf)
+        lam = np.linalg.eigvals(np.linalg.solve(M, K))
+        assert (abs(lam.imag).max() > 1e-6 * abs(lam.real).max()) == complex_expected
+
+
+def test_pairing_any_order_latest_value_wins():
+    core = make()
+    assert core.on_input("density", 0.5, 0.0) is None
+    assert core.on_input("density", 0.4, 0.01) is None       # overrides 0.5
+    assert core.on_input("altitude", 8000.0, 0.02) is None
+    answer = core.on_input("mach", 2.0, 0.03)
+    assert answer is not None and answer.sample == 1
+    assert answer.inputs["density"] == (0.4, 0.01)
+    # Only Mach fresh: nothing to answer until the other two are new again.
+    assert core.on_input("mach", 2.1, 0.04) is None
+    assert core.on_input("altitude", 8000.0, 0.05) is None
+    answer = core.on_input("density", 0.41, 0.06)
+    assert answer.sample == 2 and answer.inputs["mach"] == (2.1, 0.04)
+
+
+@pytest.mark.parametrize("mach,density,altitude", [(1.3, 0.5, 7000.0), (2.0, 0.25, 11000.0),
+                                                   (3.5, 0.09, 17000.0)])
+def test_margin_against_closed_form(mach, density, altitude):
+    ts = TypicalSection()
+    answer = feed(make(ts), mach, density, altitude, 0.0)
+    v = mach * isa(altitude)[3]
+    vf = ts.exact_speed(mach, density)
+    assert answer.values["true_airspeed"] == pytest.approx(v, rel=1e-12)
+    assert answer.margin == pytest.approx(vf / v - 1, rel=1e-12)
+    assert answer.values["flutter_speed"] == pytest.approx(vf, rel=1e-12)
+    # matched point: V_f(M*) = M* a  ->  M* = Q_f / (2 c rho a^2)
+    Q, _ = ts.flutter_Q()
+    m_star = Q / (2 * ts.chord * density * isa(altitude)[3] ** 2)
+    if ts.mach_range[0] <= m_star <= ts.mach_range[1]:
+        assert answer.values["matched_mach"] == pytest.approx(m_star, abs=2e-5)
+        assert answer.values["matched_margin"] == pytest.approx(m_star / mach - 1, abs=2e-5)
+    else:
+        assert "matched_margin" not in answer.values
+
+
+def test_acceleration_goes_ok_warn_error_where_expected():
+    """Constant altitude, density fixed, Mach ramps 1.3 -> 3.9: V grows like M, V_f like
+    sqrt(M), so the margin falls through 0.15 and then 0."""
+    ts = TypicalSection(structural_damping=0.05)
+    h = 11000.0
+    rho = isa(h)[2] * 2.5       # dense enough that flutter falls inside the ramp
+    a = isa(h)[3]
+    core = make(ts)
+    expected, got = [], []
+    for i, mach in enumerate(np.linspace(1.3, 3.9, 131)):
+        margin = ts.exact_speed(mach, rho) / (mach * a) - 1
+        g = ts.modal_damping(mach, rho, mach * a).min()
+        expected.append(ERROR if margin <= 0 or g < 0 else
+                        WARN if margin < 0.15 or g < 0.03 else OK)
+        got.append(feed(core, float(mach), rho, h, 0.1 * i).level)
+    assert expected[0] == OK and expected[-1] == ERROR and WARN in expected
+    assert got == expected
+    # and the sequence is monotone: OK ... WARN ... ERROR
+    changes = [lv for k, lv in enumerate(got) if k == 0 or got[k - 1] != lv]
+    assert changes == [OK, WARN, ERROR]
+
+
+@pytest.mark.parametrize("mach,density,altitude,needle", [
+    (4.5, 0.3, 9000.0, "outside the table"),
+    (1.1, 0.3, 9000.0, "outside the table"),
+    (0.8, 0.3, 9000.0, "subsonic"),
+    (2.0, float("nan"), 9000.0, "density"),
+    (2.0, -0.1, 9000.0, "density"),
+    (2.0, 0.3, float("inf"), "altitude"),
+    (2.0, 0.3, 90000.0, "altitude"),
+    (float("nan"), 0.3, 9000.0, "mach"),
+])
+def test_untrustworthy_inputs_give_error_and_no_margin(mach, density, altitude, needle):
+    answer = feed(make(), mach, density, altitude, 0.0)
+    assert answer.level == ERROR
+    assert needle in answer.message
+    assert "margin" not in answer.values and "flutter_speed" not in answer.values
+
+
+def test_not_converged_gives_error_and_no_margin():
+    class Stubborn(TypicalSection):
+        def flutter(self, mach, density, previous=None):
+            r = super().flutter(mach, density, previous)
+            r.converged, r.message = False, "k iteration stalled"
+            return r
+
+    answer = feed(make(Stubborn()), 2.0, 0.3, 9000.0, 0.0)
+    assert answer.level == ERROR and "not converged" in answer.message
+    assert "margin" not in answer.values
+
+
+def test_no_table_gives_error():
+    core = MonitorCore(None, MonitorSettings(), isa)
+    answer = feed(core, 2.0, 0.3, 9000.0, 0.0)
+    assert answer.level == ERROR and "no flutter table" in answer.message
+
+
+def test_low_damping_warns_even_with_a_large_margin():
+    for g_s, level in ((0.01, WARN), (0.06, OK)):
+        ts = TypicalSection(structural_damping=g_s)
+        answer = feed(make(ts), 1.5, 0.05, 15000.0, 0.0)
+        assert answer.margin > 1.0
+        expected_g = ts.modal_damping(1.5, 0.05, 1.5 * isa(15000.0)[3]).min()
+        assert answer.values["lowest_damping"] == pytest.approx(expected_g, rel=1e-12)
+        assert answer.level == level
+
+
+def test_no_flutter_in_range_reports_a_lower_bound():
+    ts = TypicalSection(speed_max=100.0)
+    answer = feed(make(ts), 2.0, 0.3, 9000.0, 0.0)
+    assert answer.values["margin_is_lower_bound"] is True
+    assert answer.margin == pytest.approx(100.0 / (2.0 * isa(9000.0)[3]) - 1, rel=1e-12)
+    assert "flutter_speed" not in answer.values
+
+
+def test_silent_density_gives_stale():
+    core = make(stale_timeout=0.5)
+    assert feed(core, 2.0, 0.3, 9000.0, 0.0).level != STALE
+    # density falls silent; Mach and altitude go on at 10 Hz
+    levels = []
+    for i in range(1, 11):
+        t = 0.1 * i
+        assert core.on_input("altitude", 9000.0, t) is None
+        answer = core.on_input("mach", 2.0, t)
+        levels.append(None if answer is None else answer.level)
+    # stale strictly after 0.5 s: samples at 0.6 s onwards
+    assert levels == [None] * 5 + [STALE] * 5
+    assert "density" in answer.message and "mach" not in answer.message.split("timeout")[0]
+    assert "margin" not in answer.values
+    # density back: a complete sample again, answered normally
+    assert core.on_input("density", 0.3, 1.05).level in (OK, WARN, ERROR)
+
+
+def test_watchdog_reports_silence_and_never_received():
+    core = make(stale_timeout=0.5)
+    assert core.watchdog(0.4) is None
+    answer = core.watchdog(0.6)
+    assert answer.level == STALE and "never received" in answer.message
+    feed(core, 2.0, 0.3, 9000.0, 1.0)
+    assert core.watchdog(1.4) is None
+    assert core.watchdog(1.6).level == STALE
+    assert core.watchdog(1.8) is None          # reported 0.2 s ago: not again yet
+    assert core.watchdog(2.2).level == STALE
+
+
+def test_table_swap_resets_warm_start_and_changes_identity():
+    class Recording(TypicalSection):
+        def __init__(self, name):
+            super().__init__()
+            self.identity = {"path": name}
+            self.previous_seen = []
+
+        def flutter(self, mach, density, previous=None):
+            self.previous_seen.append(previous)
+            return super().flutter(mach, density, previous)
+
+    first, second = Recording("a"), Recording("b")
+    core = make(first, matched_point=False)
+    feed(core, 2.0, 0.3, 9000.0, 0.0)
+    feed(core, 2.01, 0.3, 9000.0, 0.1)
+    assert first.previous_seen[0] is None and first.previous_seen[1] is not None
+    core.set_solver(second)
+    answer = feed(core, 2.02, 0.3, 9000.0, 0.2)
+    assert second.previous_seen == [None]
+    assert answer.table == {"path": "b"}
+
+
+def test_clock_going_back_resets_instead_of_going_stale():
+    core = make(stale_timeout=0.5)
+    feed(core, 2.0, 0.3, 9000.0, 100.0)
+    answer = feed(core, 2.0, 0.3, 9000.0, 0.0)     # replay restarted at t = 0
+    assert answer.level != STALE and answer.sample == 2
