@@ -1,0 +1,40 @@
+# 15 deg swept untapered plate wing, magnesium: the wing of the paper's Table 5
+# (M = 3.0 case), Tuovila & McCarty 1955 (NASA TN D-1824, model A).
+# Geometry: paper section 5.2 and Fig. 6, and the Nastran deck
+#   /work/shared/benchmarks/ha145_15deg_swept_wing/ha145_structure_magnesium.bdf (README there):
+#   2.0 in chord measured normal to the leading edge = 2.0 / cos 15 deg = 2.07055 in
+#   streamwise (deck GRID 9 at x = 0.258819 = 2.07055 / 8), semispan 5.5251 in (deck GRID 8),
+#   0.041 in plate (deck PSHELL), edges bevelled to zero thickness over the first and last
+#   eighth of the chord (paper: "beveled 1/4 in" of the 2 in normal chord; deck corner
+#   thicknesses 0 on the LE and TE rows, 0.041 on the 1/8 and 7/8 chord rows).
+name: ha145_magnesium
+units:
+  length: in
+  stress: psi
+  density: lbf-s^2/in^4
+planform:
+  root_chord: 2.07055          # in, streamwise
+  tip_chord: 2.07055           # in, untapered
+  semispan: 5.5251             # in
+  leading_edge_sweep_deg: 15.0
+thickness:
+  kind: plate
+  max_thickness: 0.041         # in
+  leading_edge_bevel: 0.125    # chord fraction: first eighth
+  trailing_edge_bevel: 0.125   # chord fraction: last eighth
+material:
+  # deck MAT1: E = 6.3604e6 psi, G = 2.5442e6 psi (-> nu = E/(2G) - 1 = 0.24998),
+  # weight density RHO = 0.0626202 lb/in^3; mass density = RHO * PARAM WTMASS 0.0025901
+  # = 0.0626202 * 0.0025901 = 1.6219258002e-4 lbf-s^2/in^4 (the deck's own mass density).
+  youngs_modulus: 6.3604e6
+  shear_modulus: 2.5442e6
+  density: 1.6219258002e-4
+root_condition: clamped        # whole root chord fixed (the deck fixes the 1/8 and 7/8 chord root grids)
+structural_mesh:
+  n_chord: 16                  # 2 + 12 + 2 between the bevel ends
+  n_span: 24
+aero_mesh:
+  n_chord: 12
+  n_span: 16
+  clustering: uniform
+# reference_chord omitted: the root (= streamwise) chord, 2.07055 in.

@@ -1,0 +1,19 @@
+"""Wing definitions: YAML schema (docs/WING_SCHEMA.md), planform, thickness, material.
+
+    wing = load_wing("config/wings/ha145_aluminium.yaml")   # SI inside
+    x, y = planform_grid(wing.planform, 16, 24, chord_breaks=wing.chord_breaks)
+    t = wing.thickness_at(x, y)
+"""
+from solver_core.wing.definition import (AeroMeshDensity, Material, StructuralMeshDensity,
+                                         WingDefinition)
+from solver_core.wing.errors import WingError
+from solver_core.wing.grid import chord_fractions, planform_grid
+from solver_core.wing.loader import load_wing, load_wing_dict
+from solver_core.wing.planform import Planform
+from solver_core.wing.thickness import ThicknessDistribution
+
+__all__ = [
+    "load_wing", "load_wing_dict", "WingDefinition", "Planform", "ThicknessDistribution",
+    "Material", "StructuralMeshDensity", "AeroMeshDensity", "WingError", "planform_grid",
+    "chord_fractions",
+]

@@ -1,0 +1,62 @@
+"""The error type of wing definitions and the one-line message format it uses."""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from solver_core.errors import InputError
+
+__all__ = ["WingError", "format_value", "field_message", "require"]
+
+
+class WingError(InputError):
+    """A wing definition (file, mapping or constructor argument) is invalid.
+
+    The message is one line naming the source, the field path and the value, e.g.
+    ``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 90)``.
+    ``source``, ``field`` and ``value`` are kept as attributes for tools; ``field`` is
+    ``None`` for errors that concern the whole file (not YAML, empty, unreadable).
+    """
+
+    def __init__(self, message: str, *, source: str = "", field: str | None = None,
+                 value: Any = None) -> None:
+        super().__init__(message)
+        self.source = source
+        self.field = field
+        self.value = value
+
+
+def format_value(value: Any) -> str:
+    """Short, unambiguous rendering of a user value for an error message."""
+    if isinstance(value, bool) or value is None:
+        return repr(value)
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isfinite(value) and value == int(value) and abs(value) < 1e15:
+            return str(int(value))
+        return repr(value)
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, (list, tuple)):
+        return "a list"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def field_message(source: str, field: str, value: Any, reason: str, *,
+                  missing: bool = False) -> str:
+    """``"<source>: <field> = <value>: <reason>"`` (or ``"<source>: <field>: <reason>"``)."""
+    prefix = f"{source}: " if source else ""
+    if missing:
+        return f"{prefix}{field}: {reason}"
+    return f"{prefix}{field} = {format_value(value)}: {reason}"
+
+
+def require(ok: bool, field: str, value: Any, reason: str, source: str = "") -> None:
+    """Raise :class:`WingError` naming ``field`` and ``value`` unless ``ok``."""
+    if not ok:
+        raise WingError(field_message(source, field, value, reason),
+                        source=source, field=field, value=value)

@@ -1,0 +1,241 @@
+"""Load and validate a wing definition from YAML (schema: docs/WING_SCHEMA.md).
+
+Parsing uses ``yaml.safe_load`` only; every problem becomes one :class:`WingError` naming
+the file, the field path and the value as written, e.g.
+``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 90)``.
+Values are converted to SI here, at the edge, with the units the file declares.
+"""
+from __future__ import annotations
+
+import math
+import os
+from typing import Any, Mapping
+
+import yaml
+
+from solver_core.wing.definition import (CLUSTERINGS, MAX_DIVISIONS, ROOT_CONDITIONS,
+                                         AeroMeshDensity, Material, StructuralMeshDensity,
+                                         WingDefinition)
+from solver_core.wing.errors import WingError
+from solver_core.wing.fields import Section
+from solver_core.wing.planform import Planform
+from solver_core.wing.thickness import THICKNESS_PARAMETERS, ThicknessDistribution
+from solver_core.wing.units import DENSITY_UNITS, LENGTH_UNITS, STRESS_UNITS, UNIT_SYSTEMS
+
+__all__ = ["load_wing", "load_wing_dict", "parse_yaml"]
+
+TOP_FIELDS = ("name", "units", "planform", "thickness", "material", "root_condition",
+              "structural_mesh", "aero_mesh", "reference_chord")
+BEVEL_MEASURES = ("normal_to_edge", "streamwise")
+
+
+def _file_error(source: str, reason: str) -> WingError:
+    return WingError(f"{source}: {reason}", source=source)
+
+
+def _duplicate_keys(node: Any, source: str) -> None:
+    """Reject a mapping that repeats a key (safe_load would silently keep the last)."""
+    if isinstance(node, yaml.MappingNode):
+        seen: set = set()
+        for key_node, value_node in node.value:
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+            if key is not None and key in seen:
+                line = key_node.start_mark.line + 1
+                raise _file_error(source, f"line {line}: field {key!r} appears twice")
+            seen.add(key)
+            _duplicate_keys(value_node, source)
+    elif isinstance(node, yaml.SequenceNode):
+        for item in node.value:
+            _duplicate_keys(item, source)
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    """``yaml.safe_load(text)``, with YAML errors and refused tags turned into WingError."""
+    try:
+        _duplicate_keys(yaml.compose(text, Loader=yaml.SafeLoader), source)
+        return yaml.safe_load(text)
+    except yaml.constructor.ConstructorError as exc:
+        mark = f"line {exc.problem_mark.line + 1}: " if exc.problem_mark else ""
+        raise _file_error(source, f"{mark}YAML tag refused (only plain YAML is read, with "
+                                  f"yaml.safe_load): {exc.problem}") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise _file_error(source, f"not valid YAML{where}: {problem}") from None
+
+
+def load_wing(path: str | os.PathLike) -> WingDefinition:
+    """Read, validate and convert to SI the wing definition in the YAML file ``path``."""
+    source = os.fspath(path)
+    try:
+        with open(source, "rb") as handle:
+            raw = handle.read()
+    except OSError as exc:
+        raise _file_error(source, f"cannot read the wing file: {exc.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise _file_error(source, f"not a UTF-8 text file (byte {exc.start})") from None
+    data = parse_yaml(text, source)
+    if data is None:
+        raise _file_error(source, "the file is empty; expected a wing definition mapping "
+                                  f"with {', '.join(TOP_FIELDS)}")
+    return load_wing_dict(data, source=source)
+
+
+def load_wing_dict(mapping: Mapping[str, Any], source: str = "<dict>") -> WingDefinition:
+    """Validate a wing definition given as a mapping (the parsed YAML) and convert it to SI."""
+    if not isinstance(mapping, Mapping):
+        raise _file_error(source, f"must be a mapping of {', '.join(TOP_FIELDS)} "
+                                  f"(got {type(mapping).__name__})")
+    top = Section(mapping, "", source, TOP_FIELDS)
+    name = top.text("name")
+    length, stress, density = _units(top)
+    planform = _planform(top.section("planform", PLANFORM_FIELDS), length)
+    thickness = _thickness(top, planform, length)
+    material = _material(top, stress, density)
+    root = top.choice("root_condition", ROOT_CONDITIONS, default="clamped")
+    smesh = top.section("structural_mesh", ("n_chord", "n_span"))
+    structural = StructuralMeshDensity(smesh.integer("n_chord", 1, MAX_DIVISIONS),
+                                       smesh.integer("n_span", 1, MAX_DIVISIONS))
+    amesh = top.section("aero_mesh", ("n_chord", "n_span", "clustering", "span_clustering"))
+    aero = AeroMeshDensity(amesh.integer("n_chord", 1, MAX_DIVISIONS),
+                           amesh.integer("n_span", 1, MAX_DIVISIONS),
+                           amesh.choice("clustering", CLUSTERINGS, default="uniform"),
+                           amesh.choice("span_clustering", CLUSTERINGS, default="uniform"))
+    if top.has("reference_chord"):
+        ref = top.number("reference_chord")
+        top.check("reference_chord", ref > 0.0, "must be > 0")
+        reference_chord = ref * length
+    else:
+        reference_chord = planform.root_chord
+    return WingDefinition(name=name, planform=planform, thickness=thickness, material=material,
+                          root_condition=root, structural_mesh=structural, aero_mesh=aero,
+                          reference_chord=reference_chord, source_path=source)
+
+
+def _units(top: Section) -> tuple[float, float, float]:
+    """(m per length unit, Pa per stress unit, kg/m³ per density unit)."""
+    value = top.raw("units", required_reason="required field is missing (e.g. units: "
+                                             "{length: in, stress: psi, density: lb/in^3})")
+    if isinstance(value, str):
+        if value not in UNIT_SYSTEMS:
+            top.fail_value("units", value, f"unknown unit system; give one of "
+                           f"{', '.join(UNIT_SYSTEMS)} or a mapping of length, stress, density")
+        value = UNIT_SYSTEMS[value]
+    units = Section(value, "units", top.source, ("length", "stress", "density"))
+    tables = (("length", LENGTH_UNITS), ("stress", STRESS_UNITS), ("density", DENSITY_UNITS))
+    factors = []
+    for key, table in tables:
+        unit = units.raw(key)
+        if not isinstance(unit, str) or unit not in table:
+            units.fail_value(key, unit, f"unknown unit; expected one of {', '.join(table)}")
+        factors.append(table[unit])
+    return factors[0], factors[1], factors[2]
+
+
+PLANFORM_FIELDS = ("root_chord", "tip_chord", "semispan", "leading_edge_sweep_deg")
+
+
+def _planform(sec: Section, length: float) -> Planform:
+    root = sec.number("root_chord")
+    sec.check("root_chord", root > 0.0, "must be > 0")
+    tip = sec.number("tip_chord")
+    sec.check("tip_chord", tip >= 0.0, "must be >= 0 (0 for a pointed delta tip)")
+    semispan = sec.number("semispan")
+    sec.check("semispan", semispan > 0.0, "must be > 0")
+    sweep = sec.number("leading_edge_sweep_deg")
+    sec.check("leading_edge_sweep_deg", 0.0 <= sweep < 90.0, "must be in [0, 90)")
+    return Planform(root * length, tip * length, semispan * length, math.radians(sweep))
+
+
+def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDistribution:
+    value = top.raw("thickness")
+    probe = Section(value, "thickness", top.source, ("kind",) + _ALL_THICKNESS_FIELDS)
+    kind = probe.choice("kind", THICKNESS_PARAMETERS)
+    sec = Section(value, "thickness", top.source, ("kind",) + THICKNESS_FIELDS[kind])
+    root = planform.root_chord
+    if kind == "plate":
+        t_max = sec.number("max_thickness")
+        sec.check("max_thickness", t_max > 0.0, "must be > 0")
+        sec.check("max_thickness", t_max * length < root, "must be < planform.root_chord")
+        measure = sec.choice("bevel_width_measured", BEVEL_MEASURES, default="normal_to_edge")
+        params = {}
+        for edge, sweep in (("leading_edge", planform.leading_edge_sweep),
+                            ("trailing_edge", planform.trailing_edge_sweep)):
+            frac_key, width_key = f"{edge}_bevel", f"{edge}_bevel_width"
+            if sec.has(frac_key) and sec.has(width_key):
+                sec.fail(width_key, f"give {frac_key} (chord fraction) or {width_key} "
+                                    "(length), not both")
+            fraction = sec.number(frac_key, 0.0)
+            sec.check(frac_key, 0.0 <= fraction < 1.0, "must be in [0, 1) (a chord fraction)")
+            width = sec.number(width_key, 0.0)
+            sec.check(width_key, width >= 0.0, "must be >= 0")
+            streamwise = width * length
+            if measure == "normal_to_edge":
+                streamwise /= math.cos(sweep)
+            params[frac_key], params[width_key] = fraction, streamwise
+        if params["leading_edge_bevel"] + params["trailing_edge_bevel"] > 1.0:
+            sec.fail("trailing_edge_bevel", "leading_edge_bevel + trailing_edge_bevel must "
+                                            "be <= 1")
+        if params["leading_edge_bevel_width"] + params["trailing_edge_bevel_width"] > root:
+            sec.fail("trailing_edge_bevel_width", "the two bevel widths (streamwise) together "
+                                                  "must not exceed planform.root_chord")
+        return ThicknessDistribution("plate", t_max * length, params)
+    if sec.has("thickness_ratio") == sec.has("max_thickness"):
+        sec.fail("thickness_ratio", "give exactly one of thickness_ratio (t/c) and "
+                                    "max_thickness (at the root chord)")
+    if sec.has("thickness_ratio"):
+        ratio = sec.number("thickness_ratio")
+        sec.check("thickness_ratio", 0.0 < ratio < 0.5, "must be in (0, 0.5)")
+    else:
+        t_root = sec.number("max_thickness")
+        sec.check("max_thickness", 0.0 < t_root * length < 0.5 * root,
+                  "must be > 0 and < half of planform.root_chord")
+        ratio = t_root * length / root
+    params = {"thickness_ratio": ratio}
+    if kind == "hexagonal":
+        start = sec.number("flat_start")
+        sec.check("flat_start", 0.0 < start < 1.0, "must be in (0, 1) (a chord fraction)")
+        end = sec.number("flat_end")
+        sec.check("flat_end", start <= end < 1.0, "must be in [flat_start, 1)")
+        params.update(flat_start=start, flat_end=end)
+    else:
+        position = sec.number("max_thickness_position", 0.5)
+        sec.check("max_thickness_position", 0.0 < position < 1.0,
+                  "must be in (0, 1) (a chord fraction)")
+        params["max_thickness_position"] = position
+    return ThicknessDistribution(kind, ratio * root, params)
+
+
+THICKNESS_FIELDS = {
+    "plate": ("max_thickness", "leading_edge_bevel", "trailing_edge_bevel",
+              "leading_edge_bevel_width", "trailing_edge_bevel_width", "bevel_width_measured"),
+    "double_wedge": ("thickness_ratio", "max_thickness", "max_thickness_position"),
+    "hexagonal": ("thickness_ratio", "max_thickness", "flat_start", "flat_end"),
+    "biconvex": ("thickness_ratio", "max_thickness", "max_thickness_position"),
+}
+_ALL_THICKNESS_FIELDS = tuple(dict.fromkeys(f for fs in THICKNESS_FIELDS.values() for f in fs))
+
+
+def _material(top: Section, stress: float, density: float) -> Material:
+    sec = top.section("material", ("youngs_modulus", "poisson_ratio", "shear_modulus",
+                                   "density"))
+    e = sec.number("youngs_modulus")
+    sec.check("youngs_modulus", e > 0.0, "must be > 0")
+    if sec.has("poisson_ratio") == sec.has("shear_modulus"):
+        sec.fail("poisson_ratio", "give exactly one of poisson_ratio and shear_modulus "
+                                  "(nu = E/(2G) - 1)")
+    if sec.has("poisson_ratio"):
+        nu = sec.number("poisson_ratio")
+        sec.check("poisson_ratio", -1.0 < nu < 0.5, "must be in (-1, 0.5)")
+    else:
+        g = sec.number("shear_modulus")
+        sec.check("shear_modulus", g > 0.0, "must be > 0")
+        nu = e / (2.0 * g) - 1.0
+        sec.check("shear_modulus", -1.0 < nu < 0.5,
+                  f"gives poisson_ratio = E/(2G) - 1 = {nu:.6g}, outside (-1, 0.5)")
+    rho = sec.number("density")
+    sec.check("density", rho > 0.0, "must be > 0")
+    return Material(e * stress, nu, rho * density)
