@@ -25,7 +25,9 @@ def fake_wing(root_chord=1.0, tip_chord=1.0, semispan=2.0, sweep_tan=0.0, n_chor
         leading_edge_x=lambda y: sweep_tan * y,
         chord=lambda y: root_chord + (tip_chord - root_chord) * y / semispan)
     return SimpleNamespace(
-        planform=plan, aero_mesh=SimpleNamespace(n_chord=n_chord, n_span=n_span, clustering=0.0),
+        planform=plan, chord_breaks=(),
+        aero_mesh=SimpleNamespace(n_chord=n_chord, n_span=n_span, clustering="uniform",
+                                  span_clustering="uniform"),
         half_thickness_slope_x=slope or (lambda x, y: np.zeros_like(np.asarray(x, float))))
 
 
@@ -47,6 +49,44 @@ def test_model_satisfies_the_contract():
     assert isinstance(model, AeroModel)
     assert model.method == "piston" and model.thickness is True
     assert model.points.shape == (9 * 7, 2)
+
+
+@pytest.mark.parametrize("name,area_in2", [("delta45_magnesium", 18.0),
+                                           ("ha145_aluminium", 2.07055 * 5.5251)])
+def test_bundled_wings_plunge_lift_is_the_planform_area(name, area_in2):
+    """Plunge of a real wing file: lift/q = −(4/M)·iν·S with S from the stated geometry
+    (delta: 6 in root chord, 6 in semispan, pointed tip; swept wing: chord × semispan)."""
+    from pathlib import Path
+
+    from solver_core.wing import load_wing
+    wing = load_wing(Path(__file__).parents[1] / "config" / "wings" / f"{name}.yaml")
+    model = PistonAeroModel(wing, thickness=True)
+    n = model.points.shape[0]
+    assert n == (wing.aero_mesh.n_chord + 1) * (wing.aero_mesh.n_span + 1)
+    flat = PistonAeroModel(wing, thickness=False)
+    f0 = flat.force_per_dynamic_pressure(2.0, 0.2, 0.05, np.ones((n, 1)), np.zeros((n, 1)))
+    assert f0.sum() == pytest.approx(-(4 / 2.0) * 1j * (0.2 / 0.05) * area_in2 * 0.0254**2,
+                                     rel=1e-9)
+
+
+def test_bevelled_plate_thickness_terms_in_plunge():
+    """15° wing: 0.041 in plate bevelled to zero over the first and last eighth of the
+    2.07055 in chord, semispan 5.5251 in (the file's comments). The bevel slopes ±g,
+    g = 0.0205/(2.07055/8), cancel in the linear term (order 1 lift = flat lift); the
+    third-order term adds 3C3M²·∫∫g² dA = 3C3M²·2g²·(c/8)·s to the area."""
+    from pathlib import Path
+
+    from solver_core.wing import load_wing
+    wing = load_wing(Path(__file__).parents[1] / "config" / "wings" / "ha145_aluminium.yaml")
+    inch2 = 0.0254**2
+    c, s, mach, nu = 2.07055, 5.5251, 2.0, 4.0
+    g = 0.0205 / (c / 8)
+    for order, extra in ((1, 0.0), (3, 3 * 0.2 * mach**2 * 2 * g * g * (c / 8) * s)):
+        model = PistonAeroModel(wing, order=order)
+        n = model.points.shape[0]
+        f = model.force_per_dynamic_pressure(mach, 0.2, 0.05, np.ones((n, 1)), np.zeros((n, 1)))
+        assert f.sum() == pytest.approx(-(4 / mach) * 1j * nu * (c * s + extra) * inch2,
+                                        rel=1e-6), order
 
 
 @pytest.mark.parametrize("tip_chord,sweep_tan", [(1.0, 0.0), (0.4, 0.7)])

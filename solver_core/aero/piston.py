@@ -230,23 +230,23 @@ def structured_quads(n_chord: int, n_span: int) -> np.ndarray:
 
 
 def wing_planform_mesh(wing, n_chord: int | None = None, n_span: int | None = None):
-    """Nodes (n, 2) in m and quads of the wing's planform grid.
+    """Nodes (n, 2) in m and counter-clockwise quads of the wing's planform grid.
 
-    Equal steps in the chord fraction ξ and in y: node (i, j) at y_j = s·j/n_span,
-    x = x_le(y_j) + c(y_j)·i/n_chord.
+    The grid of :func:`solver_core.wing.planform_grid` with the wing's aerodynamic
+    mesh spacing and its thickness kinks (``chord_breaks``) as grid lines, so that the
+    slope discontinuities of a double wedge never fall inside an element. Node (i span,
+    j chord) has index i·(n_chord+1) + j.
     """
-    nc = int(n_chord if n_chord is not None else wing.aero_mesh.n_chord)
-    ns = int(n_span if n_span is not None else wing.aero_mesh.n_span)
-    if nc < 1 or ns < 1:
-        raise PistonInputError(f"piston theory: n_chord, n_span = {nc}, {ns}: must be ≥ 1")
-    plan = wing.planform
-    y = np.linspace(0.0, plan.semispan, ns + 1)
-    xi = np.linspace(0.0, 1.0, nc + 1)
-    x_le = np.asarray([plan.leading_edge_x(v) for v in y], float)
-    chord = np.asarray([plan.chord(v) for v in y], float)
-    x = x_le[None, :] + xi[:, None] * chord[None, :]
-    yy = np.broadcast_to(y[None, :], x.shape)
-    return np.column_stack([x.ravel(), yy.ravel()]), structured_quads(nc, ns)
+    from solver_core.wing import planform_grid
+
+    nc = n_chord if n_chord is not None else wing.aero_mesh.n_chord
+    ns = n_span if n_span is not None else wing.aero_mesh.n_span
+    x, y = planform_grid(wing.planform, nc, ns, chord_spacing=wing.aero_mesh.clustering,
+                         chord_breaks=wing.chord_breaks,
+                         span_spacing=wing.aero_mesh.span_clustering)
+    # structured_quads walks span-major here, which is clockwise in (x, y): reverse it
+    quads = structured_quads(x.shape[0] - 1, x.shape[1] - 1)[:, [0, 3, 2, 1]]
+    return np.column_stack([x.ravel(), y.ravel()]), quads
 
 
 def piston_Q0_Q1(model: PistonAeroModel, mach: float, semichord_ref: float,
