@@ -46,10 +46,16 @@ THICKNESS_PARAMETERS: Mapping[str, tuple[str, ...]] = MappingProxyType({
 })
 
 
+#: Ramp ratios (d/b, dimensionless) this close count as the same branch at a kink.
+KINK_TOLERANCE = 1e-9
+
+
 def _ramp(d, c, t_local, b_le, b_te):
     """t = t_local·min(1, d/b_le, (c − d)/b_te) and ∂t/∂x; a zero width drops its ramp.
 
-    At ties (kinks) the slope is the mean of the slopes of the tied branches.
+    At ties (kinks) the slope is the mean of the slopes of the tied branches; branches
+    within ``KINK_TOLERANCE`` (relative, of the ramp ratio) count as tied, so that a point
+    computed on a kink by another rounding path gets the kink's value.
     """
     big = np.inf
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -60,7 +66,7 @@ def _ramp(d, c, t_local, b_le, b_te):
     ratios = np.stack(np.broadcast_arrays(np.ones_like(r_le), r_le, r_te))
     slopes = np.stack(np.broadcast_arrays(np.zeros_like(s_le), s_le, s_te))
     lowest = ratios.min(axis=0)
-    tied = ratios == lowest
+    tied = ratios <= lowest + KINK_TOLERANCE
     slope = (slopes * tied).sum(axis=0) / tied.sum(axis=0)
     return t_local * lowest, slope
 

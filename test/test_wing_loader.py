@@ -1,0 +1,135 @@
+"""Loading: bundled files, unit conversion to SI, content hash."""
+import copy
+import math
+import pathlib
+
+import pytest
+
+from solver_core.wing import WingDefinition, load_wing, load_wing_dict
+
+CONFIG = pathlib.Path(__file__).resolve().parents[1] / "config" / "wings"
+# Unit definitions written out here, independent of solver_core.units:
+INCH = 0.0254                          # m, exact (1959 international inch)
+LBF = 0.45359237 * 9.80665             # N, avoirdupois pound times standard gravity
+PSI = LBF / INCH**2                    # Pa
+LBF_S2_IN4 = LBF / INCH**4             # kg/m^3
+
+SWEPT_IN = {
+    "name": "swept",
+    "units": {"length": "in", "stress": "psi", "density": "lbf-s^2/in^4"},
+    "planform": {"root_chord": 2.0, "tip_chord": 1.5, "semispan": 5.0,
+                 "leading_edge_sweep_deg": 15.0},
+    "thickness": {"kind": "plate", "max_thickness": 0.04, "leading_edge_bevel_width": 0.25,
+                  "bevel_width_measured": "streamwise", "trailing_edge_bevel": 0.125},
+    "material": {"youngs_modulus": 1.0e7, "poisson_ratio": 0.33, "density": 2.5e-4},
+    "root_condition": "clamped",
+    "structural_mesh": {"n_chord": 8, "n_span": 10},
+    "aero_mesh": {"n_chord": 6, "n_span": 8, "clustering": "cosine"},
+    "reference_chord": 1.75,
+}
+
+
+def as_mm_and_si(data):
+    """The same wing with lengths in mm and material in SI (converted by hand here)."""
+    out = copy.deepcopy(data)
+    out["units"] = {"length": "mm", "stress": "MPa", "density": "kg/m^3"}
+    for key in ("root_chord", "tip_chord", "semispan"):
+        out["planform"][key] = data["planform"][key] * 25.4
+    out["thickness"]["max_thickness"] = 0.04 * 25.4
+    out["thickness"]["leading_edge_bevel_width"] = 0.25 * 25.4
+    out["material"]["youngs_modulus"] = 1.0e7 * PSI / 1e6
+    out["material"]["density"] = 2.5e-4 * LBF_S2_IN4
+    out["reference_chord"] = 1.75 * 25.4
+    return out
+
+
+def test_inches_convert_exactly_to_metres():
+    wing = load_wing_dict(SWEPT_IN)
+    assert isinstance(wing, WingDefinition)
+    assert wing.planform.root_chord == pytest.approx(0.0508, rel=1e-15)
+    assert wing.planform.semispan == pytest.approx(0.127, rel=1e-15)
+    assert wing.thickness.max_thickness == pytest.approx(0.001016, rel=1e-15)
+    assert wing.thickness.parameters["leading_edge_bevel_width"] == pytest.approx(0.00635)
+    assert wing.reference_chord == pytest.approx(0.04445, rel=1e-15)
+    assert wing.planform.leading_edge_sweep == pytest.approx(math.pi / 12)
+    assert wing.material.youngs_modulus == pytest.approx(1.0e7 * 6894.757293168, rel=1e-12)
+    assert wing.material.density == pytest.approx(2.5e-4 * LBF_S2_IN4, rel=1e-12)
+    assert wing.aero_mesh.clustering == "cosine"
+    assert wing.source_path == "<dict>"
+
+
+def test_bundled_ha145_materials_are_the_decks():
+    al = load_wing(CONFIG / "ha145_aluminium.yaml")
+    mg = load_wing(CONFIG / "ha145_magnesium.yaml")
+    # deck MAT1 values and PARAM WTMASS .0025901 (benchmarks README)
+    assert al.material.youngs_modulus == pytest.approx(9.2418e6 * PSI, rel=1e-12)
+    assert al.material.shear_modulus == pytest.approx(3.4993e6 * PSI, rel=1e-12)
+    assert al.material.density == pytest.approx(0.097464 * 0.0025901 * LBF_S2_IN4, rel=1e-12)
+    assert mg.material.youngs_modulus == pytest.approx(6.3604e6 * PSI, rel=1e-12)
+    assert mg.material.poisson_ratio == pytest.approx(6.3604 / (2 * 2.5442) - 1, rel=1e-12)
+    assert mg.material.density == pytest.approx(0.0626202 * 0.0025901 * LBF_S2_IN4, rel=1e-12)
+    assert al.thickness.max_thickness == pytest.approx(0.041 * INCH, rel=1e-15)
+    assert al.root_condition == "clamped"
+    assert al.reference_chord == al.planform.root_chord   # default: root chord
+    assert al.source_path.endswith("ha145_aluminium.yaml")
+    # same geometry, different material
+    assert al.planform == mg.planform and al.thickness == mg.thickness
+    assert al.content_hash != mg.content_hash
+
+
+def test_weight_density_unit_is_mass_per_volume_over_g():
+    data = copy.deepcopy(SWEPT_IN)
+    data["units"]["density"] = "lbf/in^3"
+    data["material"]["density"] = 0.1
+    wing = load_wing_dict(data)
+    # 0.1 lbf/in^3 weight density / g = 0.1 lb/in^3 of mass
+    assert wing.material.density == pytest.approx(0.1 * 0.45359237 / INCH**3, rel=1e-12)
+
+
+def test_shear_modulus_gives_poisson_ratio():
+    data = copy.deepcopy(SWEPT_IN)
+    del data["material"]["poisson_ratio"]
+    data["material"]["shear_modulus"] = 4.0e6
+    assert load_wing_dict(data).material.poisson_ratio == pytest.approx(0.25)
+
+
+def test_yaml11_exponent_strings_are_numbers(tmp_path):
+    path = tmp_path / "w.yaml"
+    path.write_text((CONFIG / "ha145_aluminium.yaml").read_text()
+                    .replace("youngs_modulus: 9.2418e6", "youngs_modulus: 92418e2"))
+    assert load_wing(path).material.youngs_modulus == pytest.approx(9.2418e6 * PSI)
+
+
+def test_content_hash_stable_under_key_order_and_units():
+    reference = load_wing_dict(SWEPT_IN).content_hash
+    reordered = {k: SWEPT_IN[k] for k in reversed(list(SWEPT_IN))}
+    reordered["planform"] = dict(reversed(list(SWEPT_IN["planform"].items())))
+    assert load_wing_dict(reordered).content_hash == reference
+    assert load_wing_dict(as_mm_and_si(SWEPT_IN)).content_hash == reference
+    renamed = copy.deepcopy(SWEPT_IN)
+    renamed["name"] = "another label"
+    assert load_wing_dict(renamed).content_hash == reference
+    changed = copy.deepcopy(SWEPT_IN)
+    changed["planform"]["semispan"] = 5.001
+    assert load_wing_dict(changed).content_hash != reference
+    remeshed = copy.deepcopy(SWEPT_IN)
+    remeshed["aero_mesh"]["n_span"] = 9
+    assert load_wing_dict(remeshed).content_hash != reference
+    assert len(reference) == 64 and int(reference, 16) >= 0
+
+
+def test_same_file_same_hash_from_disk(tmp_path):
+    text = (CONFIG / "delta45_magnesium.yaml").read_text()
+    a = tmp_path / "a.yaml"
+    a.write_text(text)
+    assert load_wing(a).content_hash == load_wing(CONFIG / "delta45_magnesium.yaml").content_hash
+
+
+def test_defaults():
+    data = copy.deepcopy(SWEPT_IN)
+    del data["root_condition"], data["reference_chord"], data["aero_mesh"]["clustering"]
+    wing = load_wing_dict(data)
+    assert wing.root_condition == "clamped"
+    assert wing.reference_chord == wing.planform.root_chord
+    assert wing.aero_mesh.clustering == "uniform"
+    assert wing.aero_mesh.span_clustering == "uniform"
