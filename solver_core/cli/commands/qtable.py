@@ -1,0 +1,98 @@
+"""``flutter-core qtable``: build the Q(M, k) table of a wing and write it atomically.
+
+    flutter-core qtable WING.yaml --mach 1.2 1.3 1.4 --k 0 0.1 0.2 0.4 \\
+        [--method bem|piston] [--no-thickness] [--modes N] -o TABLE.npz
+
+Structure: the wing's plate model and its first N natural modes; aerodynamics: the BEM
+(default) or piston theory on the wing's aerodynamic mesh; coupling: the infinite plate
+spline (``--transfer direct`` uses the plate's shape functions instead). Progress goes
+to stderr; the table is written through :func:`solver_core.tables.save_table`.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+COMMAND = "qtable"
+HELP = "build the generalized aerodynamic force table Q(Mach, k) of a wing"
+
+DEFAULT_MODES = 6
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("wing", metavar="WING.yaml", help="wing definition file")
+    parser.add_argument("--mach", type=float, nargs="+", required=True, metavar="M",
+                        help="Mach numbers (> 1, increasing)")
+    parser.add_argument("--k", type=float, nargs="+", required=True, metavar="K",
+                        help="reduced frequencies k = ω·b/V, b = half the reference chord "
+                             "(>= 0, increasing, at least two)")
+    parser.add_argument("--method", choices=("bem", "piston"), default="bem",
+                        help="aerodynamic model (default: bem)")
+    parser.add_argument("--no-thickness", action="store_true",
+                        help="switch off the thickness correction (eq. 23 / piston terms)")
+    parser.add_argument("--modes", type=int, default=DEFAULT_MODES, metavar="N",
+                        help=f"number of natural modes retained (default {DEFAULT_MODES})")
+    parser.add_argument("--transfer", choices=("spline", "direct"), default="spline",
+                        help="structure→aero transfer: infinite plate spline (eq. 29, "
+                             "default) or the plate's shape functions")
+    parser.add_argument("--piston-order", type=int, choices=(1, 3), default=3,
+                        help="piston theory: order of the pressure polynomial kept (default 3)")
+    parser.add_argument("--van-dyke", action="store_true",
+                        help="piston theory: Van Dyke's C1 = M/β, C2 coefficients")
+    parser.add_argument("-o", "--output", required=True, metavar="TABLE",
+                        help="output table file (.npz)")
+    parser.add_argument("--quiet", action="store_true", help="no progress display")
+
+
+class _ProgressDisplay:
+    """One updating line on a terminal, else a line every 10 % (at most every 2 s)."""
+
+    def __init__(self, stream=None):
+        self.stream = stream or sys.stderr
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.last = -1.0
+
+    def __call__(self, done, total, mach, k, elapsed):
+        remaining = elapsed / done * (total - done)
+        text = (f"qtable: {done}/{total}  M = {mach:g}  k = {k:g}  "
+                f"{elapsed:.1f} s elapsed, ~{remaining:.0f} s left")
+        if self.tty:
+            self.stream.write("\r" + text + ("\n" if done == total else ""))
+            self.stream.flush()
+        elif done == total or (done * 10 // total != (done - 1) * 10 // total
+                               and elapsed - self.last >= 2.0):
+            self.last = elapsed
+            print(text, file=self.stream, flush=True)
+
+
+def run(args) -> int:
+    from solver_core.coupling.table_builder import build_qtable, check_grid
+    from solver_core.errors import InputError
+    from solver_core.structure import build_plate_model, solve_modes
+    from solver_core.tables import save_table
+    from solver_core.wing import load_wing
+
+    if args.modes < 1:
+        raise InputError(f"--modes = {args.modes}: must be >= 1")
+    # refuse a bad grid before the structural solve, not after it
+    check_grid("mach", args.mach, minimum=1.0, strict_min=True, min_count=1)
+    check_grid("reduced_frequency", args.k, minimum=0.0, strict_min=False, min_count=2)
+    start = time.perf_counter()
+    wing = load_wing(args.wing)
+    modal = solve_modes(build_plate_model(wing), args.modes)
+    options = ({"order": args.piston_order, "van_dyke": args.van_dyke}
+               if args.method == "piston" else {})
+    if not args.quiet:
+        print(f"qtable: {wing.name}: {args.modes} modes "
+              f"({', '.join(f'{f:.1f}' for f in modal.frequencies_hz)} Hz), "
+              f"{args.method}{'' if args.no_thickness else ' + thickness'}, "
+              f"{len(args.mach)} Mach × {len(args.k)} k", file=sys.stderr)
+    table = build_qtable(wing, modal, args.mach, args.k, method=args.method,
+                         thickness=not args.no_thickness, n_modes=args.modes,
+                         transfer=args.transfer, aero_options=options,
+                         progress=None if args.quiet else _ProgressDisplay(),
+                         description=f"flutter-core qtable {args.wing}")
+    path = save_table(table, args.output)
+    if not args.quiet:
+        print(f"qtable: wrote {path} ({time.perf_counter() - start:.1f} s)", file=sys.stderr)
+    return 0

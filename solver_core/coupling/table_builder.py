@@ -1,0 +1,112 @@
+"""Build a Q table: generalized aerodynamic forces Q_hh(M, k) over a Mach × k grid.
+
+For each Mach number M and reduced frequency k = ω·b_ref/V (b_ref = c_ref/2,
+docs/NOTATION.md), Q_hh = Wᵀ F(W, S)/q (:mod:`.generalized_forces`), W and S the modes'
+deflection and slope at the aerodynamic force points, transferred once by the
+infinite plate spline (eqs. 29–32, the paper's route) or by the structural shape
+functions. The modal matrices and frequencies come with the table
+(:class:`solver_core.tables.QTable`); modal damping is zero (structural damping g is
+an argument of the flutter solvers).
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable, Sequence
+
+import numpy as np
+
+from solver_core.coupling.generalized_forces import generalized_forces
+from solver_core.coupling.shape_transfer import CouplingInputError, modes_at_points
+
+__all__ = ["build_qtable", "make_aero_model", "METHODS", "check_grid"]
+
+METHODS = ("bem", "piston")
+
+#: progress(done, total, mach, k, elapsed_s) after each (M, k) point.
+Progress = Callable[[int, int, float, float, float], None]
+
+
+def check_grid(name: str, values: Sequence[float], *, minimum: float, strict_min: bool,
+               min_count: int) -> np.ndarray:
+    """A strictly increasing, finite grid of ``name`` values ≥ (or >) ``minimum``."""
+    try:
+        arr = np.array(values, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise CouplingInputError(f"Q table build: {name} = {values!r}: not numbers") from None
+    if arr.size < min_count:
+        raise CouplingInputError(
+            f"Q table build: {name} has {arr.size} value(s): need at least {min_count}")
+    for i, v in enumerate(arr):
+        if not math.isfinite(v) or (v <= minimum if strict_min else v < minimum):
+            rel = ">" if strict_min else "≥"
+            raise CouplingInputError(
+                f"Q table build: {name}[{i}] = {v!r}: must be finite and {rel} {minimum}")
+    if np.any(np.diff(arr) <= 0):
+        i = int(np.argmax(np.diff(arr) <= 0)) + 1
+        raise CouplingInputError(
+            f"Q table build: {name}[{i}] = {arr[i]!r} after {arr[i - 1]!r}: must be "
+            "strictly increasing")
+    return arr
+
+
+def make_aero_model(wing, method: str, thickness: bool, **options):
+    """The aerodynamic model of ``method`` for ``wing``: BEM (the paper's) or piston
+    theory (third-order, Ashley–Zartarian coefficients unless ``options`` say otherwise)."""
+    if method == "bem":
+        from solver_core.aero.bem.model import BemAeroModel
+        return BemAeroModel(wing, thickness=thickness, **options)
+    if method == "piston":
+        from solver_core.aero.piston import PistonAeroModel
+        return PistonAeroModel(wing, thickness=thickness, **({"order": 3} | options))
+    raise CouplingInputError(
+        f"Q table build: method = {method!r}: must be one of {', '.join(METHODS)}")
+
+
+def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float], *,
+                 method: str = "bem", thickness: bool = True, n_modes: int | None = None,
+                 progress: Progress | None = None, transfer: str = "spline",
+                 aero_model=None, aero_options: dict | None = None, description: str = ""):
+    """Q_hh over ``machs`` × ``ks`` for the first ``n_modes`` modes; returns a QTable.
+
+    ``wing``: the wing definition (reference chord, content hash, aero mesh);
+    ``modal_model``: a :class:`~solver_core.structure.ModalModel` (node_xyz,
+    displacement, modal_mass, modal_stiffness, frequencies_hz, sample);
+    ``machs`` strictly increasing, > 1; ``ks`` strictly increasing, ≥ 0, at least two;
+    ``aero_model``: an already built AeroModel (then ``method`` only labels the table).
+    Q has shape (n_mach, n_k, n, n), m² per unit modal coordinate².
+    """
+    from solver_core import __version__
+    from solver_core.tables import QTable
+
+    mach = check_grid("mach", machs, minimum=1.0, strict_min=True, min_count=1)
+    k = check_grid("reduced_frequency", ks, minimum=0.0, strict_min=False, min_count=2)
+    if method not in METHODS:
+        raise CouplingInputError(
+            f"Q table build: method = {method!r}: must be one of {', '.join(METHODS)}")
+    model = aero_model if aero_model is not None else make_aero_model(
+        wing, method, thickness, **(aero_options or {}))
+    modes = modes_at_points(modal_model, np.asarray(model.points), transfer=transfer,
+                            n_modes=n_modes)
+    n = modes.deflection.shape[1]
+    b_ref = 0.5 * float(wing.reference_chord)
+    q = np.zeros((mach.size, k.size, n, n), dtype=complex)
+    total, start = mach.size * k.size, time.perf_counter()
+    for i, m in enumerate(mach):
+        for j, kk in enumerate(k):
+            q[i, j] = generalized_forces(model, modes, float(m), float(kk), b_ref)
+            if progress is not None:
+                progress(i * k.size + j + 1, total, float(m), float(kk),
+                         time.perf_counter() - start)
+    return QTable(
+        mach=mach, reduced_frequency=k, Q=q,
+        modal_mass=np.asarray(modal_model.modal_mass)[:n, :n],
+        modal_stiffness=np.asarray(modal_model.modal_stiffness)[:n, :n],
+        modal_damping=np.zeros((n, n)), semichord_ref=b_ref,
+        natural_frequencies_hz=np.asarray(modal_model.frequencies_hz)[:n],
+        method=model.method if aero_model is not None else method,
+        thickness=bool(model.thickness), wing_hash=str(wing.content_hash),
+        code_version=__version__, description=description,
+        metadata={"transfer": transfer, "n_aero_points": int(np.asarray(model.points).shape[0]),
+                  "aero_options": {str(a): v for a, v in (aero_options or {}).items()},
+                  "structure_source": str(getattr(modal_model, "source", ""))})

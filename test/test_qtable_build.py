@@ -1,0 +1,159 @@
+"""Building Q tables: piston-theory tables on analytic plate modes against the closed
+form (see test_generalized_forces), the exact Q0 + ik·Q1 structure of piston theory,
+a round trip through solver_core.tables, the CLI, and bad input."""
+import math
+
+import numpy as np
+import pytest
+
+from solver_core.aero.piston import PistonAeroModel, piston_Q0_Q1, structured_quads
+from solver_core.coupling.shape_transfer import CouplingInputError, modes_at_points
+from solver_core.coupling.table_builder import build_qtable
+from solver_core.errors import InputError
+from solver_core.wing import load_wing_dict
+
+A, B = 0.5, 0.4          # m: chord (x) and span (y) of the rectangular plate
+MODES = [(1, 1), (2, 1), (3, 1), (1, 2)]
+
+
+def flat_plate_wing(n_chord=40, n_span=32):
+    return load_wing_dict({
+        "name": "flat_plate", "units": {"length": "m", "stress": "Pa", "density": "kg/m^3"},
+        "planform": {"root_chord": A, "tip_chord": A, "semispan": B,
+                     "leading_edge_sweep_deg": 0.0},
+        "thickness": {"kind": "plate", "max_thickness": 0.002},
+        "material": {"youngs_modulus": 7.0e10, "poisson_ratio": 0.3, "density": 2700.0},
+        "structural_mesh": {"n_chord": 8, "n_span": 8},
+        "aero_mesh": {"n_chord": n_chord, "n_span": n_span},
+    })
+
+
+def sin_modal_model(n_x=16, n_y=12):
+    """A ModalModel whose nodal data are simply supported plate modes on [0,A]×[0,B]."""
+    from solver_core.structure.modal import ModalModel
+
+    x, y = np.meshgrid(np.linspace(0, A, n_x + 1), np.linspace(0, B, n_y + 1), indexing="ij")
+    xy = np.column_stack([x.ravel(), y.ravel()])
+    w = np.column_stack([np.sin(m * math.pi * xy[:, 0] / A) * np.sin(n * math.pi * xy[:, 1] / B)
+                         for m, n in MODES])
+    s = np.column_stack([(m * math.pi / A) * np.cos(m * math.pi * xy[:, 0] / A)
+                         * np.sin(n * math.pi * xy[:, 1] / B) for m, n in MODES])
+    nm = len(MODES)
+    freqs = np.array([10.0, 25.0, 50.0, 40.0])
+    return ModalModel(frequencies_hz=freqs, modal_mass=np.eye(nm) * 0.1,
+                      modal_stiffness=np.diag(0.1 * (2 * np.pi * freqs) ** 2),
+                      node_xyz=np.column_stack([xy, np.zeros(len(xy))]), displacement=w,
+                      slope_x=s, slope_y=np.zeros_like(s), elements=structured_quads(n_x, n_y),
+                      source="analytic sin modes")
+
+
+def closed_form(mach, k, b_ref):
+    """Q_ij of first-order piston theory on sin modes (test_generalized_forces docstring)."""
+    q = np.zeros((len(MODES), len(MODES)), complex)
+    for i, (m, n) in enumerate(MODES):
+        for j, (r, s) in enumerate(MODES):
+            if n == s and (m + r) % 2 == 1:
+                q[i, j] += -(4 / mach) * m * r * B / (m * m - r * r)
+            if i == j:
+                q[i, j] += -1j * (k / b_ref) * (4 / mach) * A * B / 4
+    return q
+
+
+def test_piston_table_against_closed_form():
+    wing = flat_plate_wing()
+    machs, ks = [1.5, 2.0, 3.0], [0.0, 0.2, 0.6]
+    calls = []
+    table = build_qtable(wing, sin_modal_model(), machs, ks, method="piston", thickness=False,
+                         progress=lambda *a: calls.append(a))
+    assert table.Q.shape == (3, 3, 4, 4)
+    assert table.semichord_ref == pytest.approx(A / 2)
+    assert table.method == "piston" and table.thickness is False
+    assert table.wing_hash == wing.content_hash
+    assert [c[:2] for c in calls] == [(i, 9) for i in range(1, 10)]
+    worst = 0.0
+    for i, m in enumerate(machs):
+        for j, k in enumerate(ks):
+            ref = closed_form(m, k, A / 2)
+            worst = max(worst, np.abs(table.Q[i, j] - ref).max() / np.abs(ref).max())
+    print(f"piston table vs closed form: worst max-norm error {worst:.2e}")
+    assert worst < 0.02
+    np.testing.assert_allclose(table.natural_frequencies_hz, [10.0, 25.0, 50.0, 40.0])
+
+
+def test_piston_table_is_exactly_q0_plus_ik_q1():
+    wing = flat_plate_wing(12, 10)
+    modal = sin_modal_model()
+    ks = [0.0, 0.1, 0.5, 1.3]
+    table = build_qtable(wing, modal, [2.5], ks, method="piston", thickness=True,
+                         aero_options={"order": 3, "van_dyke": True})
+    model = PistonAeroModel(wing, thickness=True, order=3, van_dyke=True)
+    modes = modes_at_points(modal, model.points)
+    q0, q1 = piston_Q0_Q1(model, 2.5, A / 2, modes.deflection, modes.slope_x)
+    for j, k in enumerate(ks):
+        np.testing.assert_allclose(table.Q[0, j], q0 + 1j * k * q1, rtol=1e-12, atol=1e-14)
+    # and linear in k, whatever the split says: second differences vanish
+    dq = (table.Q[0, 2] - table.Q[0, 1]) / 0.4 - (table.Q[0, 1] - table.Q[0, 0]) / 0.1
+    assert np.abs(dq).max() < 1e-12 * np.abs(table.Q).max()
+
+
+def test_table_round_trip_through_the_tables_package(tmp_path):
+    from solver_core.tables import load_table, save_table
+
+    wing = flat_plate_wing(8, 6)
+    table = build_qtable(wing, sin_modal_model(), [2.0, 2.5], [0.0, 0.3], method="piston",
+                         n_modes=3)
+    path = save_table(table, tmp_path / "plate.npz")
+    back = load_table(path, expected_wing_hash=wing.content_hash)
+    assert back.Q.shape == (2, 2, 3, 3)
+    np.testing.assert_array_equal(back.Q, table.Q)
+    assert back.metadata["transfer"] == "spline"
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(machs=[0.8, 2.0]), r"mach\[0\] = 0.8"),
+    (dict(machs=[2.0, 1.5]), r"mach\[1\] = 1.5 after 2.0"),
+    (dict(ks=[0.1]), "reduced_frequency has 1 value"),
+    (dict(ks=[0.0, float("nan")]), r"reduced_frequency\[1\] = nan"),
+    (dict(method="vlm"), "method = 'vlm'"),
+    (dict(n_modes=7), "n_modes = 7"),
+    (dict(transfer="nearest"), "transfer = 'nearest'"),
+])
+def test_bad_build_input(kwargs, match):
+    args = dict(machs=[2.0], ks=[0.0, 0.1], method="piston") | kwargs
+    with pytest.raises(InputError, match=match):
+        build_qtable(flat_plate_wing(4, 4), sin_modal_model(4, 4), args.pop("machs"),
+                     args.pop("ks"), **args)
+
+
+def test_cli_writes_a_table_load_table_accepts(tmp_path, capsys):
+    """End to end on a bundled wing: plate model, modes, spline, piston theory."""
+    from pathlib import Path
+
+    from solver_core import cli
+    from solver_core.tables import load_table
+    from solver_core.wing import load_wing
+
+    wing_file = Path(__file__).parents[1] / "config" / "wings" / "ha145_aluminium.yaml"
+    out = tmp_path / "ha145.npz"
+    status = cli.main(["qtable", str(wing_file), "--mach", "2", "3", "--k", "0", "0.2", "0.5",
+                       "--method", "piston", "--modes", "3", "-o", str(out)])
+    assert status == 0
+    assert "qtable: wrote" in capsys.readouterr().err
+    table = load_table(out, expected_wing_hash=load_wing(wing_file).content_hash)
+    assert table.Q.shape == (2, 3, 3, 3) and table.method == "piston" and table.thickness
+    # first bending mode in plunge-like motion: aerodynamic damping, Im Q_11 < 0 at k > 0
+    assert table.Q[0, 1, 0, 0].imag < 0
+
+
+def test_cli_bad_input_is_one_line_status_2(tmp_path, capsys):
+    from pathlib import Path
+
+    from solver_core import cli
+
+    wing_file = Path(__file__).parents[1] / "config" / "wings" / "ha145_aluminium.yaml"
+    status = cli.main(["qtable", str(wing_file), "--mach", "0.9", "--k", "0", "0.2",
+                       "--method", "piston", "--modes", "2", "-o", str(tmp_path / "t.npz"),
+                       "--quiet"])
+    err = capsys.readouterr().err
+    assert status == 2 and "mach[0] = 0.9" in err and "Traceback" not in err
+    assert not (tmp_path / "t.npz").exists()
