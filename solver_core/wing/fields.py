@@ -47,7 +47,8 @@ class Section:
     def fail(self, key: str | None, reason: str) -> None:
         field = self.name(key)
         value = self.data.get(key) if key is not None else None
-        raise WingError(field_message(self.source, field, value, reason),
+        absent = key is not None and not self.has(key)
+        raise WingError(field_message(self.source, field, value, reason, missing=absent),
                         source=self.source, field=field, value=value)
 
     def fail_value(self, key: str | None, value: Any, reason: str, *, as_key: bool = False) -> None:

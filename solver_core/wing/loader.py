@@ -33,20 +33,30 @@ def _file_error(source: str, reason: str) -> WingError:
     return WingError(f"{source}: {reason}", source=source)
 
 
-def _duplicate_keys(node: Any, source: str) -> None:
-    """Reject a mapping that repeats a key (safe_load would silently keep the last)."""
-    if isinstance(node, yaml.MappingNode):
-        seen: set = set()
-        for key_node, value_node in node.value:
-            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
-            if key is not None and key in seen:
-                line = key_node.start_mark.line + 1
-                raise _file_error(source, f"line {line}: field {key!r} appears twice")
-            seen.add(key)
-            _duplicate_keys(value_node, source)
-    elif isinstance(node, yaml.SequenceNode):
-        for item in node.value:
-            _duplicate_keys(item, source)
+def _duplicate_keys(root: Any, source: str) -> None:
+    """Reject a mapping that repeats a key (safe_load would silently keep the last).
+
+    Walks the composed node graph once per node, so aliases (even recursive ones or
+    "billion laughs" chains) cost nothing extra.
+    """
+    seen_nodes: set[int] = set()
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        if node is None or id(node) in seen_nodes:
+            continue
+        seen_nodes.add(id(node))
+        if isinstance(node, yaml.MappingNode):
+            keys: set = set()
+            for key_node, value_node in node.value:
+                key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+                if key is not None and key in keys:
+                    line = key_node.start_mark.line + 1
+                    raise _file_error(source, f"line {line}: field {key!r} appears twice")
+                keys.add(key)
+                stack.append(value_node)
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend(node.value)
 
 
 def parse_yaml(text: str, source: str) -> Any:
