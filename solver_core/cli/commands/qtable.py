@@ -68,7 +68,6 @@ class _ProgressDisplay:
 def run(args) -> int:
     from solver_core.coupling.table_builder import build_qtable, check_grid
     from solver_core.errors import InputError
-    from solver_core.structure import build_plate_model, solve_modes
     from solver_core.tables import save_table
     from solver_core.wing import load_wing
 
@@ -77,6 +76,8 @@ def run(args) -> int:
     # refuse a bad grid before the structural solve, not after it
     check_grid("mach", args.mach, minimum=1.0, strict_min=True, min_count=1)
     check_grid("reduced_frequency", args.k, minimum=0.0, strict_min=False, min_count=2)
+    from solver_core.structure import build_plate_model, solve_modes
+
     start = time.perf_counter()
     wing = load_wing(args.wing)
     modal = solve_modes(build_plate_model(wing), args.modes)
