@@ -87,3 +87,15 @@ def test_scaling_does_not_change_the_interpolant():
 def test_bad_points(pts, match):
     with pytest.raises(SplineInputError, match=match):
         infinite_plate_spline(pts, np.zeros((1, 2)))
+
+
+def test_coincident_structure_nodes_are_merged_before_splining():
+    """A collapsed pointed-tip row: equal nodes become one spline point with their mean w."""
+    from solver_core.coupling.shape_transfer import merge_coincident_nodes
+
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1.0], [0.5, 1.0], [0.5, 1.0 + 1e-13]])
+    w = np.array([[0.0], [1.0], [2.0], [2.0], [2.0]])
+    m_xy, m_w = merge_coincident_nodes(xy, w)
+    assert m_xy.shape == (3, 2)
+    assert sorted(m_w[:, 0]) == [0.0, 1.0, 2.0]
+    np.testing.assert_array_equal(merge_coincident_nodes(xy[:3], w[:3])[0], xy[:3])

@@ -22,7 +22,7 @@ from solver_core.coupling.spline import infinite_plate_spline
 from solver_core.errors import InputError
 
 __all__ = ["ModesAtPoints", "modes_at_points", "downwash_over_speed", "TRANSFERS",
-           "CouplingInputError"]
+           "CouplingInputError", "merge_coincident_nodes"]
 
 TRANSFERS = ("spline", "direct")
 
@@ -63,9 +63,27 @@ def modes_at_points(modal_model, points: np.ndarray, *, transfer: str = "spline"
         sample = modal_model.sample(pts[:, 0], pts[:, 1])
         return ModesAtPoints(np.asarray(sample.deflection)[:, :n],
                              np.asarray(sample.slope_x)[:, :n])
-    spline = infinite_plate_spline(np.asarray(modal_model.node_xyz)[:, :2], pts)
-    phi = np.asarray(modal_model.displacement)[:, :n]
+    xy, phi = merge_coincident_nodes(np.asarray(modal_model.node_xyz)[:, :2],
+                                     np.asarray(modal_model.displacement)[:, :n])
+    spline = infinite_plate_spline(xy, pts)
     return ModesAtPoints(spline.deflection(phi), spline.slope_x(phi))
+
+
+def merge_coincident_nodes(node_xy: np.ndarray, displacement: np.ndarray, *,
+                           rtol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+    """Structural nodes in one planform position (e.g. a pointed tip kept as a collapsed
+    row) merged into one spline point carrying their mean deflection; a spline through
+    two equal points is singular. ``rtol`` is relative to the largest extent."""
+    scale = float(np.max(np.ptp(node_xy, axis=0))) or 1.0
+    keys = np.round((node_xy - node_xy.min(axis=0)) / (rtol * scale)).astype(np.int64)
+    _, first, group = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    group = group.ravel()
+    if first.size == node_xy.shape[0]:
+        return node_xy, displacement
+    counts = np.bincount(group)
+    merged = np.zeros((first.size, displacement.shape[1]))
+    np.add.at(merged, group, displacement)
+    return node_xy[first], merged / counts[:, None]
 
 
 def downwash_over_speed(modes: ModesAtPoints, reduced_frequency: float,

@@ -111,15 +111,17 @@ def infinite_plate_spline(structure_xy, aero_xy) -> SurfaceSpline:
     c[:3, 3:] = p_s.T
     c[3:, :3] = p_s
     c[3:, 3:] = k_ss
-    rhs = np.zeros((n + 3, n))
-    rhs[3:, :] = np.eye(n)
-    coef = sla.solve(c, rhs, assume_a="sym")          # [a; F] per unit w_s, (n+3, n)
     dx = aa[:, None, 0] - ss[None, :, 0]
     dy = aa[:, None, 1] - ss[None, :, 1]
     row = np.column_stack([np.ones(len(aa)), aa, plate_kernel(dx, dy)])
     row_x = np.column_stack([np.zeros(len(aa)), np.ones(len(aa)), np.zeros(len(aa)),
                              plate_kernel_dx(dx, dy)])
-    return SurfaceSpline(G=row @ coef, G_x=(row_x @ coef) / scale)
+    # G = row·C⁻¹·[0; I]. C is symmetric, so solve with the (fewer) evaluation rows as
+    # right-hand sides: (row·C⁻¹)ᵀ = C⁻¹·rowᵀ, and G is its lower block transposed.
+    y = sla.solve(c, np.vstack([row, row_x]).T, assume_a="sym")      # (n+3, 2 n_a)
+    n_a = len(aa)
+    return SurfaceSpline(G=np.ascontiguousarray(y[3:, :n_a].T),
+                         G_x=np.ascontiguousarray(y[3:, n_a:].T) / scale)
 
 
 def _check_distinct(ss: np.ndarray) -> None:
