@@ -246,3 +246,24 @@ def test_recursive_alias_does_not_hang(tmp_path):
     path = write(tmp_path, "name: &a [*a]\n")
     with pytest.raises(WingError, match=re.escape(f"{path}: name = a list: must be a non-empty string")):
         load_wing(path)
+
+
+@pytest.mark.parametrize("section", ["structural_mesh", "aero_mesh"])
+def test_mesh_too_coarse_for_the_chord_breaks(section):
+    # bevels at 1/8 and 7/8 chord make three segments
+    with pytest.raises(WingError, match=re.escape(
+            f"<dict>: {section}.n_chord = 2: must be >= 3, the number of chord segments")):
+        load_wing_dict(edited(f"{section}.n_chord", 2))
+
+
+def test_schema_document_names_every_field():
+    """docs/WING_SCHEMA.md documents each field the loader accepts."""
+    import pathlib
+    from solver_core.wing import loader
+    doc = (pathlib.Path(__file__).resolve().parents[1] / "docs" / "WING_SCHEMA.md").read_text()
+    fields = set(loader.TOP_FIELDS) | set(loader.PLANFORM_FIELDS) | {"kind"}
+    fields |= {f for fs in loader.THICKNESS_FIELDS.values() for f in fs}
+    fields |= {"youngs_modulus", "poisson_ratio", "shear_modulus", "density", "n_chord",
+               "n_span", "clustering", "span_clustering", "length", "stress"}
+    missing = sorted(f for f in fields if f"`{f}`" not in doc)
+    assert missing == []

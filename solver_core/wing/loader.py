@@ -114,6 +114,13 @@ def load_wing_dict(mapping: Mapping[str, Any], source: str = "<dict>") -> WingDe
                            amesh.integer("n_span", 1, MAX_DIVISIONS),
                            amesh.choice("clustering", CLUSTERINGS, default="uniform"),
                            amesh.choice("span_clustering", CLUSTERINGS, default="uniform"))
+    segments = len(thickness.chord_breaks(planform.root_chord)) + 1
+    smesh.check("n_chord", structural.n_chord >= segments,
+                f"must be >= {segments}, the number of chord segments between the "
+                "thickness kinks (chord breaks)")
+    amesh.check("n_chord", aero.n_chord >= segments,
+                f"must be >= {segments}, the number of chord segments between the "
+                "thickness kinks (chord breaks)")
     if top.has("reference_chord"):
         ref = top.number("reference_chord")
         top.check("reference_chord", ref > 0.0, "must be > 0")
