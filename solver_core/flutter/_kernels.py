@@ -1,0 +1,178 @@
+"""Numba kernels of the p-k method (docs/FLUTTER.md); readable twins in :mod:`.pk_reference`.
+
+Every kernel only fills arrays and returns status codes; the public wrappers in
+:mod:`.pk` and :mod:`.newton` check inputs and raise. Constants arrive as arguments.
+
+Symbols (SI): M, B, K modal mass, damping, stiffness (n, n); g_s structural damping;
+k_grid (n_k,), c_re, c_im (4, n_k - 1, n, n) the k-splines of Q^R and Q^I/k at one Mach
+(:class:`solver_core.tables.MachSlice`); rho density, b reference semichord, V speed.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: Root status codes of the p-k kernels and their numpy twins.
+OK, NOT_CONVERGED, ABOVE_TABLE, BELOW_TABLE = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def spline_eval(k_grid, c_re, c_im, k):
+    """(Q^R(k), Q^I(k)/k, dQ^R/dk, d(Q^I/k)/dk), each (n, n); k must lie in the grid."""
+    n_int = k_grid.size - 1
+    i = np.searchsorted(k_grid, k) - 1
+    if i < 0:
+        i = 0
+    if i > n_int - 1:
+        i = n_int - 1
+    t = k - k_grid[i]
+    re = ((c_re[0, i] * t + c_re[1, i]) * t + c_re[2, i]) * t + c_re[3, i]
+    im = ((c_im[0, i] * t + c_im[1, i]) * t + c_im[2, i]) * t + c_im[3, i]
+    dre = (3.0 * c_re[0, i] * t + 2.0 * c_re[1, i]) * t + c_re[2, i]
+    dim = (3.0 * c_im[0, i] * t + 2.0 * c_im[1, i]) * t + c_im[2, i]
+    return re, im, dre, dim
+
+
+@njit(cache=True)
+def pk_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V, s_start, vec_start, which, tol_k,
+                     max_iter, out_s, out_k, out_iter, out_status, out_vec):
+    """p-k at one speed V for every root, continued from a nearby solution (docs/FLUTTER.md).
+
+    Roots r in ``which`` (int array): Newton on [M s² + C(k) s + K̃(k)] ξ = 0 with the normalisation ξ_startᴴ ξ = 1, k held at
+    b·|Im s|/V of the current iterate (so the fixed point is the p-k root), until |Δk| < tol_k
+    and |Δs| < 1e-9 |s|. C(k) = B − (ρbV/2)·Q^I/k + g_s K/|Im s| (structural damping as the
+    equivalent viscous term, exact at g = 0), K̃(k) = K − q Q^R. Fills out_s, out_k, out_iter,
+    out_status (codes above) and out_vec (n, n); returns 0.
+    """
+    n = M.shape[0]
+    k_lo = k_grid[0]
+    k_hi = k_grid[-1]
+    q = 0.5 * rho * V * V
+    Mc = M + 0j
+    T_ext = np.zeros((n + 1, n + 1), dtype=np.complex128)
+    rhs = np.zeros(n + 1, dtype=np.complex128)
+    for r in which:
+        s = s_start[r]
+        x = vec_start[:, r].copy()
+        nrm = np.sqrt(np.sum(np.abs(x) ** 2))
+        x = x / nrm
+        c = x.conj()
+        status = NOT_CONVERGED
+        it = 0
+        k = b * abs(s.imag) / V
+        while it < max_iter:
+            it += 1
+            k = b * abs(s.imag) / V
+            if k > k_hi * (1.0 + 1e-12):
+                status = ABOVE_TABLE
+                break
+            k_eval = max(k, k_lo)
+            q_re, q_imk, _, _ = spline_eval(k_grid, c_re, c_im, k_eval)
+            om = abs(s.imag)
+            damp = B - 0.5 * rho * b * V * q_imk + 0j
+            if g_s > 0.0 and om > 1e-9 * abs(s):
+                damp = damp + (g_s / om) * K
+            T = Mc * (s * s) + damp * s + (K - q * q_re)
+            Tp = 2.0 * s * Mc + damp
+            T_ext[:n, :n] = T
+            T_ext[:n, n] = Tp @ x
+            T_ext[n, :n] = c
+            T_ext[n, n] = 0.0
+            rhs[:n] = -(T @ x)
+            rhs[n] = 1.0 - np.sum(c * x)
+            try:
+                d = np.linalg.solve(T_ext, rhs)
+            except Exception:
+                break
+            x = x + d[:n]
+            s = s + d[n]
+            k_new = b * abs(s.imag) / V
+            if abs(d[n]) <= 1e-9 * abs(s) and abs(k_new - k) < tol_k:
+                k = k_new
+                status = OK
+                break
+        if status == OK and k > k_hi * (1.0 + 1e-12):
+            status = ABOVE_TABLE
+        if status == OK and k < k_lo * (1.0 - 1e-12):
+            status = BELOW_TABLE
+        out_s[r] = s
+        out_k[r] = k
+        out_iter[r] = it
+        out_status[r] = status
+        nrm = np.sqrt(np.sum(np.abs(x) ** 2))
+        out_vec[:, r] = x / nrm
+    return 0
+
+
+@njit(cache=True)
+def flutter_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V0, omega0, xi0, tol, max_iter,
+                          out):
+    """Newton on the g = 0 flutter equations F(iω, V) ξ = 0, ξ0ᴴ ξ = 1 (docs/FLUTTER.md).
+
+    Unknowns V, ω (real) and ξ (complex n): 2n + 2 real equations. Fills
+    out = [V, ω, k, iterations, residual, status] (status 0 converged, 1 not converged,
+    2 k left the table) and returns the final ξ.
+    """
+    n = M.shape[0]
+    V = V0
+    om = omega0
+    xi = xi0.copy()
+    c = xi0.conj()
+    status = 1
+    res = np.inf
+    it = 0
+    J = np.zeros((2 * n + 2, 2 * n + 2))
+    rhs = np.zeros(2 * n + 2)
+    k = b * om / V
+    while it < max_iter:
+        k = b * om / V
+        if k < k_grid[0] * (1.0 - 1e-12) or k > k_grid[-1] * (1.0 + 1e-12) or V <= 0 or om <= 0:
+            status = 2
+            break
+        q_re, q_imk, dq_re, dq_imk = spline_eval(k_grid, c_re, c_im, k)
+        s = 1j * om
+        F = -om * om * M + s * (B - 0.5 * rho * b * V * q_imk) + K * (1.0 + 1j * g_s) \
+            - 0.5 * rho * V * V * q_re
+        dk_dom = b / V
+        dk_dV = -b * om / (V * V)
+        dF_dk = -s * 0.5 * rho * b * V * dq_imk - 0.5 * rho * V * V * dq_re
+        dF_dom = -2.0 * om * M + 1j * (B - 0.5 * rho * b * V * q_imk) + dF_dk * dk_dom
+        dF_dV = -s * 0.5 * rho * b * q_imk - rho * V * q_re + dF_dk * dk_dV
+        r1 = F @ xi
+        r2 = np.sum(c * xi) - 1.0
+        res = np.sqrt(np.sum(np.abs(r1) ** 2) + abs(r2) ** 2)
+        scale = np.abs(K).max() * np.sqrt(np.sum(np.abs(xi) ** 2))
+        if res <= tol * scale and it > 0:
+            status = 0
+            break
+        it += 1
+        a_V = dF_dV @ xi
+        a_om = dF_dom @ xi
+        J[:n, :n] = F.real
+        J[:n, n:2 * n] = -F.imag
+        J[n:2 * n, :n] = F.imag
+        J[n:2 * n, n:2 * n] = F.real
+        J[:n, 2 * n] = a_V.real
+        J[n:2 * n, 2 * n] = a_V.imag
+        J[:n, 2 * n + 1] = a_om.real
+        J[n:2 * n, 2 * n + 1] = a_om.imag
+        J[2 * n, :n] = c.real
+        J[2 * n, n:2 * n] = -c.imag
+        J[2 * n + 1, :n] = c.imag
+        J[2 * n + 1, n:2 * n] = c.real
+        J[2 * n:, 2 * n:] = 0.0
+        rhs[:n] = -r1.real
+        rhs[n:2 * n] = -r1.imag
+        rhs[2 * n] = -r2.real
+        rhs[2 * n + 1] = -r2.imag
+        d = np.linalg.solve(J, rhs)
+        xi = xi + d[:n] + 1j * d[n:2 * n]
+        V += d[2 * n]
+        om += d[2 * n + 1]
+    out[0] = V
+    out[1] = om
+    out[2] = b * om / V
+    out[3] = it
+    out[4] = res
+    out[5] = status
+    return xi

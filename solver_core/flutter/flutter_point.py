@@ -1,0 +1,149 @@
+"""Flutter speed search with the p-k method: sweep, track, root-find the damping crossing.
+
+The sweep starts at the lowest speed of the range from the in-vacuo roots, continues every
+root speed by speed (:meth:`PkSolver.roots`), re-pairs roots with their predecessors by
+eigenvector correlation (:func:`match_modes`), and stops at the first speed interval where a
+tracked root's damping g goes from < 0 to >= 0; brentq on g(V) of that root (continued from
+the interval's lower end) then gives the flutter speed. Divergence is reported separately
+(:mod:`.divergence`). The K method lives in :mod:`.kmethod`.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import brentq
+
+from solver_core.errors import InputError
+from solver_core.flutter.divergence import divergence_speeds
+from solver_core.flutter.pk import PkSolver, PkState, as_interpolator, check_flight
+from solver_core.flutter.result import FlutterResult
+from solver_core.flutter.tracking import match_modes
+
+__all__ = ["find_flutter", "default_speed_range", "pk_sweep", "SPEED_RANGE_SPAN", "N_SPEEDS"]
+
+#: Default upper/lower ratio of the searched speed range, and number of sweep speeds.
+SPEED_RANGE_SPAN = 30.0
+N_SPEEDS = 30
+#: Relative tolerance of the flutter speed from brentq.
+SPEED_RTOL = 1e-9
+
+
+def default_speed_range(solver: PkSolver) -> tuple[float, float]:
+    """(lo, hi) m/s: lo puts the lowest in-vacuo mode at the table's highest k
+    (V = b ω_1 / k_max); hi = min(b ω_1 / k_min, SPEED_RANGE_SPAN · lo)."""
+    omega = np.abs(solver.structural_start()[0].imag)
+    omega_1 = float(np.min(omega[omega > 0])) if np.any(omega > 0) else 1.0
+    k_lo, k_hi = solver.slice.k_grid[0], solver.slice.k_grid[-1]
+    lo = solver.semichord * omega_1 / k_hi
+    hi = SPEED_RANGE_SPAN * lo
+    if k_lo > 0:
+        hi = min(hi, solver.semichord * omega_1 / k_lo)
+    return float(lo), float(hi)
+
+
+def _check_range(speed_range) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in speed_range)
+    except (TypeError, ValueError):
+        raise InputError(f"flutter: speed_range = {speed_range!r}: expected (lo, hi) in m/s") from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+        raise InputError(f"flutter: speed_range = ({lo}, {hi}): need 0 < lo < hi, finite (m/s)")
+    return lo, hi
+
+
+def pk_sweep(solver: PkSolver, speeds: np.ndarray, *, stop_at_flutter: bool = False) -> list[PkState]:
+    """Tracked p-k states at increasing ``speeds`` (m/s); root r keeps its identity (MAC).
+    With ``stop_at_flutter`` the sweep ends at the first speed where a root goes unstable."""
+    states = [solver.roots(float(speeds[0]))]
+    for speed in speeds[1:]:
+        prev = states[-1]
+        state = solver.roots(float(speed), previous=prev)
+        order, _ = match_modes(prev.vectors, state.vectors)
+        if np.any(order != np.arange(order.size)):
+            state = state.permuted(order)
+        states.append(state)
+        if stop_at_flutter and np.any(_crossing(prev, state)):
+            break
+    return states
+
+
+def _crossing(a: PkState, b: PkState) -> np.ndarray:
+    ok = (a.status == 0) & (b.status == 0) & np.isfinite(a.damping) & np.isfinite(b.damping)
+    return ok & (a.damping < 0) & (b.damping >= 0)
+
+
+def find_flutter(source, mach: float, density: float, *, method: str = "pk",
+                 structural_damping: float = 0.0, speed_range=None, n_speeds: int = N_SPEEDS,
+                 use_numba: bool = True) -> FlutterResult:
+    """Flutter speed (m/s), frequency (Hz), critical mode and divergence at one Mach and density.
+
+    ``source``: QTable or QTableInterpolator; ``density`` kg/m³ (> 0); ``method`` "pk" or "k";
+    ``structural_damping`` g_s (= 2ζ) on every mode; ``speed_range`` (lo, hi) m/s, default
+    :func:`default_speed_range`. OutOfTableError when Mach is outside the table.
+    """
+    if method == "k":
+        from solver_core.flutter.kmethod import find_flutter_k
+        return find_flutter_k(source, mach, density, structural_damping=structural_damping,
+                              speed_range=speed_range)
+    if method != "pk":
+        raise InputError(f"flutter: method = {method!r}: must be 'pk' or 'k'")
+    mach, density, g_s = check_flight(mach, density, structural_damping)
+    solver = PkSolver(as_interpolator(source), mach, density, structural_damping=g_s,
+                      use_numba=use_numba)
+    lo, hi = default_speed_range(solver) if speed_range is None else _check_range(speed_range)
+    n_speeds = int(n_speeds)
+    if n_speeds < 2:
+        raise InputError(f"flutter: n_speeds = {n_speeds}: must be >= 2")
+    divergence = [v for v in divergence_speeds(solver.K, solver.slice, density) if lo <= v <= hi]
+    base = dict(method="pk", mach=mach, density=density, structural_damping=g_s,
+                speed_range=(lo, hi), divergence_speed=float(divergence[0]) if divergence else None)
+    states = pk_sweep(solver, np.geomspace(lo, hi, n_speeds), stop_at_flutter=True)
+    first = states[0]
+    unstable = np.flatnonzero((first.status == 0) & (first.damping >= 0))
+    if unstable.size:
+        r = int(unstable[0])
+        return FlutterResult(None, None, r, None, converged=False, iterations=0, residual=float("nan"),
+                             message=f"root {r} has damping g = {first.damping[r]:.4g} >= 0 already at "
+                             f"the lowest speed searched ({lo:.6g} m/s): flutter at or below the range",
+                             **base)
+    a, b = (states[-2], states[-1]) if len(states) > 1 else (first, first)
+    crossing = np.flatnonzero(_crossing(a, b))
+    if crossing.size == 0:
+        return FlutterResult(None, None, None, None, converged=True, iterations=len(states),
+                             residual=0.0, message="no flutter in the speed range", **base,
+                             other_modes_max_damping=_max_damping(states, None))
+    best = None
+    for r in crossing:
+        r = int(r)
+        counter = [0]
+
+        def damping_of(speed, r=r):
+            counter[0] += 1
+            g = solver.roots(speed, previous=a, which=[r]).damping[r]
+            if not np.isfinite(g):
+                raise FloatingPointError(f"root {r} lost at {speed:.6g} m/s")
+            return g
+        try:
+            v_f = brentq(damping_of, a.speed, b.speed, rtol=SPEED_RTOL, xtol=1e-12 * b.speed)
+        except (ValueError, FloatingPointError) as exc:
+            return FlutterResult(None, None, r, None, converged=False, iterations=counter[0],
+                                 residual=float("nan"), message=f"flutter root-finding failed: {exc}",
+                                 **base)
+        if best is None or v_f < best[0]:
+            best = (v_f, r, counter[0])
+    v_f, r, iterations = best
+    at_flutter = solver.roots(v_f, previous=a)
+    order, _ = match_modes(a.vectors, at_flutter.vectors)
+    at_flutter = at_flutter.permuted(order)
+    return FlutterResult(
+        float(v_f), float(at_flutter.frequency_hz[r]), r, float(at_flutter.k[r]), converged=True,
+        iterations=iterations, residual=float(abs(at_flutter.damping[r])),
+        message="flutter found (p-k, brentq on the tracked root's damping)", state=at_flutter,
+        other_modes_max_damping=_max_damping(states[:-1] + [at_flutter], r), **base)
+
+
+def _max_damping(states: list[PkState], critical: int | None) -> float | None:
+    g = np.array([s.damping for s in states])
+    if critical is not None:
+        g = np.delete(g, critical, axis=1)
+    g = g[np.isfinite(g)]
+    return float(g.max()) if g.size else None

@@ -1,0 +1,94 @@
+"""The K method (paper eq. 33; docs/FLUTTER.md).
+
+With the modal force f = q Q(k) ξ and harmonic motion e^{iωt}, the equation of motion with
+artificial structural damping g, [−ω² M + (1 + ig) K − q Q(k)] ξ = 0 and q = ρω²b²/(2k²),
+becomes the eigenproblem
+
+    [M + (ρ b² / (2 k²)) Q(k)] ξ = λ K ξ,    λ = (1 + i g) / ω²,
+
+so each eigenvalue at a chosen k gives ω = 1/sqrt(Re λ), g = Im λ / Re λ, V = ω b / k.
+The system flutters where a branch's g rises through the structural damping g_s as V grows.
+Branches are followed in k by eigenvector correlation; the crossing is found by brentq in k.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+from scipy.optimize import brentq
+
+from solver_core.flutter.divergence import divergence_speeds
+from solver_core.flutter.pk import PkSolver, as_interpolator, check_flight
+from solver_core.flutter.result import FlutterResult
+from solver_core.flutter.tracking import match_modes
+
+__all__ = ["k_method_eigen", "find_flutter_k", "N_K"]
+
+#: Number of reduced frequencies of the K-method sweep.
+N_K = 120
+
+
+def k_method_eigen(mach_slice, mass, stiffness, density, semichord, k):
+    """Eigen-solution at one k: (speed (n,) m/s, frequency (n,) Hz, g (n,), λ (n,), ξ (n, n)).
+    Branches with Re λ <= 0 (no real frequency) get NaN speed, frequency and g."""
+    A = mass + (density * semichord**2 / (2.0 * k**2)) * mach_slice.Q(k)
+    lam, vec = scipy.linalg.eig(A, stiffness)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        good = lam.real > 0
+        omega = np.where(good, 1.0 / np.sqrt(np.abs(lam.real)), np.nan)
+        g = np.where(good, lam.imag / lam.real, np.nan)
+    return omega * semichord / k, omega / (2 * np.pi), g, lam, vec / np.linalg.norm(vec, axis=0)
+
+
+def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range=None,
+                   n_k: int = N_K) -> FlutterResult:
+    """Flutter point by the K method: lowest speed where a branch's g reaches g_s from below.
+
+    The k sweep spans the table's k range limited to the speeds of ``speed_range`` (default
+    as for p-k, :func:`default_speed_range`), log-spaced, from high k (low speed) down.
+    """
+    from solver_core.flutter.flutter_point import _check_range, default_speed_range
+
+    mach, density, g_s = check_flight(mach, density, structural_damping)
+    solver = PkSolver(as_interpolator(source), mach, density, structural_damping=g_s)
+    lo, hi = default_speed_range(solver) if speed_range is None else _check_range(speed_range)
+    omega = np.abs(solver.structural_start()[0].imag)
+    b, sl = solver.semichord, solver.slice
+    k_lo, k_hi = float(sl.k_grid[0]), float(sl.k_grid[-1])
+    k_top = min(k_hi, 1.5 * b * omega.max() / lo)
+    k_bottom = max(k_lo, 0.5 * b * omega[omega > 0].min() / hi, 1e-6 * k_top)
+    ks = np.geomspace(k_top, k_bottom, int(n_k))
+    divergence = [v for v in divergence_speeds(solver.K, sl, density) if lo <= v <= hi]
+    base = dict(method="k", mach=mach, density=density, structural_damping=g_s, speed_range=(lo, hi),
+                divergence_speed=float(divergence[0]) if divergence else None)
+    args = (sl, solver.M, solver.K, density, b)
+    prev = k_method_eigen(*args, ks[0])
+    best = None
+    for k in ks[1:]:
+        cur = k_method_eigen(*args, k)
+        order, _ = match_modes(prev[4], cur[4])
+        cur = tuple(a[order] if a.ndim == 1 else a[:, order] for a in cur)
+        for r in range(solver.n):
+            g0, g1, v0, v1 = prev[2][r], cur[2][r], prev[0][r], cur[0][r]
+            if not (np.isfinite(g0) and np.isfinite(g1)) or not (g0 < g_s <= g1) or v1 <= v0:
+                continue
+            ref_vec = prev[4][:, r]
+
+            def excess(kk, ref_vec=ref_vec):
+                sol = k_method_eigen(*args, kk)
+                j = int(np.argmax(np.nan_to_num(np.abs(ref_vec.conj() @ sol[4]) ** 2)))
+                return sol[2][j] - g_s, sol, j
+            k_f = brentq(lambda kk: excess(kk)[0], k, ks[ks > k][-1] if np.any(ks > k) else ks[0],
+                         xtol=1e-14, rtol=1e-12)
+            _, sol, j = excess(k_f)
+            v_f = float(sol[0][j])
+            if lo <= v_f <= hi and (best is None or v_f < best[0]):
+                best = (v_f, float(sol[1][j]), r, k_f, abs(sol[2][j] - g_s))
+        if best is not None:
+            break
+        prev = cur
+    if best is None:
+        return FlutterResult(None, None, None, None, converged=True, iterations=len(ks), residual=0.0,
+                             message="no flutter in the speed range (K method)", **base)
+    v_f, f_f, r, k_f, res = best
+    return FlutterResult(v_f, f_f, r, float(k_f), converged=True, iterations=len(ks), residual=float(res),
+                         message="flutter found (K method, brentq on g(k) of the tracked branch)", **base)

@@ -1,0 +1,170 @@
+"""The p-k method at one speed for one (Mach, density): roots, damping, frequencies.
+
+Flutter equation (Hassig; Rodden & Johnson, MSC Nastran Aeroelastic User's Guide, PK method),
+written for the modal force f = q·Q(M, k)·ξ of docs/NOTATION.md and e^{st}:
+
+    [M s² + (B − (ρ b V / 2)·Q^I(k)/k) s + K(1 + i g_s) − q Q^R(k)] ξ = 0,   q = ½ρV²,
+
+with k = b·Im(s)/V iterated per root to |Δk| < 1e-4 (docs/FLUTTER.md). The p-k damping of
+a root is g = 2 Re(s)/Im(s) (Nastran's convention), its frequency Im(s)/2π.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from solver_core.errors import InputError
+from solver_core.flutter import _kernels
+from solver_core.flutter.pk_reference import pk_newton_reference, pk_roots_reference
+from solver_core.tables.interpolate import QTableInterpolator
+from solver_core.tables.qtable import QTable
+
+__all__ = ["PkState", "PkSolver", "modal_damping_at", "as_interpolator", "check_flight"]
+
+#: Default tolerance on k between p-k iterations, and iteration cap.
+TOL_K = 1e-4
+MAX_ITER = 50
+STATUS_TEXT = {_kernels.OK: "ok", _kernels.NOT_CONVERGED: "k iteration not converged",
+               _kernels.ABOVE_TABLE: "k above the table", _kernels.BELOW_TABLE: "k below the table"}
+
+
+def as_interpolator(source) -> QTableInterpolator:
+    """A :class:`QTableInterpolator` from a table or an interpolator."""
+    if isinstance(source, QTableInterpolator):
+        return source
+    if isinstance(source, QTable):
+        return QTableInterpolator(source)
+    raise InputError(f"flutter: table = {type(source).__name__}: expected a QTable or QTableInterpolator")
+
+
+def check_flight(mach: float, density: float, structural_damping: float = 0.0) -> tuple[float, float, float]:
+    """Validated (mach, density kg/m³, g_s); InputError naming the bad value."""
+    mach, density, g_s = float(mach), float(density), float(structural_damping)
+    if not np.isfinite(mach) or mach < 0:
+        raise InputError(f"flutter: mach = {mach}: must be a finite number >= 0")
+    if not np.isfinite(density) or density <= 0:
+        raise InputError(f"flutter: density = {density}: must be a finite density > 0 (kg/m³)")
+    if not np.isfinite(g_s) or g_s < 0 or g_s >= 1:
+        raise InputError(f"flutter: structural_damping = {g_s}: must be in [0, 1)")
+    return mach, density, g_s
+
+
+@dataclass
+class PkState:
+    """All roots at one speed. s (n,) complex rad/s; k (n,); damping g (n,) (NaN for a
+    non-oscillatory root); frequency_hz (n,); status (n,) codes (see STATUS_TEXT);
+    iterations (n,); vectors (n, n) unit mode shapes, column r for root r."""
+
+    speed: float
+    s: np.ndarray
+    k: np.ndarray
+    damping: np.ndarray
+    frequency_hz: np.ndarray
+    status: np.ndarray
+    iterations: np.ndarray
+    vectors: np.ndarray
+
+    def permuted(self, order: np.ndarray) -> "PkState":
+        """The same roots reordered: root r of the result is root order[r] of self."""
+        return PkState(self.speed, self.s[order], self.k[order], self.damping[order],
+                       self.frequency_hz[order], self.status[order], self.iterations[order],
+                       self.vectors[:, order])
+
+
+def _damping(s: np.ndarray) -> np.ndarray:
+    oscillatory = s.imag > 1e-9 * np.abs(s)
+    g = np.full(s.shape, np.nan)
+    g[oscillatory] = 2.0 * s.real[oscillatory] / s.imag[oscillatory]
+    return g
+
+
+class PkSolver:
+    """p-k roots of one table at one Mach number and density (SI).
+
+    ``use_numba=False`` selects the plain numpy reference (the benchmark baseline).
+    """
+
+    def __init__(self, source, mach: float, density: float, *, structural_damping: float = 0.0,
+                 tol_k: float = TOL_K, max_iter: int = MAX_ITER, use_numba: bool = True):
+        self.interp = as_interpolator(source)
+        self.mach, self.density, self.structural_damping = check_flight(mach, density, structural_damping)
+        self.slice = self.interp.slice(self.mach)
+        self.semichord = self.interp.semichord_ref
+        self.M = np.ascontiguousarray(self.interp.modal_mass, dtype=float)
+        self.B = np.ascontiguousarray(self.interp.modal_damping, dtype=float)
+        self.K = np.ascontiguousarray(self.interp.modal_stiffness, dtype=float)
+        self.M_inv = np.linalg.inv(self.M)
+        self.tol_k, self.max_iter, self.use_numba = float(tol_k), int(max_iter), bool(use_numba)
+        self.n = self.M.shape[0]
+
+    def structural_start(self) -> tuple[np.ndarray, np.ndarray]:
+        """In-vacuo roots s = iω (n,) in increasing ω and their mode vectors (n, n)."""
+        w2, vec = scipy.linalg.eigh(self.K, self.M)
+        omega = np.sqrt(np.clip(w2, 0.0, None))
+        return 1j * omega, vec / np.linalg.norm(vec, axis=0)
+
+    def roots(self, speed: float, previous: PkState | None = None, which=None) -> PkState:
+        """p-k of every root at ``speed`` (m/s).
+
+        From nothing (``previous`` None): the classical eigenvalue iteration from the in-vacuo
+        roots. From a nearby solution: Newton continuation of each root (numba kernel, or its
+        numpy twin when use_numba is False); roots that fail, leave the table or collapse onto
+        another root are redone with the eigenvalue iteration. ``which`` (continuation only)
+        limits the work to those root indices; the others are copied from ``previous``.
+        """
+        speed = float(speed)
+        if not np.isfinite(speed) or speed <= 0:
+            raise InputError(f"flutter: speed = {speed}: must be a finite speed > 0 (m/s)")
+        args = (self.M, self.B, self.K, self.structural_damping)
+        if previous is None:
+            s, k, it, status, vec = pk_roots_reference(
+                *args, self.slice, self.density, self.semichord, speed, self.structural_start()[0],
+                tol_k=self.tol_k, max_iter=self.max_iter)
+            return self._state(speed, s, k, it, status, vec)
+        s0 = np.ascontiguousarray(previous.s, dtype=complex)
+        v0 = np.ascontiguousarray(previous.vectors, dtype=complex)
+        which = np.arange(self.n) if which is None else np.asarray(which, dtype=np.int64)
+        if self.use_numba:
+            s, k = s0.copy(), np.array(previous.k, dtype=float)
+            it, status = np.zeros(self.n, np.int64), np.array(previous.status, dtype=np.int64)
+            vec = v0.copy()
+            _kernels.pk_newton_kernel(*args, self.slice.k_grid, self.slice.coef_real,
+                                      self.slice.coef_imag_over_k, self.density, self.semichord,
+                                      speed, s0, v0, which, self.tol_k, self.max_iter, s, k, it,
+                                      status, vec)
+        else:
+            s, k, it, status, vec = pk_newton_reference(
+                *args, self.slice, self.density, self.semichord, speed, s0, v0,
+                tol_k=self.tol_k, max_iter=self.max_iter, which=which)
+        redo = (set(np.flatnonzero(status != _kernels.OK).tolist()) | _collapsed(s)) & set(which.tolist())
+        if redo:
+            r_s, r_k, r_it, r_status, r_vec = pk_roots_reference(
+                *args, self.slice, self.density, self.semichord, speed, s0,
+                tol_k=self.tol_k, max_iter=self.max_iter, roots=sorted(redo))
+            idx = sorted(redo)
+            s[idx], k[idx], it[idx], status[idx] = r_s[idx], r_k[idx], r_it[idx], r_status[idx]
+            vec[:, idx] = r_vec[:, idx]
+        return self._state(speed, s, k, it, status, vec)
+
+    def _state(self, speed, s, k, it, status, vec) -> PkState:
+        return PkState(speed, s, k, _damping(s), np.abs(s.imag) / (2 * np.pi), status, it, vec)
+
+
+def _collapsed(s: np.ndarray) -> set[int]:
+    """Indices of roots that converged onto the same eigenvalue as an earlier root."""
+    out = set()
+    scale = np.abs(s) + 1e-300
+    for r in range(1, s.size):
+        close = np.abs(s[:r] - s[r]) <= 1e-7 * scale[r]
+        if np.any(close):
+            out.add(r)
+    return out
+
+
+def modal_damping_at(source, mach: float, density: float, speed: float, *,
+                     structural_damping: float = 0.0) -> PkState:
+    """p-k damping g and frequencies (Hz) of every mode at one speed (m/s), roots started
+    from the in-vacuo modes; see :class:`PkState`."""
+    return PkSolver(source, mach, density, structural_damping=structural_damping).roots(speed)

@@ -1,0 +1,125 @@
+"""Plain numpy p-k at one speed: the classical eigenvalue iteration (the benchmark baseline,
+and the path used from nothing) and the readable twin of :func:`._kernels.pk_newton_kernel`.
+
+Flutter equation (docs/FLUTTER.md; Hassig form written for f = qQξ, e^{st}):
+    [M s² + (B − (ρbV/2)·Q^I(k)/k + g_s K/ω) s + K − q Q^R(k)] ξ = 0,   k = b·ω/V, ω = Im s,
+structural damping g_s entering as the equivalent viscous term (exact where g = 0).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from solver_core.flutter._kernels import ABOVE_TABLE, BELOW_TABLE, NOT_CONVERGED, OK
+from solver_core.tables.interpolate import MachSlice
+
+__all__ = ["pk_roots_reference", "pk_newton_reference", "null_vector"]
+
+
+def null_vector(F: np.ndarray) -> np.ndarray:
+    """Right singular vector of the smallest singular value of F (unit norm), (n,) complex."""
+    _, _, vh = np.linalg.svd(F)
+    return vh[-1].conj()
+
+
+def _matrices(M, B, K, g_s, mach_slice, rho, b, V, k, s):
+    q_re, q_imk = mach_slice.parts(max(k, mach_slice.k_grid[0]))
+    damp = B - 0.5 * rho * b * V * q_imk
+    om = abs(s.imag)
+    if g_s > 0 and om > 1e-9 * abs(s):
+        damp = damp + (g_s / om) * K
+    return damp, K - 0.5 * rho * V**2 * q_re
+
+
+def pk_roots_reference(mass, damping, stiffness, structural_damping, mach_slice: MachSlice,
+                       density, semichord, speed, s_start, *, tol_k=1e-4, max_iter=50, roots=None):
+    """Classical p-k of the roots ``roots`` (default all) at ``speed`` (m/s).
+
+    Root r: eigenvalues of the 2n state matrix at k_r, take the one (Im s ≥ 0) nearest the
+    root's current estimate (starting at s_start[r]), k_r = b·Im(s)/V, until |Δk| < tol_k.
+    Returns (s (n,) complex rad/s, k (n,), iterations (n,), status (n,), vectors (n, n));
+    entries of roots not asked for are copied from s_start / NaN.
+    """
+    M, B, K = (np.asarray(a, dtype=float) for a in (mass, damping, stiffness))
+    n = M.shape[0]
+    M_inv = np.linalg.inv(M)
+    k_lo, k_hi = mach_slice.k_grid[0], mach_slice.k_grid[-1]
+    out_s = np.array(s_start, dtype=complex)
+    out_k = np.full(n, np.nan)
+    out_it = np.zeros(n, int)
+    out_status = np.full(n, NOT_CONVERGED, int)
+    out_vec = np.full((n, n), np.nan, complex)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    for r in (range(n) if roots is None else roots):
+        s_cur = complex(s_start[r])
+        k = min(max(semichord * abs(s_cur.imag) / speed, k_lo), k_hi)
+        status = NOT_CONVERGED
+        for it in range(1, max_iter + 1):
+            damp, stiff = _matrices(M, B, K, structural_damping, mach_slice, density, semichord,
+                                    speed, k, s_cur)
+            A[n:, :n] = -M_inv @ stiff
+            A[n:, n:] = -M_inv @ damp
+            lam = np.linalg.eigvals(A)
+            upper = lam[lam.imag >= 0]
+            s_cur = upper[np.argmin(np.abs(upper - s_cur))]
+            k_new = semichord * abs(s_cur.imag) / speed
+            out_it[r] = it
+            if abs(k_new - k) < tol_k:
+                k, status = k_new, OK
+                break
+            if k_new > k_hi and k >= k_hi:
+                status = ABOVE_TABLE
+                break
+            if k_new < k_lo and k <= k_lo:
+                k, status = k_new, BELOW_TABLE
+                break
+            k = min(max(k_new, k_lo), k_hi)
+        if status == OK and k > k_hi * (1 + 1e-12):
+            status = ABOVE_TABLE
+        if status == OK and k < k_lo * (1 - 1e-12):
+            status = BELOW_TABLE
+        out_s[r], out_k[r], out_status[r] = s_cur, k, status
+        out_vec[:, r] = null_vector(M * s_cur**2 + damp * s_cur + stiff)
+    return out_s, out_k, out_it, out_status, out_vec
+
+
+def pk_newton_reference(mass, damping, stiffness, structural_damping, mach_slice: MachSlice,
+                        density, semichord, speed, s_start, vec_start, *, tol_k=1e-4, max_iter=50,
+                        which=None):
+    """Numpy twin of :func:`._kernels.pk_newton_kernel` (same outputs, same iteration);
+    roots outside ``which`` keep their start values with status NOT_CONVERGED."""
+    M, B, K = (np.asarray(a, dtype=float) for a in (mass, damping, stiffness))
+    n = M.shape[0]
+    k_lo, k_hi = mach_slice.k_grid[0], mach_slice.k_grid[-1]
+    out_s, out_k = np.array(s_start, dtype=complex), np.full(n, np.nan)
+    out_it, out_status = np.zeros(n, int), np.full(n, NOT_CONVERGED, int)
+    out_vec = np.array(vec_start, dtype=complex)
+    for r in (range(n) if which is None else which):
+        s = complex(s_start[r])
+        x = np.array(vec_start[:, r], dtype=complex)
+        x /= np.linalg.norm(x)
+        c = x.conj()
+        status, k = NOT_CONVERGED, semichord * abs(s.imag) / speed
+        for it in range(1, max_iter + 1):
+            out_it[r] = it
+            k = semichord * abs(s.imag) / speed
+            if k > k_hi * (1 + 1e-12):
+                status = ABOVE_TABLE
+                break
+            damp, stiff = _matrices(M, B, K, structural_damping, mach_slice, density, semichord,
+                                    speed, k, s)
+            T = M * s**2 + damp * s + stiff
+            bordered = np.block([[T, ((2 * s * M + damp) @ x)[:, None]], [c[None, :], np.zeros((1, 1))]])
+            d = np.linalg.solve(bordered, np.concatenate([-(T @ x), [1.0 - c @ x]]))
+            x, s = x + d[:n], s + d[n]
+            k_new = semichord * abs(s.imag) / speed
+            if abs(d[n]) <= 1e-9 * abs(s) and abs(k_new - k) < tol_k:
+                k, status = k_new, OK
+                break
+        if status == OK and k > k_hi * (1 + 1e-12):
+            status = ABOVE_TABLE
+        if status == OK and k < k_lo * (1 - 1e-12):
+            status = BELOW_TABLE
+        out_s[r], out_k[r], out_status[r] = s, k, status
+        out_vec[:, r] = x / np.linalg.norm(x)
+    return out_s, out_k, out_it, out_status, out_vec

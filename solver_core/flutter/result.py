@@ -1,0 +1,52 @@
+"""The result record of a flutter solution (all SI: m/s, Hz)."""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["FlutterResult"]
+
+
+@dataclass
+class FlutterResult:
+    """Flutter and divergence of one table at one Mach number and density.
+
+    ``flutter_speed`` (m/s true airspeed) is None when no root's damping crosses zero (K
+    method: reaches g_s) inside ``speed_range`` (lo, hi) m/s; ``critical_mode`` is the index of
+    the tracked root (in-vacuo mode order, increasing frequency); ``divergence_speed`` (m/s)
+    is the lowest static divergence speed inside the range, or None. ``converged`` is False
+    when something prevented a trustworthy answer; ``message`` says what. ``warm_start``
+    says whether :func:`update_flutter` answered by Newton from a previous point.
+    ``state`` holds all p-k roots at the flutter point (for warm starts), not serialised.
+    """
+
+    flutter_speed: float | None
+    flutter_frequency: float | None
+    critical_mode: int | None
+    reduced_frequency: float | None
+    divergence_speed: float | None
+    converged: bool
+    iterations: int
+    residual: float
+    speed_range: tuple[float, float]
+    message: str
+    method: str = "pk"
+    mach: float = float("nan")
+    density: float = float("nan")
+    structural_damping: float = 0.0
+    warm_start: bool = False
+    #: largest damping g of the other roots at the swept speeds up to the flutter speed
+    other_modes_max_damping: float | None = None
+    state: Any = field(default=None, repr=False, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields (the CLI contract keys first), without ``state``."""
+        d = asdict(self)
+        d.pop("state")
+        d["speed_range"] = [float(x) for x in self.speed_range]
+        for key, value in d.items():
+            if isinstance(value, (np.floating, np.integer)):
+                d[key] = value.item()
+        return d
