@@ -35,6 +35,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--transfer", choices=("spline", "direct"), default="spline",
                         help="structure→aero transfer: infinite plate spline (eq. 29, "
                              "default) or the plate's shape functions")
+    parser.add_argument("--aero-mesh", type=int, nargs=2, metavar=("NC", "NS"),
+                        help="aerodynamic mesh divisions chordwise and spanwise "
+                             "(default: the wing file's aero_mesh)")
     parser.add_argument("--piston-order", type=int, choices=(1, 3), default=3,
                         help="piston theory: order of the pressure polynomial kept (default 3)")
     parser.add_argument("--van-dyke", action="store_true",
@@ -83,6 +86,10 @@ def run(args) -> int:
     modal = solve_modes(build_plate_model(wing), args.modes)
     options = ({"order": args.piston_order, "van_dyke": args.van_dyke}
                if args.method == "piston" else {})
+    if args.aero_mesh is not None:
+        if min(args.aero_mesh) < 1:
+            raise InputError(f"--aero-mesh = {args.aero_mesh}: both counts must be >= 1")
+        options |= {"n_chord": args.aero_mesh[0], "n_span": args.aero_mesh[1]}
     if not args.quiet:
         print(f"qtable: {wing.name}: {args.modes} modes "
               f"({', '.join(f'{f:.1f}' for f in modal.frequencies_hz)} Hz), "
