@@ -17,14 +17,17 @@ __all__ = ["matched_mach", "lowest_damping"]
 
 
 def lowest_damping(damping: Any) -> tuple[float, int]:
-    """(lowest g, its mode index) of a 1-D array of modal damping values g.
+    """(lowest g, its mode index) of a 1-D array of modal damping values g (positive when
+    damped), over the oscillatory roots: NaN marks a non-oscillatory root and is skipped
+    (a real root going unstable is divergence, reported separately).
 
-    Raises ValueError for an empty or non-finite vector: no damping we can stand behind.
+    Raises ValueError when no root has a finite damping, or a damping is ±inf.
     """
     g = np.asarray(damping, dtype=float).ravel()
-    if g.size == 0 or not np.all(np.isfinite(g)):
-        raise ValueError(f"modal damping {g.tolist()!r} is empty or not finite")
-    mode = int(np.argmin(g))
+    finite = np.isfinite(g)
+    if not finite.any() or np.isinf(g).any():
+        raise ValueError(f"modal damping {g.tolist()!r}: no finite damping of an oscillatory root")
+    mode = int(np.nanargmin(g))
     return float(g[mode]), mode
 
 

@@ -1,0 +1,20 @@
+# Parameters of the flutter monitor (ros2 run flutter_ros monitor --ros-args --params-file
+# share/flutter_ros/config/monitor.yaml). Units in brackets; ranges are checked at start.
+/**/monitor:
+  ros__parameters:
+    table_path: ""                 # Q table (.npz); empty: wait for an announcement on table_topic
+    table_topic: /flutter/table    # latched std_msgs/String JSON from the precompute node
+    mach_topic: /air_data/mach
+    density_topic: /air_data/density     # [kg/m^3]
+    altitude_topic: /air_data/altitude   # [m], geometric, for the standard-atmosphere speed of sound
+    input_qos: sensor_data         # sensor_data (best effort, depth 5) | reliable
+    input_depth: 100               # [messages] queue depth of reliable inputs
+    margin_topic: /flutter/margin
+    frequency_topic: /flutter/frequency  # [Hz]
+    speed_topic: /flutter/speed          # [m/s] true airspeed
+    warn_margin: 0.15              # [1] WARN below this margin (CS 25.629 / MIL-A-8870C: 15 %)
+    min_damping: 0.03              # [1] WARN when the lowest modal damping g is below this
+    stale_timeout: 0.5             # [s] an input older than this is STALE
+    matched_point: true            # matched-point margin at constant altitude
+    flutter_method: pk             # pk | k
+    structural_damping: 0.0        # [1] structural damping g on every mode

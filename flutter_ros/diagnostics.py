@@ -1,0 +1,86 @@
+"""Monitor answers as diagnostic_msgs/DiagnosticStatus key-values, and back.
+
+One status per answer, named :data:`STATUS_NAME`, hardware_id ``flutter_ros``. Keys:
+
+    level                 OK | WARN | ERROR | STALE (also in the status' level byte)
+    sample                number of the complete sample answered (0 before the first)
+    input_mach, input_density (kg/m^3), input_altitude (m)      the values answered
+    input_mach_time, input_density_time, input_altitude_time    their receipt times, s
+    true_airspeed, speed_of_sound, flutter_speed, divergence_speed (m/s),
+    flutter_frequency (Hz), critical_mode, reduced_frequency, margin,
+    margin_is_lower_bound, divergence_margin, matched_mach, matched_margin,
+    lowest_damping, lowest_damping_mode           present only when computed
+    table_*, flutter_method                       identity of the table answering
+
+Floats are written with ``repr`` so a reader gets back the exact double.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+from flutter_ros.monitor_core import INPUTS, LEVEL_NAMES, Answer
+
+__all__ = ["STATUS_NAME", "HARDWARE_ID", "answer_to_status", "status_values", "level_name"]
+
+STATUS_NAME = "flutter_monitor: flutter margin"
+HARDWARE_ID = "flutter_ros"
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def _level_bytes():
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    return {0: DiagnosticStatus.OK, 1: DiagnosticStatus.WARN, 2: DiagnosticStatus.ERROR,
+            3: DiagnosticStatus.STALE}
+
+
+def answer_to_status(answer: Answer, status_cls=None, key_value_cls=None):
+    """A DiagnosticStatus (rclpy message, or ``status_cls`` e.g. a rosbags class) for ``answer``.
+
+    The level is set from the DiagnosticStatus byte constants (a plain int serializes
+    garbage in rclpy, ROS_NOTES.md).
+    """
+    if status_cls is None:
+        from diagnostic_msgs.msg import DiagnosticStatus as status_cls, KeyValue as key_value_cls
+    pairs = [("level", answer.level_name), ("sample", answer.sample)]
+    for name in INPUTS:
+        if name in answer.inputs:
+            value, time = answer.inputs[name]
+            pairs += [(f"input_{name}", float(value)), (f"input_{name}_time", float(time))]
+    pairs += sorted(answer.values.items())
+    pairs += sorted(answer.table.items())
+    values = [key_value_cls(key=k, value=_text(v)) for k, v in pairs]
+    level = _level_bytes()[answer.level]
+    return status_cls(level=level, name=STATUS_NAME, message=answer.message,
+                      hardware_id=HARDWARE_ID, values=values)
+
+
+def status_values(status) -> dict[str, Any]:
+    """Key-values of a monitor status decoded: floats, ints and bools where they parse."""
+    out: dict[str, Any] = {}
+    for kv in status.values:
+        text = kv.value
+        if text in ("true", "false"):
+            out[kv.key] = text == "true"
+            continue
+        try:
+            out[kv.key] = int(text)
+        except ValueError:
+            try:
+                out[kv.key] = float(text)
+            except ValueError:
+                out[kv.key] = text
+    return out
+
+
+def level_name(level_byte) -> str:
+    """"OK", "WARN", "ERROR" or "STALE" of a status level (bytes or int)."""
+    value = level_byte[0] if isinstance(level_byte, (bytes, bytearray)) else int(level_byte)
+    return LEVEL_NAMES[value]

@@ -1,0 +1,210 @@
+"""``monitor`` node: live air data in, flutter margin out (``ros2 run flutter_ros monitor``).
+
+Subscribes ``mach_topic``, ``density_topic`` (kg/m³) and ``altitude_topic`` (m), all
+std_msgs/Float64; pairs them into samples and judges each with
+:class:`flutter_ros.monitor_core.MonitorCore` over the Q table from ``table_path`` or from
+the latest announcement on ``table_topic``; publishes std_msgs/Float64 on
+``margin_topic``, ``frequency_topic`` (Hz), ``speed_topic`` (m/s) — only values it can
+stand behind — and one stamped diagnostic_msgs/DiagnosticArray per answer on
+``/diagnostics``. Pairing, levels and QoS: docs/ROS.md.
+"""
+from __future__ import annotations
+
+import json
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.time import Time
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
+                       qos_profile_sensor_data)
+from diagnostic_msgs.msg import DiagnosticArray
+from std_msgs.msg import Float64, String
+
+from flutter_ros.diagnostics import answer_to_status
+from flutter_ros.monitor_core import ERROR, INPUTS, MonitorCore, MonitorSettings
+from flutter_ros.params import ParamSpec, declare
+
+__all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS"]
+
+PARAMETERS = [
+    ParamSpec("table_path", "", "Q table file (.npz); empty: wait for table_topic"),
+    ParamSpec("table_topic", "/flutter/table", "latched table announcements (std_msgs/String JSON)",
+              read_only=True),
+    ParamSpec("mach_topic", "/air_data/mach", "Mach number input (std_msgs/Float64)", read_only=True),
+    ParamSpec("density_topic", "/air_data/density", "air density input (std_msgs/Float64)",
+              unit="kg/m^3", read_only=True),
+    ParamSpec("altitude_topic", "/air_data/altitude", "geometric altitude input (std_msgs/Float64)",
+              unit="m", read_only=True),
+    ParamSpec("input_qos", "sensor_data", "QoS of the inputs: sensor_data (best effort, depth 5) "
+              "for live telemetry, reliable for replay", choices=("sensor_data", "reliable"),
+              read_only=True),
+    ParamSpec("input_depth", 100, "queue depth of reliable inputs", unit="messages", low=1,
+              high=100000, read_only=True),
+    ParamSpec("margin_topic", "/flutter/margin", "flutter margin V_f/V - 1 output", read_only=True),
+    ParamSpec("frequency_topic", "/flutter/frequency", "flutter frequency output", unit="Hz",
+              read_only=True),
+    ParamSpec("speed_topic", "/flutter/speed", "flutter speed (true airspeed) output", unit="m/s",
+              read_only=True),
+    ParamSpec("warn_margin", 0.15, "WARN below this flutter margin (CS 25.629: 0.15)",
+              unit="1", low=0.0, high=10.0),
+    ParamSpec("min_damping", 0.03, "WARN when the lowest modal damping g is below this "
+              "(MIL-A-8870C: 0.03)", unit="1", low=-1.0, high=1.0),
+    ParamSpec("stale_timeout", 0.5, "an input older than this is STALE", unit="s", low=0.001,
+              high=3600.0),
+    ParamSpec("matched_point", True, "compute the matched-point margin at constant altitude"),
+    ParamSpec("flutter_method", "pk", "flutter solution method", choices=("pk", "k")),
+    ParamSpec("structural_damping", 0.0, "structural damping g added to every mode", unit="1",
+              low=0.0, high=0.5),
+]
+
+#: Latched announcements: a monitor started after the precompute still gets the table.
+TABLE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+_OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+
+
+def input_qos(kind: str, depth: int) -> QoSProfile:
+    """Sensor-data QoS (best effort, depth 5) or reliable with ``depth`` (volatile)."""
+    if kind == "sensor_data":
+        return qos_profile_sensor_data
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+def _default_atmosphere(altitude: float):
+    from solver_core.flutter import standard_atmosphere
+
+    return standard_atmosphere(altitude)
+
+
+class MonitorNode(Node):
+    """The monitor: ROS plumbing around one :class:`MonitorCore`."""
+
+    def __init__(self, **kwargs):
+        super().__init__("monitor", **kwargs)
+        self._p = declare(self, PARAMETERS, on_change=self._on_parameter)
+        self._table_hash = None
+        self._last_level = None
+        self.core = MonitorCore(None, self._settings(self._p), _default_atmosphere,
+                                start_time=self._now())
+        self._pub_margin = self.create_publisher(Float64, self._p["margin_topic"], _OUTPUT_QOS)
+        self._pub_frequency = self.create_publisher(Float64, self._p["frequency_topic"], _OUTPUT_QOS)
+        self._pub_speed = self.create_publisher(Float64, self._p["speed_topic"], _OUTPUT_QOS)
+        self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", _OUTPUT_QOS)
+        if self._p["table_path"]:
+            self._load_table(self._p["table_path"], None, "table_path parameter")
+        self.create_subscription(String, self._p["table_topic"], self._on_announcement, TABLE_QOS)
+        qos = input_qos(self._p["input_qos"], self._p["input_depth"])
+        for name in INPUTS:
+            self.create_subscription(Float64, self._p[f"{name}_topic"],
+                                     lambda msg, n=name: self._on_input(n, msg.data), qos)
+        self._watchdog = self.create_timer(self._p["stale_timeout"] / 2.0, self._on_watchdog)
+
+    # -- helpers ------------------------------------------------------------------------
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    @staticmethod
+    def _settings(p) -> MonitorSettings:
+        return MonitorSettings(warn_margin=p["warn_margin"], min_damping=p["min_damping"],
+                               stale_timeout=p["stale_timeout"], matched_point=p["matched_point"])
+
+    def _load_table(self, path: str, expected_hash, source: str) -> bool:
+        """Load, validate and swap to the table at ``path``; keep the old one on failure."""
+        from flutter_ros.table_solver import TableSolver
+        from solver_core.errors import FlutterCoreError
+
+        try:
+            solver = TableSolver(path, method=self._p["flutter_method"],
+                                 structural_damping=self._p["structural_damping"],
+                                 expected_hash=expected_hash)
+        except (FlutterCoreError, OSError, ValueError) as exc:
+            self.get_logger().error(f"table from {source} rejected, keeping "
+                                    f"{'none' if self._table_hash is None else self._table_hash[:12]}: {exc}")
+            return False
+        self.core.set_solver(solver)
+        self._table_hash = solver.content_hash
+        self._p["table_path"] = str(solver.path)
+        self.get_logger().info(f"table {solver.path} ({solver.identity['table_aero_method']}, "
+                               f"{solver.identity['table_modes']} modes, Mach "
+                               f"{solver.identity['table_mach_range']}, hash "
+                               f"{solver.content_hash[:12]}) from {source}")
+        return True
+
+    # -- callbacks ----------------------------------------------------------------------
+    def _on_parameter(self, name, value) -> None:
+        self._p[name] = list(value) if isinstance(value, (list, tuple)) else value
+        if name in ("warn_margin", "min_damping", "stale_timeout", "matched_point"):
+            self.core.settings = self._settings(self._p)
+        elif name in ("table_path", "flutter_method", "structural_damping") and self._p["table_path"]:
+            self._load_table(self._p["table_path"], None, f"parameter {name}")
+
+    def _on_announcement(self, msg: String) -> None:
+        try:
+            notice = json.loads(msg.data)
+            path, digest = str(notice["path"]), str(notice["content_hash"])
+        except (ValueError, KeyError, TypeError) as exc:
+            self.get_logger().error(f"table announcement {msg.data[:200]!r} rejected: {exc}")
+            return
+        if digest == self._table_hash:
+            return
+        self._load_table(path, digest, "announcement")
+
+    def _on_input(self, name: str, value: float) -> None:
+        answer = self.core.on_input(name, value, self._now())
+        if answer is not None:
+            self._publish(answer)
+
+    def _on_watchdog(self) -> None:
+        answer = self.core.watchdog(self._now())
+        if answer is not None:
+            self._publish(answer)
+
+    def _publish(self, answer) -> None:
+        values = answer.values
+        if "margin" in values:
+            self._pub_margin.publish(Float64(data=float(values["margin"])))
+        if "flutter_speed" in values:
+            self._pub_speed.publish(Float64(data=float(values["flutter_speed"])))
+            self._pub_frequency.publish(Float64(data=float(values["flutter_frequency"])))
+        diag = DiagnosticArray()
+        # Stamped with the receipt time of the input that completed the sample: in a
+        # replay on sim time this is the bag time of that input, so outputs match inputs.
+        diag.header.stamp = Time(nanoseconds=round(answer.time * 1e9)).to_msg()
+        diag.status = [answer_to_status(answer)]
+        self._pub_diag.publish(diag)
+        if answer.level == ERROR and answer.level != self._last_level:
+            self.get_logger().warning(answer.message)
+        self._last_level = answer.level
+
+
+def main(args=None) -> int:
+    """Entry point of ``lib/flutter_ros/monitor``."""
+    from flutter_ros.params import ParameterValueError
+    from rclpy.exceptions import InvalidParameterTypeException, ParameterException
+
+    rclpy.init(args=args if args is not None else sys.argv)
+    node = None
+    try:
+        node = MonitorNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ParameterValueError, InvalidParameterTypeException, ParameterException) as exc:
+        print(f"monitor: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,273 @@
+"""``flutter-replay``: play a recorded flight through a running monitor and record its answers.
+
+    flutter-replay IN_BAG OUT_BAG [--storage mcap|sqlite3] [--overwrite] [--mode lockstep|rate]
+    flutter-replay --check OUT_BAG GOLDEN_BAG [--rtol R] [--atol A] [--stamp-tol S]
+
+Replay reads the air-data topics of IN_BAG (rosbag2, mcap or sqlite3), groups them into
+steps of equal bag time and, for each step, publishes ``/clock`` = the step's bag time,
+then the step's values (density, altitude, Mach) through real rclpy publishers (reliable).
+In lockstep (default) it then waits for the monitor's answer to that step — the
+DiagnosticArray stamped with the step's time, and the margin / speed / frequency messages
+that answer says were published — before the next step; a step that cannot complete a
+sample (a sensor missing) waits at most ``--partial-wait`` s for a STALE answer. Every
+message on the output topics is recorded with the bag time of the step it answers, in a
+fixed topic order, together with the input messages, into OUT_BAG (written to a temp
+directory and renamed). The monitor must run with ``use_sim_time:=true`` and
+``input_qos:=reliable`` (config/monitor_replay.yaml). Exit status: 0 done / no
+difference, 1 a step went unanswered / differences, 2 bad input.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections import defaultdict
+from typing import Optional, Sequence
+
+from flutter_ros.bags import (CLOCK, DIAGNOSTIC_ARRAY, FLOAT64, BagError, BagMessage,
+                              air_data_steps, read_bag, write_bag)
+
+__all__ = ["main", "replay", "OUTPUT_TOPICS", "INPUT_TOPICS", "ReplayError"]
+
+INPUT_TOPICS = {"mach": "/air_data/mach", "density": "/air_data/density",
+                "altitude": "/air_data/altitude"}
+#: Output topics in the order their messages are written for one step.
+OUTPUT_TOPICS = (("/flutter/margin", FLOAT64), ("/flutter/speed", FLOAT64),
+                 ("/flutter/frequency", FLOAT64), ("/diagnostics", DIAGNOSTIC_ARRAY))
+_PUBLISH_ORDER = ("density", "altitude", "mach")
+
+
+class ReplayError(RuntimeError):
+    """The replay could not be carried out as asked (no monitor, unanswered step)."""
+
+
+def _stamp_ns(diag) -> int:
+    return int(diag.header.stamp.sec) * 1_000_000_000 + int(diag.header.stamp.nanosec)
+
+
+class _Player:
+    """rclpy side of the replay: publishers, raw recording subscriptions, lockstep waits."""
+
+    def __init__(self, node, outputs):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+        from std_msgs.msg import Float64
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.serialization import deserialize_message
+
+        self._rclpy, self._Clock, self._Float64 = rclpy, Clock, Float64
+        self._deserialize, self._DiagnosticArray = deserialize_message, DiagnosticArray
+        self.node = node
+        self.executor = SingleThreadedExecutor(context=node.context)
+        self.executor.add_node(node)
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+        self.clock_pub = node.create_publisher(Clock, "/clock", qos)
+        self.input_pubs = {n: node.create_publisher(Float64, t, qos) for n, t in INPUT_TOPICS.items()}
+        self.received: dict[str, list[bytes]] = defaultdict(list)
+        for topic, msgtype in outputs:
+            node.create_subscription(
+                DiagnosticArray if msgtype == DIAGNOSTIC_ARRAY else Float64, topic,
+                lambda raw, t=topic: self.received[t].append(raw), qos, raw=True)
+
+    def spin_for(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while True:
+            left = end - time.monotonic()
+            if left <= 0:
+                break
+            self.executor.spin_once(timeout_sec=min(left, 0.01))
+
+    def wait_for_monitor(self, timeout: float) -> None:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if all(p.get_subscription_count() > 0 for p in self.input_pubs.values()) and \
+                    self.node.count_publishers("/diagnostics") > 0:
+                self.spin_for(0.2)   # let the monitor's reader match ours as well
+                return
+            self.spin_for(0.05)
+        raise ReplayError(f"no monitor subscribed to {', '.join(INPUT_TOPICS.values())} "
+                          f"and publishing /diagnostics within {timeout:g} s")
+
+    def publish_step(self, step, clock: bool, clock_lead: float) -> None:
+        if clock:
+            msg = self._Clock()
+            msg.clock.sec, msg.clock.nanosec = divmod(step.timestamp, 1_000_000_000)
+            self.clock_pub.publish(msg)
+            # Give the clock a head start over the data so the monitor stamps the data
+            # with this step's time (topics are not ordered against each other).
+            self.spin_for(clock_lead)
+        for name in _PUBLISH_ORDER:
+            if name in step.values:
+                self.input_pubs[name].publish(self._Float64(data=float(step.values[name])))
+
+    def answer_for(self, start: dict[str, int], stamp_ns: Optional[int], sample: Optional[int]):
+        """The decoded diagnostics received since ``start`` that answer the step, if any."""
+        for raw in self.received["/diagnostics"][start["/diagnostics"]:]:
+            diag = self._deserialize(raw, self._DiagnosticArray)
+            for status in diag.status:
+                values = {kv.key: kv.value for kv in status.values}
+                if stamp_ns is not None and abs(_stamp_ns(diag) - stamp_ns) <= 1000:
+                    return values
+                if stamp_ns is None and (sample is None or values.get("sample") == str(sample)):
+                    return values
+        return None
+
+    def companions_done(self, start, values) -> bool:
+        need = {"/flutter/margin": "margin" in values,
+                "/flutter/speed": "flutter_speed" in values,
+                "/flutter/frequency": "flutter_speed" in values}
+        return all(len(self.received[t]) > start[t] for t, needed in need.items() if needed)
+
+
+def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
+           mode: str = "lockstep", rate: float = 1.0, clock: bool = True,
+           answer_timeout: float = 10.0, partial_wait: float = 0.3, clock_lead: float = 0.004,
+           discovery_timeout: float = 20.0, log=print) -> dict:
+    """Replay ``in_bag`` through a running monitor; write the outputs to ``out_bag``.
+
+    Returns a summary dict (steps, answered, unanswered partial steps, messages written).
+    Raises :class:`ReplayError` if a complete step goes unanswered in lockstep, and
+    :class:`flutter_ros.bags.BagError` for unreadable or unwritable bags.
+    """
+    import rclpy
+    from rclpy.node import Node
+
+    inputs = read_bag(in_bag)
+    steps = air_data_steps(inputs, INPUT_TOPICS)
+    if not steps:
+        raise BagError(f"bag {in_bag}: none of {', '.join(INPUT_TOPICS.values())} in it")
+    context = rclpy.context.Context()
+    rclpy.init(args=[], context=context)
+    node = Node("flutter_replay", context=context)
+    player = None
+    try:
+        player = _Player(node, OUTPUT_TOPICS)
+        player.wait_for_monitor(discovery_timeout)
+        written: list[BagMessage] = [m for m in inputs if m.topic in INPUT_TOPICS.values()]
+        answered = partial_silent = 0
+        base_sample = None
+        complete_seen = 0
+        t_wall0 = time.monotonic()
+        recorded = {t: 0 for t, _ in OUTPUT_TOPICS}
+
+        def flush(timestamp):
+            for topic, msgtype in OUTPUT_TOPICS:
+                for raw in player.received[topic][recorded[topic]:]:
+                    written.append(BagMessage(topic, msgtype, timestamp, bytes(raw)))
+                recorded[topic] = len(player.received[topic])
+
+        for i, step in enumerate(steps):
+            start = {t: len(player.received[t]) for t, _ in OUTPUT_TOPICS}
+            if mode == "rate" and i > 0:
+                due = t_wall0 + (step.timestamp - steps[0].timestamp) * 1e-9 / rate
+                player.spin_for(max(0.0, due - time.monotonic()))
+            player.publish_step(step, clock, clock_lead)
+            complete = set(step.values) == set(INPUT_TOPICS)
+            if mode == "lockstep":
+                complete_seen += complete
+                expected = None if base_sample is None else base_sample + complete_seen
+                wait = answer_timeout if complete else partial_wait
+                end = time.monotonic() + wait
+                values = None
+                while time.monotonic() < end:
+                    values = player.answer_for(start, step.timestamp if clock else None,
+                                               expected if complete else None)
+                    if values is not None and player.companions_done(start, values):
+                        break
+                    player.spin_for(0.002)
+                if values is None and complete:
+                    raise ReplayError(f"step {i} (t = {step.timestamp * 1e-9:.3f} s, "
+                                      f"{step.values}) unanswered after {wait:g} s")
+                if values is None:
+                    partial_silent += 1
+                else:
+                    answered += 1
+                    if complete and base_sample is None and values.get("sample", "").isdigit():
+                        base_sample = int(values["sample"]) - complete_seen
+            else:
+                player.spin_for(0.0)
+            flush(step.timestamp)
+        if mode == "rate":
+            player.spin_for(0.5)     # answers still in flight
+            flush(steps[-1].timestamp)
+        if clock:
+            written += [_clock_message(s.timestamp) for s in steps]
+        write_bag(out_bag, written, storage=storage, overwrite=overwrite)
+        summary = {"steps": len(steps), "answered": answered, "silent_partial_steps": partial_silent,
+                   "messages": len(written)}
+        log(f"flutter-replay: {in_bag} -> {out_bag}: {summary}")
+        return summary
+    finally:
+        if player is not None:
+            player.executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def _clock_message(timestamp: int) -> BagMessage:
+    from flutter_ros.bags import encode, typestore
+
+    types = typestore().types
+    Time = types["builtin_interfaces/msg/Time"]
+    sec, nsec = divmod(timestamp, 1_000_000_000)
+    return BagMessage("/clock", CLOCK, timestamp, encode(types[CLOCK](clock=Time(sec=sec, nanosec=nsec)), CLOCK))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="flutter-replay", description=__doc__.split("\n\n")[2],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("bags", nargs=2, metavar="BAG", help="IN_BAG OUT_BAG (or OUT_BAG GOLDEN_BAG with --check)")
+    p.add_argument("--check", action="store_true", help="compare OUT_BAG with GOLDEN_BAG instead of replaying")
+    p.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of --check (default 1e-6)")
+    p.add_argument("--atol", type=float, default=1e-9, help="absolute tolerance of --check (default 1e-9)")
+    p.add_argument("--stamp-tol", type=float, default=1e-6, help="stamp tolerance of --check, s")
+    p.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap", help="OUT_BAG storage")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing OUT_BAG (atomically)")
+    p.add_argument("--mode", choices=("lockstep", "rate"), default="lockstep",
+                   help="lockstep (default: wait for each answer) or rate (free-running, not deterministic)")
+    p.add_argument("--rate", type=float, default=1.0, help="real-time factor of --mode rate")
+    p.add_argument("--no-clock", dest="clock", action="store_false",
+                   help="do not publish /clock (monitor on wall time; answers matched by sample)")
+    p.add_argument("--answer-timeout", type=float, default=10.0, help="s to wait for a complete step's answer")
+    p.add_argument("--partial-wait", type=float, default=0.3, help="s to wait after a step with a sensor missing")
+    p.add_argument("--discovery-timeout", type=float, default=20.0, help="s to wait for the monitor")
+    return p
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.check:
+            from flutter_ros.bag_check import Tolerances, compare_bags
+
+            for name, value in (("--rtol", args.rtol), ("--atol", args.atol), ("--stamp-tol", args.stamp_tol)):
+                if not value >= 0:
+                    raise BagError(f"{name} = {value}: must be >= 0")
+            diffs = compare_bags(*args.bags, Tolerances(args.rtol, args.atol, args.stamp_tol))
+            for line in diffs:
+                print(line)
+            print(f"flutter-replay --check: {len(diffs)} difference(s) between {args.bags[0]} and "
+                  f"golden {args.bags[1]} (rtol {args.rtol:g}, atol {args.atol:g})")
+            return 1 if diffs else 0
+        if not args.rate > 0:
+            raise BagError(f"--rate = {args.rate}: must be > 0")
+        replay(args.bags[0], args.bags[1], storage=args.storage, overwrite=args.overwrite,
+               mode=args.mode, rate=args.rate, clock=args.clock, answer_timeout=args.answer_timeout,
+               partial_wait=args.partial_wait, discovery_timeout=args.discovery_timeout)
+        return 0
+    except BagError as exc:
+        print(f"flutter-replay: error: {exc}", file=sys.stderr)
+        return 2
+    except ReplayError as exc:
+        print(f"flutter-replay: failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""The monitor's solver over a Q table file: a thin adapter onto solver_core.
+
+:class:`TableSolver` loads and validates a table (:func:`solver_core.tables.load_table`
+checks version, content hash, shapes and finiteness), and answers
+:class:`flutter_ros.monitor_core.FlutterSolver` calls with
+:func:`solver_core.flutter.find_flutter` (from nothing), :func:`update_flutter` (warm
+start from the previous answer) and :func:`modal_damping_at`. No numerics here.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+__all__ = ["TableSolver", "file_sha256"]
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    """sha256 hex digest of a file's bytes."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+class TableSolver:
+    """Flutter answers at (Mach, density) from the Q table at ``path``.
+
+    ``method`` is the flutter method of :func:`solver_core.flutter.find_flutter` ("pk" or
+    "k"), ``structural_damping`` the structural damping g, ``speed_range`` the searched
+    true-airspeed range (m/s) or None for the solver's default. ``expected_hash``, when
+    given, must equal the table's content hash (the one announced on /flutter/table).
+    Raises :class:`solver_core.tables.TableError` for a bad file or hash mismatch.
+    """
+
+    def __init__(self, path: str | os.PathLike, *, method: str = "pk",
+                 structural_damping: float = 0.0,
+                 speed_range: Optional[tuple[float, float]] = None,
+                 expected_hash: Optional[str] = None):
+        from solver_core.tables import QTableInterpolator, TableError, load_table
+
+        self.path = Path(path).resolve()
+        self.table = load_table(self.path)
+        if expected_hash and self.table.content_hash != expected_hash:
+            raise TableError(f"Q table file {self.path}: content hash "
+                             f"{self.table.content_hash[:16]}... differs from the announced "
+                             f"{expected_hash[:16]}...")
+        self.interpolator = QTableInterpolator(self.table)
+        self.method = method
+        self.structural_damping = float(structural_damping)
+        self.speed_range = speed_range
+        lo, hi = self.interpolator.mach_range
+        self.mach_range = (float(lo), float(hi))
+        self.content_hash = self.table.content_hash
+        self.identity = {
+            "table_path": str(self.path),
+            "table_hash": self.content_hash,
+            "table_aero_method": self.table.method,
+            "table_thickness": str(self.table.thickness).lower(),
+            "table_modes": str(self.table.n_modes),
+            "table_mach_range": f"{lo:g}..{hi:g}",
+            "table_description": self.table.description,
+            "flutter_method": method,
+        }
+
+    def flutter(self, mach: float, density: float, previous: Any = None) -> Any:
+        """:class:`solver_core.flutter.FlutterResult` at (mach, density kg/m³)."""
+        from solver_core.flutter import find_flutter, update_flutter
+
+        if previous is not None and previous.flutter_speed is not None:
+            return update_flutter(self.interpolator, mach, density, previous=previous)
+        return find_flutter(self.interpolator, mach, density, method=self.method,
+                            structural_damping=self.structural_damping,
+                            speed_range=self.speed_range)
+
+    def modal_damping(self, mach: float, density: float, speed: float) -> Any:
+        """Damping of every mode at true airspeed ``speed`` (m/s), shape (n_modes,),
+        positive when damped (NaN for a non-oscillatory root).
+
+        solver_core's p-k reports g = 2 Re(s)/Im(s), negative when damped (the V-g
+        convention, flutter where it crosses zero from below); the monitor's threshold
+        (MIL-A-8870C, g >= 0.03) is on the damping itself, so the sign is turned here.
+        """
+        from solver_core.flutter import modal_damping_at
+
+        state = modal_damping_at(self.interpolator, mach, density, speed,
+                                 structural_damping=self.structural_damping)
+        return -np.asarray(state.damping, dtype=float)
