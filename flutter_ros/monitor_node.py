@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -105,6 +106,10 @@ class MonitorNode(Node):
             self.create_subscription(Float64, self._p[f"{name}_topic"],
                                      lambda msg, n=name: self._on_input(n, msg.data), qos)
         self._watchdog = self.create_timer(self._p["stale_timeout"] / 2.0, self._on_watchdog)
+        import flutter_ros
+        self.get_logger().info(f"monitoring {', '.join(self._p[n + '_topic'] for n in INPUTS)} "
+                               f"({self._p['input_qos']}); flutter_ros from "
+                               f"{Path(flutter_ros.__file__).parent}")
 
     # -- helpers ------------------------------------------------------------------------
     def _now(self) -> float:

@@ -1,0 +1,91 @@
+"""colcon build into a temp dir, then start the monitor the way ``ros2 run`` does.
+
+``ros2 run flutter_ros monitor`` finds the package through the ament index on
+AMENT_PREFIX_PATH (share/ament_index/resource_index/packages/flutter_ros) and runs
+<prefix>/lib/flutter_ros/monitor. There is no ros2 CLI on these machines
+(ROS_NOTES.md), so the test does those two steps itself, after sourcing the install
+tree's setup.bash, and checks that a params file changes what the node does.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+
+@pytest.fixture(scope="module")
+def install_tree(tmp_path_factory):
+    base = tmp_path_factory.mktemp("colcon")
+    colcon = Path(sys.executable).parent / "colcon"
+    result = subprocess.run(
+        [str(colcon), "--log-base", str(base / "log"), "build", "--base-paths", str(REPO),
+         "--build-base", str(base / "build"), "--install-base", str(base / "install")],
+        cwd=base, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "1 package finished" in result.stdout, result.stdout
+    # Source the install tree the way a user does and keep the resulting environment.
+    dump = subprocess.run(["bash", "-c", f"source {base / 'install' / 'setup.bash'} && env -0"],
+                          capture_output=True, timeout=60, check=True).stdout
+    env = dict(item.split("=", 1) for item in dump.decode().split("\0") if "=" in item)
+    return base / "install", env
+
+
+def resolve_executable(env, package, executable):
+    """What `ros2 run PACKAGE EXECUTABLE` runs, resolved through the ament index."""
+    code = ("from ament_index_python.packages import get_package_prefix; "
+            f"print(get_package_prefix({package!r}))")
+    prefix = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                            text=True, timeout=60, check=True).stdout.strip()
+    path = Path(prefix) / "lib" / package / executable
+    return Path(prefix), path
+
+
+def test_install_tree_layout(install_tree):
+    install, env = install_tree
+    prefix, monitor = resolve_executable(env, "flutter_ros", "monitor")
+    assert prefix == install / "flutter_ros"
+    assert (prefix / "share/ament_index/resource_index/packages/flutter_ros").is_file()
+    for exe in ("monitor", "precompute", "flutter-replay"):
+        assert os.access(prefix / "lib/flutter_ros" / exe, os.X_OK), exe
+    assert (prefix / "share/flutter_ros/config/monitor.yaml").is_file()
+    assert (prefix / "share/flutter_ros/package.xml").is_file()
+
+
+def test_ros2_run_style_start_and_params_file(install_tree, ros_node_factory, probe, tmp_path):
+    install, env = install_tree
+    prefix, monitor = resolve_executable(env, "flutter_ros", "monitor")
+    override = tmp_path / "override.yaml"
+    # The params file moves the inputs to other topics and makes them reliable: the
+    # monitor must now answer samples sent there (and only there).
+    override.write_text("/**/monitor:\n  ros__parameters:\n"
+                        "    mach_topic: /test_flight/mach\n"
+                        "    density_topic: /test_flight/density\n"
+                        "    altitude_topic: /test_flight/altitude\n"
+                        "    input_qos: reliable\n    stale_timeout: 30.0\n")
+    proc = ros_node_factory("monitor", params_files=[prefix / "share/flutter_ros/config/monitor.yaml",
+                                                     override],
+                            executable=str(monitor), env=env)
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64
+
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    pubs = {n: probe.node.create_publisher(Float64, f"/test_flight/{n}", qos)
+            for n in ("density", "altitude", "mach")}
+    assert probe.wait_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 30.0), \
+        ros_node_factory.logs()
+    assert probe.pubs["mach"].get_subscription_count() == 0   # default topic not used any more
+    probe.spin(0.3)
+    for name, value in (("density", 0.3), ("altitude", 9000.0), ("mach", 2.0)):
+        pubs[name].publish(Float64(data=value))
+    assert probe.wait_until(lambda: probe.statuses(), 10.0), ros_node_factory.logs()
+    level, values, message = probe.statuses()[0]
+    assert values["input_mach"] == 2.0 and values["input_altitude"] == 9000.0
+    assert proc.poll() is None
+    # it is the install tree's code that runs, not the source tree's
+    assert str(prefix / "lib") in ros_node_factory.logs()
