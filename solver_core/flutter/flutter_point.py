@@ -142,8 +142,17 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
 
 
 def _max_damping(states: list[PkState], critical: int | None) -> float | None:
-    g = np.array([s.damping for s in states])
+    """Largest damping of the non-critical roots at their humps (interior local maxima of
+    g(V) over the swept speeds) and at the last speed; None when there is none. The
+    low-speed end is left out: there every g tends to −g_s as V → 0, which is no hump."""
+    g = np.array([s.damping for s in states])            # (n_speeds, n)
     if critical is not None:
         g = np.delete(g, critical, axis=1)
-    g = g[np.isfinite(g)]
-    return float(g.max()) if g.size else None
+    candidates = [g[-1]]
+    if g.shape[0] >= 3:
+        inner = g[1:-1]
+        hump = (inner > g[:-2]) & (inner >= g[2:])
+        candidates.append(np.where(hump, inner, np.nan))
+    values = np.concatenate([np.ravel(c) for c in candidates])
+    values = values[np.isfinite(values)]
+    return float(values.max()) if values.size else None

@@ -37,7 +37,7 @@ class FlutterResult:
     density: float = float("nan")
     structural_damping: float = 0.0
     warm_start: bool = False
-    #: largest damping g of the other roots at the swept speeds up to the flutter speed
+    #: largest damping of the other roots at their humps below V_f and at V_f (None: none)
     other_modes_max_damping: float | None = None
     state: Any = field(default=None, repr=False, compare=False)
 
