@@ -57,7 +57,7 @@ CASES = [
     ("units.density", "kg/l", "units.density = 'kg/l': unknown unit"),
     ("units.mass", "kg", "units.mass: unknown field"),
     ("planform", ..., "planform: required field is missing"),
-    ("planform", [1, 2], "planform = a list: must be a mapping of fields"),
+    ("planform", [1, 2], "planform = [1, 2]: must be a mapping of fields"),
     ("planform.root_chord", 0, "planform.root_chord = 0: must be > 0"),
     ("planform.root_chord", -2.0, "planform.root_chord = -2: must be > 0"),
     ("planform.root_chord", "abc", "planform.root_chord = 'abc': must be a number"),
@@ -128,7 +128,10 @@ THICKNESS_CASES = [
      "thickness.leading_edge_bevel_width = -0.1: must be >= 0"),
     ({"kind": "plate", "max_thickness": 0.04, "leading_edge_bevel_width": 1.5,
       "trailing_edge_bevel_width": 1.0, "bevel_width_measured": "streamwise"},
-     "thickness.trailing_edge_bevel_width = 1: the two bevel widths (streamwise) together"),
+     "thickness.trailing_edge_bevel_width = 1: the two bevels (streamwise, at the root) together"),
+    ({"kind": "plate", "max_thickness": 0.04, "leading_edge_bevel": 0.6,
+      "trailing_edge_bevel_width": 1.0, "bevel_width_measured": "streamwise"},
+     "thickness.trailing_edge_bevel_width = 1: the two bevels (streamwise, at the root) together"),
     ({"kind": "biconvex"}, "thickness.thickness_ratio: give exactly one of thickness_ratio"),
     ({"kind": "biconvex", "thickness_ratio": 0.03, "max_thickness": 0.06},
      "thickness.thickness_ratio = 0.03: give exactly one of thickness_ratio"),
@@ -244,7 +247,7 @@ def test_file_field_error_names_the_file(tmp_path):
 
 def test_recursive_alias_does_not_hang(tmp_path):
     path = write(tmp_path, "name: &a [*a]\n")
-    with pytest.raises(WingError, match=re.escape(f"{path}: name = a list: must be a non-empty string")):
+    with pytest.raises(WingError, match=re.escape(f"{path}: name = a list of 1 item: must be a non-empty string")):
         load_wing(path)
 
 

@@ -3,6 +3,8 @@
     wing = load_wing("config/wings/ha145_aluminium.yaml")   # SI inside
     x, y = planform_grid(wing.planform, 16, 24, chord_breaks=wing.chord_breaks)
     t = wing.thickness_at(x, y)
+    # grid lines on bevel ends that are not at a constant chord fraction (absolute widths):
+    x, y = planform_grid(wing.planform, 16, 24, chord_breaks=wing.chord_breaks_at)
 """
 from solver_core.wing.definition import (AeroMeshDensity, Material, StructuralMeshDensity,
                                          WingDefinition)

@@ -162,6 +162,16 @@ class WingDefinition:
         """
         return self.thickness.chord_breaks(self.planform.root_chord)
 
+    def chord_breaks_at(self, y) -> np.ndarray:
+        """Chord fractions of the thickness kinks at span stations y (m): (n, n_breaks).
+
+        Column k is the kink that is ``chord_breaks[k]`` at the root; NaN where it does
+        not exist (see :meth:`ThicknessDistribution.kink_fractions`). Pass this method
+        as ``chord_breaks`` to :func:`solver_core.wing.planform_grid` to have grid lines
+        follow kinks that are not at constant chord fractions (absolute bevel widths).
+        """
+        return self.thickness.kink_fractions(self.planform.chord(y), self.planform.root_chord)
+
     # --- identity --------------------------------------------------------------------------
     def canonical_content(self) -> dict:
         """The SI content that defines the results (everything but name and source path)."""

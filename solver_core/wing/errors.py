@@ -41,7 +41,10 @@ def format_value(value: Any) -> str:
     if isinstance(value, dict):
         return "a mapping"
     if isinstance(value, (list, tuple)):
-        return "a list"
+        if len(value) <= 6 and all(isinstance(v, (int, float, str)) for v in value):
+            return repr(value) if isinstance(value, tuple) else \
+                "[" + ", ".join(format_value(v) for v in value) + "]"
+        return f"a list of {len(value)} item{'s' if len(value) != 1 else ''}"
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 

@@ -196,9 +196,13 @@ def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDist
         if params["leading_edge_bevel"] + params["trailing_edge_bevel"] > 1.0:
             sec.fail("trailing_edge_bevel", "leading_edge_bevel + trailing_edge_bevel must "
                                             "be <= 1")
-        if params["leading_edge_bevel_width"] + params["trailing_edge_bevel_width"] > root:
-            sec.fail("trailing_edge_bevel_width", "the two bevel widths (streamwise) together "
-                                                  "must not exceed planform.root_chord")
+        at_root = sum(params[f"{edge}_bevel"] * root + params[f"{edge}_bevel_width"]
+                      for edge in ("leading_edge", "trailing_edge"))
+        if at_root > root * (1.0 + 1e-12):
+            last = ("trailing_edge_bevel_width" if sec.has("trailing_edge_bevel_width")
+                    else "leading_edge_bevel_width")
+            sec.fail(last, "the two bevels (streamwise, at the root) together must not "
+                           "exceed planform.root_chord")
         return ThicknessDistribution("plate", t_max * length, params)
     if sec.has("thickness_ratio") == sec.has("max_thickness"):
         sec.fail("thickness_ratio", "give exactly one of thickness_ratio (t/c) and "

@@ -148,6 +148,42 @@ class ThicknessDistribution:
         zero = c <= 0.0
         return np.where(zero, 0.0, t), np.where(zero, 0.0, slope)
 
+    def kink_fractions(self, chord, root_chord: float) -> np.ndarray:
+        """Chord fraction of each root kink on chords ``chord`` (m): shape (n, n_breaks).
+
+        Column k follows the kink that is ``chord_breaks(root_chord)[k]`` at the root.
+        Fraction-given kinks are the same on every chord. An absolute bevel width ends at
+        (width + fraction·c)/c, which changes with the local chord; where that kink does
+        not exist on a chord (chord 0, a bevel longer than the chord, or the two bevels
+        overlapping so that they meet in a ridge) the entry is NaN — except the column
+        of a root ridge (bevels meeting exactly at the root), which follows the ridge.
+        """
+        c = np.atleast_1d(np.asarray(chord, dtype=float))
+        root = self.chord_breaks(root_chord)
+        p = self.parameters
+        out = np.broadcast_to(np.asarray(root, dtype=float), (c.size, len(root))).copy()
+        if self.kind != "plate" or not root or (
+                p["leading_edge_bevel_width"] == 0.0 and p["trailing_edge_bevel_width"] == 0.0):
+            return out
+        safe_c = np.where(c > 0.0, c, 1.0)
+        b_le = p["leading_edge_bevel"] * c + p["leading_edge_bevel_width"]
+        b_te = p["trailing_edge_bevel"] * c + p["trailing_edge_bevel_width"]
+        le, te = b_le / safe_c, 1.0 - b_te / safe_c
+        separate = (c > 0.0) & (b_le + b_te <= c)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ridge = np.where(c > 0.0, b_le / (b_le + b_te), np.nan)
+        le_root = p["leading_edge_bevel"] + p["leading_edge_bevel_width"] / root_chord
+        te_root = 1.0 - p["trailing_edge_bevel"] - p["trailing_edge_bevel_width"] / root_chord
+        tracks = []
+        if 0.0 < le_root < 1.0 and 0.0 < te_root < 1.0 and round(le_root, 12) == round(te_root, 12):
+            tracks.append(np.where(separate, le, ridge))      # bevels meet at the root
+        else:
+            if 0.0 < le_root < 1.0:
+                tracks.append(np.where(separate & (le < 1.0), le, np.nan))
+            if 0.0 < te_root < 1.0:
+                tracks.append(np.where(separate & (te > 0.0), te, np.nan))
+        return np.column_stack(tracks) if tracks else out
+
     def chord_breaks(self, chord: float) -> tuple[float, ...]:
         """Chord fractions of the kinks of t on a chord of ``chord`` m (sorted, in (0, 1))."""
         p = self.parameters
