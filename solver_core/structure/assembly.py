@@ -1,9 +1,10 @@
 """Sparse stiffness and mass matrices of a :class:`PlateModel` with pyfe3d elements.
 
 Quadrilaterals are pyfe3d ``Quad4`` (Nastran-CQUAD4-like first-order shear
-deformation plate, 6 DOF per node, Hughes et al. mixed integration, physics-based
-Allman/Hughes-Brezzi drilling stiffness, so the drilling rotation has no spurious
-zero-energy mode); triangles are ``Tria3DSG`` (discrete shear gap, the triangle
+deformation plate, 6 DOF per node, physics-based Allman/Hughes-Brezzi drilling
+stiffness, so the drilling rotation has no spurious zero-energy mode) for membrane,
+bending and drilling, with the transverse shear by MITC4 assumed strains
+(:mod:`.mitc4_shear`, which says why) unless ``quad_shear="pyfe3d"``; triangles are ``Tria3DSG`` (discrete shear gap, the triangle
 pyfe3d recommends). Each element gets a ShellProp built by
 :func:`solver_core.structure.section.shell_property` from its own corner thicknesses.
 Concentrated masses are added to the mass matrix as (6, 6) node blocks.
@@ -14,10 +15,11 @@ import numpy as np
 from scipy.sparse import coo_matrix, csc_matrix
 
 from solver_core.structure.errors import StructureInputError
+from solver_core.structure.mitc4_shear import shear_stiffness
 from solver_core.structure.plate_model import DOF_PER_NODE, PlateModel
 from solver_core.structure.section import shell_property, thickness_moments
 
-__all__ = ["assemble"]
+__all__ = ["assemble", "QUAD_SHEAR_MODELS"]
 
 
 def _element_label(model: PlateModel, e: int) -> str:
@@ -25,10 +27,32 @@ def _element_label(model: PlateModel, e: int) -> str:
     return f"{kind} {int(model.element_ids[e])}"
 
 
-def assemble(model: PlateModel) -> tuple[csc_matrix, csc_matrix]:
+def _rotation(elem) -> np.ndarray:
+    """(3, 3) element-to-global rotation, columns = element axes."""
+    return np.array([[elem.r11, elem.r12, elem.r13],
+                     [elem.r21, elem.r22, elem.r23],
+                     [elem.r31, elem.r32, elem.r33]])
+
+
+def _mitc4_global(elem, local_xy: np.ndarray, shear_rigidity: float) -> np.ndarray:
+    """(24, 24) global-axes MITC4 shear stiffness of one quadrilateral."""
+    k_local = np.zeros((24, 24))
+    transverse = np.ravel([[6 * i + 2, 6 * i + 3, 6 * i + 4] for i in range(4)])
+    k_local[np.ix_(transverse, transverse)] = shear_stiffness(local_xy, shear_rigidity)
+    rotation = np.kron(np.eye(8), _rotation(elem))
+    return rotation @ k_local @ rotation.T
+
+
+QUAD_SHEAR_MODELS = ("mitc4", "pyfe3d")
+
+
+def assemble(model: PlateModel, *, quad_shear: str = "mitc4") -> tuple[csc_matrix, csc_matrix]:
     """Global stiffness K (N/m, N, N·m blocks) and mass M (kg, kg·m, kg·m²), both
     (6·n_nodes, 6·n_nodes) sparse symmetric, unconstrained; DOF order node-major
-    (u, v, w, r_x, r_y, r_z)."""
+    (u, v, w, r_x, r_y, r_z). ``quad_shear``: "mitc4" (default) or "pyfe3d" (Quad4's
+    own one-point shear, kept for comparison)."""
+    if quad_shear not in QUAD_SHEAR_MODELS:
+        raise StructureInputError(f"quad_shear = {quad_shear!r}: must be one of {QUAD_SHEAR_MODELS}")
     from pyfe3d import INT, Quad4, Quad4Data, Quad4Probe, Tria3DSG, Tria3DSGData, Tria3DSGProbe
 
     n_dof = DOF_PER_NODE * model.n_nodes
@@ -46,7 +70,7 @@ def assemble(model: PlateModel) -> tuple[csc_matrix, csc_matrix]:
     mass_type = 0 if model.consistent_mass else 1
 
     k_at = m_at = 0
-    mean_thickness = np.zeros(len(triangles))
+    extra_rows, extra_cols, extra_vals = [], [], []
     for e, nodes in enumerate(model.elements):
         if triangles[e]:
             elem, data, n_corner = Tria3DSG(tria_probe), tria_data, 3
@@ -67,17 +91,30 @@ def assemble(model: PlateModel) -> tuple[csc_matrix, csc_matrix]:
             raise StructureInputError(f"{_element_label(model, e)}: area = {elem.area!r} m^2: degenerate element")
         local_xy = np.asarray(elem.probe.xe).reshape(-1, 3)[:n_corner, :2]
         mean_t, mean_t3 = thickness_moments(local_xy, model.corner_thickness[e, :n_corner])
-        mean_thickness[e] = mean_t
+        if model.bending_thickness == "mean":
+            mean_t3 = mean_t**3
         prop = shell_property(
             mean_t, mean_t3, float(model.youngs_modulus[e]), float(model.poisson_ratio[e]),
             float(model.density[e]), bending_factor=float(model.bending_factor[e]),
             nonstructural_mass=float(model.nonstructural_mass[e]),
             element=_element_label(model, e))
+        if n_corner == 4 and quad_shear == "mitc4":
+            shear_rigidity = prop.A55
+            prop.A44 = prop.A45 = prop.A55 = 0.0
+            dof = np.ravel([[DOF_PER_NODE * i + d for d in range(DOF_PER_NODE)] for i in corner])
+            block = _mitc4_global(elem, local_xy, shear_rigidity)
+            extra_rows.append(np.repeat(dof, 24))
+            extra_cols.append(np.tile(dof, 24))
+            extra_vals.append(block.ravel())
         elem.update_KC0(k_rows, k_cols, k_vals, prop)
         elem.update_M(m_rows, m_cols, m_vals, prop, mass_type)
         k_at += data.KC0_SPARSE_SIZE
         m_at += data.M_SPARSE_SIZE
 
+    if extra_vals:
+        k_rows = np.concatenate([k_rows] + extra_rows)
+        k_cols = np.concatenate([k_cols] + extra_cols)
+        k_vals = np.concatenate([k_vals] + extra_vals)
     stiffness = coo_matrix((k_vals, (k_rows, k_cols)), shape=(n_dof, n_dof)).tocsc()
     mass = coo_matrix((m_vals, (m_rows, m_cols)), shape=(n_dof, n_dof)).tolil()
     for point in model.point_masses:

@@ -72,18 +72,19 @@ def _connected_dof(model: PlateModel) -> np.ndarray:
 
 
 def solve_modes(model: PlateModel, n_modes: int = 6, *, guyan: bool = True,
-                include_membrane: bool | None = None) -> ModalModel:
+                include_membrane: bool | None = None, quad_shear: str = "mitc4") -> ModalModel:
     """The ``n_modes`` lowest natural modes of ``model``, mass-normalised.
 
     ``guyan``: honour the model's analysis set (Nastran ASET) by static condensation;
     with False the full free set is solved. ``include_membrane``: None solves only
     the transverse DOF when the plate is flat (module docstring), True keeps all six.
+    ``quad_shear``: transverse shear of quadrilaterals, see :func:`.assembly.assemble`.
     Raises StructureInputError for n_modes out of range, ConvergenceError when an
     eigenpair's normwise backward error exceeds 1e-10.
     """
     if not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
         raise StructureInputError(f"n_modes = {n_modes!r}: must be an integer >= 1")
-    stiffness, mass = assemble(model)
+    stiffness, mass = assemble(model, quad_shear=quad_shear)
     n_dof = stiffness.shape[0]
     active = ~model.constrained.ravel() & _connected_dof(model)
     if include_membrane is None:

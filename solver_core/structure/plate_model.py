@@ -16,9 +16,11 @@ import numpy as np
 
 from solver_core.structure.errors import StructureInputError
 
-__all__ = ["DOF_PER_NODE", "PlateModel", "PointMass"]
+__all__ = ["DOF_PER_NODE", "BENDING_THICKNESS", "PlateModel", "PointMass"]
 
 DOF_PER_NODE = 6
+#: How an element's bending stiffness follows from its corner thicknesses.
+BENDING_THICKNESS = ("integrated", "mean")
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,9 @@ class PlateModel:
       consistent_mass: consistent (True) or lumped (False) element mass matrices.
       analysis_set (n, 6) bool or None: degrees of freedom kept by a Guyan reduction
         (Nastran ASET); None keeps all free ones.
+      bending_thickness: "integrated" (D from the element average ⟨t³⟩, the plate's
+        actual bending stiffness, see :mod:`.section`) or "mean" (D from ⟨t⟩³, the
+        convention the recorded Nastran CQUAD4 results follow, see :mod:`.bdf_import`).
       source: description of where the model came from (path and content hash).
     """
 
@@ -82,6 +87,7 @@ class PlateModel:
     point_masses: tuple = ()
     consistent_mass: bool = True
     analysis_set: np.ndarray | None = None
+    bending_thickness: str = "integrated"
     source: str = ""
 
     def __post_init__(self) -> None:
@@ -97,6 +103,9 @@ class PlateModel:
                 f"{self.corner_thickness.shape}: expected ({n_elem}, 4)")
         if self.constrained.shape != (n_nodes, DOF_PER_NODE):
             raise StructureInputError(f"constrained shape {self.constrained.shape}: expected ({n_nodes}, 6)")
+        if self.bending_thickness not in BENDING_THICKNESS:
+            raise StructureInputError(f"bending_thickness = {self.bending_thickness!r}: must be one "
+                                      f"of {BENDING_THICKNESS}")
         if self.elements.max() >= n_nodes or self.elements[:, :3].min() < 0:
             raise StructureInputError("elements: node index out of range")
 
