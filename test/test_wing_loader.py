@@ -133,3 +133,53 @@ def test_defaults():
     assert wing.reference_chord == wing.planform.root_chord
     assert wing.aero_mesh.clustering == "uniform"
     assert wing.aero_mesh.span_clustering == "uniform"
+
+
+def test_feet_and_metres_hash_alike():
+    base = {
+        "name": "ft", "units": {"length": "ft", "stress": "ksi", "density": "slug/ft^3"},
+        "planform": {"root_chord": 1.5, "tip_chord": 0.75, "semispan": 2.25,
+                     "leading_edge_sweep_deg": 45.0},
+        "thickness": {"kind": "double_wedge", "max_thickness": 0.045},
+        "material": {"youngs_modulus": 10000.0, "poisson_ratio": 0.3, "density": 5.0},
+        "structural_mesh": {"n_chord": 8, "n_span": 8},
+        "aero_mesh": {"n_chord": 8, "n_span": 8},
+    }
+    metres = copy.deepcopy(base)
+    metres["units"] = "SI"
+    metres["planform"].update(root_chord=0.4572, tip_chord=0.2286, semispan=0.6858)
+    metres["thickness"] = {"kind": "double_wedge", "thickness_ratio": 0.03}   # 0.045 / 1.5
+    metres["material"].update(youngs_modulus=1.0e7 * PSI,
+                              density=5.0 * (LBF / 0.3048) / 0.3048**3)
+    assert load_wing_dict(base).content_hash == load_wing_dict(metres).content_hash
+
+
+def test_schema_document_example_is_the_bundled_wing():
+    import re as _re
+    import yaml
+    doc = (CONFIG.parents[1] / "docs" / "WING_SCHEMA.md").read_text()
+    example = _re.search(r"```yaml\n(.*?)```", doc, _re.S).group(1)
+    wing = load_wing_dict(yaml.safe_load(example), source="WING_SCHEMA.md")
+    assert wing.content_hash == load_wing(CONFIG / "ha145_aluminium.yaml").content_hash
+
+
+def test_definition_is_immutable_and_hashable():
+    import dataclasses
+    wing = load_wing(CONFIG / "ha145_magnesium.yaml")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        wing.reference_chord = 1.0
+    with pytest.raises(TypeError):
+        wing.thickness.parameters["leading_edge_bevel"] = 0.2
+    assert hash(wing) == hash(load_wing(CONFIG / "ha145_magnesium.yaml"))
+
+
+def test_direct_construction_type_checked():
+    from solver_core.wing import WingError
+    wing = load_wing(CONFIG / "ha145_magnesium.yaml")
+    with pytest.raises(WingError, match=r"^planform = 'dict': must be a Planform"):
+        dataclasses_replace(wing, planform={"root_chord": 1.0})
+
+
+def dataclasses_replace(obj, **changes):
+    import dataclasses
+    return dataclasses.replace(obj, **changes)

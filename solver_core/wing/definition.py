@@ -122,6 +122,12 @@ class WingDefinition:
     def __post_init__(self) -> None:
         require(isinstance(self.name, str) and self.name.strip() != "", "name", self.name,
                 "must be a non-empty string")
+        for name, kind in (("planform", Planform), ("thickness", ThicknessDistribution),
+                           ("material", Material), ("structural_mesh", StructuralMeshDensity),
+                           ("aero_mesh", AeroMeshDensity)):
+            value = getattr(self, name)
+            require(isinstance(value, kind), name, type(value).__name__,
+                    f"must be a {kind.__name__}")
         require(self.root_condition in ROOT_CONDITIONS, "root_condition", self.root_condition,
                 f"must be one of {', '.join(ROOT_CONDITIONS)}")
         ref = _finite("reference_chord", self.reference_chord)
