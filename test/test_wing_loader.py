@@ -183,3 +183,21 @@ def test_direct_construction_type_checked():
 def dataclasses_replace(obj, **changes):
     import dataclasses
     return dataclasses.replace(obj, **changes)
+
+
+def test_every_bundled_wing_loads_and_meshes():
+    from solver_core.wing import planform_grid
+    files = sorted(CONFIG.glob("*.yaml"))
+    assert {f.stem for f in files} >= {"ha145_aluminium", "ha145_magnesium", "delta45_magnesium"}
+    hashes = set()
+    for path in files:
+        wing = load_wing(path)
+        assert wing.name == path.stem
+        hashes.add(wing.content_hash)
+        for mesh in (wing.structural_mesh, wing.aero_mesh):
+            x, y = planform_grid(wing.planform, mesh.n_chord, mesh.n_span,
+                                 chord_breaks=wing.chord_breaks_at)
+            assert x.shape == (mesh.n_span + 1, mesh.n_chord + 1)
+            assert wing.planform.contains(x, y).all()
+            assert (wing.thickness_at(x, y) >= 0).all()
+    assert len(hashes) == len(files)
