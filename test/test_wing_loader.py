@@ -201,3 +201,13 @@ def test_every_bundled_wing_loads_and_meshes():
             assert wing.planform.contains(x, y).all()
             assert (wing.thickness_at(x, y) >= 0).all()
     assert len(hashes) == len(files)
+
+
+def test_numpy_scalars_accepted_in_code_built_definitions():
+    import numpy as np
+    data = copy.deepcopy(SWEPT_IN)
+    data["planform"]["semispan"] = np.float32(5.0)
+    data["structural_mesh"]["n_chord"] = np.int64(8)
+    wing = load_wing_dict(data)
+    assert wing.structural_mesh.n_chord == 8 and type(wing.structural_mesh.n_chord) is int
+    assert wing.content_hash == load_wing_dict(SWEPT_IN).content_hash

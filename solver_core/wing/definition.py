@@ -8,6 +8,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,7 +30,7 @@ HASH_DIGITS = 12
 
 
 def _finite(name: str, value) -> float:
-    require(isinstance(value, (int, float)) and not isinstance(value, bool)
+    require(isinstance(value, numbers.Real) and not isinstance(value, bool)
             and math.isfinite(value), name, value, "must be a finite number")
     return float(value)
 
@@ -58,7 +59,7 @@ class Material:
 
 
 def _count(name: str, value) -> int:
-    require(isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+    require(isinstance(value, numbers.Integral) and not isinstance(value, bool)
             and 1 <= value <= MAX_DIVISIONS, name, value,
             f"must be an integer in [1, {MAX_DIVISIONS}]")
     return int(value)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import numbers
 import re
 from typing import Any, Iterable, Mapping
 
@@ -83,7 +84,7 @@ class Section:
         value = self.raw(key)
         if isinstance(value, str) and _YAML12_NUMBER.match(value.strip()):
             value = float(value)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
             hint = " (units go in the units section)" if isinstance(value, str) else ""
             self.fail(key, f"must be a number{hint}")
         if not math.isfinite(value):
@@ -96,7 +97,7 @@ class Section:
 
     def integer(self, key: str, low: int, high: int) -> int:
         value = self.raw(key)
-        if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
             self.fail(key, "must be an integer")
         self.check(key, low <= value <= high, f"must be in [{low}, {high}]")
         return int(value)

@@ -9,6 +9,7 @@ in m, angles in rad. Functions of y are vectorised and defined for 0 <= y <= sem
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +31,7 @@ class Planform:
     def __post_init__(self) -> None:
         for name in ("root_chord", "tip_chord", "semispan", "leading_edge_sweep"):
             value = getattr(self, name)
-            require(isinstance(value, (int, float)) and not isinstance(value, bool)
+            require(isinstance(value, numbers.Real) and not isinstance(value, bool)
                     and math.isfinite(value), f"planform.{name}", value,
                     "must be a finite number")
             object.__setattr__(self, name, float(value))
