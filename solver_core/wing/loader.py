@@ -96,6 +96,17 @@ def load_wing(path: str | os.PathLike) -> WingDefinition:
 
 def load_wing_dict(mapping: Mapping[str, Any], source: str = "<dict>") -> WingDefinition:
     """Validate a wing definition given as a mapping (the parsed YAML) and convert it to SI."""
+    try:
+        return _load(mapping, source)
+    except WingError as exc:
+        if exc.source:
+            raise
+        # a record's own check (SI values) caught what the field checks above did not
+        raise WingError(f"{source}: {exc}", source=source, field=exc.field,
+                        value=exc.value) from None
+
+
+def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
     if not isinstance(mapping, Mapping):
         raise _file_error(source, f"must be a mapping of {', '.join(TOP_FIELDS)} "
                                   f"(got {type(mapping).__name__})")
