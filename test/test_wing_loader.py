@@ -211,3 +211,15 @@ def test_numpy_scalars_accepted_in_code_built_definitions():
     wing = load_wing_dict(data)
     assert wing.structural_mesh.n_chord == 8 and type(wing.structural_mesh.n_chord) is int
     assert wing.content_hash == load_wing_dict(SWEPT_IN).content_hash
+
+
+def test_bevel_normal_or_streamwise_same_wing(tmp_path):
+    text = (CONFIG / "delta45_magnesium.yaml").read_text()
+    streamwise = text.replace("leading_edge_bevel_width: 0.125",
+                              f"leading_edge_bevel_width: {0.125 * math.sqrt(2.0)!r}") \
+                     .replace("bevel_width_measured: normal_to_edge",
+                              "bevel_width_measured: streamwise")
+    assert streamwise != text
+    path = tmp_path / "delta_streamwise.yaml"
+    path.write_text(streamwise)
+    assert load_wing(path).content_hash == load_wing(CONFIG / "delta45_magnesium.yaml").content_hash
