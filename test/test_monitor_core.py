@@ -144,7 +144,7 @@ def test_pairing_any_order_latest_value_wins():
 
 
 @pytest.mark.parametrize("mach,density,altitude", [(1.3, 0.5, 7000.0), (2.0, 0.25, 11000.0),
-                                                   (3.5, 0.09, 17000.0)])
+                                                   (3.5, 0.09, 17000.0), (2.5, 1.2, 11000.0)])
 def test_margin_against_closed_form(mach, density, altitude):
     ts = TypicalSection()
     answer = feed(make(ts), mach, density, altitude, 0.0)

@@ -1,0 +1,155 @@
+"""``precompute`` node: build a Q table and announce it (``ros2 run flutter_ros precompute``).
+
+Builds (or reuses, see :mod:`flutter_ros.table_build`) the table for ``wing`` over
+``machs`` × ``ks`` with ``method`` (bem | piston), ``thickness`` and ``n_modes``; reports
+progress in the log and as a DiagnosticArray on ``/diagnostics``; writes ``output``
+atomically; then publishes the announcement (std_msgs/String JSON: path, content_hash,
+mach_range, modes, method, thickness, wing_hash) on ``announce_topic`` with
+transient-local durability, and stays up so that a monitor started later still gets it
+(``exit_when_done`` ends the node after announcing instead).
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from std_msgs.msg import String
+
+from flutter_ros.monitor_node import TABLE_QOS
+from flutter_ros.params import ParamSpec, declare
+
+__all__ = ["PrecomputeNode", "PARAMETERS", "main", "resolve_wing"]
+
+STATUS_NAME = "flutter_precompute: table build"
+
+PARAMETERS = [
+    ParamSpec("wing", "config/wings/ha145_aluminium.yaml", "wing definition YAML (relative "
+              "paths: working directory, then share/flutter_ros)", read_only=True),
+    ParamSpec("machs", [1.2, 1.3, 1.4, 1.6, 1.8, 2.0, 2.2, 2.5], "Mach numbers of the table",
+              unit="1", low=1.0001, high=20.0, read_only=True),
+    ParamSpec("ks", [0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.6, 0.8],
+              "reduced frequencies k = omega b_ref / V of the table", unit="1", low=0.0,
+              high=10.0, read_only=True),
+    ParamSpec("method", "piston", "aerodynamic method", choices=("bem", "piston"), read_only=True),
+    ParamSpec("thickness", True, "thickness correction on", read_only=True),
+    ParamSpec("n_modes", 10, "number of structural modes", unit="modes", low=1, high=60,
+              read_only=True),
+    ParamSpec("output", "flutter_table.npz", "table file to write (atomically)", read_only=True),
+    ParamSpec("reuse", True, "reuse an existing output made from the same wing and grid",
+              read_only=True),
+    ParamSpec("announce_topic", "/flutter/table", "latched announcement topic", read_only=True),
+    ParamSpec("exit_when_done", False, "exit after announcing instead of staying up",
+              read_only=True),
+]
+
+
+def resolve_wing(path: str) -> Path:
+    """``path`` as given if it exists, else under this package's share directory."""
+    p = Path(path)
+    if p.is_absolute() or p.exists():
+        return p
+    try:
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
+        shared = Path(get_package_share_directory("flutter_ros")) / p
+        if shared.exists():
+            return shared
+    except (ImportError, LookupError, ValueError):
+        pass
+    from flutter_ros.processes import PACKAGE_ROOT
+
+    return PACKAGE_ROOT / p if (PACKAGE_ROOT / p).exists() else p
+
+
+class PrecomputeNode(Node):
+    """Builds the table in :meth:`run` and serves the latched announcement afterwards."""
+
+    def __init__(self, **kwargs):
+        super().__init__("precompute", **kwargs)
+        self._p = declare(self, PARAMETERS)
+        self._diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._announce = self.create_publisher(String, self._p["announce_topic"], TABLE_QOS)
+        self._last_report = 0.0
+
+    def _status(self, level, message, **values) -> None:
+        msg = DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.status = [DiagnosticStatus(level=level, name=STATUS_NAME, message=message,
+                                       hardware_id="flutter_ros",
+                                       values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])]
+        self._diag.publish(msg)
+
+    def _progress(self, done, total, mach, k, elapsed) -> None:
+        now = time.monotonic()
+        if done == total or now - self._last_report >= 0.5:
+            self._last_report = now
+            text = f"{done}/{total} points (M = {mach:g}, k = {k:g}), {elapsed:.1f} s"
+            self.get_logger().info(text)
+            self._status(DiagnosticStatus.OK, f"building: {text}", done=done, total=total,
+                         mach=mach, reduced_frequency=k, elapsed_s=f"{elapsed:.3f}")
+
+    def run(self) -> bool:
+        """Build or reuse, write, announce. False (and an ERROR status) on a user error."""
+        from flutter_ros.table_build import TableRequest, announcement, build_or_reuse
+        from solver_core.errors import FlutterCoreError
+
+        p = self._p
+        request = TableRequest(wing=str(resolve_wing(p["wing"])), machs=list(p["machs"]),
+                               ks=list(p["ks"]), method=p["method"], thickness=p["thickness"],
+                               n_modes=p["n_modes"])
+        self._status(DiagnosticStatus.OK, f"starting: {request.method} table for {request.wing}")
+        try:
+            table, path, reused = build_or_reuse(request, p["output"], reuse=p["reuse"],
+                                                 progress=self._progress,
+                                                 log=self.get_logger().info)
+        except (FlutterCoreError, OSError) as exc:
+            self.get_logger().error(f"table build failed: {exc}")
+            self._status(DiagnosticStatus.ERROR, f"table build failed: {exc}")
+            return False
+        notice = announcement(table, path)
+        self._announce.publish(String(data=json.dumps(notice, sort_keys=True)))
+        self._status(DiagnosticStatus.OK, f"{'reused' if reused else 'built'} {path}",
+                     **{k: v for k, v in notice.items()})
+        self.get_logger().info(f"announced {path} on {p['announce_topic']}")
+        return True
+
+
+def main(args=None) -> int:
+    """Entry point of ``lib/flutter_ros/precompute``."""
+    from flutter_ros.params import ParameterValueError
+    from rclpy.exceptions import InvalidParameterTypeException, ParameterException
+
+    rclpy.init(args=args if args is not None else sys.argv)
+    node = None
+    status = 0
+    try:
+        node = PrecomputeNode()
+        if not node.run():
+            status = 2
+        elif not node._p["exit_when_done"]:
+            rclpy.spin(node)
+        else:
+            # let late-joining readers pull the latched notice before exiting
+            end = time.monotonic() + 1.0
+            while time.monotonic() < end:
+                rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ParameterValueError, InvalidParameterTypeException, ParameterException) as exc:
+        print(f"precompute: error: {exc}", file=sys.stderr)
+        status = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""Building (or reusing) a Q table for a wing file, without ROS — used by the precompute
+node and the demo. All numerics are solver_core's (:func:`build_qtable`).
+
+A table on disk is reused when it loads and validates and was made from the same wing
+(content hash of the definition), with the same method, thickness flag, Mach list,
+k list and number of modes; otherwise it is rebuilt and written atomically
+(:func:`solver_core.tables.save_table`).
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+
+__all__ = ["TableRequest", "build_or_reuse", "announcement"]
+
+
+@dataclass(frozen=True)
+class TableRequest:
+    """What to build: wing YAML, Mach and k lists, "bem" or "piston", thickness, modes."""
+
+    wing: str
+    machs: Sequence[float]
+    ks: Sequence[float]
+    method: str = "piston"
+    thickness: bool = True
+    n_modes: int = 10
+    aero_mesh: Optional[tuple[int, int]] = None
+
+
+def _matches(table, request: TableRequest, wing_hash: str) -> Optional[str]:
+    """None if ``table`` answers ``request``; else what differs."""
+    checks = [
+        ("wing hash", table.wing_hash, wing_hash),
+        ("method", table.method, request.method),
+        ("thickness", bool(table.thickness), bool(request.thickness)),
+        ("modes", table.n_modes, int(request.n_modes)),
+    ]
+    for name, have, want in checks:
+        if have != want:
+            return f"{name} {have!r} != {want!r}"
+    for name, have, want in (("mach", table.mach, request.machs),
+                             ("k", table.reduced_frequency, request.ks)):
+        want = np.asarray(want, dtype=float)
+        if have.shape != want.shape or not np.allclose(have, want, rtol=0, atol=1e-12):
+            return f"{name} list {have.tolist()} != {want.tolist()}"
+    mesh = table.metadata.get("aero_options", {})
+    if request.aero_mesh is not None and (mesh.get("n_chord"), mesh.get("n_span")) != tuple(request.aero_mesh):
+        return f"aero mesh {mesh} != {request.aero_mesh}"
+    return None
+
+
+def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: bool = True,
+                   progress: Optional[Callable[[int, int, float, float, float], None]] = None,
+                   log: Callable[[str], None] = lambda s: None):
+    """(QTable, path, reused) for ``request`` at ``output``.
+
+    ``progress(done, total, mach, k, elapsed_s)`` is called after each (M, k) point of a
+    build. Raises solver_core errors (InputError subclasses) for a bad wing or grid.
+    """
+    from solver_core.coupling.table_builder import build_qtable, check_grid
+    from solver_core.errors import InputError
+    from solver_core.tables import TableError, load_table, save_table
+    from solver_core.wing import load_wing
+
+    if int(request.n_modes) < 1:
+        raise InputError(f"precompute: n_modes = {request.n_modes}: must be >= 1")
+    check_grid("mach", request.machs, minimum=1.0, strict_min=True, min_count=1)
+    check_grid("reduced_frequency", request.ks, minimum=0.0, strict_min=False, min_count=2)
+    wing = load_wing(request.wing)
+    output = Path(output)
+    if reuse and output.is_file():
+        try:
+            existing = load_table(output)
+            why = _matches(existing, request, wing.content_hash)
+        except TableError as exc:
+            why = f"unreadable ({exc})"
+        if why is None:
+            log(f"reusing {output} (hash {existing.content_hash[:12]})")
+            return existing, output, True
+        log(f"rebuilding {output}: {why}")
+    from solver_core.structure import build_plate_model, solve_modes
+
+    start = time.perf_counter()
+    modal = solve_modes(build_plate_model(wing), int(request.n_modes))
+    options: dict = {}
+    if request.aero_mesh is not None:
+        options |= {"n_chord": int(request.aero_mesh[0]), "n_span": int(request.aero_mesh[1])}
+    table = build_qtable(wing, modal, request.machs, request.ks, method=request.method,
+                         thickness=request.thickness, n_modes=int(request.n_modes),
+                         aero_options=options, progress=progress,
+                         description=f"flutter_ros precompute {Path(request.wing).name}")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    path = save_table(table, output)
+    log(f"built {path} in {time.perf_counter() - start:.1f} s (hash {table.content_hash[:12]})")
+    return table, path, False
+
+
+def announcement(table, path: str | os.PathLike) -> dict:
+    """The /flutter/table notice: path, content hash, Mach range, modes, method, thickness."""
+    return {"path": str(Path(path).resolve()), "content_hash": table.content_hash,
+            "mach_range": [float(table.mach[0]), float(table.mach[-1])],
+            "modes": int(table.n_modes), "method": table.method,
+            "thickness": bool(table.thickness), "wing_hash": table.wing_hash}
