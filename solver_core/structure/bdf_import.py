@@ -65,6 +65,11 @@ def _read(path: Path):
 
 
 def _check_cards(model, label: str) -> None:
+    if not model.nodes and not model.elements:
+        names = [n for n in model.card_count if n not in IGNORED_CARDS]
+        first = f" (first entry read: {names[0]!r})" if names else ""
+        raise BdfImportError(f"{label}: not a Nastran bulk-data deck: no GRID and no element "
+                             f"cards{first}")
     rejected = getattr(model, "reject_cards", []) or []
     if rejected:
         name = str(rejected[0][0] if isinstance(rejected[0], (list, tuple)) else rejected[0]).split()[0]

@@ -112,7 +112,11 @@ def solve_modes(model: PlateModel, n_modes: int = 6, *, guyan: bool = True,
     if n_solve <= DENSE_LIMIT:
         k_dense = k_solve.toarray() if hasattr(k_solve, "toarray") else k_solve
         m_dense = m_solve.toarray() if hasattr(m_solve, "toarray") else m_solve
-        omega2, vectors = scipy.linalg.eigh(k_dense, m_dense, subset_by_index=[0, n_modes - 1])
+        # M may be singular (no drilling inertia, lumped mass), K + |σ|M is positive
+        # definite: solve M φ = μ (K − σM) φ, μ = 1/(ω² − σ), largest μ first.
+        mu, vectors = scipy.linalg.eigh(m_dense, k_dense - _SHIFT * m_dense,
+                                        subset_by_index=[n_solve - n_modes, n_solve - 1])
+        omega2 = 1.0 / mu + _SHIFT
     else:
         # Equilibrate with D = diag(K)^-1/2: same eigenvalues, better-conditioned
         # factorisation (translations and rotations differ by ~1/t² in scale).
