@@ -17,7 +17,8 @@ from scipy.sparse import coo_matrix, csc_matrix
 from solver_core.structure.errors import StructureInputError
 from solver_core.structure.mitc4_shear import shear_stiffness
 from solver_core.structure.plate_model import DOF_PER_NODE, PlateModel
-from solver_core.structure.section import shell_property, thickness_moments
+from solver_core.structure.section import (quad_thickness_moments, shell_property,
+                                           thickness_moments)
 
 __all__ = ["assemble", "QUAD_SHEAR_MODELS"]
 
@@ -34,13 +35,18 @@ def _rotation(elem) -> np.ndarray:
                      [elem.r31, elem.r32, elem.r33]])
 
 
+_TRANSVERSE_LOCAL = np.ravel([[6 * i + 2, 6 * i + 3, 6 * i + 4] for i in range(4)])
+_SIGNIFICANT = 12      # digits of a section key: equal sections share one ShellProp
+
+
 def _mitc4_global(elem, local_xy: np.ndarray, shear_rigidity: float) -> np.ndarray:
-    """(24, 24) global-axes MITC4 shear stiffness of one quadrilateral."""
+    """(24, 24) global-axes MITC4 shear stiffness of one quadrilateral: T K Tᵀ with T
+    block-diagonal of the element rotation (8 blocks of 3 × 3, as pyfe3d rotates)."""
     k_local = np.zeros((24, 24))
-    transverse = np.ravel([[6 * i + 2, 6 * i + 3, 6 * i + 4] for i in range(4)])
-    k_local[np.ix_(transverse, transverse)] = shear_stiffness(local_xy, shear_rigidity)
-    rotation = np.kron(np.eye(8), _rotation(elem))
-    return rotation @ k_local @ rotation.T
+    k_local[np.ix_(_TRANSVERSE_LOCAL, _TRANSVERSE_LOCAL)] = shear_stiffness(local_xy, shear_rigidity)
+    rotation = _rotation(elem)
+    blocks = k_local.reshape(8, 3, 8, 3)
+    return np.einsum("ia,AaBb,jb->AiBj", rotation, blocks, rotation).reshape(24, 24)
 
 
 QUAD_SHEAR_MODELS = ("mitc4", "pyfe3d")
@@ -69,8 +75,14 @@ def assemble(model: PlateModel, *, quad_shear: str = "mitc4") -> tuple[csc_matri
     k_vals, m_vals = np.zeros(k_size), np.zeros(m_size)
     mass_type = 0 if model.consistent_mass else 1
 
+    quad_moments = np.zeros((len(triangles), 2))
+    if n_quad:
+        corners = model.node_xyz[model.elements[~triangles]]
+        quad_moments[~triangles] = np.column_stack(
+            quad_thickness_moments(corners, model.corner_thickness[~triangles]))
     k_at = m_at = 0
     extra_rows, extra_cols, extra_vals = [], [], []
+    properties: dict = {}
     for e, nodes in enumerate(model.elements):
         if triangles[e]:
             elem, data, n_corner = Tria3DSG(tria_probe), tria_data, 3
@@ -90,17 +102,26 @@ def assemble(model: PlateModel, *, quad_shear: str = "mitc4") -> tuple[csc_matri
         if not elem.area > 0.0:
             raise StructureInputError(f"{_element_label(model, e)}: area = {elem.area!r} m^2: degenerate element")
         local_xy = np.asarray(elem.probe.xe).reshape(-1, 3)[:n_corner, :2]
-        mean_t, mean_t3 = thickness_moments(local_xy, model.corner_thickness[e, :n_corner])
+        if n_corner == 4:
+            mean_t, mean_t3 = quad_moments[e]
+        else:
+            mean_t, mean_t3 = thickness_moments(local_xy, model.corner_thickness[e, :3])
+        mean_t, mean_t3 = (float(f"{v:.{_SIGNIFICANT}g}") for v in (mean_t, mean_t3))
         if model.bending_thickness == "mean":
             mean_t3 = mean_t**3
-        prop = shell_property(
-            mean_t, mean_t3, float(model.youngs_modulus[e]), float(model.poisson_ratio[e]),
-            float(model.density[e]), bending_factor=float(model.bending_factor[e]),
-            nonstructural_mass=float(model.nonstructural_mass[e]),
-            element=_element_label(model, e))
-        if n_corner == 4 and quad_shear == "mitc4":
+        mitc4 = n_corner == 4 and quad_shear == "mitc4"
+        key = (mean_t, mean_t3, float(model.youngs_modulus[e]), float(model.poisson_ratio[e]),
+               float(model.density[e]), float(model.bending_factor[e]),
+               float(model.nonstructural_mass[e]), mitc4)
+        if key not in properties:    # elements of equal section share one ShellProp
+            prop = shell_property(*key[:5], bending_factor=key[5], nonstructural_mass=key[6],
+                                  element=_element_label(model, e))
             shear_rigidity = prop.A55
-            prop.A44 = prop.A45 = prop.A55 = 0.0
+            if mitc4:                # the MITC4 term below replaces Quad4's own shear
+                prop.A44 = prop.A45 = prop.A55 = 0.0
+            properties[key] = (prop, shear_rigidity)
+        prop, shear_rigidity = properties[key]
+        if mitc4:
             dof = np.ravel([[DOF_PER_NODE * i + d for d in range(DOF_PER_NODE)] for i in corner])
             block = _mitc4_global(elem, local_xy, shear_rigidity)
             extra_rows.append(np.repeat(dof, 24))

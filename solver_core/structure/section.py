@@ -22,7 +22,7 @@ import numpy as np
 
 from solver_core.structure.errors import StructureInputError
 
-__all__ = ["thickness_moments", "shell_property"]
+__all__ = ["thickness_moments", "quad_thickness_moments", "shell_property"]
 
 # Three-point Gauss rule on [-1, 1]: exact for the bilinear t³ (degree 3 per
 # direction) times a bilinear Jacobian (degree 1), i.e. degree 4 per direction.
@@ -45,6 +45,30 @@ def _quad_moments(xy: np.ndarray, t: np.ndarray) -> tuple[float, float]:
     area = weight.sum()
     t_gauss = np.tensordot(t, shape, 1)
     return float((weight * t_gauss).sum() / area), float((weight * t_gauss**3).sum() / area)
+
+
+def quad_thickness_moments(corner_xyz: np.ndarray, corner_thickness: np.ndarray):
+    """Vectorised :func:`thickness_moments` for e quadrilaterals.
+
+    ``corner_xyz`` (e, 4, 3) m (any orientation: the area element is |x,ξ × x,η|),
+    ``corner_thickness`` (e, 4) m. Returns (⟨t⟩ (e,), ⟨t³⟩ (e,)).
+    """
+    xyz = np.asarray(corner_xyz, dtype=float)
+    t = np.asarray(corner_thickness, dtype=float)
+    xi, eta = np.meshgrid(_GAUSS3_POINTS, _GAUSS3_POINTS, indexing="ij")
+    w = np.outer(_GAUSS3_WEIGHTS, _GAUSS3_WEIGHTS)
+    sx = np.array([-1.0, 1.0, 1.0, -1.0])[:, None, None]
+    se = np.array([-1.0, -1.0, 1.0, 1.0])[:, None, None]
+    shape = 0.25 * (1 + sx * xi) * (1 + se * eta)                       # (4, 3, 3)
+    d_xi = 0.25 * sx * (1 + se * eta)
+    d_eta = 0.25 * se * (1 + sx * xi)
+    tangent_xi = np.einsum("eic,ipq->epqc", xyz, d_xi)
+    tangent_eta = np.einsum("eic,ipq->epqc", xyz, d_eta)
+    weight = w * np.linalg.norm(np.cross(tangent_xi, tangent_eta), axis=-1)   # (e, 3, 3)
+    t_gauss = np.einsum("ei,ipq->epq", t, shape)
+    area = weight.sum(axis=(1, 2))
+    return ((weight * t_gauss).sum(axis=(1, 2)) / area,
+            (weight * t_gauss**3).sum(axis=(1, 2)) / area)
 
 
 def _triangle_moments(t: np.ndarray) -> tuple[float, float]:

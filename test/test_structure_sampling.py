@@ -1,0 +1,88 @@
+"""Mode-shape sampling and slope signs.
+
+pyfe3d's plate has displacements u + z r_y, v − z r_x (quad4.pyx docstring), so the
+shear-free (thin-plate) state has ∂w/∂x = −r_y and ∂w/∂y = r_x; the tests check the
+stored slopes against finite differences of the deflection itself."""
+import numpy as np
+import pytest
+
+from solver_core.structure import SamplingError, StructureInputError, load_modes, save_modes, solve_modes
+from solver_core.structure.mesh import plate_from_grid
+from solver_core.structure.modal import ModalModel
+
+
+@pytest.fixture(scope="module")
+def swept_modes():
+    # a 20 deg swept, tapered plate, 1 mm thick aluminium, clamped at y = 0
+    n_chord, n_span = 12, 18
+    xi, eta = np.meshgrid(np.linspace(0, 1, n_chord + 1), np.linspace(0, 1, n_span + 1))
+    y = 0.5 * eta
+    chord = 0.3 - 0.1 * eta
+    x = np.tan(np.radians(20)) * y + chord * xi
+    model = plate_from_grid(x, y, np.full(x.shape, 1e-3), youngs_modulus=70e9,
+                            poisson_ratio=0.33, density=2700.0)
+    return solve_modes(model, 4), x, y
+
+
+def test_sample_at_nodes_equals_nodal_values(swept_modes):
+    modes, _, _ = swept_modes
+    s = modes.sample(modes.node_xyz[:, 0], modes.node_xyz[:, 1])
+    assert np.allclose(s.deflection, modes.displacement, atol=1e-12 * np.abs(modes.displacement).max())
+    assert np.allclose(s.slope_x, modes.slope_x, atol=1e-12 * np.abs(modes.slope_x).max())
+    assert np.allclose(s.slope_y, modes.slope_y, atol=1e-12 * np.abs(modes.slope_y).max())
+
+
+def test_slopes_match_finite_differences_of_w(swept_modes):
+    modes, x, y = swept_modes
+    # element centres away from the outline
+    xc = 0.25 * (x[:-1, :-1] + x[1:, :-1] + x[:-1, 1:] + x[1:, 1:])[1:-1, 1:-1].ravel()
+    yc = 0.25 * (y[:-1, :-1] + y[1:, :-1] + y[:-1, 1:] + y[1:, 1:])[1:-1, 1:-1].ravel()
+    h = 1e-4
+    dwdx = (modes.sample(xc + h, yc).deflection - modes.sample(xc - h, yc).deflection) / (2 * h)
+    dwdy = (modes.sample(xc, yc + h).deflection - modes.sample(xc, yc - h).deflection) / (2 * h)
+    s = modes.sample(xc, yc)
+    for fd, slope in ((dwdx, s.slope_x), (dwdy, s.slope_y)):
+        for k in range(modes.n_modes):
+            scale = np.abs(fd[:, k]).max()
+            # same sign and shape: the rotations are the element's own slopes up to
+            # the discretisation error (a few % of the peak on this mesh)
+            assert np.corrcoef(fd[:, k], slope[:, k])[0, 1] > 0.99
+            assert np.abs(fd[:, k] - slope[:, k]).max() < 0.08 * scale
+
+
+def test_point_outside_is_a_clear_error(swept_modes):
+    modes, _, _ = swept_modes
+    with pytest.raises(SamplingError, match=r"point 1 \(x = 5.0 m, y = 0.1 m\) lies outside"):
+        modes.sample([0.1, 5.0], [0.1, 0.1])
+    with pytest.raises(SamplingError, match=r"outside the structure"):
+        modes.sample([0.05], [-0.01])
+
+
+def test_save_and_load_round_trip(tmp_path, swept_modes):
+    modes, _, _ = swept_modes
+    path = tmp_path / "modes.npz"
+    save_modes(modes, path)
+    assert [p.name for p in tmp_path.iterdir()] == ["modes.npz"]       # no temp file left
+    back = load_modes(path)
+    assert isinstance(back, ModalModel) and back.source == modes.source
+    for name in ("frequencies_hz", "modal_mass", "displacement", "slope_x", "slope_y", "elements"):
+        assert np.array_equal(getattr(back, name), getattr(modes, name))
+    (tmp_path / "other.npz").write_bytes(b"not an npz")
+    with pytest.raises(StructureInputError, match=r"other.npz.*not a modes .npz file"):
+        load_modes(tmp_path / "other.npz")
+    with pytest.raises(StructureInputError, match=r"not found"):
+        load_modes(tmp_path / "absent.npz")
+
+
+def test_bad_mode_count_and_thickness():
+    s = np.linspace(0, 0.1, 3)
+    x, y = np.meshgrid(s, s)
+    with pytest.raises(StructureInputError, match=r"thickness: zero everywhere"):
+        plate_from_grid(x, y, np.zeros(x.shape), youngs_modulus=1e9, poisson_ratio=0.3, density=1.0)
+    with pytest.raises(StructureInputError, match=r"thickness = -0.001 m"):
+        plate_from_grid(x, y, np.full(x.shape, -1e-3), youngs_modulus=1e9, poisson_ratio=0.3, density=1.0)
+    model = plate_from_grid(x, y, np.full(x.shape, 1e-3), youngs_modulus=1e9, poisson_ratio=0.3, density=1.0)
+    with pytest.raises(StructureInputError, match=r"n_modes = 0"):
+        solve_modes(model, 0)
+    with pytest.raises(StructureInputError, match=r"n_modes = 50: the model has only"):
+        solve_modes(model, 50)
