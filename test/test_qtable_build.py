@@ -157,3 +157,28 @@ def test_cli_bad_input_is_one_line_status_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert status == 2 and "mach[0] = 0.9" in err and "Traceback" not in err
     assert not (tmp_path / "t.npz").exists()
+
+
+def test_spline_and_shape_function_transfer_agree_on_the_swept_wing_modes():
+    """Real plate modes (15° wing, 16 × 24 shell elements, 4 modes) to the 12 × 16 aero grid:
+    the deflections of the two routes agree to 1.5 % of each mode's peak, and the piston
+    Q tables to 2.5 % (max norm); the slopes differ most at the leading and trailing edges,
+    where the spline, fed only with w, has its boundary layer."""
+    from pathlib import Path
+
+    from solver_core.structure import build_plate_model, solve_modes
+    from solver_core.wing import load_wing
+
+    wing = load_wing(Path(__file__).parents[1] / "config" / "wings" / "ha145_aluminium.yaml")
+    modal = solve_modes(build_plate_model(wing), 4)
+    model = PistonAeroModel(wing, order=3)
+    by_spline = modes_at_points(modal, model.points, transfer="spline")
+    by_shape = modes_at_points(modal, model.points, transfer="direct")
+    peak = np.abs(by_shape.deflection).max(axis=0)
+    w_diff = (np.abs(by_spline.deflection - by_shape.deflection).max(axis=0) / peak).max()
+    tables = [build_qtable(wing, modal, [1.3, 2.0], [0.0, 0.3], method="piston",
+                           aero_model=model, transfer=t) for t in ("spline", "direct")]
+    q_diff = np.abs(tables[0].Q - tables[1].Q).max() / np.abs(tables[1].Q).max()
+    print(f"swept wing modes: spline vs shape functions w {w_diff:.2e}, Q {q_diff:.2e}")
+    assert w_diff < 0.015
+    assert q_diff < 0.025
