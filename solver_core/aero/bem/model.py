@@ -1,0 +1,227 @@
+"""The supersonic BEM as an :class:`solver_core.aero.model.AeroModel` (eqs. 7–19, 23–28, 31).
+
+Formulation (docs/BEM.md). On the mean plane of the thin wing, eq. 9 with E = ½ reads
+2π Φ(P) = −Σ ∫ K1 Ψ' H/R' dΣ (the doublet kernel vanishes on the plane), for the half space
+above the plane and, mirrored, below it. Split into the symmetric part (thickness; Ψ' = 0 off
+the wing, so Φ_s is a direct evaluation, no solve) and the antisymmetric part (motion,
+eq. 31: Ψ'_a = i(k/b) w + ∂w/∂x on the wing; off the wing the potential jump is zero and the
+upwash is unknown on the tip diaphragm). Unknowns: Φ_a at the wing nodes (zero on a
+streamwise tip edge) and Ψ'_a at the diaphragm nodes, ordered by X; the system is block
+lower triangular and solved by block forward substitution (:mod:`.solver`). The half wing
+is mirrored about y = 0 (symmetric flow, the root plane a wall).
+
+Force points are the wing's planform nodes; the force is eq. 27 with the eq. 23 factor.
+The assembled operator is cached per (Mach, k, b_ref).
+"""
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+
+import numpy as np
+
+from solver_core.aero.bem.assembly import source_influence_matrix
+from solver_core.aero.bem.pressure import force_matrices, thickness_drag
+from solver_core.aero.bem.solver import BlockTriangularOperator
+from solver_core.aero.bem.surface_mesh import build_surface_mesh, build_tip_diaphragm
+from solver_core.aero.thickness import GAMMA_AIR, thickness_coefficient
+from solver_core.errors import InputError
+
+__all__ = ["BemAeroModel", "BemInputError", "MIN_MACH", "MAX_MACH", "KERNELS"]
+
+#: Lowest free-stream Mach number: linear supersonic theory needs β = √(M² − 1) well away
+#: from 0 (perturbations scale with 1/β; below M ≈ 1.05 the flow is transonic and nonlinear).
+MIN_MACH = 1.05
+#: Highest Mach number accepted (beyond it linear theory is of no use: hypersonic).
+MAX_MACH = 20.0
+KERNELS = ("exact", "constant")
+_CACHE_SIZE = 6
+
+
+class BemInputError(InputError):
+    """Invalid argument of the BEM model (Mach, k, b, kernel, motion arrays, panel geometry)."""
+
+
+def _check_mach(mach) -> float:
+    if isinstance(mach, bool) or not isinstance(mach, (int, float, np.floating)) \
+            or not math.isfinite(mach):
+        raise BemInputError(f"BEM: mach = {mach!r}: must be a finite number")
+    if mach <= 1.0:
+        raise BemInputError(f"BEM: mach = {mach:g}: the supersonic BEM needs M > 1 "
+                            f"(subsonic flow is outside this method)")
+    if mach < MIN_MACH:
+        raise BemInputError(f"BEM: mach = {mach:g}: too close to 1 for linear supersonic "
+                            f"theory; must be >= {MIN_MACH}")
+    if mach > MAX_MACH:
+        raise BemInputError(f"BEM: mach = {mach:g}: must be <= {MAX_MACH}")
+    return float(mach)
+
+
+def _check_k(k, b) -> tuple[float, float]:
+    for name, value in (("reduced_frequency", k), ("semichord_ref", b)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) \
+                or not math.isfinite(value):
+            raise BemInputError(f"BEM: {name} = {value!r}: must be a finite number")
+    if k < 0.0:
+        raise BemInputError(f"BEM: reduced_frequency = {k:g}: must be >= 0")
+    if b <= 0.0:
+        raise BemInputError(f"BEM: semichord_ref = {b:g}: must be > 0")
+    return float(k), float(b)
+
+
+class _Operator:
+    """Everything that depends on (M, k, b): influence matrices and the factorised system."""
+
+    def __init__(self, model: "BemAeroModel", mach: float, k_over_b: float) -> None:
+        mesh = model.mesh
+        beta = math.sqrt(mach * mach - 1.0)
+        self.beta = beta
+        self.k_over_b = k_over_b
+        kappa = mach * k_over_b / beta
+        wing_panels = mesh.panels(beta)
+        dia = build_tip_diaphragm(mesh, beta)
+        self.diaphragm = dia
+        free_w = np.flatnonzero(~mesh.tip_edge)
+        n_w = mesh.n_nodes
+        col_x = [mesh.x[free_w] / beta]
+        col_y = [mesh.y[free_w]]
+        if dia is not None:
+            free_d = np.flatnonzero(~dia.mach_line)
+            col_x.append(dia.x[free_d] / beta)
+            col_y.append(dia.y[free_d])
+        else:
+            free_d = np.zeros(0, np.int64)
+        cx = np.concatenate(col_x)
+        cy = np.concatenate(col_y)
+        n_a, n_d = free_w.size, free_d.size
+        self.free_w, self.free_d = free_w, free_d
+        g_w, _ = source_influence_matrix(cx, cy, wing_panels, n_w, kappa, mach,
+                                         kernel=model.kernel)
+        self.g_w = g_w                                       # (n_a + n_d, n_w)
+        a = np.zeros((n_a + n_d, n_a + n_d), complex)
+        a[np.arange(n_a), np.arange(n_a)] = 2.0 * math.pi
+        if n_d:
+            g_d, _ = source_influence_matrix(cx, cy, dia.panels(beta), dia.n_nodes, kappa, mach,
+                                             kernel=model.kernel)
+            a[:, n_a:] = g_d[:, free_d]
+        # Causal order: by X, ties by Y, so that the block structure is lower triangular.
+        self.order = np.lexsort((cy, cx))
+        self.system = BlockTriangularOperator(a[np.ix_(self.order, self.order)])
+
+    def potential(self, psi_wing: np.ndarray, n_w: int) -> np.ndarray:
+        """Φ_a (n_w, m) at the wing nodes for upwash Ψ'_a (n_w, m) at the wing nodes."""
+        rhs = -(self.g_w @ psi_wing)
+        x = np.empty_like(rhs)
+        x[self.order] = self.system.solve(rhs[self.order])
+        phi = np.zeros((n_w, psi_wing.shape[1]), complex)
+        phi[self.free_w] = x[: self.free_w.size]
+        return phi
+
+
+class BemAeroModel:
+    """Supersonic BEM on the wing's aerodynamic mesh (AeroModel interface).
+
+    ``thickness`` applies the eq. 23 factor (normal Mach number M cos Λ_LE) to the lifting
+    pressure; ``kernel`` "exact" integrates K1 (eq. 10) over each element, "constant" freezes
+    it at the element centroid (the paper's eq. 12). Mesh divisions default to the wing's.
+    """
+
+    method = "bem"
+
+    def __init__(self, wing, *, n_chord: int | None = None, n_span: int | None = None,
+                 thickness: bool = True, kernel: str = "exact", clustering: str | None = None,
+                 gamma: float = GAMMA_AIR) -> None:
+        if kernel not in KERNELS:
+            raise BemInputError(f"BEM: kernel = {kernel!r}: must be one of {', '.join(KERNELS)}")
+        self.wing = wing
+        self.kernel = kernel
+        self.thickness = bool(thickness)
+        self.gamma = float(gamma)
+        self.mesh = build_surface_mesh(wing, n_chord, n_span, clustering=clustering)
+        self.points = np.column_stack([self.mesh.x, self.mesh.y])
+        self._ops: OrderedDict = OrderedDict()
+        self._forces: dict = {}
+
+    # --- cached pieces -----------------------------------------------------------------
+    def operator(self, mach: float, k_over_b: float) -> _Operator:
+        key = (round(float(mach), 12), round(float(k_over_b), 12))
+        op = self._ops.get(key)
+        if op is None:
+            op = _Operator(self, mach, k_over_b)
+            self._ops[key] = op
+            while len(self._ops) > _CACHE_SIZE:
+                self._ops.popitem(last=False)
+        else:
+            self._ops.move_to_end(key)
+        return op
+
+    def pressure_factor(self, mach: float):
+        """Callable F(x, y) of eq. 23 (normal Mach number), or None without thickness."""
+        if not self.thickness:
+            return None
+        coef = thickness_coefficient(mach, sweep=self.wing.planform.leading_edge_sweep,
+                                     gamma=self.gamma)
+        slope = self.wing.half_thickness_slope_x
+        return lambda x, y: 1.0 + coef * slope(x, y)
+
+    def force_matrices(self, mach: float):
+        key = round(float(mach), 12) if self.thickness else None
+        if key not in self._forces:
+            self._forces[key] = force_matrices(self.mesh, self.pressure_factor(mach))
+        return self._forces[key]
+
+    # --- solutions ----------------------------------------------------------------------
+    def potential(self, mach: float, reduced_frequency: float, semichord_ref: float,
+                  deflection, slope_x) -> np.ndarray:
+        """Φ_a = φ/U (m) at the wing nodes, (n_points, n_cases) complex, for the motions."""
+        mach = _check_mach(mach)
+        k, b = _check_k(reduced_frequency, semichord_ref)
+        w, wx = self._check_motion(deflection, slope_x)
+        psi = 1j * (k / b) * w + wx                           # eq. 31 on the mean plane
+        return self.operator(mach, k / b).potential(psi, self.mesh.n_nodes)
+
+    def force_per_dynamic_pressure(self, mach, reduced_frequency, semichord_ref,
+                                   deflection, slope_x) -> np.ndarray:
+        """Net z-force / q (m²) at the force points, (n_points, n_cases) complex (eq. 27)."""
+        w = np.asarray(deflection)
+        phi = self.potential(mach, reduced_frequency, semichord_ref, deflection, slope_x)
+        C, D = self.force_matrices(mach)
+        kb = float(reduced_frequency) / float(semichord_ref)
+        f = 4.0 * (1j * kb * (C @ phi) + D @ phi)
+        return f[:, 0] if w.ndim == 1 else f
+
+    def thickness_potential(self, mach: float) -> np.ndarray:
+        """Steady symmetric potential Φ_s (m) of the thickness at the wing nodes (no solve)."""
+        mach = _check_mach(mach)
+        beta = math.sqrt(mach * mach - 1.0)
+        mesh = self.mesh
+        slope = self.wing.half_thickness_slope_x
+        # Slopes just inside each element's corners: a ridge on an element edge has two values.
+        y1, y2, xf1, xa1, xf2, xa2 = mesh.element_geometry()
+        eps = 1e-7
+        cx = np.stack([xf1 + eps * (xa1 - xf1), xa1 - eps * (xa1 - xf1),
+                       xa2 - eps * (xa2 - xf2), xf2 + eps * (xa2 - xf2)], axis=1)
+        cy = np.stack([y1 + eps * (y2 - y1), y1 + eps * (y2 - y1),
+                       y2 - eps * (y2 - y1), y2 - eps * (y2 - y1)], axis=1)
+        strength = slope(cx, cy).astype(complex)
+        _, r = source_influence_matrix(mesh.x / beta, mesh.y, mesh.panels(beta), mesh.n_nodes,
+                                       0.0, mach, corner_strength=strength)
+        return (-r / (2.0 * math.pi)).real
+
+    def thickness_drag_per_dynamic_pressure(self, mach: float) -> float:
+        """Linear-theory wave drag / q (m²) of the thickness of the half wing, both surfaces."""
+        phi_s = self.thickness_potential(mach)
+        return thickness_drag(self.mesh, phi_s, self.wing.half_thickness_slope_x)
+
+    def _check_motion(self, deflection, slope_x):
+        w = np.asarray(deflection)
+        wx = np.asarray(slope_x)
+        n = self.mesh.n_nodes
+        if w.shape != wx.shape or w.ndim not in (1, 2) or w.shape[0] != n:
+            raise BemInputError(f"BEM: deflection/slope_x shapes {w.shape}, {wx.shape}: must both "
+                                f"be ({n},) or ({n}, n_cases)")
+        if not (np.all(np.isfinite(w)) and np.all(np.isfinite(wx))):
+            raise BemInputError("BEM: deflection/slope_x contain non-finite values")
+        w = w.reshape(n, -1).astype(complex)
+        wx = wx.reshape(n, -1).astype(complex)
+        return w, wx
