@@ -91,6 +91,8 @@ def pk_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V, s_start, vec_s
                 k = k_new
                 status = OK
                 break
+        if status == OK and s.imag < -1e-9 * abs(s):
+            status = NOT_CONVERGED   # went to the conjugate (lower half-plane) root
         if status == OK and k > k_hi * (1.0 + 1e-12):
             status = ABOVE_TABLE
         if status == OK and k < k_lo * (1.0 - 1e-12):

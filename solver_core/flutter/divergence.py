@@ -7,7 +7,6 @@ Q^R(0) is the table's Q at its lowest reduced frequency (k = 0 when the table ho
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
 
 from solver_core.tables.interpolate import MachSlice
 
@@ -22,7 +21,7 @@ def divergence_speeds(stiffness: np.ndarray, mach_slice: MachSlice, density: flo
     """
     q_re, _ = mach_slice.parts(float(mach_slice.k_grid[0]))
     # K ξ = q Q ξ  <=>  Q ξ = (1/q) K ξ: eigenvalues mu = 1/q of (Q, K), K positive definite.
-    mu = scipy.linalg.eigvals(q_re, stiffness)
+    mu = np.linalg.eigvals(np.linalg.solve(stiffness, q_re))
     mu = mu[np.isfinite(mu)]
     real = mu[(np.abs(mu.imag) <= 1e-6 * np.abs(mu)) & (mu.real > 0)].real
     return np.sort(np.sqrt(2.0 / (density * real)))

@@ -7,7 +7,8 @@ becomes the eigenproblem
     [M + (ρ b² / (2 k²)) Q(k)] ξ = λ K ξ,    λ = (1 + i g) / ω²,
 
 so each eigenvalue at a chosen k gives ω = 1/sqrt(Re λ), g = Im λ / Re λ, V = ω b / k.
-The system flutters where a branch's g rises through the structural damping g_s as V grows.
+The system flutters where a branch's g rises through the structural damping g_s as k falls;
+the flutter speed is the lowest such crossing speed over the whole k sweep.
 Branches are followed in k by eigenvector correlation; the crossing is found by brentq in k.
 """
 from __future__ import annotations
@@ -68,8 +69,9 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
         order, _ = match_modes(prev[4], cur[4])
         cur = tuple(a[order] if a.ndim == 1 else a[:, order] for a in cur)
         for r in range(solver.n):
-            g0, g1, v0, v1 = prev[2][r], cur[2][r], prev[0][r], cur[0][r]
-            if not (np.isfinite(g0) and np.isfinite(g1)) or not (g0 < g_s <= g1) or v1 <= v0:
+            g0, g1 = prev[2][r], cur[2][r]
+            # along a branch V need not grow as k falls (V-g loops): the crossing counts anyway
+            if not (np.isfinite(g0) and np.isfinite(g1)) or not (g0 < g_s <= g1):
                 continue
             ref_vec = prev[4][:, r]
 
@@ -83,8 +85,6 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
             v_f = float(sol[0][j])
             if lo <= v_f <= hi and (best is None or v_f < best[0]):
                 best = (v_f, float(sol[1][j]), r, k_f, abs(sol[2][j] - g_s))
-        if best is not None:
-            break
         prev = cur
     if best is None:
         return FlutterResult(None, None, None, None, converged=True, iterations=len(ks), residual=0.0,

@@ -140,9 +140,10 @@ class PkSolver:
                 tol_k=self.tol_k, max_iter=self.max_iter, which=which)
         redo = (set(np.flatnonzero(status != _kernels.OK).tolist()) | _collapsed(s)) & set(which.tolist())
         if redo:
+            kept = [s[j] for j in range(self.n) if j not in redo and status[j] == _kernels.OK]
             r_s, r_k, r_it, r_status, r_vec = pk_roots_reference(
                 *args, self.slice, self.density, self.semichord, speed, s0,
-                tol_k=self.tol_k, max_iter=self.max_iter, roots=sorted(redo))
+                tol_k=self.tol_k, max_iter=self.max_iter, roots=sorted(redo), taken=kept)
             idx = sorted(redo)
             s[idx], k[idx], it[idx], status[idx] = r_s[idx], r_k[idx], r_it[idx], r_status[idx]
             vec[:, idx] = r_vec[:, idx]

@@ -31,13 +31,15 @@ def _matrices(M, B, K, g_s, mach_slice, rho, b, V, k, s):
 
 
 def pk_roots_reference(mass, damping, stiffness, structural_damping, mach_slice: MachSlice,
-                       density, semichord, speed, s_start, *, tol_k=1e-4, max_iter=50, roots=None):
+                       density, semichord, speed, s_start, *, tol_k=1e-4, max_iter=50, roots=None,
+                       taken=()):
     """Classical p-k of the roots ``roots`` (default all) at ``speed`` (m/s).
 
     Root r: eigenvalues of the 2n state matrix at k_r, take the one (Im s ≥ 0) nearest the
     root's current estimate (starting at s_start[r]), k_r = b·Im(s)/V, until |Δk| < tol_k.
     Returns (s (n,) complex rad/s, k (n,), iterations (n,), status (n,), vectors (n, n));
-    entries of roots not asked for are copied from s_start / NaN.
+    entries of roots not asked for are copied from s_start / NaN. Eigenvalues within 1e-7
+    (relative) of a value in ``taken`` (roots already assigned) are not selected.
     """
     M, B, K = (np.asarray(a, dtype=float) for a in (mass, damping, stiffness))
     n = M.shape[0]
@@ -61,6 +63,10 @@ def pk_roots_reference(mass, damping, stiffness, structural_damping, mach_slice:
             A[n:, n:] = -M_inv @ damp
             lam = np.linalg.eigvals(A)
             upper = lam[lam.imag >= 0]
+            for t in taken:
+                free = np.abs(upper - t) > 1e-7 * abs(t)
+                if np.any(free):
+                    upper = upper[free]
             s_cur = upper[np.argmin(np.abs(upper - s_cur))]
             k_new = semichord * abs(s_cur.imag) / speed
             out_it[r] = it
@@ -116,6 +122,8 @@ def pk_newton_reference(mass, damping, stiffness, structural_damping, mach_slice
             if abs(d[n]) <= 1e-9 * abs(s) and abs(k_new - k) < tol_k:
                 k, status = k_new, OK
                 break
+        if status == OK and s.imag < -1e-9 * abs(s):
+            status = NOT_CONVERGED   # went to the conjugate (lower half-plane) root
         if status == OK and k > k_hi * (1 + 1e-12):
             status = ABOVE_TABLE
         if status == OK and k < k_lo * (1 - 1e-12):
