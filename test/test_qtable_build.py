@@ -91,6 +91,10 @@ def test_piston_table_is_exactly_q0_plus_ik_q1():
     q0, q1 = piston_Q0_Q1(model, 2.5, A / 2, modes.deflection, modes.slope_x)
     for j, k in enumerate(ks):
         np.testing.assert_allclose(table.Q[0, j], q0 + 1j * k * q1, rtol=1e-12, atol=1e-14)
+    from solver_core.coupling.table_builder import piston_modal_Q0_Q1
+    m0, m1 = piston_modal_Q0_Q1(wing, modal, 2.5, order=3, van_dyke=True)
+    np.testing.assert_allclose(m0, q0, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(m1, q1, rtol=1e-12, atol=1e-14)
     # and linear in k, whatever the split says: second differences vanish
     dq = (table.Q[0, 2] - table.Q[0, 1]) / 0.4 - (table.Q[0, 1] - table.Q[0, 0]) / 0.1
     assert np.abs(dq).max() < 1e-12 * np.abs(table.Q).max()

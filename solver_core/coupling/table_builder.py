@@ -19,7 +19,7 @@ import numpy as np
 from solver_core.coupling.generalized_forces import generalized_forces
 from solver_core.coupling.shape_transfer import CouplingInputError, modes_at_points
 
-__all__ = ["build_qtable", "make_aero_model", "METHODS", "check_grid"]
+__all__ = ["build_qtable", "make_aero_model", "METHODS", "check_grid", "piston_modal_Q0_Q1"]
 
 METHODS = ("bem", "piston")
 
@@ -110,3 +110,16 @@ def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float],
         metadata={"transfer": transfer, "n_aero_points": int(np.asarray(model.points).shape[0]),
                   "aero_options": {str(a): v for a, v in (aero_options or {}).items()},
                   "structure_source": str(getattr(modal_model, "source", ""))})
+
+
+def piston_modal_Q0_Q1(wing, modal_model, mach: float, *, thickness: bool = True,
+                       n_modes: int | None = None, transfer: str = "spline",
+                       **piston_options) -> tuple[np.ndarray, np.ndarray]:
+    """Piston theory's exact split Q_hh(k) = Q0 + ik·Q1 in modal coordinates, (n, n) each,
+    with b = c_ref/2 (the table's convention) — the analytic input of flutter-solver checks.
+    ``piston_options`` go to :class:`~solver_core.aero.piston.PistonAeroModel` (order 3
+    by default, as in :func:`make_aero_model`)."""
+    model = make_aero_model(wing, "piston", thickness, **piston_options)
+    modes = modes_at_points(modal_model, model.points, transfer=transfer, n_modes=n_modes)
+    return model.Q0_Q1(mach, 0.5 * float(wing.reference_chord), modes.deflection,
+                       modes.slope_x)
