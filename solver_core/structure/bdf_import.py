@@ -52,12 +52,18 @@ def _read(path: Path):
     if not path.is_file():
         raise BdfImportError(f"Nastran deck {str(path)!r}: file not found")
     text = path.read_text(errors="replace")
-    punch = "BEGIN BULK" not in text.upper()
+    # bulk data without executive and case control is read in pyNastran's "punch"
+    # mode, which refuses a BEGIN BULK line: drop it
+    punch = "CEND" not in text.upper()
+    if punch:
+        text = "\n".join(line for line in text.splitlines()
+                         if not line.strip().upper().startswith("BEGIN BULK")) + "\n"
     log = logging.getLogger("solver_core.structure.pyNastran")
     log.setLevel(logging.CRITICAL)
     try:
         with redirect_stdout(io.StringIO()), redirect_stderr(io.StringIO()):
-            model = read_bdf(str(path), xref=False, punch=punch, log=log, validate=True)
+            source = io.StringIO(text) if punch else str(path)
+            model = read_bdf(source, xref=False, punch=punch, log=log, validate=True)
     except Exception as exc:  # pyNastran raises many types for malformed input
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise BdfImportError(f"Nastran deck {str(path)!r}: not a readable bulk-data file ({first})") from None
@@ -109,7 +115,7 @@ def _spc_cards(model, label: str) -> list:
     deck = model.case_control_deck
     if deck is not None:
         for subcase in deck.subcases.values():
-            if subcase.has_parameter("SPC"):
+            if "SPC" in getattr(subcase, "params", {}):
                 spc_id = int(subcase.get_int_parameter("SPC")[0])
                 break
     ids = sorted(set(model.spcs) | set(model.spcadds))

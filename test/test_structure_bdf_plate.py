@@ -1,0 +1,66 @@
+"""A cantilever square plate written as a Nastran deck (generated here, lbf-in-s),
+read through the BDF path: CTRIA3 and CQUAD4 meshes against Leissa's converged
+λ = ω a² √(ρh/D) = 3.471, 8.507, 21.29, 27.20, 30.96 (ν = 0.3); SPC vs SPC1; bulk
+data without executive/case control."""
+import numpy as np
+import pytest
+
+from solver_core import units
+from solver_core.structure import load_bdf, solve_modes
+
+LEISSA = np.array([3.471, 8.507, 21.29, 27.20, 30.96])
+A_IN, H_IN, E_PSI, NU, RHO = 10.0, 0.05, 1.0e7, 0.3, 2.5e-4      # in, in, psi, -, lbf s^2/in^4
+
+
+def write_deck(path, n, *, triangles=False, spc_card="SPC1", case_control=False):
+    grid = lambda i, j: 1 + i + j * (n + 1)
+    lines = ["SOL 103", "CEND", "SPC = 7", "BEGIN BULK"] if case_control else ["BEGIN BULK"]
+    lines += ["MAT1    1       1.+7            .3      2.5-4",
+              "PSHELL  1       1       .05     1               1",
+              "PARAM   COUPMASS1"]
+    for j in range(n + 1):
+        for i in range(n + 1):
+            lines.append(f"GRID    {grid(i, j):<8d}        {A_IN * i / n:<8.4f}{A_IN * j / n:<8.4f}0.0")
+    eid = 1
+    for j in range(n):
+        for i in range(n):
+            q = [grid(i, j), grid(i + 1, j), grid(i + 1, j + 1), grid(i, j + 1)]
+            if triangles:
+                for tri in ((q[0], q[1], q[2]), (q[0], q[2], q[3])):
+                    lines.append(f"CTRIA3  {eid:<8d}1       " + "".join(f"{g:<8d}" for g in tri))
+                    eid += 1
+            else:
+                lines.append(f"CQUAD4  {eid:<8d}1       " + "".join(f"{g:<8d}" for g in q))
+                eid += 1
+    if spc_card == "SPC1":
+        lines.append(f"SPC1    7       123456  1       THRU    {n + 1}")
+    else:
+        lines += [f"SPC     7       {grid(i, 0):<8d}123456  0.0" for i in range(n + 1)]
+    lines.append("ENDDATA")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def plate_lambda(model):
+    rigidity = E_PSI * H_IN**3 / (12 * (1 - NU**2)) * units.LBF * units.INCH    # N m
+    mass_per_area = RHO * units.LBF_S2_PER_IN4 * H_IN * units.INCH               # kg/m^2
+    return solve_modes(model, 5).omega * (A_IN * units.INCH) ** 2 * np.sqrt(mass_per_area / rigidity)
+
+
+def test_ctria3_plate_converges_to_leissa(tmp_path):
+    errors = [np.abs(plate_lambda(load_bdf(write_deck(tmp_path / f"t{n}.bdf", n, triangles=True)))
+                     / LEISSA - 1) for n in (8, 16)]
+    # measured: 15 % (8x8x2), 1.7 % (16x16x2), 0.6 % (24x24x2)
+    assert np.all(errors[1] < errors[0]) and errors[1].max() < 0.02, errors
+
+
+def test_cquad4_plate_deck_matches_leissa(tmp_path):
+    lam = plate_lambda(load_bdf(write_deck(tmp_path / "q.bdf", 16)))
+    assert np.abs(lam / LEISSA - 1).max() < 0.01, lam            # measured 0.88 %
+
+
+def test_spc_and_spc1_and_case_control_agree(tmp_path):
+    one = load_bdf(write_deck(tmp_path / "a.bdf", 6))
+    other = load_bdf(write_deck(tmp_path / "b.bdf", 6, spc_card="SPC", case_control=True))
+    assert np.array_equal(one.constrained, other.constrained)
+    assert np.allclose(solve_modes(one, 3).frequencies_hz, solve_modes(other, 3).frequencies_hz)
