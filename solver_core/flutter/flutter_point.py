@@ -111,33 +111,31 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
         return FlutterResult(None, None, None, None, converged=True, iterations=len(states),
                              residual=0.0, message="no flutter in the speed range", **base,
                              other_modes_max_damping=_max_damping(states, None))
-    best = None
-    for r in crossing:
-        r = int(r)
-        counter = [0]
+    # brentq on the largest damping of all roots, continued from the bracket's lower end: it
+    # is continuous whatever labels the roots get (after a coalescence the two roots of the
+    # pair are interchangeable), and < 0 at a, >= 0 at b.
+    counter = [0]
 
-        def damping_of(speed, r=r):
-            counter[0] += 1
-            g = solver.roots(speed, previous=a, which=[r]).damping[r]
-            if not np.isfinite(g):
-                raise FloatingPointError(f"root {r} lost at {speed:.6g} m/s")
-            return g
-        try:
-            v_f = brentq(damping_of, a.speed, b.speed, rtol=SPEED_RTOL, xtol=1e-12 * b.speed)
-        except (ValueError, FloatingPointError) as exc:
-            return FlutterResult(None, None, r, None, converged=False, iterations=counter[0],
-                                 residual=float("nan"), message=f"flutter root-finding failed: {exc}",
-                                 **base)
-        if best is None or v_f < best[0]:
-            best = (v_f, r, counter[0])
-    v_f, r, iterations = best
+    def largest_damping(speed):
+        counter[0] += 1
+        g = solver.roots(speed, previous=a).damping
+        if not np.any(np.isfinite(g)):
+            raise FloatingPointError(f"every root lost at {speed:.6g} m/s")
+        return float(np.nanmax(g))
+    try:
+        v_f = brentq(largest_damping, a.speed, b.speed, rtol=SPEED_RTOL, xtol=1e-12 * b.speed)
+    except (ValueError, FloatingPointError) as exc:
+        return FlutterResult(None, None, int(crossing[0]), None, converged=False, iterations=counter[0],
+                             residual=float("nan"), message=f"flutter root-finding failed: {exc}", **base)
+    iterations = counter[0]
     at_flutter = solver.roots(v_f, previous=a)
     order, _ = match_modes(a.vectors, at_flutter.vectors)
     at_flutter = at_flutter.permuted(order)
+    r = int(np.nanargmax(at_flutter.damping))
     return FlutterResult(
         float(v_f), float(at_flutter.frequency_hz[r]), r, float(at_flutter.k[r]), converged=True,
         iterations=iterations, residual=float(abs(at_flutter.damping[r])),
-        message="flutter found (p-k, brentq on the tracked root's damping)", state=at_flutter,
+        message="flutter found (p-k, brentq on the damping of the crossing root)", state=at_flutter,
         other_modes_max_damping=_max_damping(states[:-1] + [at_flutter], r), **base)
 
 
