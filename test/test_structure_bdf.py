@@ -174,3 +174,17 @@ def test_conm2_adds_mass_and_lowers_frequencies(tmp_path):
     base = solve_modes(load_bdf(deck("aluminium")), 2).frequencies_hz
     loaded = solve_modes(model, 2).frequencies_hz
     assert np.all(loaded < base)
+
+
+def test_free_drilling_rotations_add_no_spurious_modes():
+    # pyfe3d's physical (Allman / Hughes-Brezzi) drilling stiffness: with the deck's
+    # SPC 6 removed and all six DOF solved, the lowest modes are the same bending modes
+    import dataclasses
+    model = load_bdf(deck("aluminium"))
+    constrained = model.constrained.copy()
+    constrained[:, 5] = False
+    constrained[np.isin(model.node_ids, [9, 25])] = True
+    free_drilling = dataclasses.replace(model, constrained=constrained)
+    full = solve_modes(free_drilling, 4, include_membrane=True, guyan=False).frequencies_hz
+    bending = solve_modes(model, 4, guyan=False).frequencies_hz
+    assert np.allclose(full, bending, rtol=1e-8), (full, bending)
