@@ -96,3 +96,16 @@ def test_delta_wing_tip_collapses_to_triangles():
     tip = np.argmax(model.node_xyz[:, 1])
     sample = modes.sample(model.node_xyz[tip, 0], model.node_xyz[tip, 1])
     assert np.allclose(sample.deflection[0], modes.displacement[tip])
+
+
+def test_integrated_bending_thickness_converges_faster_than_mean_cubed():
+    # Why the elements get <t^3>: on the bevelled wing, <t>^3 makes the bevel elements
+    # too soft, so modes 1-3 approach the converged values from below with errors
+    # several times larger (measured at 8 x 12: -1.8 % against +0.3 %).
+    w = wing("ha145_aluminium")
+    fine = fine_frequencies("aluminium")
+    model = build_plate_model(w, n_chord=8, n_span=12)
+    integrated = solve_modes(model, 4).frequencies_hz / fine - 1
+    mean = solve_modes(dataclasses.replace(model, bending_thickness="mean"), 4).frequencies_hz / fine - 1
+    assert np.all(np.abs(integrated[:3]) < 0.5 * np.abs(mean[:3])), (integrated, mean)
+    assert np.all(mean[:3] < 0) and np.all(integrated > 0)
