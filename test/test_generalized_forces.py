@@ -137,3 +137,17 @@ def test_mismatched_mode_arrays_are_refused():
         modes_at_points(AnalyticPlateModes(4, 4), model.points, transfer="nearest")
     with pytest.raises(CouplingInputError, match="n_modes = 9"):
         modes_at_points(AnalyticPlateModes(4, 4), model.points, n_modes=9)
+
+
+def test_downwash_of_eq_31():
+    """w_a/U = ∂w/∂x + (iω/U)w with ω/U = k/b: plunge h gives i(k/b)h, pitch θ about x_p
+    (w = −θ(x − x_p)) gives −θ − i(k/b)θ(x − x_p)."""
+    from solver_core.coupling.shape_transfer import downwash_over_speed
+
+    x = np.linspace(0.0, 1.0, 5)
+    k, b, xp = 0.4, 0.5, 0.25
+    modes = ModesAtPoints(np.column_stack([np.ones(5), -(x - xp)]),
+                          np.column_stack([np.zeros(5), -np.ones(5)]))
+    wa = downwash_over_speed(modes, k, b)
+    np.testing.assert_allclose(wa[:, 0], 1j * k / b)
+    np.testing.assert_allclose(wa[:, 1], -1 - 1j * (k / b) * (x - xp))
