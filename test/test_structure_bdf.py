@@ -188,3 +188,10 @@ def test_free_drilling_rotations_add_no_spurious_modes():
     full = solve_modes(free_drilling, 4, include_membrane=True, guyan=False).frequencies_hz
     bending = solve_modes(model, 4, guyan=False).frequencies_hz
     assert np.allclose(full, bending, rtol=1e-8), (full, bending)
+
+
+def test_inconsistent_shear_modulus(tmp_path):
+    # MAT1 with E, G and NU all given and G != E / (2 (1 + NU))
+    card = "MAT1    1       9.2418+63.4993+6.2      0.097464"
+    with pytest.raises(BdfImportError, match=r"MAT1 1: G = 3499300.0 differs from E/\(2\(1\+NU\)\)"):
+        load_bdf(edited(tmp_path, lambda t: re.sub(r"(?m)^MAT1.*$", card, t)))

@@ -2,10 +2,11 @@
 
 Read: GRID (basic coordinates; PS permanent constraints), CQUAD4 and CTRIA3 (corner
 thicknesses T1..T4 / T1..T3, TFLAG), PSHELL (T, MID1 = MID2, 12I/T³, NSM), MAT1
-(E, G, ν, ρ; a blank ν or G follows from the other two as in Nastran), SPC1, SPC,
+(E, ν, ρ; a blank ν follows from E and G as in Nastran; the shear modulus used is
+E/(2(1 + ν))), SPC1, SPC,
 SPCADD (the set named by the case control's SPC, or the only set), CONM2, ASET1 and
 ASET (analysis set for a Guyan reduction), PARAM WTMASS and COUPMASS. The deck is
-assumed to be in lbf-in-s (or consistent SI with ``units="SI"``); everything is
+assumed to be in lbf-in-s (or consistent SI with ``units_system="SI"``); everything is
 converted to SI here. Any other card that could change the structure (other
 elements, rigid elements, MPCs, other materials or properties, coordinate systems)
 raises :class:`BdfImportError` naming the card and its id rather than being dropped.
@@ -251,6 +252,9 @@ def _shell_material(model, prop, label: str) -> tuple[tuple[float, float, float]
     if not (mat.e and mat.e > 0):
         raise BdfImportError(f"{label}: MAT1 {mat.mid}: E = {mat.e}: must be > 0")
     nu = mat.nu if mat.nu is not None else mat.e / (2.0 * mat.g) - 1.0
+    if mat.g and mat.nu is not None and abs(mat.g * 2.0 * (1.0 + nu) / mat.e - 1.0) > 1e-4:
+        raise BdfImportError(f"{label}: MAT1 {mat.mid}: G = {mat.g} differs from E/(2(1+NU)) = "
+                             f"{mat.e / (2.0 * (1.0 + nu)):.6g}: an independent G is not supported")
     if not (-1.0 < nu < 0.5):
         raise BdfImportError(f"{label}: MAT1 {mat.mid}: NU = {nu}: must be in (-1, 0.5)")
     if not (mat.rho and mat.rho > 0):
