@@ -218,3 +218,16 @@ def test_bad_options_and_shapes():
     model = PistonAeroModel(fake_wing())
     with pytest.raises(PistonInputError, match="deflection shape"):
         model.force_per_dynamic_pressure(2.0, 0.1, 0.5, np.ones((3, 1)), np.ones((3, 1)))
+
+
+@pytest.mark.parametrize("value", [None, "2.0", True])
+def test_non_numbers_are_refused_with_the_field_named(value):
+    model = PistonAeroModel(fake_wing())
+    n = model.points.shape[0]
+    w = np.ones((n, 1))
+    with pytest.raises(PistonInputError, match="mach"):
+        model.force_per_dynamic_pressure(value, 0.1, 0.5, w, w)
+    with pytest.raises(PistonInputError, match="reduced_frequency"):
+        model.force_per_dynamic_pressure(2.0, value, 0.5, w, w)
+    with pytest.raises(PistonInputError, match="semichord_ref"):
+        model.force_per_dynamic_pressure(2.0, 0.1, value, w, w)

@@ -90,7 +90,8 @@ def pressure_bracket(mach: float, half_thickness_slope: np.ndarray, *, order: in
 
 
 def _check_mach(mach: float, van_dyke: bool) -> None:
-    if not (isinstance(mach, (int, float, np.floating)) and math.isfinite(mach) and mach > 1.0):
+    if isinstance(mach, bool) or not (isinstance(mach, (int, float, np.floating, np.integer))
+                                      and math.isfinite(mach) and mach > 1.0):
         raise PistonInputError(f"piston theory: mach = {mach!r}: must be a finite number > 1")
     if van_dyke and mach < 1.05:
         raise PistonInputError(
@@ -256,9 +257,11 @@ def piston_Q0_Q1(model: PistonAeroModel, mach: float, semichord_ref: float,
 
 
 def _check_k(k, b) -> None:
-    if not (math.isfinite(k) and k >= 0.0):
+    if isinstance(k, bool) or not isinstance(k, (int, float, np.floating, np.integer)) \
+            or not (math.isfinite(k) and k >= 0.0):
         raise PistonInputError(f"piston theory: reduced_frequency = {k!r}: must be finite ≥ 0")
-    if not (math.isfinite(b) and b > 0.0):
+    if isinstance(b, bool) or not isinstance(b, (int, float, np.floating, np.integer)) \
+            or not (math.isfinite(b) and b > 0.0):
         raise PistonInputError(f"piston theory: semichord_ref = {b!r} m: must be finite > 0")
 
 
