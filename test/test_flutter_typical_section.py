@@ -131,3 +131,18 @@ def test_warm_start_falls_back_and_says_why(table):
 def test_bad_flight_input(table, kwargs, error, match):
     with pytest.raises(error, match=match):
         find_flutter(table, **kwargs)
+
+
+def test_flutter_newton_kernel_converges_to_the_closed_form_from_five_percent_off(table):
+    from solver_core.flutter import _kernels
+    v_ref, f_ref = closed_form_flutter(3.0, 0.4)
+    sl = QTableInterpolator(table).slice(3.0)
+    M, K = table.modal_mass, table.modal_stiffness
+    out = np.empty(6)
+    xi0 = np.array([0.3, 1.0 + 0.2j])
+    _kernels.flutter_newton_kernel(M, np.zeros((2, 2)), K, 0.0, sl.k_grid, sl.coef_real,
+                                   sl.coef_imag_over_k, 0.4, B, 1.05 * v_ref, 0.95 * 2 * np.pi * f_ref,
+                                   xi0, 1e-12, 30, out)
+    assert out[5] == 0
+    assert out[0] == pytest.approx(v_ref, rel=1e-9)
+    assert out[1] / (2 * np.pi) == pytest.approx(f_ref, rel=1e-9)

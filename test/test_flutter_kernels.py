@@ -1,0 +1,55 @@
+"""Numba kernels against their plain numpy twins on small random inputs."""
+import numpy as np
+import pytest
+
+from solver_core.flutter import _kernels
+from solver_core.flutter.pk_reference import pk_newton_reference, pk_roots_reference
+from solver_core.flutter.tracking import mac_matrix
+from solver_core.tables import QTable, QTableInterpolator
+
+
+def random_case(n, seed):
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(n, n))
+    M = np.eye(n) + 0.1 * (A @ A.T) / n
+    K = np.diag((2 * np.pi * np.linspace(3.0, 30.0, n)) ** 2)
+    B = 0.01 * np.diag(np.sqrt(np.diag(K)))
+    ks = np.linspace(0.0, 2.0, 9)
+    Q0 = 0.3 * rng.normal(size=(n, n))
+    Q1 = 0.1 * rng.normal(size=(n, n))
+    Q = np.array([[Q0 / (1 + 0.3 * k) + 1j * k * Q1 for k in ks] for _ in (1.5, 2.5)])
+    table = QTable([1.5, 2.5], ks, Q, M, K, B, 0.5, np.linspace(3.0, 30.0, n), "piston", False)
+    return QTableInterpolator(table).slice(2.1), M, B, K
+
+
+def test_spline_kernel_matches_the_slice():
+    sl, *_ = random_case(4, 0)
+    for k in (0.0, 0.37, 1.0, 1.999):
+        re, imk, dre, dimk = _kernels.spline_eval(sl.k_grid, sl.coef_real, sl.coef_imag_over_k, k)
+        ref_re, ref_imk = sl.parts(k)
+        np.testing.assert_allclose(re, ref_re, rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(imk, ref_imk, rtol=1e-13, atol=1e-15)
+        h = 1e-6
+        lo, hi = max(k - h, 0.0), min(k + h, 2.0)
+        fd = (sl.parts(hi)[0] - sl.parts(lo)[0]) / (hi - lo)
+        np.testing.assert_allclose(dre, fd, rtol=1e-5, atol=1e-7)
+
+
+@pytest.mark.parametrize("n, seed, g_s", [(3, 1, 0.0), (5, 2, 0.02), (8, 3, 0.0)])
+def test_newton_kernel_matches_numpy_twin_and_eigen_iteration(n, seed, g_s):
+    sl, M, B, K = random_case(n, seed)
+    rho, b, v0, v1 = 0.5, 0.5, 60.0, 63.0
+    s0, k0, _, st0, vec0 = pk_roots_reference(M, B, K, g_s, sl, rho, b, v0,
+                                              1j * np.sqrt(np.diag(K)), tol_k=1e-10)
+    assert np.all(st0 == 0)
+    out = [np.empty(n, complex), np.empty(n), np.zeros(n, np.int64), np.zeros(n, np.int64),
+           np.empty((n, n), complex)]
+    _kernels.pk_newton_kernel(M, B, K, g_s, sl.k_grid, sl.coef_real, sl.coef_imag_over_k, rho, b, v1,
+                              s0, vec0, np.arange(n), 1e-10, 50, *out)
+    ref = pk_newton_reference(M, B, K, g_s, sl, rho, b, v1, s0, vec0, tol_k=1e-10)
+    np.testing.assert_allclose(out[0], ref[0], rtol=1e-9)
+    np.testing.assert_array_equal(out[3], ref[3])
+    assert np.all(np.diag(mac_matrix(out[4], ref[4])) > 1 - 1e-9)
+    # both equal the classical eigenvalue iteration at the new speed, continued from v0
+    eig = pk_roots_reference(M, B, K, g_s, sl, rho, b, v1, s0, tol_k=1e-10)
+    np.testing.assert_allclose(out[0], eig[0], rtol=1e-7)
