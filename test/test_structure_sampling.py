@@ -44,10 +44,11 @@ def test_slopes_match_finite_differences_of_w(swept_modes):
     for fd, slope in ((dwdx, s.slope_x), (dwdy, s.slope_y)):
         for k in range(modes.n_modes):
             scale = np.abs(fd[:, k]).max()
-            # same sign and shape: the rotations are the element's own slopes up to
-            # the discretisation error (a few % of the peak on this mesh)
-            assert np.corrcoef(fd[:, k], slope[:, k])[0, 1] > 0.99
-            assert np.abs(fd[:, k] - slope[:, k]).max() < 0.08 * scale
+            # same sign and size: at element centres the thin-plate (shear-free)
+            # rotations equal the slope of the bilinear w (measured: within 0.16 % of
+            # the peak); a sign error would show as a 200 % difference
+            assert np.corrcoef(fd[:, k], slope[:, k])[0, 1] > 0.999
+            assert np.abs(fd[:, k] - slope[:, k]).max() < 0.01 * scale
 
 
 def test_point_outside_is_a_clear_error(swept_modes):
