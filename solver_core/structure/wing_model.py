@@ -5,6 +5,14 @@ lines (``wing.chord_breaks_at``), so each bevel is meshed by its own element col
 and the corner thicknesses interpolate the section exactly. A pointed tip (tip chord
 0) collapses the last grid row to one point: coincident nodes are merged and the
 elements there become triangles.
+
+Root condition "clamped" fixes the whole root chord. The HA145 Nastran decks instead
+fix two root grids (1/8 and 7/8 chord) of a 4 × 7 mesh; their bending modes are
+therefore softer than this model's: on a 32 × 48 mesh the aluminium wing gives 38.59,
+228.87, 261.94, 650.95 Hz against the decks' 34.344, 210.000, 260.429, 634.761 Hz
+(+12.4, +9.0, +0.6, +2.6 %), and the deck with all five root grids clamped gives
+38.0 and 229.1 Hz for the first two, which pins the difference on the root support
+(test_structure_wing.py).
 """
 from __future__ import annotations
 
