@@ -111,3 +111,18 @@ def test_symmetric_matrices_and_mass_normalisation():
     # the transverse-only solve of a flat plate gives the same bending modes
     bending = solve_modes(model, 4)
     assert np.allclose(bending.frequencies_hz, modes.frequencies_hz, rtol=1e-9)
+
+
+def test_distorted_mesh_still_converges_to_leissa():
+    # interior nodes moved by up to 30 % of the spacing (boundary kept): general
+    # quadrilaterals, not parallelograms, through the MITC4 and section integrals
+    n = 16
+    s = np.linspace(0.0, A, n + 1)
+    x, y = np.meshgrid(s, s)
+    amplitude = 0.3 * A / n
+    xd = x + amplitude * np.sin(2 * np.pi * x) * np.sin(np.pi * y)
+    yd = y + amplitude * np.sin(np.pi * x) * np.sin(2 * np.pi * y)
+    model = plate_from_grid(xd, yd, np.full(x.shape, H), youngs_modulus=E, poisson_ratio=NU,
+                            density=RHO)
+    lam = solve_modes(model, 5).omega * A**2 * np.sqrt(RHO * H / D)
+    assert np.abs(lam / LEISSA - 1).max() < 0.01, lam          # measured 0.88 %
