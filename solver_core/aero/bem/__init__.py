@@ -1,0 +1,1 @@
+"""Supersonic boundary-element method (the paper's section 3)."""
