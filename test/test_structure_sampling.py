@@ -87,3 +87,33 @@ def test_bad_mode_count_and_thickness():
         solve_modes(model, 0)
     with pytest.raises(StructureInputError, match=r"n_modes = 50: the model has only"):
         solve_modes(model, 50)
+
+
+def test_linear_fields_are_reproduced_at_random_points():
+    # bilinear (and linear-triangle) interpolation reproduces a + b x + c y exactly on
+    # any element shape; checks the point location and the inverse bilinear map
+    from solver_core.structure.sampling import interpolate, locate_points
+    rng = np.random.default_rng(3)
+    n = 6
+    s = np.linspace(0.0, 1.0, n + 1)
+    x, y = np.meshgrid(s, s)
+    x = x + 0.25 / n * np.sin(2 * np.pi * x) * np.sin(np.pi * y)
+    y = y + 0.25 / n * np.sin(np.pi * x) * np.sin(2 * np.pi * y) + 0.3 * x
+    node = np.arange(x.size).reshape(x.shape)
+    quads = np.stack([node[:-1, :-1], node[:-1, 1:], node[1:, 1:], node[1:, :-1]], -1).reshape(-1, 4)
+    # split one column of quads into triangles
+    tris = [[q[0], q[1], q[2], -1] for q in quads[::n]] + [[q[0], q[2], q[3], -1] for q in quads[::n]]
+    elements = np.vstack([np.delete(quads, np.s_[::n], axis=0), tris])
+    xy = np.column_stack([x.ravel(), y.ravel()])
+    field = np.column_stack([1.0 + 2.0 * xy[:, 0] - 3.0 * xy[:, 1], xy[:, 0]])
+    # random points: random natural coordinates in random elements
+    e = rng.integers(0, len(quads), 300)
+    xi, eta = rng.uniform(-1, 1, (2, 300))
+    sx, se = np.array([-1, 1, 1, -1.0]), np.array([-1, -1, 1, 1.0])
+    shape = 0.25 * (1 + sx * xi[:, None]) * (1 + se * eta[:, None])
+    points = np.einsum("pi,pik->pk", shape, xy[quads[e]])
+    index, weights = locate_points(xy, elements, points)
+    assert np.allclose(weights.sum(axis=1), 1.0)
+    values = interpolate(elements, index, weights, field)
+    expected = np.column_stack([1.0 + 2.0 * points[:, 0] - 3.0 * points[:, 1], points[:, 0]])
+    assert np.allclose(values, expected, atol=1e-10)
