@@ -186,3 +186,76 @@ def test_spline_and_shape_function_transfer_agree_on_the_swept_wing_modes():
     print(f"swept wing modes: spline vs shape functions w {w_diff:.2e}, Q {q_diff:.2e}")
     assert w_diff < 0.015
     assert q_diff < 0.025
+
+
+def rigid_modal_model(chord, semispan, pivot):
+    """Plunge (w = 1 m) and pitch (w = −(x − pivot), 1 rad nose up) as 'modes' on a grid."""
+    from solver_core.structure.modal import ModalModel
+
+    n_x, n_y = 6, 6
+    x, y = np.meshgrid(np.linspace(0, chord, n_x + 1), np.linspace(0, semispan, n_y + 1),
+                       indexing="ij")
+    xy = np.column_stack([x.ravel(), y.ravel()])
+    w = np.column_stack([np.ones(len(xy)), -(xy[:, 0] - pivot)])
+    s = np.column_stack([np.zeros(len(xy)), -np.ones(len(xy))])
+    return ModalModel(frequencies_hz=np.array([5.0, 10.0]), modal_mass=np.eye(2),
+                      modal_stiffness=np.diag([(2 * np.pi * 5) ** 2, (2 * np.pi * 10) ** 2]),
+                      node_xyz=np.column_stack([xy, np.zeros(len(xy))]), displacement=w,
+                      slope_x=s, slope_y=np.zeros_like(s), elements=structured_quads(n_x, n_y),
+                      source="rigid plunge and pitch")
+
+
+def rectangular_wing(chord, semispan, n_chord, n_span):
+    return load_wing_dict({
+        "name": "rectangle", "units": {"length": "m", "stress": "Pa", "density": "kg/m^3"},
+        "planform": {"root_chord": chord, "tip_chord": chord, "semispan": semispan,
+                     "leading_edge_sweep_deg": 0.0},
+        "thickness": {"kind": "plate", "max_thickness": 0.002},
+        "material": {"youngs_modulus": 7.0e10, "poisson_ratio": 0.3, "density": 2700.0},
+        "structural_mesh": {"n_chord": 4, "n_span": 4},
+        "aero_mesh": {"n_chord": n_chord, "n_span": n_span},
+    })
+
+
+@pytest.mark.parametrize("method", ["piston", "bem"])
+def test_rigid_pitch_lift_through_the_builder(method):
+    """Q[plunge, pitch] at k = 0 is the lift per q of 1 rad of pitch: with piston theory
+    (4/M)·S exactly; with the BEM the rectangular-wing linear theory
+    C_Lα = (4/β)(1 − 1/(2βA)), A = 2s/c the full-span aspect ratio (βA ≥ 1), times S.
+    Both rigid modes are linear, which the spline reproduces exactly."""
+    chord, semispan, mach = 1.0, 1.0, 2.0
+    wing = rectangular_wing(chord, semispan, 16, 16)
+    table = build_qtable(wing, rigid_modal_model(chord, semispan, 0.5 * chord), [mach],
+                         [0.0, 0.1], method=method, thickness=False)
+    area, beta = chord * semispan, math.sqrt(mach**2 - 1)
+    if method == "piston":
+        expected, tol = (4 / mach) * area, 1e-10
+    else:
+        expected, tol = (4 / beta) * (1 - 1 / (2 * beta * 2 * semispan / chord)) * area, 0.015
+    lift = table.Q[0, 0, 0, 1].real
+    print(f"{method}: pitch lift/q {lift:.5f} m² vs closed form {expected:.5f} "
+          f"({lift / expected - 1:+.2%})")
+    assert lift == pytest.approx(expected, rel=tol)
+
+
+def test_progress_display_lines_and_terminal_updates():
+    import io
+
+    from solver_core.cli.commands.qtable import _ProgressDisplay
+
+    log = io.StringIO()
+    show = _ProgressDisplay(log)
+    for done in range(1, 21):
+        show(done, 20, 2.0, 0.1 * done, elapsed=3.0 * done)
+    lines = log.getvalue().splitlines()
+    assert len(lines) == 10 and lines[-1].startswith("qtable: 20/20")
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    tty = Tty()
+    show = _ProgressDisplay(tty)
+    for done in (1, 2):
+        show(done, 2, 2.0, 0.0, elapsed=0.1)
+    assert tty.getvalue().count("\r") == 2 and tty.getvalue().endswith("\n")
