@@ -33,12 +33,15 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["PanelSet", "source_influence_matrix", "element_source_reference", "gauss_rule",
+__all__ = ["PanelSet", "ColumnPanelSet", "source_influence_matrix", "column_source_influence_matrix", "element_source_reference", "gauss_rule",
            "DEFAULT_N_U", "DEFAULT_N_THETA"]
 
 #: Gauss points per u-piece and per θ-interval (checked against adaptive quadrature in the tests).
 DEFAULT_N_U = 6
 DEFAULT_N_THETA = 6
+#: Far-field switch (corner depth inside the cone / element size) and its Gauss order.
+DEFAULT_FAR_FACTOR = 1.0
+DEFAULT_N_FAR = 4
 
 
 def gauss_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -88,10 +91,12 @@ def _edge_cone_u(xs, ys, x_a, y_a, x_b, y_b, out, n):
 
 @njit(cache=True)
 def _element_source(xs, ys, y1, y2, xf1, xa1, xf2, xa2, kappa, mach, tu, wu, tt, wt, res,
-                    constant_kernel=False):
+                    constant_kernel, far_factor, tf, wf):
     """Fill ``res`` (4,) complex with P1_k of one element at point (xs, ys); False if outside the cone.
 
     ``constant_kernel``: K1 frozen at the element centroid (the paper's eq. 12), else exact.
+    ``far_factor`` > 0: elements whose corners all lie deeper than far_factor × their size
+    inside the cone use the tensor Gauss rule ``tf``, ``wf`` (on [0, 1]) instead.
     """
     res[:] = 0.0
     # Quick rejection: max of X* − X − |Y − Y*| over the quad is at a corner or where Y = Y*.
@@ -102,6 +107,41 @@ def _element_source(xs, ys, y1, y2, xf1, xa1, xf2, xa2, kappa, mach, tu, wu, tt,
     if best <= 0.0:
         return False
     hy = y2 - y1
+    # Far field: every corner well inside the cone (the hyperbolic distance X* − X − |Y − Y*|
+    # is concave, so its minimum over the quad is at a corner); 1/R' is smooth there and a
+    # tensor Gauss rule in the element's own coordinates is enough.
+    near = min(min(xs - xf1 - abs(y1 - ys), xs - xa1 - abs(y1 - ys)),
+               min(xs - xf2 - abs(y2 - ys), xs - xa2 - abs(y2 - ys)))
+    size = max(hy, max(xa1 - xf1, xa2 - xf2))
+    if far_factor > 0.0 and near > far_factor * size:
+        for ia in range(tf.shape[0]):
+            t = tf[ia]
+            x_f = xf1 + t * (xf2 - xf1)
+            width = (xa1 + t * (xa2 - xa1)) - x_f
+            yq = y1 + t * hy
+            for ib in range(tf.shape[0]):
+                s = tf[ib]
+                xq = x_f + s * width
+                u = xs - xq
+                rr = math.sqrt(u * u - (yq - ys) ** 2)
+                w = wf[ia] * wf[ib] * width * hy / rr
+                if constant_kernel or kappa == 0.0:
+                    kern = 2.0 * w + 0.0j
+                else:
+                    kern = 2.0 * math.cos(kappa * rr) * w * complex(math.cos(kappa * mach * u),
+                                                                   -math.sin(kappa * mach * u))
+                res[0] += (1.0 - s) * (1.0 - t) * kern
+                res[1] += s * (1.0 - t) * kern
+                res[2] += s * t * kern
+                res[3] += (1.0 - s) * t * kern
+        if constant_kernel:
+            uc = xs - 0.25 * (xf1 + xa1 + xf2 + xa2)
+            rc = math.sqrt(max(0.0, uc * uc - (0.5 * (y1 + y2) - ys) ** 2))
+            cf = math.cos(kappa * rc) * complex(math.cos(kappa * mach * uc),
+                                                -math.sin(kappa * mach * uc))
+            for k in range(4):
+                res[k] *= cf
+        return True
     mf = (xf2 - xf1) / hy
     ma = (xa2 - xa1) / hy
     bp = np.empty(12)
@@ -200,7 +240,8 @@ def _element_source(xs, ys, y1, y2, xf1, xa1, xf2, xa2, kappa, mach, tu, wu, tt,
 
 @njit(cache=True, parallel=True)
 def _influence_kernel(col_x, col_y, y1, y2, xf1, xa1, xf2, xa2, nodes, n_nodes, kappa, mach,
-                      tu, wu, tt, wt, corner_strength, constant_kernel, out, rhs):
+                      tu, wu, tt, wt, corner_strength, constant_kernel, far_factor, tf, wf,
+                      out, rhs):
     n_col = col_x.shape[0]
     n_el = y1.shape[0]
     for i in prange(n_col):
@@ -208,7 +249,8 @@ def _influence_kernel(col_x, col_y, y1, y2, xf1, xa1, xf2, xa2, nodes, n_nodes, 
         acc = 0.0 + 0.0j
         for e in range(n_el):
             if _element_source(col_x[i], col_y[i], y1[e], y2[e], xf1[e], xa1[e], xf2[e], xa2[e],
-                               kappa, mach, tu, wu, tt, wt, res, constant_kernel):
+                               kappa, mach, tu, wu, tt, wt, res, constant_kernel, far_factor,
+                               tf, wf):
                 for k in range(4):
                     out[i, nodes[e, k]] += res[k]
                     acc += res[k] * corner_strength[e, k]
@@ -218,7 +260,8 @@ def _influence_kernel(col_x, col_y, y1, y2, xf1, xa1, xf2, xa2, nodes, n_nodes, 
 
 def source_influence_matrix(col_x, col_y, panels: PanelSet, n_nodes: int, kappa: float, mach: float,
                             *, corner_strength=None, mirror: bool = True, kernel: str = "exact",
-                            n_u: int = DEFAULT_N_U, n_theta: int = DEFAULT_N_THETA):
+                            n_u: int = DEFAULT_N_U, n_theta: int = DEFAULT_N_THETA,
+                            far_factor: float = DEFAULT_FAR_FACTOR, n_far: int = DEFAULT_N_FAR):
     """Nodal source influence matrix G (n_col, n_nodes) complex and, optionally, G_e·q.
 
     G[i, n] = Σ_elements Σ_corners→n P1 (eq. 13 with the kernel K1 of eq. 10) at collocation
@@ -233,6 +276,7 @@ def source_influence_matrix(col_x, col_y, panels: PanelSet, n_nodes: int, kappa:
     col_y = np.ascontiguousarray(col_y, float)
     tu, wu = gauss_rule(n_u)
     tt, wt = gauss_rule(n_theta)
+    tf, wf = gauss_rule(n_far)
     n_el = len(panels)
     q = (np.zeros((n_el, 4), complex) if corner_strength is None
          else np.ascontiguousarray(corner_strength, complex))
@@ -243,7 +287,7 @@ def source_influence_matrix(col_x, col_y, panels: PanelSet, n_nodes: int, kappa:
         _influence_kernel(col_x, np.ascontiguousarray(ys), panels.y1, panels.y2, panels.xf1,
                           panels.xa1, panels.xf2, panels.xa2, panels.nodes, int(n_nodes),
                           float(kappa), float(mach), tu, wu, tt, wt, q, kernel == "constant",
-                          out, rhs)
+                          float(far_factor), tf, wf, out, rhs)
     return out, rhs
 
 
@@ -306,4 +350,129 @@ def element_source_reference(xs: float, ys: float, element, kappa: float, mach: 
                         * complex(math.cos(kappa * mach * u), -math.sin(kappa * mach * u)))
                 weight = kern * du * (th_hi - th_lo) * w_t
                 out += weight * np.array([(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t])
+    return out
+
+
+# --- elements with two sides of constant X (the tip diaphragm's columns) -------------------
+class ColumnPanelSet:
+    """Quadrilaterals with a fore side at X = x1 and an aft side at X = x2 > x1 (PG, m).
+
+    Lower edge from (x1, ylo1) to (x2, ylo2), upper edge from (x1, yhi1) to (x2, yhi2);
+    corners in local order (x1, ylo1), (x2, ylo2), (x2, yhi2), (x1, yhi1); ``nodes`` (n_el, 4).
+    """
+
+    def __init__(self, x1, x2, ylo1, yhi1, ylo2, yhi2, nodes):
+        self.x1 = np.ascontiguousarray(x1, float)
+        self.x2 = np.ascontiguousarray(x2, float)
+        self.ylo1 = np.ascontiguousarray(ylo1, float)
+        self.yhi1 = np.ascontiguousarray(yhi1, float)
+        self.ylo2 = np.ascontiguousarray(ylo2, float)
+        self.yhi2 = np.ascontiguousarray(yhi2, float)
+        self.nodes = np.ascontiguousarray(nodes, np.int64)
+
+    def __len__(self) -> int:
+        return len(self.x1)
+
+
+@njit(cache=True)
+def _column_element_source(xs, ys, x1, x2, ylo1, yhi1, ylo2, yhi2, kappa, mach, tu, wu, tt, wt,
+                           res):
+    """P1_k (4,) of one constant-X-sided element at (xs, ys) with the exact K1; False if outside."""
+    res[:] = 0.0
+    if xs <= x1:
+        return False
+    hx = x2 - x1
+    bp = np.empty(8)
+    n = 0
+    bp[n] = xs - x2
+    n += 1
+    # The cone X* − X = ±(Y − Y*) against the lower and upper edges Y = y_a + (y_b − y_a) r.
+    for ya, yb in ((ylo1, ylo2), (yhi1, yhi2)):
+        for sign in (1.0, -1.0):
+            den = hx + sign * (yb - ya)
+            if abs(den) > 1e-300:
+                r = (xs - x1 - sign * (ya - ys)) / den
+                if 0.0 < r < 1.0:
+                    bp[n] = xs - (x1 + hx * r)
+                    n += 1
+    u_lo = max(0.0, xs - x2)
+    u_hi = xs - x1
+    pts = np.sort(bp[:n])
+    edges = np.empty(n + 2)
+    m = 0
+    edges[m] = u_lo
+    m += 1
+    for q in range(n):
+        if u_lo < pts[q] < u_hi and pts[q] - edges[m - 1] > 1e-14 * (1.0 + u_hi):
+            edges[m] = pts[q]
+            m += 1
+    edges[m] = u_hi
+    m += 1
+    found = False
+    for piece in range(m - 1):
+        a = edges[piece]
+        b = edges[piece + 1]
+        if b - a <= 0.0:
+            continue
+        for iu in range(tu.shape[0]):
+            tau = tu[iu]
+            u = a + 0.5 * (b - a) * (1.0 - math.cos(math.pi * tau))
+            du = 0.5 * (b - a) * math.pi * math.sin(math.pi * tau) * wu[iu]
+            if u <= 0.0:
+                continue
+            s = min(1.0, max(0.0, (xs - u - x1) / hx))
+            y_lo = ylo1 + s * (ylo2 - ylo1)
+            y_hi = yhi1 + s * (yhi2 - yhi1)
+            lo = max(y_lo, ys - u)
+            hi = min(y_hi, ys + u)
+            if hi <= lo:
+                continue
+            found = True
+            th_lo = math.asin(max(-1.0, min(1.0, (lo - ys) / u)))
+            th_hi = math.asin(max(-1.0, min(1.0, (hi - ys) / u)))
+            dth = th_hi - th_lo
+            phase = complex(math.cos(kappa * mach * u), -math.sin(kappa * mach * u)) * du * dth
+            height = y_hi - y_lo
+            s0 = 0.0
+            s1 = 0.0
+            for it in range(tt.shape[0]):
+                th = th_lo + dth * tt[it]
+                yq = ys + u * math.sin(th)
+                t = 0.5 if height <= 0.0 else min(1.0, max(0.0, (yq - y_lo) / height))
+                kern = 2.0 * math.cos(kappa * u * math.cos(th)) * wt[it]
+                s0 += (1.0 - t) * kern
+                s1 += t * kern
+            res[0] += phase * (1.0 - s) * s0
+            res[1] += phase * s * s0
+            res[2] += phase * s * s1
+            res[3] += phase * (1.0 - s) * s1
+    return found
+
+
+@njit(cache=True, parallel=True)
+def _column_kernel(col_x, col_y, x1, x2, ylo1, yhi1, ylo2, yhi2, nodes, kappa, mach,
+                   tu, wu, tt, wt, out):
+    for i in prange(col_x.shape[0]):
+        res = np.zeros(4, dtype=np.complex128)
+        for e in range(x1.shape[0]):
+            if _column_element_source(col_x[i], col_y[i], x1[e], x2[e], ylo1[e], yhi1[e], ylo2[e],
+                                      yhi2[e], kappa, mach, tu, wu, tt, wt, res):
+                for k in range(4):
+                    out[i, nodes[e, k]] += res[k]
+    return 0
+
+
+def column_source_influence_matrix(col_x, col_y, panels: ColumnPanelSet, n_nodes: int,
+                                   kappa: float, mach: float, *, mirror: bool = True,
+                                   n_u: int = DEFAULT_N_U, n_theta: int = DEFAULT_N_THETA):
+    """As :func:`source_influence_matrix` (exact K1) for constant-X-sided elements."""
+    col_x = np.ascontiguousarray(col_x, float)
+    col_y = np.ascontiguousarray(col_y, float)
+    tu, wu = gauss_rule(n_u)
+    tt, wt = gauss_rule(n_theta)
+    out = np.zeros((col_x.size, int(n_nodes)), complex)
+    for ys in ((col_y, -col_y) if mirror else (col_y,)):
+        _column_kernel(col_x, np.ascontiguousarray(ys), panels.x1, panels.x2, panels.ylo1,
+                       panels.yhi1, panels.ylo2, panels.yhi2, panels.nodes, float(kappa),
+                       float(mach), tu, wu, tt, wt, out)
     return out

@@ -20,7 +20,7 @@ from collections import OrderedDict
 
 import numpy as np
 
-from solver_core.aero.bem.assembly import source_influence_matrix
+from solver_core.aero.bem.assembly import column_source_influence_matrix, source_influence_matrix
 from solver_core.aero.bem.pressure import force_matrices, thickness_drag
 from solver_core.aero.bem.solver import BlockTriangularOperator
 from solver_core.aero.bem.surface_mesh import build_surface_mesh, build_tip_diaphragm
@@ -86,35 +86,46 @@ class _Operator:
         col_x = [mesh.x[free_w] / beta]
         col_y = [mesh.y[free_w]]
         if dia is not None:
-            free_d = np.flatnonzero(~dia.mach_line)
-            col_x.append(dia.x[free_d] / beta)
-            col_y.append(dia.y[free_d])
+            # Diaphragm upwash constant per element, collocated at the element centroids.
+            dia_panels = dia.panels(beta)
+            n_d = len(dia_panels)
+            dia_panels.nodes = np.repeat(np.arange(n_d)[:, None], 4, axis=1)
+            col_x.append(0.5 * (dia_panels.x1 + dia_panels.x2))
+            col_y.append(0.25 * (dia_panels.ylo1 + dia_panels.yhi1 + dia_panels.ylo2
+                                 + dia_panels.yhi2))
         else:
-            free_d = np.zeros(0, np.int64)
+            n_d = 0
         cx = np.concatenate(col_x)
         cy = np.concatenate(col_y)
-        n_a, n_d = free_w.size, free_d.size
-        self.free_w, self.free_d = free_w, free_d
+        n_a = free_w.size
+        self.free_w = free_w
         g_w, _ = source_influence_matrix(cx, cy, wing_panels, n_w, kappa, mach,
                                          kernel=model.kernel)
         self.g_w = g_w                                       # (n_a + n_d, n_w)
-        a = np.zeros((n_a + n_d, n_a + n_d), complex)
-        a[np.arange(n_a), np.arange(n_a)] = 2.0 * math.pi
+        # Wing rows: 2π Φ_i + Σ G_d Ψ_d = −Σ G_w Ψ_w, explicit in Φ (no wing–wing coupling on
+        # the mean plane). Diaphragm rows: Σ G_d Ψ_d = −Σ G_w Ψ_w, causal in X: block forward
+        # substitution, one block per diaphragm column. Together the block lower-triangular
+        # system of eq. 18.
+        self.n_a, self.n_d = n_a, n_d
         if n_d:
-            g_d, _ = source_influence_matrix(cx, cy, dia.panels(beta), dia.n_nodes, kappa, mach,
-                                             kernel=model.kernel)
-            a[:, n_a:] = g_d[:, free_d]
-        # Causal order: by X, ties by Y, so that the block structure is lower triangular.
-        self.order = np.lexsort((cy, cx))
-        self.system = BlockTriangularOperator(a[np.ix_(self.order, self.order)])
+            g_d = column_source_influence_matrix(cx, cy, dia_panels, n_d, kappa, mach)
+            self.g_wd = g_d[:n_a]
+            dx, dy = cx[n_a:], cy[n_a:]
+            self.order = np.lexsort((dy, np.round(dx, 12)))
+            self.system = BlockTriangularOperator(g_d[n_a:][np.ix_(self.order, self.order)])
+        else:
+            self.system = None
 
     def potential(self, psi_wing: np.ndarray, n_w: int) -> np.ndarray:
         """Φ_a (n_w, m) at the wing nodes for upwash Ψ'_a (n_w, m) at the wing nodes."""
         rhs = -(self.g_w @ psi_wing)
-        x = np.empty_like(rhs)
-        x[self.order] = self.system.solve(rhs[self.order])
+        rhs_w = rhs[: self.n_a]
+        if self.n_d:
+            psi_d = np.empty((self.n_d, rhs.shape[1]), complex)
+            psi_d[self.order] = self.system.solve(rhs[self.n_a:][self.order])
+            rhs_w = rhs_w - self.g_wd @ psi_d
         phi = np.zeros((n_w, psi_wing.shape[1]), complex)
-        phi[self.free_w] = x[: self.free_w.size]
+        phi[self.free_w] = rhs_w / (2.0 * math.pi)
         return phi
 
 

@@ -13,10 +13,9 @@ output, plots and the thickness slopes of eq. 23.
 
 Diaphragm (depends on Mach). Beside a streamwise tip of chord c_t > 0 the plane z = 0 is
 disturbed inside the Mach cone of the tip's leading edge, out to y = s + c_t/β; the lifting
-part of the flow needs its upwash there (potential jump zero). Its mesh has rows at
-constant y from the tip (row 0 = the wing's tip-edge nodes) to the point where the Mach line
-from the tip leading edge meets the tip trailing edge; row r runs from the Mach line to
-x_te(s) with the tip's chord fractions, so its last row collapses to a point.
+part of the flow needs its upwash there (potential jump zero). Its mesh has columns at the
+tip's chordwise stations (constant x), each from the tip edge (the wing's tip-edge node) to
+the Mach line from the tip leading edge.
 
 All coordinates here are physical (m); :meth:`DiaphragmMesh.panels` and
 :meth:`WingSurfaceMesh.panels` give the elements in PG coordinates X = x/β, Y = y.
@@ -28,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from solver_core.aero.bem.assembly import PanelSet
+from solver_core.aero.bem.assembly import ColumnPanelSet, PanelSet
 from solver_core.errors import InputError
 
 __all__ = ["WingSurfaceMesh", "DiaphragmMesh", "build_surface_mesh", "build_tip_diaphragm",
@@ -136,10 +135,14 @@ class DiaphragmMesh:
     def n_nodes(self) -> int:
         return int(self.x.size)
 
-    def panels(self, beta: float) -> PanelSet:
-        r, c = self.grid_x.shape
-        i, j = np.meshgrid(np.arange(r - 1), np.arange(c - 1), indexing="ij")
-        return _panels_from_grid(self.grid_x, self.grid_y, (i.ravel(), j.ravel()), self.quads, beta)
+    def panels(self, beta: float) -> ColumnPanelSet:
+        """Elements in PG coordinates: columns of constant X (grid axis 0), rows along y."""
+        c, r = self.grid_x.shape
+        i, j = np.meshgrid(np.arange(c - 1), np.arange(r - 1), indexing="ij")
+        i, j = i.ravel(), j.ravel()
+        g, h = self.grid_x, self.grid_y
+        return ColumnPanelSet(g[i, j] / beta, g[i + 1, j] / beta, h[i, j], h[i, j + 1],
+                              h[i + 1, j], h[i + 1, j + 1], self.quads)
 
 
 def build_surface_mesh(wing, n_chord: int | None = None, n_span: int | None = None, *,
@@ -173,25 +176,29 @@ def build_surface_mesh(wing, n_chord: int | None = None, n_span: int | None = No
                            float(plan.semispan), float(plan.tip_chord))
 
 
-def build_tip_diaphragm(mesh: WingSurfaceMesh, beta: float) -> DiaphragmMesh | None:
-    """The diaphragm beside the streamwise tip for Prandtl–Glauert factor β (None if pointed)."""
+def build_tip_diaphragm(mesh: WingSurfaceMesh, beta: float, *,
+                        n_rows: int | None = None) -> DiaphragmMesh | None:
+    """The diaphragm beside the streamwise tip for Prandtl–Glauert factor β (None if pointed).
+
+    Columns at the tip's chordwise stations x_j (constant x, so that the diaphragm system is
+    block lower triangular column by column), each from the tip edge y = s to the Mach line
+    y = s + (x_j − x_le,tip)/β, with ``n_rows`` intervals clustered toward the tip edge
+    (η = 1 − cos(π r / 2 n), where the upwash has its inverse-square-root edge singularity).
+    """
     if not mesh.tip_edge.any():
         return None
     tip_x = mesh.grid_x[-1, :]
-    x_le, x_te = float(tip_x[0]), float(tip_x[-1])
-    frac = (tip_x - x_le) / (x_te - x_le)
-    width = (x_te - x_le) / beta
-    dy_wing = float(mesh.grid_y[-1, 0] - mesh.grid_y[-2, 0])
-    n_rows = max(2, int(math.ceil(width / max(dy_wing, 1e-12) - 1e-9)))
-    rows_y = mesh.semispan + width * np.linspace(0.0, 1.0, n_rows + 1)
-    x_ml = x_le + beta * (rows_y - mesh.semispan)
-    gx = x_ml[:, None] + (x_te - x_ml)[:, None] * frac[None, :]
-    gx[0, :] = tip_x
-    gy = np.broadcast_to(rows_y[:, None], gx.shape).copy()
-    x, y, node_of = _merge_duplicates(gx, gy, x_te - x_le + abs(x_le) + 1.0)
+    x_le = float(tip_x[0])
+    if n_rows is None:
+        n_rows = max(4, int(math.ceil(0.5 * (mesh.grid_x.shape[0] - 1))))
+    eta = 1.0 - np.cos(0.5 * math.pi * np.arange(n_rows + 1) / n_rows)
+    eta[-1] = 1.0
+    gx = np.broadcast_to(tip_x[:, None], (tip_x.size, n_rows + 1)).copy()   # (columns, rows)
+    gy = mesh.semispan + ((tip_x - x_le) / beta)[:, None] * eta[None, :]
+    x, y, node_of = _merge_duplicates(gx, gy, float(tip_x[-1] - x_le) + abs(x_le) + 1.0)
     wing_node = np.full(x.size, -1, np.int64)
-    wing_node[node_of[0, :]] = mesh.node_of[-1, :]
+    wing_node[node_of[:, 0]] = mesh.node_of[-1, :]
     mach_line = np.zeros(x.size, bool)
-    mach_line[node_of[:, 0]] = True
-    mach_line[node_of[-1, :]] = True
+    mach_line[node_of[:, -1]] = True
+    mach_line[node_of[0, :]] = True
     return DiaphragmMesh(gx, gy, node_of, x, y, _grid_quads(node_of), wing_node, mach_line)
