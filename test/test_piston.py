@@ -172,7 +172,8 @@ def test_double_wedge_thickness_lowers_pitch_stability():
         lift, moment = totals(m, f, 0.5 * c)
         assert lift[0].real == pytest.approx((4 / mach) * c * s, rel=1e-12)
         assert moment[0].real == pytest.approx((4 / mach) * (e / 4) * c**2 * s, abs=1e-12)
-    assert (4 / mach) * (2 * 0.6 * mach * tau / 4) > 0
+        if e > 0:
+            assert moment[0].real > 0       # nose-up moment grows with α: less stable
 
 
 def test_upper_surface_only_is_the_panel_flutter_load():
