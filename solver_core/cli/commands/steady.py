@@ -1,0 +1,77 @@
+"""``flutter-core steady``: steady rigid-body derivatives of a wing.
+
+    flutter-core steady WING.yaml --mach M [--method bem|piston] [--no-thickness]
+        [--n-chord N] [--n-span N] [--json]
+
+Prints CL_alpha (per rad), CM_alpha (per rad, nose up, about the root leading edge) and
+CD_thickness (linear-theory wave drag of the thickness at zero lift), on the planform area
+of the half wing modelled and the reference chord, plus the sectional cl_alpha, cm_alpha
+(about the local leading edge) at the mesh's span stations.
+"""
+from __future__ import annotations
+
+COMMAND = "steady"
+HELP = "steady lift and moment slopes and thickness wave drag of a wing (BEM or piston theory)"
+
+
+def add_model_arguments(parser) -> None:
+    """Options shared with ``aero``: wing, Mach, method, thickness, mesh, JSON."""
+    parser.add_argument("wing", metavar="WING.yaml", help="wing definition")
+    parser.add_argument("--mach", type=float, required=True, metavar="M", help="Mach number (> 1)")
+    parser.add_argument("--method", choices=("bem", "piston"), default="bem",
+                        help="aerodynamic model: the paper's BEM (default) or piston theory")
+    parser.add_argument("--no-thickness", action="store_true",
+                        help="switch off the thickness correction (eq. 23 / piston thickness terms)")
+    parser.add_argument("--n-chord", type=int, metavar="N", help="chordwise divisions (default: wing's)")
+    parser.add_argument("--n-span", type=int, metavar="N", help="spanwise divisions (default: wing's)")
+    parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+
+
+def build_model(args):
+    """(wing, model) for the parsed arguments; a clear error if piston theory is missing."""
+    from solver_core.errors import InputError
+    from solver_core.wing import load_wing
+
+    wing = load_wing(args.wing)
+    thickness = not args.no_thickness
+    if args.method == "bem":
+        from solver_core.aero.bem.model import BemAeroModel
+
+        return wing, BemAeroModel(wing, n_chord=args.n_chord, n_span=args.n_span,
+                                  thickness=thickness)
+    try:
+        from solver_core.aero.piston import PistonAeroModel
+    except ImportError as exc:  # pragma: no cover - present in this tree
+        raise InputError(f"--method piston: piston theory is not available ({exc})") from exc
+    return wing, PistonAeroModel(wing, thickness=thickness, n_chord=args.n_chord,
+                                 n_span=args.n_span)
+
+
+def add_arguments(parser) -> None:
+    add_model_arguments(parser)
+
+
+def run(args) -> int:
+    from solver_core.aero.bem.model import _check_mach
+    from solver_core.aero.coefficients import steady_derivatives
+    from solver_core.cli import emit_json
+
+    _check_mach(args.mach)
+    wing, model = build_model(args)
+    res = steady_derivatives(model, wing, args.mach)
+    out = {"wing": wing.name, "mach": args.mach, "method": model.method,
+           "thickness_correction": model.thickness,
+           "CL_alpha": res["CL_alpha"], "CM_alpha": res["CM_alpha"],
+           "CD_thickness": res["CD_thickness"],
+           "reference_area_m2": wing.planform.area, "reference_chord_m": wing.reference_chord,
+           "moment_reference": "root leading edge", "units": "per rad",
+           "n_points": int(model.points.shape[0]), "sections": res["sections"]}
+    if args.json:
+        emit_json(out)
+    else:
+        print(f"{wing.name}  M = {args.mach:g}  ({model.method}, thickness "
+              f"{'on' if model.thickness else 'off'})")
+        print(f"  CL_alpha     = {out['CL_alpha']:.5f} /rad")
+        print(f"  CM_alpha     = {out['CM_alpha']:.5f} /rad (root LE, nose up)")
+        print(f"  CD_thickness = {out['CD_thickness']:.6f}")
+    return 0
