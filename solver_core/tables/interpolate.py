@@ -38,13 +38,14 @@ class OutOfTableError(InputError):
                          f"[{lo:.6g}, {hi:.6g}]: refusing to extrapolate")
 
 
-def _spline_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+def _spline_coefficients(x: np.ndarray, y: np.ndarray, kind: str = "cubic") -> np.ndarray:
     """PPoly coefficients (4, len(x) − 1, ...) of the not-a-knot cubic spline through y(x)
-    along axis 0 (two points: the straight line, padded to cubic form)."""
-    if x.size == 2:
-        slope = (y[1] - y[0]) / (x[1] - x[0])
+    along axis 0, or of the broken line (``kind`` "linear"; also for two points), padded
+    to cubic form."""
+    if x.size == 2 or kind == "linear":
+        slope = np.diff(y, axis=0) / np.diff(x).reshape((-1,) + (1,) * (y.ndim - 1))
         zeros = np.zeros_like(slope)
-        return np.stack([zeros, zeros, slope, y[0]])[:, None]
+        return np.stack([zeros, zeros, slope, y[:-1]])
     return CubicSpline(x, y, axis=0, bc_type="not-a-knot").c
 
 
@@ -87,14 +88,22 @@ class QTableInterpolator:
 
     Attributes used by the flutter kernels: ``k_grid`` (n_k,), ``mach_grid`` (n_m,),
     ``coef_real``/``coef_imag_over_k`` (n_m, 4, n_k − 1, n, n) of β_j·Q at each Mach M_j,
-    and the modal matrices of the table (SI).
+    and the modal matrices of the table (SI). ``k_interpolation`` "linear" replaces the cubic
+    splines in k by broken lines (what Nastran's p-k does with a short k list); the default is
+    the table's ``metadata["k_interpolation"]`` when present (the Nastran import sets "linear":
+    a cubic through a sparse MKAERO k list can overshoot), else "cubic".
     """
 
-    def __init__(self, table: QTable, *, mach_tolerance: float = 1e-9):
+    def __init__(self, table: QTable, *, mach_tolerance: float = 1e-9, k_interpolation: str | None = None):
         self.table = table
         self.mach_grid = np.asarray(table.mach, dtype=float)
         self.k_grid = np.asarray(table.reduced_frequency, dtype=float)
         self.mach_tolerance = float(mach_tolerance)
+        if k_interpolation is None:
+            k_interpolation = str(table.metadata.get("k_interpolation", "cubic"))
+        if k_interpolation not in ("cubic", "linear"):
+            raise InputError(f"k_interpolation = {k_interpolation!r}: must be 'cubic' or 'linear'")
+        self.k_interpolation = k_interpolation
         self.supersonic = bool(np.all(self.mach_grid > 1.0))
         scale = self._scale(self.mach_grid)                       # (n_m,)
         scaled = table.Q * scale[:, None, None, None]             # (n_m, n_k, n, n)
@@ -107,8 +116,9 @@ class QTableInterpolator:
             # k = 0 on the grid: the limit of Im Q / k is the slope of Im Q at k = 0.
             for j in range(self.mach_grid.size):
                 imag_over_k[j, 0] = _spline_coefficients(k, scaled.imag[j])[2, 0]
-        self.coef_real = np.stack([_spline_coefficients(k, real[j]) for j in range(real.shape[0])])
-        self.coef_imag_over_k = np.stack([_spline_coefficients(k, imag_over_k[j])
+        self.coef_real = np.stack([_spline_coefficients(k, real[j], k_interpolation)
+                                   for j in range(real.shape[0])])
+        self.coef_imag_over_k = np.stack([_spline_coefficients(k, imag_over_k[j], k_interpolation)
                                           for j in range(real.shape[0])])
         if self.mach_grid.size >= 2:
             self._mach_coef = _spline_coefficients(self.mach_grid, np.eye(self.mach_grid.size))

@@ -53,7 +53,7 @@ def _read(path: Path) -> dict[str, np.ndarray]:
 def import_op4(path: str | os.PathLike, *, reduced_frequencies, mach=(0.0,), reference_chord=None,
                semichord=None, units: str = "lbf-in-s", qhh_name: str | None = None,
                order: str = "mach-major", regime: str | None = None,
-               description: str = "") -> QTable:
+               k_interpolation: str = "linear", description: str = "") -> QTable:
     """A :class:`QTable` (SI, method "nastran") from an OUTPUT4 file.
 
     ``reduced_frequencies``: the MKAERO k list (k = ω c̄/(2V)), in the file's block order;
@@ -61,8 +61,11 @@ def import_op4(path: str | os.PathLike, *, reduced_frequencies, mach=(0.0,), ref
     in the deck's length unit; ``units``: one of :data:`UNIT_SYSTEMS`; ``qhh_name``: the
     aerodynamic matrix (default QHHL, else QHH); ``order``: "mach-major" (all k of the first
     Mach, then the next) or "k-major"; ``regime``: stored in metadata (default "subsonic" when
-    every Mach < 1, "supersonic" when every Mach > 1, else "mixed").
+    every Mach < 1, "supersonic" when every Mach > 1, else "mixed"); ``k_interpolation``:
+    stored in metadata as the interpolator's default ("linear", as Nastran's p-k, or "cubic").
     """
+    if k_interpolation not in ("linear", "cubic"):
+        raise TableError(f"import-nastran: k_interpolation = {k_interpolation!r}: must be 'linear' or 'cubic'")
     path = Path(path)
     if units not in UNIT_SYSTEMS:
         raise TableError(f"import-nastran: units = {units!r}: must be one of {sorted(UNIT_SYSTEMS)}")
@@ -114,5 +117,5 @@ def import_op4(path: str | os.PathLike, *, reduced_frequencies, mach=(0.0,), ref
         thickness=False, wing_hash="", code_version=__version__,
         description=description or f"imported from {path.name}",
         metadata={"regime": regime, "source": str(path.name), "deck_units": units,
-                  "aero_matrix": found[0], "block_order": order,
+                  "aero_matrix": found[0], "block_order": order, "k_interpolation": k_interpolation,
                   "generalized_coordinate": "dimensionless (Nastran): M kg·m², K N·m, Q m³"})

@@ -1,0 +1,95 @@
+"""``flutter-core flutter``: flutter and divergence speed of a Q table (or a wing) at one flight point.
+
+    flutter-core flutter TABLE.npz|WING.yaml --mach M --density RHO [--method pk|k]
+        [--damping G] [--speed-range LO HI] [--json]
+
+SI in and out: density kg/m³, speeds m/s true airspeed, frequency Hz. With a wing file a
+Q table is built first at this one Mach (:func:`solver_core.coupling.table_builder.build_qtable`,
+``--modes``, ``--aero``, ``--k``). ``--json`` prints flutter_speed, flutter_frequency,
+critical_mode, reduced_frequency, divergence_speed (null where none in the searched
+speed_range) and the rest of the result.
+"""
+from __future__ import annotations
+
+COMMAND = "flutter"
+HELP = "flutter speed, frequency and divergence speed at one Mach number and density"
+
+#: Reduced frequencies of a table built on the fly from a wing file.
+DEFAULT_WING_K = (0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0)
+
+
+def add_source_arguments(parser) -> None:
+    """The TABLE|WING.yaml argument and the options of building a table from a wing."""
+    parser.add_argument("source", metavar="TABLE|WING.yaml",
+                        help="Q table (.npz, from `qtable` or `import-nastran`) or wing definition")
+    parser.add_argument("--modes", type=int, default=6, metavar="N",
+                        help="wing files: modes retained (default 6)")
+    parser.add_argument("--aero", choices=("bem", "piston"), default="bem",
+                        help="wing files: aerodynamic model of the table (default bem)")
+    parser.add_argument("--no-thickness", action="store_true",
+                        help="wing files: switch off the thickness correction")
+    parser.add_argument("--k", type=float, nargs="+", default=list(DEFAULT_WING_K), metavar="K",
+                        help="wing files: reduced frequencies of the table built")
+
+
+def add_arguments(parser) -> None:
+    add_source_arguments(parser)
+    parser.add_argument("--mach", type=float, required=True, metavar="M", help="Mach number")
+    parser.add_argument("--density", type=float, required=True, metavar="RHO",
+                        help="air density, kg/m³ (> 0)")
+    parser.add_argument("--method", choices=("pk", "k"), default="pk",
+                        help="p-k (default) or K method (eq. 33)")
+    parser.add_argument("--damping", type=float, default=0.0, metavar="G",
+                        help="structural damping g = 2ζ on every mode (default 0)")
+    parser.add_argument("--speed-range", type=float, nargs=2, metavar=("LO", "HI"),
+                        help="searched true airspeeds, m/s (default from the table's k range)")
+    parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+
+
+def load_source(args, machs):
+    """A QTableInterpolator from the table file, or from a table built for the wing at ``machs``."""
+    from pathlib import Path
+
+    from solver_core.errors import InputError
+    from solver_core.tables import QTableInterpolator, load_table
+
+    path = Path(args.source)
+    if not path.is_file():
+        raise InputError(f"table or wing file {args.source!r}: not found")
+    if path.suffix.lower() not in (".yaml", ".yml"):
+        return QTableInterpolator(load_table(path))
+    try:
+        from solver_core.coupling.table_builder import build_qtable
+        from solver_core.structure import build_plate_model, solve_modes
+        from solver_core.wing import load_wing
+    except ImportError as exc:  # pragma: no cover - depends on the rest of the chain
+        raise InputError(f"{args.source}: building a table from a wing needs {exc.name}") from None
+    if args.modes < 1:
+        raise InputError(f"--modes = {args.modes}: must be >= 1")
+    wing = load_wing(path)
+    modal = solve_modes(build_plate_model(wing), args.modes)
+    table = build_qtable(wing, modal, list(machs), list(args.k), method=args.aero,
+                         thickness=not args.no_thickness, n_modes=args.modes,
+                         description=f"flutter-core {args.command} {args.source}")
+    return QTableInterpolator(table)
+
+
+def run(args) -> int:
+    from solver_core.cli import emit_json
+    from solver_core.flutter import find_flutter
+
+    interp = load_source(args, [args.mach])
+    res = find_flutter(interp, args.mach, args.density, method=args.method,
+                       structural_damping=args.damping, speed_range=args.speed_range)
+    if args.json:
+        emit_json(res.to_dict())
+    else:
+        lo, hi = res.speed_range
+        if res.flutter_speed is None:
+            print(f"no flutter in {lo:.1f}..{hi:.1f} m/s ({res.message})")
+        else:
+            print(f"flutter speed {res.flutter_speed:.3f} m/s, frequency {res.flutter_frequency:.4f} Hz, "
+                  f"mode {res.critical_mode}, k = {res.reduced_frequency:.5f} ({res.method})")
+        div = "none in range" if res.divergence_speed is None else f"{res.divergence_speed:.3f} m/s"
+        print(f"divergence speed {div}; searched {lo:.3f}..{hi:.3f} m/s")
+    return 0 if res.converged else 3

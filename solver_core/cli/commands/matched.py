@@ -1,0 +1,38 @@
+"""``flutter-core matched``: matched-point flutter at a standard-atmosphere altitude.
+
+    flutter-core matched TABLE.npz --altitude H [--method pk|k] [--damping G] [--json]
+
+At altitude H (m, geometric; U.S. Standard Atmosphere 1976) the flight speed at Mach M is
+M·a(H): the matched point is the Mach (within the table's Mach range) where the flutter
+speed at (M, ρ(H)) equals it. Prints Mach, speed (m/s true and equivalent), frequency.
+"""
+from __future__ import annotations
+
+COMMAND = "matched"
+HELP = "matched-point flutter Mach and speed at a standard-atmosphere altitude"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("table", metavar="TABLE", help="Q table (.npz)")
+    parser.add_argument("--altitude", type=float, required=True, metavar="H", help="altitude, m")
+    parser.add_argument("--method", choices=("pk", "k"), default="pk", help="p-k (default) or K")
+    parser.add_argument("--damping", type=float, default=0.0, metavar="G", help="structural damping g")
+    parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+
+
+def run(args) -> int:
+    from solver_core.cli import emit_json
+    from solver_core.flutter.matched import matched_flutter
+    from solver_core.tables import QTableInterpolator, load_table
+
+    res = matched_flutter(QTableInterpolator(load_table(args.table)), args.altitude,
+                          method=args.method, structural_damping=args.damping)
+    if args.json:
+        emit_json(res.to_dict())
+    elif res.mach is None:
+        print(f"no matched point at {args.altitude:g} m: {res.message}")
+    else:
+        print(f"matched flutter at {args.altitude:g} m: Mach {res.mach:.4f}, {res.flutter_speed:.2f} m/s "
+              f"true ({res.equivalent_airspeed:.2f} m/s EAS), {res.flutter_frequency:.3f} Hz, "
+              f"mode {res.critical_mode}")
+    return 0
