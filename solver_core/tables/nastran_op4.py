@@ -32,11 +32,11 @@ UNIT_SYSTEMS = {"lbf-in-s": (LBF, INCH), "lbf-ft-s": (LBF, FOOT), "N-m-s": (1.0,
 
 
 def _read(path: Path) -> dict[str, np.ndarray]:
+    if not path.is_file():
+        raise TableError(f"OUTPUT4 file {path}: does not exist")
     try:
         from pyNastran.op4.op4 import read_op4
         raw = read_op4(str(path))
-    except FileNotFoundError:
-        raise TableError(f"OUTPUT4 file {path}: does not exist") from None
     except Exception as exc:  # pyNastran raises many types for a malformed file
         raise TableError(f"OUTPUT4 file {path}: cannot be read as OUTPUT4 ({type(exc).__name__}: {exc})") from None
     out = {}
