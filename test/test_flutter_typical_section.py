@@ -146,3 +146,19 @@ def test_flutter_newton_kernel_converges_to_the_closed_form_from_five_percent_of
     assert out[5] == 0
     assert out[0] == pytest.approx(v_ref, rel=1e-9)
     assert out[1] / (2 * np.pi) == pytest.approx(f_ref, rel=1e-9)
+
+
+def test_matched_point_against_the_closed_form(table):
+    from scipy.optimize import brentq
+
+    from solver_core.flutter import standard_atmosphere
+    from solver_core.flutter.matched import matched_flutter
+    altitude = 30000.0
+    _, _, rho, a = standard_atmosphere(altitude)
+    mach_ref = brentq(lambda m: closed_form_flutter(m, rho)[0] / a - m, 2.0, 4.0, xtol=1e-12)
+    res = matched_flutter(table, altitude)
+    assert res.mach == pytest.approx(mach_ref, rel=1e-3)
+    assert res.flutter_speed == pytest.approx(mach_ref * a, rel=1e-3)
+    assert res.density == pytest.approx(rho) and res.speed_of_sound == pytest.approx(a)
+    low = matched_flutter(table, 0.0)
+    assert low.mach is None and "already flutters at the lowest table Mach" in low.message

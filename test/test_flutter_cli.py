@@ -1,0 +1,101 @@
+"""The flutter, vg, matched and import-nastran commands: contract fields, files, errors."""
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from solver_core.cli import main
+from solver_core.flutter import find_flutter
+from solver_core.tables import QTable, save_table
+
+
+def two_mode_table():
+    """Pitch-plunge piston-theory section (as in test_flutter_typical_section.py)."""
+    c, xe, xcg, m, b = 1.0, 0.55, 0.6, 30.0, 0.5
+    i_ea = m * (0.25 * b * b + (xcg - xe) ** 2)
+    M = np.array([[m, -m * (xcg - xe)], [-m * (xcg - xe), i_ea]])
+    K = np.diag([m * (2 * np.pi * 5.0) ** 2, i_ea * (2 * np.pi * 8.0) ** 2])
+    i1, i2 = c * c / 2 - xe * c, (c - xe) ** 3 / 3 + xe**3 / 3
+    machs, ks = np.array([2.0, 3.0, 4.0]), np.linspace(0.0, 2.0, 9)
+    Q = np.array([[-(4 / mm) * (np.array([[0, -c], [0, i1]]) + 1j * k / b * np.array([[c, -i1], [-i1, i2]]))
+                   for k in ks] for mm in machs])
+    return QTable(machs, ks, Q, M, K, np.zeros((2, 2)), b, np.array([5.0, 8.0]), "piston", False)
+
+
+@pytest.fixture(scope="module")
+def table_path(tmp_path_factory):
+    return str(save_table(two_mode_table(), tmp_path_factory.mktemp("cli") / "section.npz"))
+
+
+def test_flutter_json_contract(table_path, capsys):
+    assert main(["flutter", table_path, "--mach", "3", "--density", "0.4", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    ref = find_flutter(two_mode_table(), 3.0, 0.4)
+    for key in ("flutter_speed", "flutter_frequency", "critical_mode", "reduced_frequency",
+                "divergence_speed", "speed_range"):
+        assert key in out
+    assert out["flutter_speed"] == pytest.approx(ref.flutter_speed, rel=1e-9)
+    assert out["critical_mode"] == 1 and out["divergence_speed"] is None
+    assert main(["flutter", table_path, "--mach", "3", "--density", "0.4", "--method", "k",
+                 "--damping", "0.02", "--json"]) == 0
+    k_out = json.loads(capsys.readouterr().out)
+    assert k_out["flutter_speed"] > out["flutter_speed"]
+
+
+def test_flutter_none_in_range_is_null(table_path, capsys):
+    assert main(["flutter", table_path, "--mach", "3", "--density", "0.4", "--speed-range", "20", "60",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["flutter_speed"] is None and out["speed_range"] == [20.0, 60.0]
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--mach", "3", "--density", "0"], "density = 0.0: must be a finite density > 0"),
+    (["--mach", "5", "--density", "0.4"], r"Mach = 5 is outside the Q table range \[2, 4\]"),
+])
+def test_flutter_bad_input_exits_2_with_one_line(table_path, capsys, argv, match):
+    assert main(["flutter", table_path, *argv]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert re.search(match, err)
+
+
+def test_flutter_not_a_table(tmp_path, capsys):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip")
+    assert main(["flutter", str(bad), "--mach", "3", "--density", "0.4"]) == 2
+    assert "not a Q table" in capsys.readouterr().err
+
+
+def test_vg_writes_plot_and_csv(table_path, tmp_path, capsys):
+    png, csv = tmp_path / "vg.png", tmp_path / "vg.csv"
+    assert main(["vg", table_path, "--mach", "3", "--density", "0.4", "--plot", str(png), "--csv", str(csv),
+                 "--n-speeds", "25"]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    header = csv.read_text().splitlines()[0]
+    assert header == "speed_m_s,g_mode0,f_hz_mode0,g_mode1,f_hz_mode1"
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert data.shape == (25, 5)
+
+
+def test_matched_json(table_path, capsys):
+    assert main(["matched", table_path, "--altitude", "30000", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert 2.0 < out["mach"] < 4.0
+    assert out["flutter_speed"] == pytest.approx(out["mach"] * out["speed_of_sound"], rel=1e-9)
+
+
+OP4 = Path("/work/shared/benchmarks/ha145b_bah_wing/ha145b.op4")
+
+
+@pytest.mark.skipif(not OP4.is_file(), reason="HA145B benchmark file not present")
+def test_import_nastran_then_flutter(tmp_path, capsys):
+    out = tmp_path / "ha145b.npz"
+    assert main(["import-nastran", str(OP4), "--k", "0.000001", "0.001", "0.05", "0.1", "0.2", "0.5", "1.0",
+                 "--refc", "131.232", "-o", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["flutter", str(out), "--mach", "0", "--density", "1.2256", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["flutter_speed"] is not None and res["critical_mode"] == 1
