@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/paper_tables.py [--cases swept_m13 ...] [--variants bem_thick ...]
         [--solvers k pk] [--modes 6] [--aero-mesh NC NS] [--struct-mesh NC NS]
-        [--n-k 9] [--n-mach 3] [--json FILE]
+        [--n-k 9] [--n-mach 3] [--structure plate deck] [--json FILE]
 
 Cases and variants: solver_core/validation/paper_cases.py; discussion: docs/PAPER_TABLES.md.
 """
@@ -41,21 +41,27 @@ def main(argv=None) -> int:
     p.add_argument("--struct-mesh", type=int, nargs=2, metavar=("NC", "NS"))
     p.add_argument("--n-k", type=int, default=9)
     p.add_argument("--n-mach", type=int, default=3, choices=[1, 3])
+    p.add_argument("--structure", nargs="+", default=["plate", "deck"], choices=["plate", "deck"],
+                   help="modes of the wing file's plate model and/or of the Nastran deck "
+                        "(15° wing only)")
     p.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     args = p.parse_args(argv)
     start = time.perf_counter()
-    results = run_paper_tables(
-        args.cases, args.variants, args.solvers, n_modes=args.modes,
-        structural_mesh=tuple(args.struct_mesh) if args.struct_mesh else None,
-        aero_mesh=tuple(args.aero_mesh) if args.aero_mesh else None, n_k=args.n_k,
-        n_mach=args.n_mach, log=lambda msg: print(msg, file=sys.stderr, flush=True))
+    results = []
+    for structure in args.structure:
+        results += run_paper_tables(
+            args.cases, args.variants, args.solvers, n_modes=args.modes,
+            structural_mesh=tuple(args.struct_mesh) if args.struct_mesh else None,
+            aero_mesh=tuple(args.aero_mesh) if args.aero_mesh else None, n_k=args.n_k,
+            n_mach=args.n_mach, structure=structure,
+            log=lambda msg: print(msg, file=sys.stderr, flush=True))
     print(format_paper_table(results))
     print()
     print(format_si_table(results))
     print()
     print("thickness effect on V_f (with / without − 1):")
-    for case, variant, solver, change in thickness_effects(results):
-        print(f"  {case:10s} {variant:16s} {solver:3s} {100 * change:+6.1f} %")
+    for case, variant, solver, structure, change in thickness_effects(results):
+        print(f"  {case:10s} {variant:16s} {solver:3s} {structure:5s} {100 * change:+6.1f} %")
     print(f"\nmodes {args.modes}, aero mesh {args.aero_mesh or 'wing file'}, structural mesh "
           f"{args.struct_mesh or 'wing file'}, n_k {args.n_k}, n_mach {args.n_mach}; "
           f"total {time.perf_counter() - start:.0f} s")

@@ -126,3 +126,25 @@ def test_k_method_and_pk_agree(bem_results, piston_results, case):
                 continue
             assert rk.flutter_speed == pytest.approx(rp.flutter_speed, rel=5e-3)
             assert rk.flutter_frequency == pytest.approx(rp.flutter_frequency, rel=5e-3)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", ["swept_m13", "swept_m30"])
+def test_bem_with_thickness_on_the_nastran_deck_modes(case):
+    """The same chain on the modes of the HA145 Nastran decks (40 grids, splined to the
+    aerodynamic points): BEM + thickness within 10 % of the paper's present work."""
+    res = run_paper_tables([case], ["bem_thick"], ("k", "pk"), structure="deck", **SETUP)
+    by_key = {(r.case, r.variant, r.solver): r for r in res}
+    for solver in ("k", "pk"):
+        v = _speed_ft_s(by_key, case, "bem_thick", solver)
+        assert v == pytest.approx(PAPER_PRESENT_FT_S[case], rel=TOLERANCE[case])
+
+
+def test_deck_structure_needs_a_deck(tmp_path):
+    res = run_paper_tables(["delta_m30"], ["piston1"], ("k",), structure="deck", n_modes=4)
+    assert res[0].error == "no Nastran deck for the wing of case delta_m30"
+    with pytest.raises(PaperTablesInputError, match="deck = .*no such file"):
+        run_paper_tables(["swept_m13"], ["piston1"], ("k",), structure="deck",
+                         decks_dir=tmp_path)
+    with pytest.raises(PaperTablesInputError, match="structure = 'beam'"):
+        run_paper_tables(["swept_m13"], ["piston1"], structure="beam")

@@ -26,12 +26,16 @@ from solver_core.errors import InputError
 from solver_core.units import FOOT, SLUG_PER_FT3
 
 __all__ = ["PaperCase", "AeroVariant", "CaseResult", "PAPER_CASES", "VARIANTS", "SOLVERS",
-           "WINGS_DIR", "case_k_list", "case_mach_list", "case_speed_range", "run_paper_tables",
+           "WINGS_DIR", "DECKS_DIR", "STRUCTURES", "case_k_list", "case_mach_list", "case_speed_range", "run_paper_tables",
            "PaperTablesInputError", "FreeStreamThicknessBem"]
 
 #: Bundled wing files (config/wings/ of the source tree).
 WINGS_DIR = Path(__file__).resolve().parents[2] / "config" / "wings"
+#: The 15° swept wing's Nastran decks (HA145, lbf-in-s; README there).
+DECKS_DIR = Path("/work/shared/benchmarks/ha145_15deg_swept_wing")
 SOLVERS = ("k", "pk")
+#: "plate": modes of the wing file's plate model; "deck": modes of the case's Nastran deck.
+STRUCTURES = ("plate", "deck")
 
 
 class PaperTablesInputError(InputError):
@@ -50,6 +54,7 @@ class PaperCase:
     density_slug_ft3: float
     present_work: tuple[float, float]
     rows: tuple[tuple[str, float | None, float | None], ...]
+    deck_file: str | None = None
 
     @property
     def density(self) -> float:
@@ -73,12 +78,12 @@ PAPER_CASES: tuple[PaperCase, ...] = (
               0.00049, (1418.0, 135.0),
               ((_EXP, 1280.0, 102.0), ("Rodden et al. (1962)", 1397.0, 124.0),
                ("Rodden (1991)", 1547.0, 127.0), ("Liu et al. (1997)", 1397.0, 119.0),
-               ("Present work (paper)", 1418.0, 135.0))),
+               ("Present work (paper)", 1418.0, 135.0)), "ha145_structure_aluminium.bdf"),
     PaperCase("swept_m30", "5", "15° swept, magnesium, M = 3.0", "ha145_magnesium.yaml", 3.0,
               0.00093, (1863.0, 145.0),
               ((_EXP, 2030.0, 146.0), ("Rodden et al. (1962)", 1913.0, 149.0),
                ("Rodden (1991)", 2170.0, 148.0), ("Liu et al. (1997)", 1805.0, 147.0),
-               ("Present work (paper)", 1863.0, 145.0))),
+               ("Present work (paper)", 1863.0, 145.0)), "ha145_structure_magnesium.bdf"),
     PaperCase("delta_m13", "4", "45° delta, magnesium, M = 1.3", "delta45_magnesium.yaml", 1.3,
               0.00066, (1163.0, 159.0),
               ((_EXP, 1280.0, 150.0), ("Present work (paper)", 1163.0, 159.0),
@@ -154,6 +159,7 @@ class CaseResult:
     case: str
     variant: str
     solver: str
+    structure: str = "plate"
     flutter_speed: float | None = None
     flutter_frequency: float | None = None
     reduced_frequency: float | None = None
@@ -219,19 +225,22 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
                      solvers: Sequence[str] = SOLVERS, *, n_modes: int = 6,
                      structural_mesh: tuple[int, int] | None = None,
                      aero_mesh: tuple[int, int] | None = None, n_k: int = 9, n_mach: int = 3,
-                     wings_dir: Path = WINGS_DIR,
+                     structure: str = "plate", wings_dir: Path = WINGS_DIR,
+                     decks_dir: Path = DECKS_DIR,
                      log: Callable[[str], None] | None = None) -> list[CaseResult]:
     """Flutter of every selected (case, variant) by every selected solver ("k", "pk").
 
     ``cases``/``variants``: keys of :data:`PAPER_CASES`/:data:`VARIANTS` (None: all);
     ``structural_mesh``/``aero_mesh``: (n_chord, n_span) overrides of the wing files';
-    ``n_k`` reduced frequencies over 0 … 2.5 k_f, ``n_mach`` 1 or 3 Mach numbers per table.
+    ``n_k`` reduced frequencies over 0 … 2.5 k_f, ``n_mach`` 1 or 3 Mach numbers per table;
+    ``structure`` "plate" (the wing file's plate model) or "deck" (the case's Nastran deck,
+    splined to the aerodynamic points; cases without a deck give ``error`` results).
     A model that refuses the case (an InputError, e.g. the eq. 23 bracket on a subsonic
     leading edge) gives results with ``error`` set instead of numbers.
     """
     from solver_core.coupling.table_builder import build_qtable
     from solver_core.flutter import find_flutter
-    from solver_core.structure import build_plate_model, solve_modes
+    from solver_core.structure import build_plate_model, load_bdf, solve_modes
     from solver_core.tables import QTableInterpolator
     from solver_core.wing import load_wing
 
@@ -240,19 +249,34 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
     bad = [s for s in solvers if s not in SOLVERS]
     if bad:
         raise PaperTablesInputError(f"paper tables: solver = {bad[0]!r}: must be 'k' or 'pk'")
+    if structure not in STRUCTURES:
+        raise PaperTablesInputError(f"paper tables: structure = {structure!r}: must be "
+                                    f"'plate' or 'deck'")
     log = log or (lambda _msg: None)
     modal_cache: dict[str, tuple] = {}
     results: list[CaseResult] = []
     for case in chosen_cases:
-        if case.wing_file not in modal_cache:
+        if structure == "deck" and case.deck_file is None:
+            msg = f"no Nastran deck for the wing of case {case.key}"
+            results += [CaseResult(case.key, v.key, s, structure, error=msg)
+                        for v in chosen_variants for s in solvers]
+            continue
+        source = case.wing_file if structure == "plate" else case.deck_file
+        if source not in modal_cache:
             wing = load_wing(Path(wings_dir) / case.wing_file)
-            mesh = {} if structural_mesh is None else dict(
-                n_chord=structural_mesh[0], n_span=structural_mesh[1])
-            modal = solve_modes(build_plate_model(wing, **mesh), n_modes)
-            modal_cache[case.wing_file] = (wing, modal)
-            log(f"{case.wing_file}: modes (Hz) "
-                + " ".join(f"{f:.1f}" for f in modal.frequencies_hz))
-        wing, modal = modal_cache[case.wing_file]
+            if structure == "deck":
+                deck = Path(decks_dir) / case.deck_file
+                if not deck.is_file():
+                    raise PaperTablesInputError(f"paper tables: deck = {str(deck)!r}: no such file")
+                plate = load_bdf(deck)
+            else:
+                mesh = {} if structural_mesh is None else dict(
+                    n_chord=structural_mesh[0], n_span=structural_mesh[1])
+                plate = build_plate_model(wing, **mesh)
+            modal = solve_modes(plate, n_modes)
+            modal_cache[source] = (wing, modal)
+            log(f"{source}: modes (Hz) " + " ".join(f"{f:.1f}" for f in modal.frequencies_hz))
+        wing, modal = modal_cache[source]
         b_ref = 0.5 * float(wing.reference_chord)
         ks = case_k_list(case, b_ref, n_k)
         machs = case_mach_list(case, n_mach)
@@ -265,7 +289,8 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
                                      aero_model=model)
             except InputError as exc:
                 log(f"{case.key} {variant.key}: refused: {exc}")
-                results += [CaseResult(case.key, variant.key, s, error=str(exc)) for s in solvers]
+                results += [CaseResult(case.key, variant.key, s, structure, error=str(exc))
+                            for s in solvers]
                 continue
             seconds = time.perf_counter() - start
             interp = QTableInterpolator(table)
@@ -273,9 +298,9 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
                 r = find_flutter(interp, case.mach, case.density, method=solver,
                                  speed_range=case_speed_range(case))
                 results.append(CaseResult(
-                    case.key, variant.key, solver, r.flutter_speed, r.flutter_frequency,
+                    case.key, variant.key, solver, structure, r.flutter_speed, r.flutter_frequency,
                     r.reduced_frequency, r.critical_mode, r.message, table_seconds=seconds))
-                log(f"{case.key} {variant.key} {solver}: V_f = "
+                log(f"{case.key} {variant.key} {solver} ({structure}): V_f = "
                     + (f"{r.flutter_speed / FOOT:.0f} ft/s, f_f = {r.flutter_frequency:.1f} Hz"
                        if r.flutter_speed is not None else f"none ({r.message})")
                     + f" [table {seconds:.1f} s]")

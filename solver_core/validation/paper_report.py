@@ -16,6 +16,17 @@ def _cell(v, f, width=12):
     return f"{v:5.0f} / {f:3.0f}".center(width) if f is not None else f"{v:5.0f}".center(width)
 
 
+def _result_cell(r: CaseResult | None, case) -> str:
+    if r is None:
+        return ""
+    if r.error is not None:
+        return "n/a" if r.error.startswith("no Nastran deck") else "refused"
+    if r.flutter_speed is None:
+        return "no flutter"
+    dev = 100.0 * (r.flutter_speed / case.present_speed - 1.0)
+    return f"{_cell(r.speed_ft_s, r.flutter_frequency).strip()} ({dev:+.1f} %)"
+
+
 def format_paper_table(results: Sequence[CaseResult]) -> str:
     """Markdown table: paper rows, then ours (variant × solver); cells "V_f ft/s / f_f Hz",
     and for ours the speed's deviation from the paper's "present work" in %."""
@@ -31,53 +42,43 @@ def format_paper_table(results: Sequence[CaseResult]) -> str:
             row = next((r for r in c.rows if r[0] == source), None)
             cells.append(_cell(row[1], row[2]) if row else "")
         lines.append(f"| {source} | " + " | ".join(cells) + " |")
-    by_key = {(r.case, r.variant, r.solver): r for r in results}
-    for variant in VARIANTS:
-        for solver in ("k", "pk"):
-            if not any((c.key, variant.key, solver) in by_key for c in cases):
-                continue
-            cells = []
-            for c in cases:
-                r = by_key.get((c.key, variant.key, solver))
-                if r is None:
-                    cells.append("")
-                elif r.error is not None:
-                    cells.append("refused")
-                elif r.flutter_speed is None:
-                    cells.append("no flutter")
-                else:
-                    dev = 100.0 * (r.flutter_speed / c.present_speed - 1.0)
-                    cells.append(f"{_cell(r.speed_ft_s, r.flutter_frequency).strip()} "
-                                 f"({dev:+.1f} %)")
-            lines.append(f"| {variant.label}, {_SOLVER_NAME[solver]} | " + " | ".join(cells) + " |")
+    by_key = {(r.case, r.variant, r.solver, r.structure): r for r in results}
+    rows = [(v, s, st) for st in ("plate", "deck") for v in VARIANTS for s in ("k", "pk")]
+    for variant, solver, structure in rows:
+        found = [by_key.get((c.key, variant.key, solver, structure)) for c in cases]
+        if not any(found):
+            continue
+        cells = [_result_cell(r, c) for r, c in zip(found, cases)]
+        label = variant.label + (", Nastran deck modes" if structure == "deck" else "")
+        lines.append(f"| {label}, {_SOLVER_NAME[solver]} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
 def format_si_table(results: Sequence[CaseResult]) -> str:
     """Plain lines, SI: case, variant, solver, V_f m/s, f_f Hz, k_f, critical mode, table time."""
-    lines = [f"{'case':10s} {'variant':16s} {'solver':6s} {'V_f m/s':>9s} {'f_f Hz':>8s} "
+    lines = [f"{'case':10s} {'variant':16s} {'solver':6s} {'struct':5s} {'V_f m/s':>9s} {'f_f Hz':>8s} "
              f"{'k_f':>7s} {'mode':>4s} {'table s':>8s}"]
     for r in results:
         if r.flutter_speed is None:
             what = "refused: " + r.error if r.error else r.message
-            lines.append(f"{r.case:10s} {r.variant:16s} {r.solver:6s} {what}")
+            lines.append(f"{r.case:10s} {r.variant:16s} {r.solver:6s} {r.structure:5s} {what}")
             continue
-        lines.append(f"{r.case:10s} {r.variant:16s} {r.solver:6s} {r.flutter_speed:9.2f} "
+        lines.append(f"{r.case:10s} {r.variant:16s} {r.solver:6s} {r.structure:5s} {r.flutter_speed:9.2f} "
                      f"{r.flutter_frequency:8.2f} {r.reduced_frequency:7.4f} "
                      f"{r.critical_mode:4d} {r.table_seconds:8.1f}")
     return "\n".join(lines)
 
 
 def thickness_effects(results: Sequence[CaseResult]) -> list[tuple[str, str, str, float]]:
-    """(case, thickness variant, solver, V_f with / V_f without − 1) for each pair solved:
+    """(case, thickness variant, solver, structure, V_f with / without − 1) for each pair:
     BEM (bem_thick or bem_thick_fs vs bem) and piston (piston*_thick vs piston1)."""
-    by_key = {(r.case, r.variant, r.solver): r for r in results}
+    by_key = {(r.case, r.variant, r.solver, r.structure): r for r in results}
     out = []
-    for (case, variant, solver), r in by_key.items():
+    for (case, variant, solver, structure), r in by_key.items():
         base = "bem" if variant.startswith("bem_thick") else (
             "piston1" if variant.startswith("piston") and variant.endswith("_thick") else None)
-        ref = by_key.get((case, base, solver)) if base else None
+        ref = by_key.get((case, base, solver, structure)) if base else None
         if ref is None or r.flutter_speed is None or ref.flutter_speed is None:
             continue
-        out.append((case, variant, solver, r.flutter_speed / ref.flutter_speed - 1.0))
+        out.append((case, variant, solver, structure, r.flutter_speed / ref.flutter_speed - 1.0))
     return out
