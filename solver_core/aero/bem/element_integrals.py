@@ -145,6 +145,24 @@ def cone_breakpoints(coeffs, apex):
     return real_breakpoints(polys)
 
 
+def apex_lines(coeffs, apex, reach=0.5):
+    """Lines ξ2 = v that pass through (or, complex v, near) the cone apex: roots of the
+    discriminant with a timelike line direction (A > 0). Returns (Re v, |Im v|) pairs
+    with |Im v| ≤ reach and Re v within reach of [−1, 1]."""
+    A_p, _, _ = _line_polynomials(coeffs, apex)
+    disc = np.trim_zeros(np.asarray(_discriminant(coeffs, apex), float), "f")
+    if disc.size < 2 or not np.any(disc):
+        return []
+    out = []
+    for z in np.roots(disc):
+        v, d = float(z.real), abs(float(z.imag))
+        if d > reach or v < -1.0 - reach or v > 1.0 + reach:
+            continue
+        if np.polyval(A_p, v) > 0.0:
+            out.append((v, d if d > 1e-9 * (1.0 + abs(v)) else 0.0))
+    return out
+
+
 def tangency_terms(coeffs, apex, tol=1e-12):
     """Points where a line ξ2 = v_c touches the cone curve inside the element, with the
     weight of the finite-part residue they add to the iterated doublet integral.
@@ -220,7 +238,7 @@ def integrate_element(coeffs, apex, integrand, order=DEFAULT_ORDER, regions=()):
         a_apex = np.asarray(a_apex, dtype=float)
         bps += cone_breakpoints(coeffs, a_apex)
         aux.append((c0 - a_apex, bool(a_inside)))
-    vs, wv = outer_rule(sorted(bps), n_out)
+    vs, wv = outer_rule(sorted(bps), n_out, apex_lines=apex_lines(coeffs, apex))
     total = None
     for v, w in zip(vs, wv):
         P = p0 + c2 * v

@@ -84,16 +84,26 @@ def quadratic_roots(A: float, B: float, C: float) -> list[float]:
     return sorted([float(r1), float(r2)])
 
 
-def _substituted_piece(A, B, r, a, b, from_below, n):
-    """Nodes and W1, W3 for [a, b] with t = r + u² (root r ≤ a) or t = r − u² (r ≥ b)."""
+def _substituted_piece(A, B, r, a, b, from_below, n, roots=()):
+    """Nodes and W1, W3 for [a, b] with t = r + u² (root r ≤ a) or t = r − u² (r ≥ b).
+
+    When the other root of Q lies just beyond r (gap ≪ b − a: the line passes close to
+    the cone apex), q varies on the scale √gap in u and the u-interval is graded
+    geometrically towards its start down to that scale.
+    """
     x, w = gauss_legendre(n)
     slope = 2.0 * (A * r + B)          # Q'(r) / 1: Q = (t − r)·(A (t − r) + slope)
     if from_below:
         u0, U = np.sqrt(max(a - r, 0.0)), np.sqrt(b - r)
     else:
         u0, U = np.sqrt(max(r - b, 0.0)), np.sqrt(r - a)
-    u = u0 + (U - u0) * x
-    om = (U - u0) * w
+    gaps = [abs(r - o) for o in roots if (o < r if from_below else o > r)]
+    gap = min(gaps) if gaps else np.inf
+    if np.sqrt(gap) < 0.5 * (U - u0):
+        u, om = _graded(u0, U, True, 0.25 * np.sqrt(gap), x, w)
+    else:
+        u = u0 + (U - u0) * x
+        om = (U - u0) * w
     if from_below:
         t = r + u * u
         q = A * u * u + slope
@@ -151,12 +161,12 @@ def line_rule(A, B, C, rx0, rx1, n, lo=-1.0, hi=1.0, extra_cuts=(), keep=None):
         r_lo = max(below) if below and a - max(below) <= NEAR_ROOT_RATIO * L else None
         r_hi = min(above) if above and min(above) - b <= NEAR_ROOT_RATIO * L else None
         if r_lo is not None and r_hi is not None:
-            pieces = [_substituted_piece(A, B, r_lo, a, m, True, n),
-                      _substituted_piece(A, B, r_hi, m, b, False, n)]
+            pieces = [_substituted_piece(A, B, r_lo, a, m, True, n, roots),
+                      _substituted_piece(A, B, r_hi, m, b, False, n, roots)]
         elif r_lo is not None:
-            pieces = [_substituted_piece(A, B, r_lo, a, b, True, n)]
+            pieces = [_substituted_piece(A, B, r_lo, a, b, True, n, roots)]
         elif r_hi is not None:
-            pieces = [_substituted_piece(A, B, r_hi, a, b, False, n)]
+            pieces = [_substituted_piece(A, B, r_hi, a, b, False, n, roots)]
         else:
             pieces = [_plain_piece(A, B, C, a, b, n)]
         for t, W1, W3 in pieces:
@@ -188,7 +198,30 @@ def real_breakpoints(polys) -> list[float]:
     return sorted(out)
 
 
-def outer_rule(breakpoints, n, lo=-1.0, hi=1.0):
+#: Ratio of the geometric grading towards an apex line and its depth (relative to the piece).
+GRADING_RATIO = 0.15
+GRADING_DEPTH = 1e-13
+
+
+def _graded(a, b, toward_a, depth, x, w):
+    """Composite Gauss on [a, b] geometrically graded towards one end down to ``depth``."""
+    L = b - a
+    edges = [1.0]
+    while edges[-1] * GRADING_RATIO * L > depth and len(edges) < 40:
+        edges.append(edges[-1] * GRADING_RATIO)
+    edges.append(0.0)
+    vs, ws = [], []
+    for e_hi, e_lo in zip(edges[:-1], edges[1:]):
+        h = (e_hi - e_lo) * L
+        if toward_a:
+            vs.append(a + e_lo * L + h * x)
+        else:
+            vs.append(b - e_hi * L + h * x)
+        ws.append(h * w)
+    return np.concatenate(vs), np.concatenate(ws)
+
+
+def outer_rule(breakpoints, n, lo=-1.0, hi=1.0, apex_lines=()):
     """Nodes and weights on [lo, hi] for an integrand with algebraic singularities.
 
     The integrand (the inner line integral as a function of ξ2) behaves like
@@ -196,8 +229,12 @@ def outer_rule(breakpoints, n, lo=-1.0, hi=1.0):
     cone, tangencies of the cone curve with the lines). [lo, hi] is split at the
     breakpoints inside it; each piece end within one piece length of a breakpoint gets
     the substitution v = v_b ± u², which makes both behaviours analytic in u.
+    ``apex_lines`` = (v, d) pairs: lines ξ2 = v passing at (complex) distance d from the
+    cone apex; there the integrand has a logarithmic (or stronger, integrable) peak, and
+    the pieces next to it are graded geometrically down to the scale d.
     """
-    inner = sorted(b for b in breakpoints if lo < b < hi)
+    apex_real = [v for v, d in apex_lines]
+    inner = sorted(set(b for b in list(breakpoints) + apex_real if lo < b < hi))
     cuts = [lo] + inner + [hi]
     x, w = gauss_legendre(n)
     vs, ws = [], []
@@ -205,6 +242,18 @@ def outer_rule(breakpoints, n, lo=-1.0, hi=1.0):
         if b - a <= 1e-15:
             continue
         L = b - a
+        near_apex = [(v, d) for v, d in apex_lines
+                     if (v <= a + 1e-15 * L or v >= b - 1e-15 * L)
+                     and min(abs(v - a), abs(v - b)) + d <= NEAR_ROOT_RATIO * L]
+        if near_apex:
+            # grade towards the nearest apex line; depth = its distance from the piece
+            v0, d0 = min(near_apex, key=lambda p: min(abs(p[0] - a), abs(p[0] - b)) + p[1])
+            toward_a = abs(v0 - a) <= abs(v0 - b)
+            depth = max(min(abs(v0 - a), abs(v0 - b)) + d0, GRADING_DEPTH * L) * 0.5
+            gv, gw = _graded(a, b, toward_a, depth, x, w)
+            vs.append(gv)
+            ws.append(gw)
+            continue
         below = [p for p in breakpoints if p <= a + 1e-15 * L]
         above = [p for p in breakpoints if p >= b - 1e-15 * L]
         r_lo = max(below) if below and a - max(below) <= NEAR_ROOT_RATIO * L else None
