@@ -20,13 +20,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
-import numpy as np
-
 from solver_core.errors import InputError
 from solver_core.units import FOOT, SLUG_PER_FT3
 
 __all__ = ["PaperCase", "AeroVariant", "CaseResult", "PAPER_CASES", "VARIANTS", "SOLVERS",
-           "WINGS_DIR", "DECKS_DIR", "STRUCTURES", "case_k_list", "case_mach_list", "case_speed_range", "run_paper_tables",
+           "WINGS_DIR", "DECKS_DIR", "STRUCTURES", "case_k_list", "case_mach_list",
+           "case_speed_range", "run_paper_tables",
            "PaperTablesInputError", "FreeStreamThicknessBem"]
 
 #: Bundled wing files (config/wings/ of the source tree).
@@ -179,8 +178,10 @@ class CaseResult:
 
 
 def case_k_list(case: PaperCase, semichord_ref: float, n_k: int = 9,
-                span: float = 2.5) -> np.ndarray:
+                span: float = 2.5):
     """Reduced frequencies 0 … span·k_f (k_f from the paper's row), ``n_k`` evenly spaced."""
+    import numpy as np
+
     if n_k < 4:
         raise PaperTablesInputError(f"paper tables: n_k = {n_k}: need at least 4")
     return np.linspace(0.0, span * case.paper_reduced_frequency(semichord_ref), int(n_k))

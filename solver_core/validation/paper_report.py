@@ -56,16 +56,16 @@ def format_paper_table(results: Sequence[CaseResult]) -> str:
 
 def format_si_table(results: Sequence[CaseResult]) -> str:
     """Plain lines, SI: case, variant, solver, V_f m/s, f_f Hz, k_f, critical mode, table time."""
-    lines = [f"{'case':10s} {'variant':16s} {'solver':6s} {'struct':5s} {'V_f m/s':>9s} {'f_f Hz':>8s} "
-             f"{'k_f':>7s} {'mode':>4s} {'table s':>8s}"]
+    lines = [f"{'case':10s} {'variant':16s} {'solver':6s} {'struct':5s} {'V_f m/s':>9s} "
+             f"{'f_f Hz':>8s} {'k_f':>7s} {'mode':>4s} {'table s':>8s}"]
     for r in results:
         if r.flutter_speed is None:
             what = "refused: " + r.error if r.error else r.message
             lines.append(f"{r.case:10s} {r.variant:16s} {r.solver:6s} {r.structure:5s} {what}")
             continue
-        lines.append(f"{r.case:10s} {r.variant:16s} {r.solver:6s} {r.structure:5s} {r.flutter_speed:9.2f} "
-                     f"{r.flutter_frequency:8.2f} {r.reduced_frequency:7.4f} "
-                     f"{r.critical_mode:4d} {r.table_seconds:8.1f}")
+        lines.append(f"{r.case:10s} {r.variant:16s} {r.solver:6s} {r.structure:5s} "
+                     f"{r.flutter_speed:9.2f} {r.flutter_frequency:8.2f} "
+                     f"{r.reduced_frequency:7.4f} {r.critical_mode:4d} {r.table_seconds:8.1f}")
     return "\n".join(lines)
 
 
