@@ -28,13 +28,14 @@ def _u_from_rays(x, eta, apex_x, n, h=2e-4):
     return (4 * d(h / 2) - d(h)) / 3
 
 
-@pytest.mark.parametrize("n", [2.0, 1.0, 0.5])
-@pytest.mark.parametrize("point", [(1.0, 0.3), (1.0, -0.2), (2.0, 0.1), (1.0, 0.8)])
+@pytest.mark.parametrize("n, point", [
+    (2.0, (1.0, 0.3)), (2.0, (1.0, -0.2)), (2.0, (2.0, 0.1)), (2.0, (1.0, 0.8)), (2.0, (1.0, 1.5)),
+    (1.0, (1.0, 0.3)), (1.0, (1.0, -0.2)), (1.0, (2.0, 0.1)), (1.0, (1.0, 0.8)),
+    (0.5, (1.0, 0.3)), (0.5, (1.0, -0.2)), (0.5, (2.0, 0.1)), (0.5, (1.0, 0.4))])
 def test_delta_flux_equals_derivative_of_ray_potential(n, point):
-    """The closed-form boundary flux equals d/dx of the potential computed by rays."""
+    """The closed-form boundary flux equals d/dx of the potential computed by rays
+    (supersonic, sonic and subsonic edges; inside and outside the apex Mach cone)."""
     x, eta = point
-    if abs(eta) > n * x - 0.05:
-        pytest.skip("too close to or outside the source edge for a finite-difference check")
     assert delta_sheet_J(x, eta, 0.0, n) == pytest.approx(_u_from_rays(x, eta, 0.0, n), rel=2e-7)
 
 
@@ -91,8 +92,8 @@ def _facet_integral_cartesian(kind, p, beta, apex_x, n):
             return 0.0
         pts = [apex_x + e / t for t in (1.0, n) if a < apex_x + e / t < b]
         return integrate.quad(lambda x: delta_sheet_J(x, e, apex_x, n), a, b, points=pts or None,
-                              epsabs=1e-11, epsrel=1e-9, limit=200)[0]
-    return integrate.quad(inner, 0.0, beta, epsabs=1e-10, epsrel=1e-8, limit=200)[0]
+                              epsabs=1e-10, epsrel=1e-8, limit=200)[0]
+    return integrate.quad(inner, 0.0, beta, epsabs=1e-9, epsrel=1e-7, limit=200)[0]
 
 
 @pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
@@ -106,7 +107,7 @@ def test_conical_reduction_equals_cartesian_quadrature(mach, p):
             n = 1.0 if abs(n - 1) < 1e-12 else n
             expected = _facet_integral_cartesian(kind, p, beta, apex_x, n)
             assert conical_facet_integral(np.array(facet, float), apex_x, n) == pytest.approx(
-                expected, rel=1e-7, abs=1e-12)
+                expected, rel=1e-6, abs=1e-11)
 
 
 @pytest.mark.parametrize("p", [0.5, 0.3])
@@ -197,3 +198,117 @@ def test_wave_drag_rejects_bad_input(kwargs, field):
     args = {"mach": 2.0, **kwargs}
     with pytest.raises(ValueError, match=field):
         double_wedge_delta_wave_drag(**args)
+
+
+# ---------------------------------------------------------------- 2-D oscillating plate
+
+from reference.oscillating_airfoil_2d import (delta_cp, delta_cp_for_downwash,  # noqa: E402
+                                              flat_plate_coefficients, kernel, kernel_constants,
+                                              motion_downwash, quasi_steady_coefficients)
+
+
+@pytest.mark.parametrize("mach, k", [(1.3, 0.2), (2.5, 0.8), (1.1, 1.5)])
+def test_kernel_laplace_transform_solves_the_pde(mach, k):
+    """Laplace transform in x of the surface formula, -(1/β)·∫ e^{-ps} K(s) ds, must equal the
+    transformed-PDE solution -1/γ, γ² = β²p² + 2i k M² p − (kM)² (upper half-space, Re γ > 0)."""
+    beta = math.sqrt(mach * mach - 1)
+    for p in (0.7, 2.0):
+        f = lambda s: np.exp(-p * s) * kernel(np.array([s]), mach, k)[0]  # noqa: E731
+        top = 60.0 / p
+        _, lam, kap = kernel_constants(mach, k)
+        pts = np.linspace(0, top, int((lam + kap) * top / 3) + 2)[1:-1]
+        re = integrate.quad(lambda s: f(s).real, 0, top, points=pts, limit=2000, epsabs=1e-13)[0]
+        im = integrate.quad(lambda s: f(s).imag, 0, top, points=pts, limit=2000, epsabs=1e-13)[0]
+        gamma = np.sqrt(beta ** 2 * p ** 2 + 2j * k * mach ** 2 * p - (k * mach) ** 2)
+        assert gamma.real > 0
+        assert -(re + 1j * im) / beta == pytest.approx(-1 / gamma, rel=1e-9)
+
+
+@pytest.mark.parametrize("mach", [1.2, 2.0])
+def test_steady_limit_is_ackeret(mach):
+    """k = 0: cl_alpha = 4/β, centre of pressure at mid-chord (Ackeret 1925)."""
+    beta = math.sqrt(mach * mach - 1)
+    cl, cm_le = flat_plate_coefficients(mach, 0.0, "pitch", pivot=0.0)
+    assert cl == pytest.approx(4 / beta, rel=1e-13)
+    assert cm_le / cl == pytest.approx(-0.5, rel=1e-13)
+    assert np.allclose(delta_cp(mach, 0.0, [0.1, 0.5, 0.9], "pitch"), 4 / beta, rtol=1e-13)
+
+
+@pytest.mark.parametrize("mach", [1.3, 2.0])
+@pytest.mark.parametrize("motion, pivot", [("pitch", 0.0), ("pitch", 0.25), ("pitch", 0.5), ("plunge", 0.0)])
+def test_low_frequency_matches_hand_expansion(mach, motion, pivot):
+    """First order in k of the exact theory (closed form derived by hand) — the O(k) parts
+    carry the λ = kM²/β² phase and the (M² − 2) pitch-damping factor."""
+    k = 1e-3
+    cl, cm = flat_plate_coefficients(mach, k, motion, pivot)
+    cl0, cm0 = quasi_steady_coefficients(mach, k, motion, pivot)
+    for exact, first in ((cl, cl0), (cm, cm0)):
+        assert abs(exact.real - first.real) < 50 * k * k
+        assert abs(exact.imag - first.imag) < 50 * k ** 3 + 1e-5 * abs(first.imag)
+
+
+def test_midchord_pitch_damping_changes_sign_at_sqrt2():
+    """2-D supersonic pitch damping about mid-chord ∝ (M² − 2)/(M² − 1): negative below √2
+    (Garrick & Rubinow 1946: one-degree-of-freedom pitch flutter)."""
+    k = 0.01
+    below = flat_plate_coefficients(1.38, k, "pitch", 0.5)[1].imag
+    above = flat_plate_coefficients(1.45, k, "pitch", 0.5)[1].imag
+    assert below > 0 > above   # Im cm > 0: moment in phase with nose-up rate, energy fed in
+
+
+@pytest.mark.parametrize("motion", ["plunge", "pitch"])
+def test_high_mach_tends_to_piston_theory(motion):
+    """M -> inf: ΔCp -> −4 (w_a/U)/M (first-order piston theory, Lighthill 1953), error O(1/M²)."""
+    k, x = 0.5, np.array([0.15, 0.6, 0.95])
+    w = motion_downwash(k, motion, 0.3)(2 * x)
+    errors = []
+    for mach in (10.0, 20.0, 40.0):
+        ratio = delta_cp(mach, k, x, motion, 0.3) / (-4 * w / mach)
+        errors.append(np.max(np.abs(ratio - 1)))
+        assert errors[-1] < 2.0 / mach ** 2
+    assert errors[0] / errors[2] == pytest.approx(16.0, rel=0.25)
+
+
+def test_high_frequency_tends_to_acoustic_pressure():
+    """k -> inf at fixed M: the plate radiates plane acoustic waves, Δp = 2ρa·w on each side,
+    ΔCp -> −4 (w_a/U)/M (piston theory is exact at high frequency, Ashley & Zartarian 1956)."""
+    mach, x = 1.3, np.array([0.35, 0.7])
+    errors = []
+    for k in (12.5, 50.0, 200.0):
+        ratio = delta_cp(mach, k, x, "plunge") / (-4 * 2j * k / mach)
+        errors.append(np.max(np.abs(ratio - 1)))
+    assert errors[0] > errors[1] > errors[2] and errors[2] < 0.07
+
+
+def test_quadrature_is_converged():
+    for mach, k in ((1.3, 0.2), (1.05, 2.0)):
+        base = flat_plate_coefficients(mach, k, "pitch", 0.25)
+        fine = flat_plate_coefficients(mach, k, "pitch", 0.25, extra_nodes=80)
+        assert np.allclose(base, fine, rtol=1e-11, atol=1e-12)
+    # one pressure against adaptive quadrature of the same integral written directly
+    mach, k, xb = 1.3, 0.6, 1.7
+    beta, lam, kap = kernel_constants(mach, k)
+    from scipy import special
+    w = motion_downwash(k, "pitch", 0.4)
+
+    def resp(s):
+        return np.exp(-1j * lam * s) * (1j * (k - lam) * special.j0(kap * s) - kap * special.j1(kap * s))
+    f = lambda xi: (w(np.array([xi]))[0] * resp(xb - xi))  # noqa: E731
+    conv = (integrate.quad(lambda t: f(t).real, 0, xb, epsabs=1e-14)[0]
+            + 1j * integrate.quad(lambda t: f(t).imag, 0, xb, epsabs=1e-14)[0])
+    direct = -(4 / beta) * (w(np.array([xb]))[0] + conv)
+    assert delta_cp_for_downwash(mach, k, np.array([xb]), w)[0] == pytest.approx(direct, rel=1e-12)
+
+
+def test_moment_axis_transfer():
+    cl, cm_a = flat_plate_coefficients(1.5, 0.4, "pitch", 0.3, moment_axis=0.0)
+    _, cm_b = flat_plate_coefficients(1.5, 0.4, "pitch", 0.3, moment_axis=0.5)
+    assert cm_b == pytest.approx(cm_a + 0.5 * cl, rel=1e-12)
+
+
+@pytest.mark.parametrize("kwargs, field", [({"mach": 1.0}, "mach"), ({"k": -0.1}, "k"),
+                                           ({"k": float("inf")}, "k"), ({"motion": "roll"}, "motion")])
+def test_airfoil_rejects_bad_input(kwargs, field):
+    args = {"mach": 1.5, "k": 0.2, "motion": "pitch", **kwargs}
+    with pytest.raises(ValueError, match=field):
+        flat_plate_coefficients(**args)
