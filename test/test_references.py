@@ -312,3 +312,77 @@ def test_airfoil_rejects_bad_input(kwargs, field):
     args = {"mach": 1.5, "k": 0.2, "motion": "pitch", **kwargs}
     with pytest.raises(ValueError, match=field):
         flat_plate_coefficients(**args)
+
+
+# ---------------------------------------------------------------- rectangular wing in bending
+
+from reference.rectangular_wing_bending import (bending_mode, delta_cp_exact,  # noqa: E402
+                                                delta_cp_strip, fig5_table, outside_tip_cone)
+
+
+def test_eq35_mode_is_unit_at_tip_and_symmetric():
+    assert bending_mode(1.0) == pytest.approx(0.99997, abs=1e-12)   # sum of the eq. 35 coefficients
+    assert bending_mode(-0.4) == bending_mode(0.4)
+    assert bending_mode(0.0) == 0.0
+
+
+def test_exact_wing_with_uniform_mode_equals_two_dimensional_plunge():
+    """h = 1 everywhere: the 3-D source integral (theta route, cos kernel) must give the
+    2-D plunging plate (J0 route): ∫ cos(z cos θ) dθ = pi J0(z)."""
+    uniform = lambda eta: np.ones_like(np.asarray(eta, dtype=float))  # noqa: E731
+    for x in (0.1, 0.5, 0.9):
+        exact = delta_cp_exact(1.3, 0.2, x, 0.1, 8.0, mode=uniform)
+        strip = complex(delta_cp_strip(1.3, 0.2, x, 0.1, mode=uniform))
+        assert exact == pytest.approx(strip, rel=1e-9)
+
+
+@pytest.mark.parametrize("coeffs", [(0.3, 0.8, 0.0), (0.2, -0.5, 1.7)])
+def test_exact_wing_with_quadratic_mode_matches_closed_form(coeffs):
+    """h(y') = h0 + h1 (y'−y) + h2 (y'−y)²: the odd term cancels and
+    ∫ sin²θ cos(z cos θ) dθ = pi J1(z)/z (Poisson), so G(s) = ik pi [h0 J0 + h2 (s/β)² J1(κs)/(κs)]."""
+    from scipy import special
+    c0, c1, c2 = coeffs
+    mode = lambda eta: c0 + c1 * np.asarray(eta) + c2 * np.asarray(eta) ** 2  # noqa: E731
+    mach, k, ar, eta = 1.5, 0.4, 6.0, 0.3
+    beta = math.sqrt(mach * mach - 1)
+    lam, kap = k * mach ** 2 / beta ** 2, k * mach / beta ** 2
+    h0, h2 = mode(eta), c2 * (2 / ar) ** 2
+
+    def g(s):
+        z = kap * s
+        j1_over_z = special.j1(z) / z if z > 0 else 0.5
+        return 1j * k * math.pi * (h0 * special.j0(z) + h2 * (s / beta) ** 2 * j1_over_z)
+    for x in (0.2, 0.7):
+        phi = -(1 / (math.pi * beta)) * integrate.quad(lambda s: np.exp(-1j * lam * s) * g(s), 0, x,
+                                                       complex_func=True, epsabs=1e-14)[0]
+        expected = 4 * (1j * k * phi - (1 / (math.pi * beta)) * np.exp(-1j * lam * x) * g(x))
+        assert delta_cp_exact(mach, k, x, eta, ar, mode=mode) == pytest.approx(expected, rel=1e-9)
+
+
+def test_strip_theory_is_the_leading_edge_limit_of_the_exact_wing():
+    """As x -> 0 the fore-cone shrinks to the local strip: the strip approximation error
+    falls off quickly (eq. 35 mode, M = 1.3, k_c = 0.2, AR = 3, eta = 0.5)."""
+    err = [abs(delta_cp_exact(1.3, 0.2, x, 0.5, 3.0) / complex(delta_cp_strip(1.3, 0.2, x, 0.5)) - 1)
+           for x in (0.2, 0.05, 0.0125)]
+    assert err[0] > err[1] > err[2] and err[2] < 2e-3
+
+
+def test_exact_wing_quadrature_is_converged():
+    for x, eta in ((0.6, 0.0), (0.8, 0.15), (0.4, 0.5)):
+        assert delta_cp_exact(1.3, 0.2, x, eta, 3.0) == pytest.approx(
+            delta_cp_exact(1.3, 0.2, x, eta, 3.0, nodes=96), rel=1e-11)
+
+
+def test_tip_cone_is_refused():
+    assert outside_tip_cone(1.3, 0.3, 0.5, 3.0)
+    assert not outside_tip_cone(1.3, 0.9, 0.5, 3.0)
+    with pytest.raises(ValueError, match="tip Mach cone"):
+        delta_cp_exact(1.3, 0.2, 0.9, 0.5, 3.0)
+    with pytest.raises(ValueError, match="k_chord"):
+        delta_cp_exact(1.3, -0.2, 0.1, 0.1, 3.0)
+
+
+def test_fig5_table_rows_are_outside_the_tip_cone():
+    rows = fig5_table(aspect_ratio=3.0, etas=(0.4,), x_over_c=(0.1, 0.5, 0.95))
+    assert [r["x_over_c"] for r in rows] == [0.1, 0.5]
+    assert all(-180.0 <= r["phase_deg"] <= 180.0 for r in rows)
