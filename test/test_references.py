@@ -11,8 +11,8 @@ from scipy import integrate
 
 from reference.source_sheet import (delta_halfplanes, delta_sheet_J, edge_integral,
                                     polygon_sheet_J, potential_by_rays)
-from reference.thickness_wave_drag import (conical_facet_integral, double_wedge_delta_wave_drag,
-                                           wave_drag_table)
+from reference.thickness_wave_drag import (conical_facet_integral, double_wedge_delta_cp,
+                                           double_wedge_delta_wave_drag, wave_drag_table)
 
 
 # ---------------------------------------------------------------- source sheets
@@ -181,6 +181,24 @@ def test_wave_drag_equals_reversed_flow_drag(mach, p):
     computed along a different route: finite polygon sheets, Cartesian quadrature."""
     assert double_wedge_delta_wave_drag(mach, 45.0, p, 0.05) == pytest.approx(
         _reversed_delta_drag(mach, p, 0.05), rel=1e-5)
+
+
+def test_delta_surface_cp_closed_forms():
+    """Supersonic edges (M = 3, Λ = 45°, beta cot Λ = 2.83, ridge parameter 5.66 at p = 1/2):
+    between the leading edge and the apex Mach cone Cp is the swept-wedge value
+    2 eps / sqrt(beta² − tan²Λ); behind the supersonic ridge, outside both Mach cones,
+    it is the swept-wedge value of the rear facet slope."""
+    mach, tau, p = 3.0, 0.05, 0.5
+    beta = math.sqrt(8.0)
+    front = double_wedge_delta_cp(mach, 0.45, 0.3, 45.0, p, tau)          # |eta|/x = 1.89 > 1
+    assert front == pytest.approx(2 * (tau / (2 * p)) / math.sqrt(beta ** 2 - 1.0), rel=1e-12)
+    # rear-facet point seen at t = 3.6 (in 1..5.66) from the ridge apex, 1.7 (in 1..2.83) from the apex
+    x, y = 0.95, 0.95 * 1.7 / beta
+    rear_sweep = math.sqrt(beta ** 2 - (1 - p) ** 2)
+    expected = 2 * (tau / (2 * p)) / math.sqrt(beta ** 2 - 1.0) + 2 * (-tau / (2 * p * (1 - p))) / rear_sweep
+    assert double_wedge_delta_cp(mach, x, y, 45.0, p, tau) == pytest.approx(expected, rel=1e-12)
+    with pytest.raises(ValueError, match="planform"):
+        double_wedge_delta_cp(mach, 0.2, 0.3)
 
 
 def test_wave_drag_table_rows():

@@ -158,6 +158,28 @@ def double_wedge_delta_wave_drag(mach: float, sweep_deg: float = 45.0, ridge_fra
     return 2.0 * drag / area_half
 
 
+def double_wedge_delta_cp(mach: float, x_over_c0: float, y_over_c0: float, sweep_deg: float = 45.0,
+                          ridge_fraction: float = 0.5, thickness_ratio: float = 0.05) -> float:
+    """Linear-theory surface pressure coefficient Cp (upper = lower surface) at a planform
+    point (x, y in root chords, apex at the origin) of the double-wedge delta wing.
+
+    First-order thickness theory only (no eq. 23 thickness factor). Raises ValueError
+    outside the planform; on the ridge line of a subsonic ridge Cp is infinite (log).
+    """
+    _check(mach, sweep_deg, ridge_fraction, thickness_ratio)
+    tan_le = math.tan(math.radians(sweep_deg))
+    y = abs(y_over_c0)
+    if not (y * tan_le < x_over_c0 <= 1.0):
+        raise ValueError(f"point (x={x_over_c0}, y={y_over_c0}) is not on the planform")
+    beta = math.sqrt(mach * mach - 1.0)
+    p, tau = ridge_fraction, thickness_ratio
+    snap = lambda n: 1.0 if abs(n - 1.0) < 1e-12 else n  # noqa: E731
+    eps_front, eps_rear = tau / (2.0 * p), -tau / (2.0 * (1.0 - p))
+    j_le = delta_sheet_J(x_over_c0, beta * y, 0.0, snap(beta / tan_le))
+    j_ridge = delta_sheet_J(x_over_c0, beta * y, p, snap(beta / ((1.0 - p) * tan_le)))
+    return 2.0 / (math.pi * beta) * (eps_front * j_le + (eps_rear - eps_front) * j_ridge)
+
+
 def wave_drag_table(machs=(1.1, 1.2, 1.3, math.sqrt(2.0), 1.6, 2.0, 2.5, 3.0), sweep_deg: float = 45.0,
                     ridge_fraction: float = 0.5) -> list[dict]:
     """Rows {mach, beta_cot_sweep, CD_over_tau2, CD_beta_over_tau2} for the given Machs.
