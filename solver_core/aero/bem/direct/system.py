@@ -1,0 +1,64 @@
+"""The direct-BEM system A Φ = B Ψ' (eq. 18) ordered downstream and solved block by block.
+
+A = diag(4π E) − P2 (eq. 9 moved to one side). E = ½ (4πE = 2π) at smooth nodes; at the
+non-smooth ones (leading/trailing edges, tip-face edges) 4πE_i is the row sum Σ_j P2_ij of
+the STEADY doublet matrix: the constant potential Φ ≡ 1 is a steady solution with Ψ' = 0, so
+eq. 9 holds for it only with that E (the "rigid-body" identity of potential BEM). Where a
+node's fore-cone meets no surface at all (a supersonic leading edge), the sum is zero and E
+stays ½: the equation then gives Φ from its (empty) right-hand side, Φ = 0.
+
+Unknowns are sorted by X; the matrix is then block lower triangular (a point sees nothing
+downstream of its fore-cone; blocks group the nodes that share elements straddling their X),
+and :class:`solver_core.aero.bem.solver.BlockTriangularOperator` factorises the diagonal
+blocks and solves by forward substitution: O(N²) plus Σ n_b³.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from solver_core.aero.bem.solver import BlockTriangularOperator
+
+__all__ = ["free_term", "DirectSystem"]
+
+#: Row sums below this fraction of 2π mean "nothing upstream": keep E = ½.
+EMPTY_CONE = 0.05
+
+
+def free_term(surface, steady_rowsum: np.ndarray) -> np.ndarray:
+    """4π E_i (n,) from the steady doublet row sums at the surface's edge nodes, 2π elsewhere."""
+    four_pi_e = np.full(surface.n_nodes, 2.0 * math.pi)
+    rs = np.asarray(steady_rowsum, float)
+    use = surface.edge & (rs > EMPTY_CONE * 2.0 * math.pi)
+    four_pi_e[use] = rs[use]
+    return four_pi_e
+
+
+class DirectSystem:
+    """Factorised A = diag(4πE) − P2 in downstream order; :meth:`solve` returns Φ (n, m)."""
+
+    def __init__(self, surface, P2: np.ndarray, four_pi_e: np.ndarray | None = None) -> None:
+        X = surface.nodes[:, 0]
+        _, weights = surface.collocation()
+        # ties in x: keep a fixed order (upper before lower, inboard first)
+        self.order = np.lexsort((surface.nodes[:, 1], surface.node_side, X))
+        if four_pi_e is None:
+            four_pi_e = np.full(surface.n_nodes, 2.0 * math.pi)
+        A = four_pi_e[:, None] * weights - P2
+        Ao = np.ascontiguousarray(A[np.ix_(self.order, self.order)])
+        self.op = BlockTriangularOperator(Ao)
+        self.n = surface.n_nodes
+
+    @property
+    def block_sizes(self) -> np.ndarray:
+        return self.op.block_sizes
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        r = np.asarray(rhs)
+        vec = r.ndim == 1
+        r2 = r.reshape(self.n, -1)
+        x = self.op.solve(r2[self.order])
+        out = np.empty_like(x)
+        out[self.order] = x
+        return out[:, 0] if vec else out
