@@ -69,7 +69,11 @@ def test_bundled_ha145_materials_are_the_decks():
     assert mg.material.poisson_ratio == pytest.approx(6.3604 / (2 * 2.5442) - 1, rel=1e-12)
     assert mg.material.density == pytest.approx(0.0626202 * 0.0025901 * LBF_S2_IN4, rel=1e-12)
     assert al.thickness.max_thickness == pytest.approx(0.041 * INCH, rel=1e-15)
-    assert al.root_condition == "clamped"
+    # root support: the deck's SPC1 grids 9 and 25 (1/8, 7/8 chord) as clamped patches
+    # 1/8 +- 1/16 and 7/8 +- 1/16 (the rule in docs/WING_SCHEMA.md)
+    for w in (al, mg):
+        assert w.root_condition == "clamped_patches"
+        assert w.root_patches == ((1 / 16, 3 / 16), (13 / 16, 15 / 16))
     assert al.reference_chord == al.planform.root_chord   # default: root chord
     assert al.source_path.endswith("ha145_aluminium.yaml")
     # same geometry, different material
@@ -223,3 +227,52 @@ def test_bevel_normal_or_streamwise_same_wing(tmp_path):
     path = tmp_path / "delta_streamwise.yaml"
     path.write_text(streamwise)
     assert load_wing(path).content_hash == load_wing(CONFIG / "delta45_magnesium.yaml").content_hash
+
+
+PATCHES = {"kind": "clamped_patches", "patches": [[0.0625, 0.1875], [0.8125, 0.9375]]}
+
+
+def test_content_hash_follows_the_root_support():
+    clamped = load_wing_dict(SWEPT_IN)
+    patched = copy.deepcopy(SWEPT_IN)
+    patched["root_condition"] = PATCHES
+    h_patched = load_wing_dict(patched).content_hash
+    assert h_patched != clamped.content_hash
+    wider = copy.deepcopy(patched)
+    wider["root_condition"] = {"kind": "clamped_patches",
+                               "patches": [[0.0625, 0.1875], [0.8125, 0.95]]}
+    assert load_wing_dict(wider).content_hash not in (h_patched, clamped.content_hash)
+    # the order in which patches are listed is not part of the wing
+    swapped = copy.deepcopy(patched)
+    swapped["root_condition"] = {"kind": "clamped_patches",
+                                 "patches": [[0.8125, 0.9375], [0.0625, 0.1875]]}
+    assert load_wing_dict(swapped).content_hash == h_patched
+    # the mapping form of "clamped" is the same wing as the plain string
+    spelled_out = copy.deepcopy(SWEPT_IN)
+    spelled_out["root_condition"] = {"kind": "clamped"}
+    assert load_wing_dict(spelled_out).content_hash == clamped.content_hash
+    # the bundled HA145 file with the whole root clamped is another wing
+    al = load_wing(CONFIG / "ha145_aluminium.yaml")
+    assert dataclasses_replace(al, root_condition="clamped", root_patches=()).content_hash \
+        != al.content_hash
+
+
+def test_root_patches_read_as_sorted_si_fractions():
+    data = copy.deepcopy(SWEPT_IN)
+    data["root_condition"] = {"kind": "clamped_patches", "patches": [["8.125e-1", 0.9375], [0, 0.25]]}
+    wing = load_wing_dict(data)
+    assert wing.root_patches == ((0.0, 0.25), (0.8125, 0.9375))
+    assert wing.root_support.clamped_intervals == ((0.0, 0.25), (0.8125, 0.9375))
+    assert load_wing_dict(SWEPT_IN).root_support.clamped_intervals == ((0.0, 1.0),)
+
+
+def test_direct_construction_checks_the_root_support():
+    from solver_core.wing import WingError
+    wing = load_wing(CONFIG / "delta45_magnesium.yaml")
+    with pytest.raises(WingError, match=r"^root_condition.patches = \[\]: must list at least one"):
+        dataclasses_replace(wing, root_condition="clamped_patches")
+    with pytest.raises(WingError, match=r"^root_condition.patches = \[\[0.1, 0.2\]\]: only for kind: clamped_patches"):
+        dataclasses_replace(wing, root_patches=((0.1, 0.2),))
+    with pytest.raises(WingError, match=r"^root_condition.patches\[1\] = \[0.15, 0.3\]: overlaps"):
+        dataclasses_replace(wing, root_condition="clamped_patches",
+                            root_patches=((0.1, 0.2), (0.15, 0.3)))

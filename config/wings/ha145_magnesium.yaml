@@ -29,9 +29,20 @@ material:
   youngs_modulus: 6.3604e6
   shear_modulus: 2.5442e6
   density: 1.6219258002e-4
-root_condition: clamped        # whole root chord fixed (the deck fixes the 1/8 and 7/8 chord root grids)
+# Root support as the Nastran deck states it: SPC1 12345 on root grids 9 and 25 (1/8 and
+# 7/8 chord), root grids 1, 17, 33 (LE, 1/2, TE) free. A clamped point is not a well-posed
+# plate support (its frequencies fall without limit as the mesh is refined), so each deck
+# grid becomes a clamped patch of finite width, chosen from the deck's own geometry and not
+# from any frequency: centred on the grid (the support stays where the deck puts it) and
+# reaching on each side half-way to the nearest other root grid of the deck. The deck's root
+# grids are at 0, 1/8, 1/2, 7/8, 1 chord; the nearest to grid 9 is the LE grid 1/8 away, so
+# 1/8 +- 1/16 = [0.0625, 0.1875]; likewise grid 25: 7/8 +- 1/16 = [0.8125, 0.9375].
+# (docs/WING_SCHEMA.md "root_condition"; figures in test/test_structure_root_support.py.)
+root_condition:
+  kind: clamped_patches
+  patches: [[0.0625, 0.1875], [0.8125, 0.9375]]    # root-chord fractions, all DOF fixed
 structural_mesh:
-  n_chord: 16                  # 2 + 12 + 2 between the bevel ends
+  n_chord: 16                  # uniform 1/16 chord: bevel ends and patch ends on grid lines
   n_span: 24
 aero_mesh:
   n_chord: 12

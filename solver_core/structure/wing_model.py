@@ -6,13 +6,21 @@ and the corner thicknesses interpolate the section exactly. A pointed tip (tip c
 0) collapses the last grid row to one point: coincident nodes are merged and the
 elements there become triangles.
 
-Root condition "clamped" fixes the whole root chord. The HA145 Nastran decks instead
-fix two root grids (1/8 and 7/8 chord) of a 4 × 7 mesh; their bending modes are
-therefore softer than this model's: on a 32 × 48 mesh the aluminium wing gives 38.59,
-228.87, 261.94, 650.95 Hz against the decks' 34.344, 210.000, 260.429, 634.761 Hz
-(+12.4, +9.0, +0.6, +2.6 %), and the deck with all five root grids clamped gives
-38.0 and 229.1 Hz for the first two, which pins the difference on the root support
-(test_structure_wing.py).
+Root support (``wing.root_support``): "clamped" fixes all six DOF of every root-chord
+node. "clamped_patches" fixes all six DOF of the root nodes inside the listed chord
+intervals and leaves the rest of the root free; the patch ends are added to the grid's
+chord breaks (at the same chord fraction along the whole span), so every patch is a
+whole number of element edges and the clamped length is exact on every mesh.
+
+Why patches: the HA145 Nastran decks fix two root grids (1/8 and 7/8 chord) of a 4 × 7
+mesh. With the whole root clamped the fine (64 × 96) aluminium wing gives 38.58, 228.80,
+261.93, 649.67 Hz against the decks' 34.344, 210.000, 260.429, 634.761 Hz (+12.3, +9.0,
++0.6, +2.4 %); the deck itself with all five root grids clamped gives 38.0 and 229.1 Hz,
+so the difference is the root support. A clamped point in a plate is not a well-posed
+support (the frequencies fall without limit as the mesh is refined), a clamped patch is.
+The bundled HA145 files state the decks' grids as patches centred on them, 1/8 chord
+wide (docs/WING_SCHEMA.md gives the rule); measured figures are in
+test/test_structure_root_support.py.
 """
 from __future__ import annotations
 
@@ -20,11 +28,11 @@ import dataclasses
 
 import numpy as np
 
-from solver_core.structure.errors import StructureInputError
 from solver_core.structure.mesh import plate_from_grid
 from solver_core.structure.plate_model import PlateModel
 
-__all__ = ["build_plate_model", "merge_coincident_nodes"]
+__all__ = ["build_plate_model", "merge_coincident_nodes", "structural_chord_breaks",
+           "root_constraints"]
 
 
 def _nodal_thickness(wing, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -78,23 +86,53 @@ def merge_coincident_nodes(model: PlateModel, *, rtol: float = 1e-9) -> PlateMod
         constrained=constrained, **per_element)
 
 
+def structural_chord_breaks(wing):
+    """Chord breaks of the structural grid, as a function of the span stations y (m)
+    for :func:`solver_core.wing.planform_grid`: the thickness kinks
+    (``wing.chord_breaks_at``) and the root-patch ends (constant chord fractions),
+    columns ordered by their root value; a patch end that coincides with a kink at the
+    root is the kink's grid line."""
+    kinks_at_root = np.asarray(wing.chord_breaks, dtype=float)
+    ends = [e for e in wing.root_support.patch_ends
+            if not np.any(np.isclose(kinks_at_root, e, rtol=0.0, atol=1e-9))]
+    if not ends:
+        return wing.chord_breaks_at
+
+    def breaks(y):
+        kinks = np.asarray(wing.chord_breaks_at(y), dtype=float).reshape(len(y), -1)
+        columns = np.column_stack([kinks, np.tile(ends, (len(y), 1))])
+        return columns[:, np.argsort(columns[0], kind="stable")]
+    return breaks
+
+
+def root_constraints(wing, root_x: np.ndarray) -> np.ndarray:
+    """(n_chord+1,) bool: which root-row nodes (streamwise positions ``root_x``, m) the
+    root support fixes; chord fraction from the root leading edge."""
+    planform = wing.planform
+    chord_fraction = (np.asarray(root_x, dtype=float) - planform.leading_edge_x(0.0)) / planform.root_chord
+    return wing.root_support.is_clamped(chord_fraction)
+
+
 def build_plate_model(wing, *, n_chord: int | None = None, n_span: int | None = None) -> PlateModel:
     """Plate model of ``wing`` (a :class:`solver_core.wing.WingDefinition`).
 
     Mesh divisions default to ``wing.structural_mesh``; material from ``wing.material``;
-    root condition "clamped": all six DOF of the root-chord nodes fixed.
+    root support ``wing.root_support``: all six DOF fixed at the root-chord nodes of the
+    clamped intervals (the whole root chord for "clamped"; see the module docstring).
     """
     from solver_core.wing import planform_grid
 
-    if wing.root_condition != "clamped":
-        raise StructureInputError(f"root_condition = {wing.root_condition!r}: only 'clamped' is supported")
     n_chord = wing.structural_mesh.n_chord if n_chord is None else n_chord
     n_span = wing.structural_mesh.n_span if n_span is None else n_span
-    x, y = planform_grid(wing.planform, n_chord, n_span, chord_breaks=wing.chord_breaks_at)
+    x, y = planform_grid(wing.planform, n_chord, n_span, chord_breaks=structural_chord_breaks(wing))
     material = wing.material
     model = plate_from_grid(
         x, y, _nodal_thickness(wing, x, y), youngs_modulus=material.youngs_modulus,
         poisson_ratio=material.poisson_ratio, density=material.density, clamped_rows=(0,),
         source=f"{wing.source_path} (wing {wing.name}, content {wing.content_hash[:16]}, "
-               f"mesh {n_chord}x{n_span})")
+               f"mesh {n_chord}x{n_span}, root {wing.root_support})")
+    if wing.root_condition != "clamped":
+        constrained = model.constrained.copy()
+        constrained[:n_chord + 1] = root_constraints(wing, x[0])[:, None]   # row 0 = root
+        model = dataclasses.replace(model, constrained=constrained)
     return merge_coincident_nodes(model)

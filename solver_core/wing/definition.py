@@ -15,14 +15,17 @@ import numpy as np
 
 from solver_core.wing.errors import require
 from solver_core.wing.planform import Planform
+from solver_core.wing.root_support import ROOT_SUPPORT_KINDS, RootSupport
 from solver_core.wing.thickness import ThicknessDistribution
 
 __all__ = ["Material", "StructuralMeshDensity", "AeroMeshDensity", "WingDefinition",
            "ROOT_CONDITIONS", "CLUSTERINGS"]
 
-#: Root boundary conditions a definition may state. "clamped": every degree of freedom
-#: on the root chord (y = 0) fixed — the cantilever of the flutter tests.
-ROOT_CONDITIONS = ("clamped",)
+#: Root boundary conditions a definition may state (:mod:`solver_core.wing.root_support`).
+#: "clamped": every degree of freedom on the root chord (y = 0) fixed — the cantilever of
+#: the flutter tests; "clamped_patches": only the intervals ``root_patches`` of the root
+#: chord (chord fractions) fixed in every degree of freedom, the rest of the root free.
+ROOT_CONDITIONS = ROOT_SUPPORT_KINDS
 #: Point spacings of the aerodynamic mesh (see :func:`solver_core.wing.planform_grid`).
 CLUSTERINGS = ("uniform", "cosine")
 #: Significant digits kept when hashing, so that 2 in and 50.8 mm hash alike.
@@ -108,6 +111,10 @@ class WingDefinition:
 
     ``reference_chord`` (m) is the chord of coefficients and of k = ω·(c_ref/2)/V;
     ``source_path`` is the file it came from ("<dict>" when built in code).
+    ``root_condition`` is the kind of root support (:data:`ROOT_CONDITIONS`) and
+    ``root_patches`` its clamped root-chord intervals ((start, end) chord fractions,
+    sorted) when the kind is "clamped_patches", () otherwise; :attr:`root_support`
+    gives both as one :class:`~solver_core.wing.root_support.RootSupport`.
     """
 
     name: str
@@ -119,6 +126,7 @@ class WingDefinition:
     aero_mesh: AeroMeshDensity
     reference_chord: float
     source_path: str = "<dict>"
+    root_patches: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         require(isinstance(self.name, str) and self.name.strip() != "", "name", self.name,
@@ -131,9 +139,16 @@ class WingDefinition:
                     f"must be a {kind.__name__}")
         require(self.root_condition in ROOT_CONDITIONS, "root_condition", self.root_condition,
                 f"must be one of {', '.join(ROOT_CONDITIONS)}")
+        support = RootSupport(self.root_condition, tuple(self.root_patches))
+        object.__setattr__(self, "root_patches", support.patches)
         ref = _finite("reference_chord", self.reference_chord)
         require(ref > 0.0, "reference_chord", ref, "must be > 0")
         object.__setattr__(self, "reference_chord", ref)
+
+    @property
+    def root_support(self) -> RootSupport:
+        """The root support (kind and clamped root-chord intervals) as one record."""
+        return RootSupport(self.root_condition, self.root_patches)
 
     # --- thickness on the planform -------------------------------------------------------
     def _profile(self, x, y):
@@ -194,7 +209,7 @@ class WingDefinition:
                           **{k: num(v) for k, v in sorted(self.thickness.parameters.items())}},
             "material": {k: num(getattr(m, k)) for k in
                          ("youngs_modulus", "poisson_ratio", "density")},
-            "root_condition": self.root_condition,
+            "root_condition": self.root_support.canonical(num),
             "structural_mesh": [self.structural_mesh.n_chord, self.structural_mesh.n_span],
             "aero_mesh": [self.aero_mesh.n_chord, self.aero_mesh.n_span,
                           self.aero_mesh.clustering, self.aero_mesh.span_clustering],

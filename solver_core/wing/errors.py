@@ -44,6 +44,12 @@ def format_value(value: Any) -> str:
         if len(value) <= 6 and all(isinstance(v, (int, float, str)) for v in value):
             return repr(value) if isinstance(value, tuple) else \
                 "[" + ", ".join(format_value(v) for v in value) + "]"
+        if len(value) <= 6 and all(isinstance(v, (list, tuple)) and len(v) <= 6 and
+                                   all(isinstance(u, (int, float, str)) for u in v)
+                                   for v in value):
+            # short lists of short lists (root patches [[start, end], ...]) in full
+            return "[" + ", ".join("[" + ", ".join(format_value(u) for u in v) + "]"
+                                   for v in value) + "]"
         return f"a list of {len(value)} item{'s' if len(value) != 1 else ''}"
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."

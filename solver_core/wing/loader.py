@@ -19,6 +19,7 @@ from solver_core.wing.definition import (CLUSTERINGS, MAX_DIVISIONS, ROOT_CONDIT
 from solver_core.wing.errors import WingError
 from solver_core.wing.fields import Section
 from solver_core.wing.planform import Planform
+from solver_core.wing.root_support import RootSupport, validated_patches
 from solver_core.wing.thickness import THICKNESS_PARAMETERS, ThicknessDistribution
 from solver_core.wing.units import DENSITY_UNITS, LENGTH_UNITS, STRESS_UNITS, UNIT_SYSTEMS
 
@@ -116,7 +117,7 @@ def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
     planform = _planform(top.section("planform", PLANFORM_FIELDS), length)
     thickness = _thickness(top, planform, length)
     material = _material(top, stress, density)
-    root = top.choice("root_condition", ROOT_CONDITIONS, default="clamped")
+    root, patches = _root_condition(top)
     smesh = top.section("structural_mesh", ("n_chord", "n_span"))
     structural = StructuralMeshDensity(smesh.integer("n_chord", 1, MAX_DIVISIONS),
                                        smesh.integer("n_span", 1, MAX_DIVISIONS))
@@ -126,9 +127,11 @@ def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
                            amesh.choice("clustering", CLUSTERINGS, default="uniform"),
                            amesh.choice("span_clustering", CLUSTERINGS, default="uniform"))
     segments = len(thickness.chord_breaks(planform.root_chord)) + 1
-    smesh.check("n_chord", structural.n_chord >= segments,
-                f"must be >= {segments}, the number of chord segments between the "
-                "thickness kinks (chord breaks)")
+    structural_segments = len(set(thickness.chord_breaks(planform.root_chord))
+                              | set(RootSupport(root, patches).patch_ends)) + 1
+    smesh.check("n_chord", structural.n_chord >= structural_segments,
+                f"must be >= {structural_segments}, the number of chord segments between "
+                "the thickness kinks and root patch ends (chord breaks)")
     amesh.check("n_chord", aero.n_chord >= segments,
                 f"must be >= {segments}, the number of chord segments between the "
                 "thickness kinks (chord breaks)")
@@ -140,7 +143,34 @@ def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
         reference_chord = planform.root_chord
     return WingDefinition(name=name, planform=planform, thickness=thickness, material=material,
                           root_condition=root, structural_mesh=structural, aero_mesh=aero,
-                          reference_chord=reference_chord, source_path=source)
+                          reference_chord=reference_chord, source_path=source,
+                          root_patches=patches)
+
+
+def _root_condition(top: Section) -> tuple[str, tuple[tuple[float, float], ...]]:
+    """(kind, clamped patches) from ``root_condition``: the string ``clamped`` or a mapping
+    ``{kind: clamped | clamped_patches, patches: [[start, end], ...]}``."""
+    value = top.raw("root_condition", "clamped")
+    if isinstance(value, str):
+        if value != "clamped":
+            top.fail_value("root_condition", value,
+                           "must be clamped or a mapping {kind: clamped_patches, patches: "
+                           "[[start, end], ...]} (kinds: " + ", ".join(ROOT_CONDITIONS) + ")")
+        return "clamped", ()
+    sec = Section(value, "root_condition", top.source, ("kind", "patches"))
+    kind = sec.choice("kind", ROOT_CONDITIONS)
+    if kind == "clamped":
+        if sec.has("patches"):
+            sec.fail("patches", "only for kind: clamped_patches (kind clamped fixes the "
+                                "whole root chord)")
+        return kind, ()
+    patches = sec.raw("patches", required_reason="required for kind: clamped_patches "
+                                                 "(a list of [start, end] chord fractions)")
+    try:
+        return kind, validated_patches(patches)
+    except WingError as exc:
+        raise WingError(f"{top.source}: {exc}", source=top.source, field=exc.field,
+                        value=exc.value) from None
 
 
 def _units(top: Section) -> tuple[float, float, float]:
