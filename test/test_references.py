@@ -12,7 +12,8 @@ from scipy import integrate
 from reference.source_sheet import (delta_halfplanes, delta_sheet_J, edge_integral,
                                     polygon_sheet_J, potential_by_rays)
 from reference.thickness_wave_drag import (conical_facet_integral, double_wedge_delta_cp,
-                                           double_wedge_delta_wave_drag, wave_drag_table)
+                                           double_wedge_delta_wave_drag, wave_drag_table,
+                                           wave_drag_vs_ridge)
 
 
 # ---------------------------------------------------------------- source sheets
@@ -206,6 +207,8 @@ def test_wave_drag_table_rows():
     assert rows[0]["beta_cot_sweep"] == pytest.approx(1.0)
     assert rows[0]["CD_beta_over_tau2"] == pytest.approx(rows[0]["CD_over_tau2"])
     assert rows[1]["CD_beta_over_tau2"] == pytest.approx(rows[1]["CD_over_tau2"] * math.sqrt(3.0))
+    ridge = wave_drag_vs_ridge(ridge_fractions=(0.5,))
+    assert ridge[0]["CD_over_tau2"] == pytest.approx(rows[0]["CD_over_tau2"], rel=1e-12)
 
 
 @pytest.mark.parametrize("kwargs, field", [
@@ -383,6 +386,22 @@ def test_strip_theory_is_the_leading_edge_limit_of_the_exact_wing():
     err = [abs(delta_cp_exact(1.3, 0.2, x, 0.5, 3.0) / complex(delta_cp_strip(1.3, 0.2, x, 0.5)) - 1)
            for x in (0.2, 0.05, 0.0125)]
     assert err[0] > err[1] > err[2] and err[2] < 2e-3
+
+
+def test_exact_wing_root_kink_matches_closed_form():
+    """h = |eta| at the root station: G(s) = ik (4 s/(β AR)) sin(κs)/(κs)
+    (∫_0^{pi/2} sin θ cos(z cos θ) dθ = sin z / z) — checks the |eta| kink handling."""
+    mach, k, ar = 1.3, 0.2, 3.0
+    beta = math.sqrt(mach * mach - 1)
+    lam, kap = k * mach ** 2 / beta ** 2, k * mach / beta ** 2
+
+    def g(s):
+        return 1j * k * 4 * s / (beta * ar) * (np.sinc(kap * s / math.pi))
+    for x in (0.3, 0.9):
+        phi = -(1 / (math.pi * beta)) * integrate.quad(lambda s: np.exp(-1j * lam * s) * g(s), 0, x,
+                                                       complex_func=True, epsabs=1e-14)[0]
+        expected = 4 * (1j * k * phi - (1 / (math.pi * beta)) * np.exp(-1j * lam * x) * g(x))
+        assert delta_cp_exact(mach, k, x, 0.0, ar, mode=np.abs) == pytest.approx(expected, rel=1e-10)
 
 
 def test_exact_wing_quadrature_is_converged():

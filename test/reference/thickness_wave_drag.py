@@ -196,8 +196,20 @@ def wave_drag_table(machs=(1.1, 1.2, 1.3, math.sqrt(2.0), 1.6, 2.0, 2.5, 3.0), s
     return rows
 
 
+def wave_drag_vs_ridge(mach: float = math.sqrt(2.0), sweep_deg: float = 45.0,
+                       ridge_fractions=(0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)) -> list[dict]:
+    """Rows {ridge_fraction, CD_over_tau2, CD_beta_over_tau2} at one Mach number: the
+    paper's Fig. 4 is at M = √2 (β = 1, so both normalisations coincide)."""
+    beta = math.sqrt(mach * mach - 1.0)
+    rows = []
+    for p in ridge_fractions:
+        cd = double_wedge_delta_wave_drag(mach, sweep_deg, p, thickness_ratio=1.0)
+        rows.append({"ridge_fraction": p, "CD_over_tau2": cd, "CD_beta_over_tau2": cd * beta})
+    return rows
+
+
 if __name__ == "__main__":
-    for p in (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8):
-        print(f"M=sqrt2 p={p:.1f} C_D/tau^2 = {double_wedge_delta_wave_drag(math.sqrt(2), 45, p, 1.0):.8f}")
+    for row in wave_drag_vs_ridge():
+        print(row)
     for row in wave_drag_table():
         print(row)
