@@ -7,8 +7,13 @@ import math
 
 import numpy as np
 import pytest
-from scipy import integrate
+from scipy import integrate, special
 
+from reference.oscillating_airfoil_2d import (delta_cp, delta_cp_for_downwash, flat_plate_coefficients,
+                                              kernel, kernel_constants, motion_downwash,
+                                              quasi_steady_coefficients)
+from reference.rectangular_wing_bending import (bending_mode, delta_cp_exact, delta_cp_strip, fig5_table,
+                                                outside_tip_cone)
 from reference.source_sheet import (delta_halfplanes, delta_sheet_J, edge_integral,
                                     polygon_sheet_J, potential_by_rays)
 from reference.thickness_wave_drag import (conical_facet_integral, double_wedge_delta_cp,
@@ -223,10 +228,6 @@ def test_wave_drag_rejects_bad_input(kwargs, field):
 
 # ---------------------------------------------------------------- 2-D oscillating plate
 
-from reference.oscillating_airfoil_2d import (delta_cp, delta_cp_for_downwash,  # noqa: E402
-                                              flat_plate_coefficients, kernel, kernel_constants,
-                                              motion_downwash, quasi_steady_coefficients)
-
 
 @pytest.mark.parametrize("mach, k", [(1.3, 0.2), (2.5, 0.8), (1.1, 1.5)])
 def test_kernel_laplace_transform_solves_the_pde(mach, k):
@@ -309,7 +310,6 @@ def test_quadrature_is_converged():
     # one pressure against adaptive quadrature of the same integral written directly
     mach, k, xb = 1.3, 0.6, 1.7
     beta, lam, kap = kernel_constants(mach, k)
-    from scipy import special
     w = motion_downwash(k, "pitch", 0.4)
 
     def resp(s):
@@ -337,9 +337,6 @@ def test_airfoil_rejects_bad_input(kwargs, field):
 
 # ---------------------------------------------------------------- rectangular wing in bending
 
-from reference.rectangular_wing_bending import (bending_mode, delta_cp_exact,  # noqa: E402
-                                                delta_cp_strip, fig5_table, outside_tip_cone)
-
 
 def test_eq35_mode_is_unit_at_tip_and_symmetric():
     assert bending_mode(1.0) == pytest.approx(0.99997, abs=1e-12)   # sum of the eq. 35 coefficients
@@ -361,7 +358,6 @@ def test_exact_wing_with_uniform_mode_equals_two_dimensional_plunge():
 def test_exact_wing_with_quadratic_mode_matches_closed_form(coeffs):
     """h(y') = h0 + h1 (y'−y) + h2 (y'−y)²: the odd term cancels and
     ∫ sin²θ cos(z cos θ) dθ = pi J1(z)/z (Poisson), so G(s) = ik pi [h0 J0 + h2 (s/β)² J1(κs)/(κs)]."""
-    from scipy import special
     c0, c1, c2 = coeffs
     mode = lambda eta: c0 + c1 * np.asarray(eta) + c2 * np.asarray(eta) ** 2  # noqa: E731
     mach, k, ar, eta = 1.5, 0.4, 6.0, 0.3
