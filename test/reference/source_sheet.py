@@ -13,7 +13,7 @@ phi = -(U eps / (pi β)) ∬_D dx' deta' / sqrt((x-x')² - (eta-eta')²).
 
 Two independent evaluations are given:
 
-* ``flux_integral`` (the closed form used by the references): differentiating
+* ``edge_integral``, ``delta_sheet_J``, ``polygon_sheet_J`` (the closed form used by the references): differentiating
   phi in x moves the field point relative to D, so u = dphi/dx is a boundary flux,
       Cp = (2 eps / (pi β)) · J,   J = -∮_{∂D, ccw} deta' / sqrt(L1 L2),
   L1 = (x-x') - (eta-eta'), L2 = (x-x') + (eta-eta') (both > 0 in the fore-cone).

@@ -28,10 +28,17 @@ coordinates (X = x - x_k, t = η/X) about the apex k, X_in,out from clipping the
 ray against the facet. The 1-D integrals are done by adaptive quadrature with
 break points at the singular rays (edges, Mach lines, facet corners).
 
-Accuracy: relative error below 1e-8 (self-tests in test_references.py check
-the pressure against an independent ray evaluation of the potential, the 2-D
-Ackeret limit, the swept-wedge closed form, and the 1-D reduction against direct
-2-D quadrature). Valid for any M > 1 and sweep, including the sonic leading
+Accuracy: relative error below 1e-8. Self-tests (test_references.py) check the
+pressure against an independent ray evaluation of the potential (2e-7, limited
+by the finite differences), the 2-D Ackeret limit, the swept-wedge closed form,
+the 1-D reduction against direct 2-D quadrature (1e-10), and the whole drag
+against the flow-reversal theorem evaluated along a different route (finite
+polygon sheets, Cartesian quadrature): 7e-12 at M = √2, p = 0.5; 2e-9 at
+M = 1.1 (subsonic ridge), 1e-9 at M = 1.3, p = 0.7. A third, separately written
+evaluation (the potential route in test_bem_thickness.py) agrees to 5e-9.
+
+Reference values (C_D/τ², M = √2, Λ = 45°): p = 0.3: 7.1068317, 0.4: 5.5834734,
+0.5: 4.9544283, 0.6: 4.8558950, 0.7: 5.2842861; C_D = 0.0123860707 for τ = 0.05, p = 0.5. Valid for any M > 1 and sweep, including the sonic leading
 edge of the paper's case (M = √2, Λ = 45°, β cot Λ = 1), where Cp has a
 logarithmic, integrable singularity along the leading edge.
 """
