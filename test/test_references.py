@@ -321,6 +321,27 @@ def test_quadrature_is_converged():
     assert delta_cp_for_downwash(mach, k, np.array([xb]), w)[0] == pytest.approx(direct, rel=1e-12)
 
 
+@pytest.mark.parametrize("motion", ["plunge", "pitch"])
+def test_pressure_equals_bernoulli_of_the_potential(motion):
+    """ΔCp = 4 (ik φ + dφ/dx̄) with φ(x̄) = −(1/β) ∫_0^x̄ w K dξ evaluated by adaptive quadrature
+    and differentiated numerically (checks the K' / integration-by-parts form used)."""
+    mach, k, pivot = 1.4, 0.7, 0.35
+    beta = math.sqrt(mach * mach - 1)
+    w = motion_downwash(k, motion, pivot)
+
+    def phi(x):
+        f = lambda xi: w(np.array([xi]))[0] * kernel(np.array([x - xi]), mach, k)[0]  # noqa: E731
+        return -(integrate.quad(lambda t: f(t).real, 0, x, epsabs=1e-14, epsrel=1e-13)[0]
+                 + 1j * integrate.quad(lambda t: f(t).imag, 0, x, epsabs=1e-14, epsrel=1e-13)[0]) / beta
+    for x in (0.4, 1.3):
+        h = 1e-3
+        d1 = (phi(x + h) - phi(x - h)) / (2 * h)
+        d2 = (phi(x + h / 2) - phi(x - h / 2)) / h
+        dphi = (4 * d2 - d1) / 3
+        expected = 4 * (1j * k * phi(x) + dphi)
+        assert delta_cp(mach, k, x / 2, motion, pivot)[()] == pytest.approx(expected, rel=1e-9)
+
+
 def test_moment_axis_transfer():
     cl, cm_a = flat_plate_coefficients(1.5, 0.4, "pitch", 0.3, moment_axis=0.0)
     _, cm_b = flat_plate_coefficients(1.5, 0.4, "pitch", 0.3, moment_axis=0.5)
