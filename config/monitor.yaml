@@ -17,4 +17,7 @@
     stale_timeout: 0.5             # [s] an input older than this is STALE
     matched_point: true            # matched-point margin at constant altitude
     flutter_method: pk             # pk | k
-    structural_damping: 0.0        # [1] structural damping g on every mode
+    structural_damping: 0.03       # [1] structural damping g assumed on every mode (typical
+                                   #     of metal wings; replace with ground-test values)
+    speed_min: 100.0               # [m/s] flutter search range (0 and 0: the solver's default
+    speed_max: 2000.0              # [m/s]   from the table's k range, which may stop short)

@@ -8,10 +8,12 @@ numerics: the flutter speed, frequency and modal damping come from an injected *
 any object with the same methods, e.g. a closed-form typical section), and the speed of
 sound from an injected standard atmosphere.
 
-Pairing (documented in docs/ROS.md): a sample is complete when each of the three topics
-has delivered a value since the last answered sample; it is answered at once with the
-latest value of each. Nothing is answered for a half-complete sample, except a STALE
-report when a Mach value arrives while another input is older than ``stale_timeout``.
+Pairing (documented in docs/ROS.md): the Mach value closes a sample. A sample is complete
+when density and altitude have each delivered a value since the previous Mach value; it
+is answered at once with the latest density, the latest altitude and this Mach. A Mach
+value that finds one of them missing closes an incomplete sample: it is answered STALE
+if the missing input is older than ``stale_timeout``, and not at all otherwise. Either
+way the next sample starts afresh, so a value never serves two Mach samples.
 A watchdog (:meth:`MonitorCore.watchdog`) reports STALE when Mach itself falls silent.
 """
 from __future__ import annotations
@@ -114,21 +116,23 @@ class MonitorCore:
     ``solver`` may be None until a table is loaded (every sample is then ERROR "no
     table"). ``atmosphere(h)`` returns (T K, p Pa, rho kg/m³, a m/s) at altitude h (m)
     and raises ValueError outside its range. ``start_time`` (s) is when watching
-    began: an input never heard from is stale ``stale_timeout`` after it.
+    began: an input never heard from is stale ``stale_timeout`` after it; None (e.g. sim
+    time before the first /clock) starts the watch at the first call.
     """
 
     def __init__(self, solver: Optional[FlutterSolver], settings: MonitorSettings,
-                 atmosphere: Callable[[float], tuple], start_time: float = 0.0):
+                 atmosphere: Callable[[float], tuple], start_time: Optional[float] = 0.0):
         self.settings = settings
         self._atmosphere = atmosphere
         self._solver = solver
-        self._start_time = float(start_time)
+        self._start_time = None if start_time is None else float(start_time)
         self._latest: dict[str, tuple[float, float]] = {}
         self._fresh: set[str] = set()
         self._sample = 0
         self._previous = None          # last converged flutter result (warm start)
         self._previous_matched = None  # last matched Mach (bracket hint)
         self._last_answer_time: Optional[float] = None
+        self._last_watch: Optional[float] = None
 
     # -- table --------------------------------------------------------------------------
     @property
@@ -145,31 +149,45 @@ class MonitorCore:
     def on_input(self, name: str, value: float, time: float) -> Optional[Answer]:
         """Record input ``name`` (one of :data:`INPUTS`) received at ``time`` (s).
 
-        Returns the answer of the sample this value completes, a STALE answer when a
-        Mach value arrives while another input is stale, or None.
+        Returns, for a Mach value, the answer of the sample it closes (complete: judged;
+        incomplete with a stale input: STALE), else None.
         """
         if name not in INPUTS:
             raise KeyError(f"unknown input {name!r}; expected one of {INPUTS}")
+        if self._start_time is None:
+            self._start_time = float(time)
         if self._latest and time < max(t for _, t in self._latest.values()):
             # The clock went back (a replay restarted, sim time reset): forget the past
             # rather than compare ages across two time lines.
             self._reset(time)
         self._latest[name] = (float(value), float(time))
-        self._fresh.add(name)
-        if self._fresh.issuperset(INPUTS):
-            self._fresh.clear()
+        if name != "mach":
+            self._fresh.add(name)
+            return None
+        complete = self._fresh.issuperset(("density", "altitude"))
+        self._fresh.clear()
+        if complete:
             self._sample += 1
             return self._evaluate(time)
-        if name == "mach":
-            stale = self._stale_inputs(time)
-            if stale:
-                return self._stale_answer(time, stale)
+        stale = self._stale_inputs(time)
+        if stale:
+            return self._stale_answer(time, stale)
         return None
 
     def watchdog(self, time: float) -> Optional[Answer]:
         """STALE answer if Mach has been silent for ``stale_timeout`` and nothing was
-        reported for as long; None otherwise. Call it periodically."""
+        reported for as long; None otherwise. Call it periodically (period well under
+        ``stale_timeout``); a gap of more than two timeouts between calls is taken as a
+        jump of the clock."""
         timeout = self.settings.stale_timeout
+        if self._start_time is None:
+            self._start_time = float(time)
+        if self._last_watch is not None and time - self._last_watch > 2.0 * timeout:
+            # The clock jumped (sim time starting or skipping ahead: a periodic watchdog
+            # cannot otherwise miss two timeouts): inputs never heard from are judged
+            # from now on, not from a start time on the other side of the jump.
+            self._start_time = time
+        self._last_watch = time
         mach_time = self._latest.get("mach", (None, self._start_time))[1]
         if time - mach_time <= timeout:
             return None
@@ -238,6 +256,29 @@ class MonitorCore:
         self._previous = result
         return self._judge(mach, density, altitude, speed_of_sound, true_airspeed, result, time)
 
+    def _matched(self, mach, density, speed_of_sound):
+        """Matched flutter Mach M* at this density and speed of sound (cached: M* does not
+        depend on the current Mach; a new search starts from the last M*)."""
+        key = (density, speed_of_sound)
+        cache = self._previous_matched
+        if cache is not None and cache["key"] == key:
+            return cache["mach"], cache["why"]
+        start, previous = mach, self._previous
+        if cache is not None and cache["start"] is not None:
+            # the last search's final point (M*, or the table end it ran into)
+            start, previous = cache["start"], cache["result"]
+        state: dict = {}
+        matched, why = matched_mach(self._solver, start, density, speed_of_sound,
+                                    previous=previous, state=state)
+        if matched is None and why.startswith("failed") and start != mach:
+            # the last point was a poor start: search again from the current Mach
+            state = {}
+            matched, why = matched_mach(self._solver, mach, density, speed_of_sound,
+                                        previous=self._previous, state=state)
+        self._previous_matched = {"key": key, "mach": matched, "why": why,
+                                  "start": state.get("mach"), "result": state.get("result")}
+        return matched, why
+
     def _judge(self, mach, density, altitude, speed_of_sound, true_airspeed, result, time):
         s = self.settings
         values: dict[str, Any] = {"true_airspeed": true_airspeed,
@@ -266,8 +307,7 @@ class MonitorCore:
             return self._answer(ERROR, f"no trustworthy answer: modal damping failed: {exc}",
                                 time, **values)
         if s.matched_point:
-            matched, why = matched_mach(self._solver, mach, density, speed_of_sound,
-                                        previous=self._previous)
+            matched, why = self._matched(mach, density, speed_of_sound)
             if matched is not None:
                 values.update(matched_mach=matched, matched_margin=matched / mach - 1.0)
             else:

@@ -56,6 +56,10 @@ PARAMETERS = [
               high=3600.0),
     ParamSpec("matched_point", True, "compute the matched-point margin at constant altitude"),
     ParamSpec("flutter_method", "pk", "flutter solution method", choices=("pk", "k")),
+    ParamSpec("speed_min", 0.0, "lowest true airspeed searched for flutter (0: the solver's "
+              "default from the table's k range)", unit="m/s", low=0.0, high=1.0e4),
+    ParamSpec("speed_max", 0.0, "highest true airspeed searched for flutter (0: the solver's "
+              "default)", unit="m/s", low=0.0, high=1.0e4),
     ParamSpec("structural_damping", 0.0, "structural damping g added to every mode", unit="1",
               low=0.0, high=0.5),
 ]
@@ -92,8 +96,9 @@ class MonitorNode(Node):
         self._p = declare(self, PARAMETERS, on_change=self._on_parameter)
         self._table_hash = None
         self._last_level = None
+        now = self._now()
         self.core = MonitorCore(None, self._settings(self._p), _default_atmosphere,
-                                start_time=self._now())
+                                start_time=None if now == 0.0 else now)
         self._pub_margin = self.create_publisher(Float64, self._p["margin_topic"], _OUTPUT_QOS)
         self._pub_frequency = self.create_publisher(Float64, self._p["frequency_topic"], _OUTPUT_QOS)
         self._pub_speed = self.create_publisher(Float64, self._p["speed_topic"], _OUTPUT_QOS)
@@ -102,7 +107,10 @@ class MonitorNode(Node):
             self._load_table(self._p["table_path"], None, "table_path parameter")
         self.create_subscription(String, self._p["table_topic"], self._on_announcement, TABLE_QOS)
         qos = input_qos(self._p["input_qos"], self._p["input_depth"])
-        for name in INPUTS:
+        # Created density, altitude, then Mach: when several are ready in one wait, the
+        # executor takes them in creation order, so the Mach value of a step (the one a
+        # STALE check hangs on) is handled after the other two (docs/ROS.md, pairing).
+        for name in ("density", "altitude", "mach"):
             self.create_subscription(Float64, self._p[f"{name}_topic"],
                                      lambda msg, n=name: self._on_input(n, msg.data), qos)
         self._watchdog = self.create_timer(self._p["stale_timeout"] / 2.0, self._on_watchdog)
@@ -126,13 +134,19 @@ class MonitorNode(Node):
         from solver_core.errors import FlutterCoreError
 
         try:
+            lo, hi = self._p["speed_min"], self._p["speed_max"]
+            if (lo > 0.0) != (hi > 0.0) or (hi > 0.0 and not lo < hi):
+                raise ValueError(f"speed_min = {lo}, speed_max = {hi} m/s: give both "
+                                 "(0 < speed_min < speed_max) or neither")
             solver = TableSolver(path, method=self._p["flutter_method"],
                                  structural_damping=self._p["structural_damping"],
+                                 speed_range=(lo, hi) if hi > 0.0 else None,
                                  expected_hash=expected_hash)
         except (FlutterCoreError, OSError, ValueError) as exc:
             self.get_logger().error(f"table from {source} rejected, keeping "
                                     f"{'none' if self._table_hash is None else self._table_hash[:12]}: {exc}")
             return False
+        solver.warm_up()
         self.core.set_solver(solver)
         self._table_hash = solver.content_hash
         self._p["table_path"] = str(solver.path)
@@ -147,7 +161,8 @@ class MonitorNode(Node):
         self._p[name] = list(value) if isinstance(value, (list, tuple)) else value
         if name in ("warn_margin", "min_damping", "stale_timeout", "matched_point"):
             self.core.settings = self._settings(self._p)
-        elif name in ("table_path", "flutter_method", "structural_damping") and self._p["table_path"]:
+        elif name in ("table_path", "flutter_method", "structural_damping", "speed_min",
+                      "speed_max") and self._p["table_path"]:
             self._load_table(self._p["table_path"], None, f"parameter {name}")
 
     def _on_announcement(self, msg: String) -> None:
@@ -167,11 +182,16 @@ class MonitorNode(Node):
             self._publish(answer)
 
     def _on_watchdog(self) -> None:
-        answer = self.core.watchdog(self._now())
+        now = self._now()
+        if now == 0.0:
+            return      # sim time and no /clock yet: there is no time to judge ages by
+        answer = self.core.watchdog(now)
         if answer is not None:
             self._publish(answer)
 
     def _publish(self, answer) -> None:
+        if not self.context.ok():
+            return      # shutting down (SIGINT during a long solve): nothing to publish on
         values = answer.values
         if "margin" in values:
             self._pub_margin.publish(Float64(data=float(values["margin"])))

@@ -65,6 +65,7 @@ class _Player:
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.VOLATILE)
+        self.mach_lag = 0.002
         self.clock_pub = node.create_publisher(Clock, "/clock", qos)
         self.input_pubs = {n: node.create_publisher(Float64, t, qos) for n, t in INPUT_TOPICS.items()}
         self.received: dict[str, list[bytes]] = defaultdict(list)
@@ -100,19 +101,37 @@ class _Player:
             # Give the clock a head start over the data so the monitor stamps the data
             # with this step's time (topics are not ordered against each other).
             self.spin_for(clock_lead)
+        # Density and altitude first, Mach (which closes the monitor's sample) a moment
+        # later, so that on loopback it never overtakes them; the monitor also takes its
+        # subscriptions in creation order (density, altitude, Mach) when all are ready.
         for name in _PUBLISH_ORDER:
-            if name in step.values:
-                self.input_pubs[name].publish(self._Float64(data=float(step.values[name])))
+            if name not in step.values:
+                continue
+            if name == "mach" and len(step.values) > 1:
+                self.spin_for(self.mach_lag)
+            self.input_pubs[name].publish(self._Float64(data=float(step.values[name])))
 
-    def answer_for(self, start: dict[str, int], stamp_ns: Optional[int], sample: Optional[int]):
-        """The decoded diagnostics received since ``start`` that answer the step, if any."""
+    def answer_for(self, start: dict[str, int], stamp_ns: Optional[int], after_sample: Optional[int]):
+        """Key-values of the monitor status received since ``start`` that answers the step.
+
+        A complete step (``after_sample`` = the last answered sample number, -1 at first)
+        is answered by a status with a higher sample number (and, on sim time, stamped
+        with the step's time); a partial step by any status so stamped.
+        """
         for raw in self.received["/diagnostics"][start["/diagnostics"]:]:
             diag = self._deserialize(raw, self._DiagnosticArray)
             for status in diag.status:
                 values = {kv.key: kv.value for kv in status.values}
-                if stamp_ns is not None and abs(_stamp_ns(diag) - stamp_ns) <= 1000:
-                    return values
-                if stamp_ns is None and (sample is None or values.get("sample") == str(sample)):
+                if stamp_ns is not None and abs(_stamp_ns(diag) - stamp_ns) > 1000:
+                    continue
+                if after_sample is None:
+                    if stamp_ns is not None:
+                        return values
+                    continue
+                # a complete sample is never answered STALE; a STALE status carries the
+                # number of the last complete sample, which may already exceed -1
+                if values.get("level") != "STALE" and values.get("sample", "").isdigit() \
+                        and int(values["sample"]) > after_sample:
                     return values
         return None
 
@@ -125,7 +144,7 @@ class _Player:
 
 def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
            mode: str = "lockstep", rate: float = 1.0, clock: bool = True,
-           answer_timeout: float = 10.0, partial_wait: float = 0.3, clock_lead: float = 0.004,
+           answer_timeout: float = 60.0, partial_wait: float = 0.3, clock_lead: float = 0.004,
            discovery_timeout: float = 20.0, log=print) -> dict:
     """Replay ``in_bag`` through a running monitor; write the outputs to ``out_bag``.
 
@@ -149,8 +168,7 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
         player.wait_for_monitor(discovery_timeout)
         written: list[BagMessage] = [m for m in inputs if m.topic in INPUT_TOPICS.values()]
         answered = partial_silent = 0
-        base_sample = None
-        complete_seen = 0
+        last_sample = -1
         t_wall0 = time.monotonic()
         recorded = {t: 0 for t, _ in OUTPUT_TOPICS}
 
@@ -168,14 +186,12 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
             player.publish_step(step, clock, clock_lead)
             complete = set(step.values) == set(INPUT_TOPICS)
             if mode == "lockstep":
-                complete_seen += complete
-                expected = None if base_sample is None else base_sample + complete_seen
                 wait = answer_timeout if complete else partial_wait
                 end = time.monotonic() + wait
                 values = None
                 while time.monotonic() < end:
                     values = player.answer_for(start, step.timestamp if clock else None,
-                                               expected if complete else None)
+                                               last_sample if complete else None)
                     if values is not None and player.companions_done(start, values):
                         break
                     player.spin_for(0.002)
@@ -186,8 +202,8 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
                     partial_silent += 1
                 else:
                     answered += 1
-                    if complete and base_sample is None and values.get("sample", "").isdigit():
-                        base_sample = int(values["sample"]) - complete_seen
+                    if complete:
+                        last_sample = int(values["sample"])
             else:
                 player.spin_for(0.0)
             flush(step.timestamp)
@@ -232,7 +248,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rate", type=float, default=1.0, help="real-time factor of --mode rate")
     p.add_argument("--no-clock", dest="clock", action="store_false",
                    help="do not publish /clock (monitor on wall time; answers matched by sample)")
-    p.add_argument("--answer-timeout", type=float, default=10.0, help="s to wait for a complete step's answer")
+    p.add_argument("--answer-timeout", type=float, default=60.0, help="s to wait for a complete step's answer")
     p.add_argument("--partial-wait", type=float, default=0.3, help="s to wait after a step with a sensor missing")
     p.add_argument("--discovery-timeout", type=float, default=20.0, help="s to wait for the monitor")
     return p

@@ -67,6 +67,20 @@ class TableSolver:
             "flutter_method": method,
         }
 
+    def warm_up(self, density: float = 0.3) -> None:
+        """One throw-away solution mid-table, so that compiled kernels are loaded before
+        the first real sample arrives (that sample's latency then is the usual one)."""
+        from solver_core.errors import FlutterCoreError
+
+        lo, hi = self.mach_range
+        try:
+            result = self.flutter(0.5 * (lo + hi), density)
+            self.modal_damping(0.5 * (lo + hi), density, 0.5 * (lo + hi) * 300.0)
+            if result.flutter_speed is not None:
+                self.flutter(0.5 * (lo + hi) * 1.001, density, previous=result)
+        except (FlutterCoreError, ValueError, ArithmeticError, RuntimeError):
+            pass    # a real sample will report whatever is wrong
+
     def flutter(self, mach: float, density: float, previous: Any = None) -> Any:
         """:class:`solver_core.flutter.FlutterResult` at (mach, density kg/m³)."""
         from solver_core.flutter import find_flutter, update_flutter

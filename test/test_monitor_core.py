@@ -128,7 +128,7 @@ def test_closed_form_double_is_right():
         assert (abs(lam.imag).max() > 1e-6 * abs(lam.real).max()) == complex_expected
 
 
-def test_pairing_any_order_latest_value_wins():
+def test_pairing_mach_closes_the_sample_latest_values_win():
     core = make()
     assert core.on_input("density", 0.5, 0.0) is None
     assert core.on_input("density", 0.4, 0.01) is None       # overrides 0.5
@@ -136,11 +136,17 @@ def test_pairing_any_order_latest_value_wins():
     answer = core.on_input("mach", 2.0, 0.03)
     assert answer is not None and answer.sample == 1
     assert answer.inputs["density"] == (0.4, 0.01)
-    # Only Mach fresh: nothing to answer until the other two are new again.
+    # Mach again with nothing new since: incomplete, not stale yet -> no answer
     assert core.on_input("mach", 2.1, 0.04) is None
+    # values arriving after a Mach wait for the next Mach: they never complete the last one
     assert core.on_input("altitude", 8000.0, 0.05) is None
-    answer = core.on_input("density", 0.41, 0.06)
-    assert answer.sample == 2 and answer.inputs["mach"] == (2.1, 0.04)
+    assert core.on_input("density", 0.41, 0.06) is None
+    answer = core.on_input("mach", 2.2, 0.07)
+    assert answer.sample == 2 and answer.inputs["mach"] == (2.2, 0.07)
+    assert answer.inputs["density"] == (0.41, 0.06)
+    # only altitude new before this Mach: incomplete
+    assert core.on_input("altitude", 8000.0, 0.08) is None
+    assert core.on_input("mach", 2.3, 0.09) is None
 
 
 @pytest.mark.parametrize("mach,density,altitude", [(1.3, 0.5, 7000.0), (2.0, 0.25, 11000.0),
@@ -253,7 +259,7 @@ def test_silent_density_gives_stale():
     assert "density" in answer.message and "mach" not in answer.message.split("timeout")[0]
     assert "margin" not in answer.values
     # density back: a complete sample again, answered normally
-    assert core.on_input("density", 0.3, 1.05).level in (OK, WARN, ERROR)
+    assert feed(core, 2.0, 0.3, 9000.0, 1.1).level in (OK, WARN, ERROR)
 
 
 def test_watchdog_reports_silence_and_never_received():
@@ -295,3 +301,14 @@ def test_clock_going_back_resets_instead_of_going_stale():
     feed(core, 2.0, 0.3, 9000.0, 100.0)
     answer = feed(core, 2.0, 0.3, 9000.0, 0.0)     # replay restarted at t = 0
     assert answer.level != STALE and answer.sample == 2
+
+
+def test_watch_starts_at_first_call_when_start_time_unknown_and_survives_clock_jumps():
+    core = MonitorCore(TypicalSection(), MonitorSettings(stale_timeout=0.5), isa, start_time=None)
+    assert core.watchdog(100.0) is None              # sim time just arrived: nothing is old yet
+    assert core.watchdog(100.2) is None
+    assert core.watchdog(100.6).level == STALE        # and now nothing came for 0.6 s
+    core2 = make(stale_timeout=0.5)                   # watch started at 0 ...
+    assert core2.watchdog(0.2) is None
+    assert core2.watchdog(50.0) is None               # ... clock jumped: judged from 50 s on
+    assert core2.watchdog(50.6).level == STALE

@@ -1,0 +1,96 @@
+"""The monitor's answers in a replayed output bag as a timeline (rows, text table, plot)."""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Optional
+
+from flutter_ros.bags import DIAGNOSTIC_ARRAY, decode, read_bag
+from flutter_ros.diagnostics import STATUS_NAME, level_name, status_values
+
+__all__ = ["Row", "read_timeline", "format_timeline", "plot_timeline"]
+
+
+@dataclass(frozen=True)
+class Row:
+    """One monitor answer: bag time (s), level, message and all decoded key-values."""
+
+    time: float
+    level: str
+    message: str
+    values: dict[str, Any]
+
+    def get(self, key: str) -> Optional[float]:
+        value = self.values.get(key)
+        return None if value is None or isinstance(value, str) else float(value)
+
+
+def read_timeline(bag: str | os.PathLike) -> list[Row]:
+    """Every monitor status on /diagnostics of ``bag``, in order."""
+    rows = []
+    for m in read_bag(bag):
+        if m.topic != "/diagnostics" or m.msgtype != DIAGNOSTIC_ARRAY:
+            continue
+        for status in decode(m).status:
+            if status.name == STATUS_NAME:
+                rows.append(Row(m.timestamp * 1e-9, level_name(status.level), status.message,
+                                status_values(status)))
+    return rows
+
+
+def _cell(value: Optional[float], fmt: str) -> str:
+    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else format(value, fmt)
+
+
+def format_timeline(rows: list[Row], every: int = 1) -> str:
+    """A readable table: time, Mach, altitude, margin, flutter frequency, level, message."""
+    lines = [f"{'t [s]':>7} {'Mach':>6} {'alt [m]':>8} {'margin':>8} {'f_f [Hz]':>9} "
+             f"{'level':<6} message"]
+    for i, r in enumerate(rows):
+        if i % every and i != len(rows) - 1 and (i == 0 or rows[i - 1].level == r.level):
+            continue
+        lines.append(f"{r.time:7.2f} {_cell(r.get('input_mach'), '6.3f')} "
+                     f"{_cell(r.get('input_altitude'), '8.0f')} {_cell(r.get('margin'), '8.4f')} "
+                     f"{_cell(r.get('flutter_frequency'), '9.2f')} {r.level:<6} {r.message}")
+    return "\n".join(lines)
+
+
+def plot_timeline(rows: list[Row], path: str | os.PathLike, title: str = "") -> Path:
+    """PNG of margin and flutter frequency over the flight, levels shaded (matplotlib, Agg)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    colours = {"OK": "#d8f0d8", "WARN": "#fff0b0", "ERROR": "#f8c8c8", "STALE": "#d8d8e8"}
+    t = [r.time for r in rows]
+    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(9, 6))
+    for ax in (ax1, ax2):
+        for i, r in enumerate(rows):
+            right = t[i + 1] if i + 1 < len(rows) else t[i] + (t[i] - t[i - 1] if i else 0.1)
+            ax.axvspan(t[i], right, color=colours[r.level], lw=0)
+    nan = float("nan")
+    ax1.plot(t, [r.get("margin") if r.get("margin") is not None else nan for r in rows],
+             "k.-", ms=3, label="margin V_f/V - 1")
+    ax1.plot(t, [r.get("matched_margin") if r.get("matched_margin") is not None else nan
+                 for r in rows], "b--", lw=1, label="matched-point margin")
+    ax1.axhline(0.15, color="orange", lw=1, ls=":", label="warning 0.15")
+    ax1.axhline(0.0, color="red", lw=1, ls=":")
+    ax1.set_ylabel("margin")
+    ax1.legend(loc="best", fontsize=8)
+    ax2.plot(t, [r.get("flutter_frequency") if r.get("flutter_frequency") is not None else nan
+                 for r in rows], "m.-", ms=3)
+    ax2.set_ylabel("flutter frequency [Hz]")
+    ax2.set_xlabel("bag time [s]  (shading: OK green, WARN yellow, ERROR red, STALE grey)")
+    if title:
+        ax1.set_title(title)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=100)
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
