@@ -113,6 +113,20 @@ def test_a_patch_over_the_whole_root_is_the_clamped_wing():
                        rtol=1e-10)
 
 
+def test_patch_ends_on_the_bevel_ends_share_their_grid_lines():
+    """[1/8, 7/8], the full-thickness part of the root: its ends are the bevel kinks, so
+    the mesh is the clamped wing's; 38.5 Hz (32 x 48), just under the whole root's 38.6."""
+    w = wing()
+    inner = build_plate_model(with_root(w, ((0.125, 0.875),)), n_chord=16, n_span=8)
+    full = build_plate_model(with_root(w), n_chord=16, n_span=8)
+    assert np.array_equal(inner.node_xyz, full.node_xyz)
+    xi, root = root_fractions(inner, w)
+    assert inner.constrained[root & (xi > 0.12) & (xi < 0.88)].all()
+    assert not inner.constrained[root & ((xi < 0.12) | (xi > 0.88))].any()
+    f_inner, f_full = (solve_modes(m, 2).frequencies_hz for m in (inner, full))
+    assert np.all(f_inner < f_full) and np.all(f_inner > 0.98 * f_full)
+
+
 def test_more_clamped_root_raises_every_frequency():
     """Courant-Fischer on one mesh: points at 1/8, 7/8 < the deck patches < the whole
     tributary segments [1/16, 5/16], [11/16, 15/16] < the whole root clamped."""
