@@ -34,13 +34,48 @@ def spline_eval(k_grid, c_re, c_im, k):
 
 
 @njit(cache=True)
+def _solve_small(A, b):
+    """Solve A x = b in place (A, b overwritten; x returned in b) by Gaussian elimination with
+    partial pivoting; for the small bordered systems here this beats LAPACK's call overhead.
+    Returns False when a pivot is exactly zero."""
+    n = A.shape[0]
+    for c in range(n):
+        p = c
+        best = abs(A[c, c])
+        for r in range(c + 1, n):
+            v = abs(A[r, c])
+            if v > best:
+                best = v
+                p = r
+        if best == 0.0:
+            return False
+        if p != c:
+            for j in range(c, n):
+                A[c, j], A[p, j] = A[p, j], A[c, j]
+            b[c], b[p] = b[p], b[c]
+        inv = 1.0 / A[c, c]
+        for r in range(c + 1, n):
+            f = A[r, c] * inv
+            if f != 0.0:
+                for j in range(c + 1, n):
+                    A[r, j] -= f * A[c, j]
+                b[r] -= f * b[c]
+    for c in range(n - 1, -1, -1):
+        acc = b[c]
+        for j in range(c + 1, n):
+            acc -= A[c, j] * b[j]
+        b[c] = acc / A[c, c]
+    return True
+
+
+@njit(cache=True)
 def pk_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V, s_start, vec_start, which, tol_k,
                      max_iter, out_s, out_k, out_iter, out_status, out_vec):
     """p-k at one speed V for every root, continued from a nearby solution (docs/FLUTTER.md).
 
     Roots r in ``which`` (int array): Newton on [M s² + C(k) s + K̃(k)] ξ = 0 with the normalisation ξ_startᴴ ξ = 1, k held at
     b·|Im s|/V of the current iterate (so the fixed point is the p-k root), until |Δk| < tol_k
-    and |Δs| < 1e-9 |s|. C(k) = B − (ρbV/2)·Q^I/k + g_s K/|Im s| (structural damping as the
+    and |Δs| < 1e-7 |s|. C(k) = B − (ρbV/2)·Q^I/k + g_s K/|Im s| (structural damping as the
     equivalent viscous term, exact at g = 0), K̃(k) = K − q Q^R. Fills out_s, out_k, out_iter,
     out_status (codes above) and out_vec (n, n); returns 0.
     """
@@ -48,7 +83,6 @@ def pk_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V, s_start, vec_s
     k_lo = k_grid[0]
     k_hi = k_grid[-1]
     q = 0.5 * rho * V * V
-    Mc = M + 0j
     T_ext = np.zeros((n + 1, n + 1), dtype=np.complex128)
     rhs = np.zeros(n + 1, dtype=np.complex128)
     for r in which:
@@ -69,25 +103,34 @@ def pk_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V, s_start, vec_s
             k_eval = max(k, k_lo)
             q_re, q_imk, _, _ = spline_eval(k_grid, c_re, c_im, k_eval)
             om = abs(s.imag)
-            damp = B - 0.5 * rho * b * V * q_imk + 0j
+            damp = B - 0.5 * rho * b * V * q_imk
             if g_s > 0.0 and om > 1e-9 * abs(s):
                 damp = damp + (g_s / om) * K
-            T = Mc * (s * s) + damp * s + (K - q * q_re)
-            Tp = 2.0 * s * Mc + damp
-            T_ext[:n, :n] = T
-            T_ext[:n, n] = Tp @ x
-            T_ext[n, :n] = c
+            s2 = s * s
+            for i in range(n):
+                acc_t = 0j
+                acc_p = 0j
+                for j in range(n):
+                    t_ij = M[i, j] * s2 + damp[i, j] * s + (K[i, j] - q * q_re[i, j])
+                    T_ext[i, j] = t_ij
+                    acc_t += t_ij * x[j]
+                    acc_p += (2.0 * s * M[i, j] + damp[i, j]) * x[j]
+                T_ext[i, n] = acc_p
+                rhs[i] = -acc_t
+            acc_c = 0j
+            for j in range(n):
+                T_ext[n, j] = c[j]
+                acc_c += c[j] * x[j]
             T_ext[n, n] = 0.0
-            rhs[:n] = -(T @ x)
-            rhs[n] = 1.0 - np.sum(c * x)
-            try:
-                d = np.linalg.solve(T_ext, rhs)
-            except Exception:
+            rhs[n] = 1.0 - acc_c
+            if not _solve_small(T_ext, rhs):
                 break
-            x = x + d[:n]
-            s = s + d[n]
+            for j in range(n):
+                x[j] += rhs[j]
+            s = s + rhs[n]
+            d_s = rhs[n]
             k_new = b * abs(s.imag) / V
-            if abs(d[n]) <= 1e-9 * abs(s) and abs(k_new - k) < tol_k:
+            if abs(d_s) <= 1e-7 * abs(s) and abs(k_new - k) < tol_k:
                 k = k_new
                 status = OK
                 break

@@ -24,7 +24,7 @@ __all__ = ["find_flutter", "default_speed_range", "pk_sweep", "SPEED_RANGE_SPAN"
 SPEED_RANGE_SPAN = 30.0
 N_SPEEDS = 30
 #: Relative tolerance of the flutter speed from brentq.
-SPEED_RTOL = 1e-9
+SPEED_RTOL = 1e-8
 
 
 def default_speed_range(solver: PkSolver) -> tuple[float, float]:
@@ -114,16 +114,21 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
     # brentq on the largest damping of all roots, continued from the bracket's lower end: it
     # is continuous whatever labels the roots get (after a coalescence the two roots of the
     # pair are interchangeable), and < 0 at a, >= 0 at b.
+    # Only the roots that cross and their coalescence partners (frequency within 15 % at b)
+    # can change sign inside the bracket: the others stay stable there (checked at both ends).
+    f_b = b.frequency_hz
+    involved = np.flatnonzero(np.isfinite(f_b) & np.any(
+        np.abs(f_b[:, None] - f_b[None, crossing]) <= 0.15 * f_b[None, crossing], axis=1))
     counter = [0]
 
     def largest_damping(speed):
         counter[0] += 1
-        g = solver.roots(speed, previous=a).damping
+        g = solver.roots(speed, previous=a, which=involved).damping[involved]
         if not np.any(np.isfinite(g)):
             raise FloatingPointError(f"every root lost at {speed:.6g} m/s")
         return float(np.nanmax(g))
     try:
-        v_f = brentq(largest_damping, a.speed, b.speed, rtol=SPEED_RTOL, xtol=1e-12 * b.speed)
+        v_f = brentq(largest_damping, a.speed, b.speed, rtol=SPEED_RTOL, xtol=SPEED_RTOL * b.speed)
     except (ValueError, FloatingPointError) as exc:
         return FlutterResult(None, None, int(crossing[0]), None, converged=False, iterations=counter[0],
                              residual=float("nan"), message=f"flutter root-finding failed: {exc}", **base)
@@ -141,12 +146,18 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
 
 def _max_damping(states: list[PkState], critical: int | None) -> float | None:
     """Largest damping of the non-critical roots at their humps (interior local maxima of
-    g(V) over the swept speeds) and at the last speed; None when there is none. The
+    g(V) over the swept speeds) and at the last speed if rising there; None when none. The
     low-speed end is left out: there every g tends to −g_s as V → 0, which is no hump."""
     g = np.array([s.damping for s in states])            # (n_speeds, n)
     if critical is not None:
-        g = np.delete(g, critical, axis=1)
-    candidates = [g[-1]]
+        # the coalescence partner of the critical root (the other root of the pair, within
+        # 5 % of it at V_f) sits at g ≈ 0 there by nature: it is part of the same crossing
+        last = states[-1].s
+        partners = np.flatnonzero(np.abs(last - last[critical]) <= 0.05 * np.abs(last[critical]))
+        g = np.delete(g, partners, axis=1)
+    # the last speed counts only where g is still rising (a coalescence partner sits just
+    # below zero at V_f but is falling away)
+    candidates = [np.where(g[-1] > g[-2], g[-1], np.nan) if g.shape[0] >= 2 else g[-1]]
     if g.shape[0] >= 3:
         inner = g[1:-1]
         hump = (inner > g[:-2]) & (inner >= g[2:])

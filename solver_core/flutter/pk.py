@@ -23,9 +23,12 @@ from solver_core.tables.qtable import QTable
 
 __all__ = ["PkState", "PkSolver", "modal_damping_at", "as_interpolator", "check_flight"]
 
-#: Default tolerance on k between p-k iterations, and iteration cap.
+#: Default tolerance on k between p-k iterations, and iteration cap (eigenvalue iteration).
 TOL_K = 1e-4
 MAX_ITER = 50
+#: Iteration cap of the Newton continuation: a root that needs more goes to the eigenvalue
+#: iteration (near a coalescence Newton converges only linearly).
+NEWTON_MAX_ITER = 8
 STATUS_TEXT = {_kernels.OK: "ok", _kernels.NOT_CONVERGED: "k iteration not converged",
                _kernels.ABOVE_TABLE: "k above the table", _kernels.BELOW_TABLE: "k below the table"}
 
@@ -121,7 +124,7 @@ class PkSolver:
         if previous is None:
             s, k, it, status, vec = pk_roots_reference(
                 *args, self.slice, self.density, self.semichord, speed, self.structural_start()[0],
-                tol_k=self.tol_k, max_iter=self.max_iter)
+                tol_k=self.tol_k, max_iter=self.max_iter, mass_inverse=self.M_inv)
             return self._state(speed, s, k, it, status, vec)
         s0 = np.ascontiguousarray(previous.s, dtype=complex)
         v0 = np.ascontiguousarray(previous.vectors, dtype=complex)
@@ -132,18 +135,22 @@ class PkSolver:
             vec = v0.copy()
             _kernels.pk_newton_kernel(*args, self.slice.k_grid, self.slice.coef_real,
                                       self.slice.coef_imag_over_k, self.density, self.semichord,
-                                      speed, s0, v0, which, self.tol_k, self.max_iter, s, k, it,
+                                      speed, s0, v0, which, self.tol_k, NEWTON_MAX_ITER, s, k, it,
                                       status, vec)
         else:
             s, k, it, status, vec = pk_newton_reference(
                 *args, self.slice, self.density, self.semichord, speed, s0, v0,
-                tol_k=self.tol_k, max_iter=self.max_iter, which=which)
-        redo = (set(np.flatnonzero(status != _kernels.OK).tolist()) | _collapsed(s)) & set(which.tolist())
+                tol_k=self.tol_k, max_iter=NEWTON_MAX_ITER, which=which)
+        # roots outside the table's k range stay flagged (the eigenvalue iteration would only
+        # say the same, at many times the cost); failures and collapsed roots are redone
+        redo = (set(np.flatnonzero(status == _kernels.NOT_CONVERGED).tolist()) | _collapsed(s)) \
+            & set(which.tolist())
         if redo:
             kept = [s[j] for j in range(self.n) if j not in redo and status[j] == _kernels.OK]
             r_s, r_k, r_it, r_status, r_vec = pk_roots_reference(
                 *args, self.slice, self.density, self.semichord, speed, s0,
-                tol_k=self.tol_k, max_iter=self.max_iter, roots=sorted(redo), taken=kept)
+                tol_k=self.tol_k, max_iter=self.max_iter, roots=sorted(redo), taken=kept,
+                mass_inverse=self.M_inv)
             idx = sorted(redo)
             s[idx], k[idx], it[idx], status[idx] = r_s[idx], r_k[idx], r_it[idx], r_status[idx]
             vec[:, idx] = r_vec[:, idx]
@@ -155,17 +162,12 @@ class PkSolver:
 
 def _collapsed(s: np.ndarray) -> set[int]:
     """Indices of roots that converged onto the same eigenvalue as an earlier root."""
-    out = set()
-    scale = np.abs(s) + 1e-300
-    for r in range(1, s.size):
-        close = np.abs(s[:r] - s[r]) <= 1e-7 * scale[r]
-        if np.any(close):
-            out.add(r)
-    return out
+    close = np.abs(s[:, None] - s[None, :]) <= 1e-7 * (np.abs(s)[None, :] + 1e-300)
+    return set(np.flatnonzero(np.tril(close, -1).any(axis=1)).tolist())
 
 
 def modal_damping_at(source, mach: float, density: float, speed: float, *,
                      structural_damping: float = 0.0) -> PkState:
     """p-k damping g and frequencies (Hz) of every mode at one speed (m/s), roots started
-    from the in-vacuo modes; see :class:`PkState`."""
+    from the in-vacuo modes (classical eigenvalue iteration); see :class:`PkState`."""
     return PkSolver(source, mach, density, structural_damping=structural_damping).roots(speed)

@@ -32,7 +32,7 @@ def _matrices(M, B, K, g_s, mach_slice, rho, b, V, k, s):
 
 def pk_roots_reference(mass, damping, stiffness, structural_damping, mach_slice: MachSlice,
                        density, semichord, speed, s_start, *, tol_k=1e-4, max_iter=50, roots=None,
-                       taken=()):
+                       taken=(), mass_inverse=None):
     """Classical p-k of the roots ``roots`` (default all) at ``speed`` (m/s).
 
     Root r: eigenvalues of the 2n state matrix at k_r, take the one (Im s ≥ 0) nearest the
@@ -40,10 +40,11 @@ def pk_roots_reference(mass, damping, stiffness, structural_damping, mach_slice:
     Returns (s (n,) complex rad/s, k (n,), iterations (n,), status (n,), vectors (n, n));
     entries of roots not asked for are copied from s_start / NaN. Eigenvalues within 1e-7
     (relative) of a value in ``taken`` (roots already assigned) are not selected.
+    ``mass_inverse``: M⁻¹ when the caller has it already.
     """
     M, B, K = (np.asarray(a, dtype=float) for a in (mass, damping, stiffness))
     n = M.shape[0]
-    M_inv = np.linalg.inv(M)
+    M_inv = np.linalg.inv(M) if mass_inverse is None else mass_inverse
     k_lo, k_hi = mach_slice.k_grid[0], mach_slice.k_grid[-1]
     out_s = np.array(s_start, dtype=complex)
     out_k = np.full(n, np.nan)
@@ -119,7 +120,7 @@ def pk_newton_reference(mass, damping, stiffness, structural_damping, mach_slice
             d = np.linalg.solve(bordered, np.concatenate([-(T @ x), [1.0 - c @ x]]))
             x, s = x + d[:n], s + d[n]
             k_new = semichord * abs(s.imag) / speed
-            if abs(d[n]) <= 1e-9 * abs(s) and abs(k_new - k) < tol_k:
+            if abs(d[n]) <= 1e-7 * abs(s) and abs(k_new - k) < tol_k:
                 k, status = k_new, OK
                 break
         if status == OK and s.imag < -1e-9 * abs(s):

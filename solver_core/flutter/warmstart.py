@@ -11,7 +11,8 @@ neutral point. The answer is accepted only when all of these hold, else the full
   <= −hump_clearance), so no hump mode can have crossed below the new point unseen;
 * Newton converges, k stays in the table, the mode still correlates (MAC >= 0.9) with the
   previous one and the speed moved by less than max_speed_change;
-* the other roots, continued to the new point, still have g <= −hump_clearance / 2.
+* the other roots, continued to the new point, are stable (g < 0) and none within
+  hump_clearance / 2 of zero has moved toward instability since the previous point.
 """
 from __future__ import annotations
 
@@ -95,7 +96,9 @@ def _newton(interp, mach, density, g_s, prev, hump_clearance, max_speed_change, 
     mac = abs(np.vdot(xi0, xi)) ** 2 / (np.vdot(xi0, xi0).real * np.vdot(xi, xi).real)
     if mac < 0.9:
         return None, f"flutter mode changed (MAC {mac:.3f})"
-    others = np.array([j for j in range(state.s.size) if j != r], dtype=np.int64)
+    # the critical root's coalescence partner (within 5 % of it) belongs to the same crossing
+    near = np.abs(state.s - state.s[r]) <= 0.05 * np.abs(state.s[r])
+    others = np.array([j for j in range(state.s.size) if not near[j]], dtype=np.int64)
     n = state.s.size
     s, kk = state.s.copy(), state.k.copy()
     it, st = np.zeros(n, np.int64), state.status.copy()
@@ -106,9 +109,12 @@ def _newton(interp, mach, density, g_s, prev, hump_clearance, max_speed_change, 
         g_other = _damping(s[others])
         if not np.all(np.isfinite(g_other) | (np.abs(s[others].imag) <= 1e-9 * np.abs(s[others]))):
             return None, "another root could not be continued"
-        worst = np.nanmax(g_other) if np.any(np.isfinite(g_other)) else -np.inf
-        if worst > -0.5 * hump_clearance:
-            return None, f"another root has g = {worst:.4g} at the new point"
+        if np.any(g_other >= -1e-6):
+            return None, f"another root has g = {np.nanmax(g_other):.4g} >= 0 at the new point"
+        rising = (g_other > -0.5 * hump_clearance) & (g_other > state.damping[others] + 1e-9)
+        if np.any(rising):
+            return None, (f"another root approaches instability (g = {g_other[rising].max():.4g}, "
+                          "rising)")
     s[r], kk[r], vec[:, r], st[r] = 1j * omega, k, xi / np.linalg.norm(xi), 0
     divergence = [v for v in divergence_speeds(K, sl, density) if lo <= v <= hi]
     new_state = PkState(speed, s, kk, _damping(s), np.abs(s.imag) / (2 * np.pi), st, it, vec)
