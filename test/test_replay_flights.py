@@ -1,0 +1,133 @@
+"""Replay regression: every bundled flight through a real monitor process, against its golden bag.
+
+The golden bags in test/data/golden/ were produced deliberately by
+``python -m flutter_ros.make_flights --golden`` (never by these tests). Besides the
+golden comparison, the answers are checked against references from outside the monitor:
+the margin at a few samples against a fresh full flutter search on the same table
+(:func:`solver_core.flutter.find_flutter`, not the monitor's warm-started update) and the
+standard-atmosphere speed of sound; and the levels where the flight says they must be.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from flutter_ros.bag_check import compare_bags
+from flutter_ros.make_flights import DEFAULT_TABLE, FLIGHT_DIR, FLIGHTS, GOLDEN_DIR, REPLAY_PARAMS
+from flutter_ros.timeline import read_timeline
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+
+@pytest.fixture(scope="module")
+def replayed(tmp_path_factory, ros_domain):
+    """Each flight replayed once through a fresh monitor: {name: output bag path}."""
+    from flutter_ros.processes import start_node, stop_node
+    from flutter_ros.replay import replay
+
+    out_dir = tmp_path_factory.mktemp("replay")
+    outputs = {}
+    for name in FLIGHTS:
+        log = out_dir / f"monitor-{name}.log"
+        proc = start_node("monitor", ros_domain, REPLAY_PARAMS, {"table_path": str(DEFAULT_TABLE)},
+                          log_path=log)
+        try:
+            replay(FLIGHT_DIR / name, out_dir / name, log=lambda s: None)
+        except Exception:
+            print(log.read_text())
+            raise
+        finally:
+            stop_node(proc)
+        outputs[name] = out_dir / name
+    return outputs
+
+
+@pytest.mark.parametrize("name", list(FLIGHTS))
+def test_flight_matches_golden(replayed, name):
+    diffs = compare_bags(replayed[name], GOLDEN_DIR / name)
+    assert not diffs, "\n".join(diffs[:40])
+
+
+def test_check_command_prints_every_difference_and_fails(replayed):
+    # a different flight as "golden": the command must list differences and exit 1
+    run = subprocess.run([sys.executable, "-m", "flutter_ros.replay", "--check",
+                          str(replayed["climb"]), str(GOLDEN_DIR / "accel_10km")],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 1
+    lines = run.stdout.strip().splitlines()
+    assert len(lines) > 10 and "difference(s)" in lines[-1]
+    ok = subprocess.run([sys.executable, "-m", "flutter_ros.replay", "--check",
+                         str(replayed["climb"]), str(GOLDEN_DIR / "climb")],
+                        capture_output=True, text=True, timeout=120)
+    assert ok.returncode == 0, ok.stdout
+    assert "0 difference(s)" in ok.stdout
+
+
+def _margin_reference(mach, density, altitude):
+    """Margin from a full p-k search on the bundled table (same parameters as the
+    monitor's config: structural damping 0.03, speed range 100-2000 m/s)."""
+    import yaml
+
+    from solver_core.flutter import find_flutter, standard_atmosphere
+    from solver_core.tables import load_table
+
+    params = {}
+    for f in REPLAY_PARAMS:
+        params.update(yaml.safe_load(f.read_text())["/**/monitor"]["ros__parameters"])
+    result = find_flutter(load_table(DEFAULT_TABLE), mach, density,
+                          structural_damping=params["structural_damping"],
+                          speed_range=(params["speed_min"], params["speed_max"]))
+    speed = mach * standard_atmosphere(altitude)[3]
+    return result.flutter_speed / speed - 1.0, result
+
+
+@pytest.mark.parametrize("name,index", [("accel_10km", 10), ("accel_10km", 150),
+                                        ("climb", 200), ("leave_table", 40)])
+def test_replayed_margin_equals_full_flutter_search(replayed, name, index):
+    row = read_timeline(replayed[name])[index]
+    assert row.level in ("OK", "WARN", "ERROR") and row.get("margin") is not None
+    reference, result = _margin_reference(row.get("input_mach"), row.get("input_density"),
+                                          row.get("input_altitude"))
+    assert row.get("margin") == pytest.approx(reference, rel=1e-3)
+    assert row.get("flutter_frequency") == pytest.approx(result.flutter_frequency, rel=1e-3)
+
+
+def test_acceleration_goes_ok_warn_error_at_the_threshold_crossings(replayed):
+    rows = read_timeline(replayed["accel_10km"])
+    levels = [r.level for r in rows]
+    changes = [lv for k, lv in enumerate(levels) if k == 0 or levels[k - 1] != lv]
+    assert changes == ["OK", "WARN", "ERROR"]
+    for r in rows:      # each level where its margin puts it
+        m = r.get("margin")
+        assert (r.level == "ERROR") == (m <= 0.0)
+        assert (r.level == "WARN") == (0.0 < m < 0.15)
+
+
+def test_leaving_the_table_gives_error_and_no_margin(replayed):
+    from flutter_ros.bags import read_bag
+
+    rows = read_timeline(replayed["leave_table"])
+    outside = [r for r in rows if r.get("input_mach") > 3.0]
+    inside = [r for r in rows if r.get("input_mach") <= 3.0]
+    assert outside and inside
+    assert all(r.level == "ERROR" and "outside the table" in r.message for r in outside)
+    assert all("margin" not in r.values and "flutter_speed" not in r.values for r in outside)
+    assert all(r.level != "ERROR" for r in inside)
+    # and nothing was published on /flutter/margin for those samples
+    margins = [m for m in read_bag(replayed["leave_table"]) if m.topic == "/flutter/margin"]
+    assert len(margins) == len(inside)
+
+
+def test_silent_density_sensor_gives_stale(replayed):
+    rows = read_timeline(replayed["density_dropout"])
+    gap = FLIGHTS["density_dropout"].density_gap     # flight time; bag time is +1 s
+    stale = [r for r in rows if r.level == "STALE"]
+    assert stale and all("density" in r.message for r in stale)
+    assert all(gap[0] + 1.0 < r.time < gap[1] + 1.0 for r in stale)
+    assert all("margin" not in r.values for r in stale)
+    # stale from the first sample after the timeout (0.35 s, config/flights) on
+    assert min(r.time for r in stale) == pytest.approx(gap[0] + 1.0 + 0.3, abs=1e-6)
+    after = [r for r in rows if r.time >= gap[1] + 1.0]
+    assert after and all(r.level == "OK" for r in after)
