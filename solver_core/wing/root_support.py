@@ -21,6 +21,8 @@ import math
 import numbers
 from dataclasses import dataclass
 
+import numpy as np
+
 from solver_core.wing.errors import require
 from solver_core.wing.fields import _YAML12_NUMBER
 
@@ -106,8 +108,6 @@ class RootSupport:
     def is_clamped(self, chord_fraction, tolerance: float = 1e-9):
         """True where the root chord fraction(s) lie in a clamped interval (ends included,
         within ``tolerance``)."""
-        import numpy as np
-
         xi = np.asarray(chord_fraction, dtype=float)
         inside = np.zeros(xi.shape, dtype=bool)
         for start, end in self.clamped_intervals:
