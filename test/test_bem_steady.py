@@ -207,3 +207,18 @@ def test_diaphragm_system_is_block_triangular_and_solves_like_dense():
     # Causality: nothing above the diagonal blocks.
     for s0, e0 in zip(system.bounds[:-1], system.bounds[1:]):
         assert np.all(dense[s0:e0, e0:] == 0.0)
+
+
+@pytest.mark.parametrize("mach", [1.3, 1.2])
+def test_delta_wing_subsonic_leading_edge(mach):
+    """Flat delta inside its apex Mach cone (m = β cot Λ < 1): C_Lα = 2π m / (β E(√(1 − m²)))
+    (Stewart 1946, E the complete elliptic integral of the second kind); the leading-edge
+    diaphragm carries the upwash ahead of the edge."""
+    from scipy.special import ellipe
+
+    beta = math.sqrt(mach * mach - 1.0)
+    m = beta / math.tan(math.radians(45.0))
+    assert m < 1.0
+    exact = 2.0 * math.pi * m / (beta * ellipe(1.0 - m * m))
+    wing = make_wing(1.0, 0.0, 1.0, 45.0, n_chord=16, n_span=16)
+    assert lift_slope(wing, mach)[0] == pytest.approx(exact, rel=1e-2)

@@ -23,7 +23,9 @@ import numpy as np
 from solver_core.aero.bem.assembly import column_source_influence_matrix, source_influence_matrix
 from solver_core.aero.bem.pressure import force_matrices, thickness_drag
 from solver_core.aero.bem.solver import BlockTriangularOperator
-from solver_core.aero.bem.surface_mesh import build_surface_mesh, build_tip_diaphragm
+from solver_core.aero.bem.assembly import ColumnPanelSet
+from solver_core.aero.bem.surface_mesh import (build_leading_edge_diaphragm, build_surface_mesh,
+                                               build_tip_diaphragm)
 from solver_core.aero.thickness import GAMMA_AIR, thickness_coefficient
 from solver_core.errors import InputError
 
@@ -79,15 +81,23 @@ class _Operator:
         self.k_over_b = k_over_b
         kappa = mach * k_over_b / beta
         wing_panels = mesh.panels(beta)
-        dia = build_tip_diaphragm(mesh, beta)
-        self.diaphragm = dia
-        free_w = np.flatnonzero(~mesh.tip_edge)
+        diaphragms = [d for d in (build_leading_edge_diaphragm(mesh, beta),
+                                  build_tip_diaphragm(mesh, beta)) if d is not None]
+        self.diaphragms = diaphragms
+        # Potential jump zero on edges next to a diaphragm (subsonic tip and leading edges).
+        zero = mesh.tip_edge.copy()
+        for d in diaphragms:
+            zero[d.wing_node[d.wing_node >= 0]] = True
+        free_w = np.flatnonzero(~zero)
         n_w = mesh.n_nodes
         col_x = [mesh.x[free_w] / beta]
         col_y = [mesh.y[free_w]]
-        if dia is not None:
+        if diaphragms:
             # Diaphragm upwash constant per element, collocated at the element centroids.
-            dia_panels = dia.panels(beta)
+            parts = [d.panels(beta) for d in diaphragms]
+            dia_panels = ColumnPanelSet(*(np.concatenate([getattr(p, f) for p in parts])
+                                          for f in ("x1", "x2", "ylo1", "yhi1", "ylo2", "yhi2")),
+                                        np.zeros((sum(len(p) for p in parts), 4), np.int64))
             n_d = len(dia_panels)
             dia_panels.nodes = np.repeat(np.arange(n_d)[:, None], 4, axis=1)
             col_x.append(0.5 * (dia_panels.x1 + dia_panels.x2))

@@ -31,7 +31,7 @@ from solver_core.aero.bem.assembly import ColumnPanelSet, PanelSet
 from solver_core.errors import InputError
 
 __all__ = ["WingSurfaceMesh", "DiaphragmMesh", "build_surface_mesh", "build_tip_diaphragm",
-           "BemMeshError"]
+           "build_leading_edge_diaphragm", "subsonic_leading_edge", "BemMeshError"]
 
 
 class BemMeshError(InputError):
@@ -176,6 +176,43 @@ def build_surface_mesh(wing, n_chord: int | None = None, n_span: int | None = No
                            float(plan.semispan), float(plan.tip_chord))
 
 
+def subsonic_leading_edge(mesh: WingSurfaceMesh, beta: float) -> bool:
+    """True if the leading edge lies inside the apex Mach cone (tan Λ_LE > β)."""
+    x_le, y_le = mesh.grid_x[:, 0], mesh.grid_y[:, 0]
+    return bool(x_le[-1] > beta * y_le[-1] * (1.0 + 1e-12))
+
+
+def _edge_rows(n_rows: int) -> np.ndarray:
+    """Row fractions clustered toward the wing edge (inverse-square-root upwash there)."""
+    eta = 1.0 - np.cos(0.5 * math.pi * np.arange(n_rows + 1) / n_rows)
+    eta[-1] = 1.0
+    return eta
+
+
+def build_leading_edge_diaphragm(mesh: WingSurfaceMesh, beta: float, *,
+                                 n_rows: int | None = None) -> DiaphragmMesh | None:
+    """The diaphragm ahead of a subsonic leading edge (None if the edge is supersonic or sonic).
+
+    Between the leading edge and the Mach line y = x/β of the apex (the root leading edge at
+    the origin), in columns at the leading-edge x of the wing's span stations.
+    """
+    if not subsonic_leading_edge(mesh, beta):
+        return None
+    x_le, y_le = mesh.grid_x[:, 0], mesh.grid_y[:, 0]
+    if n_rows is None:
+        n_rows = max(4, int(math.ceil(0.5 * (mesh.grid_x.shape[1] - 1))))
+    eta = _edge_rows(n_rows)
+    gx = np.broadcast_to(x_le[:, None], (x_le.size, n_rows + 1)).copy()
+    gy = y_le[:, None] + (x_le / beta - y_le)[:, None] * eta[None, :]
+    x, y, node_of = _merge_duplicates(gx, gy, float(mesh.grid_x.max() - mesh.grid_x.min()) + 1.0)
+    wing_node = np.full(x.size, -1, np.int64)
+    wing_node[node_of[:, 0]] = mesh.node_of[:, 0]
+    mach_line = np.zeros(x.size, bool)
+    mach_line[node_of[:, -1]] = True
+    mach_line[node_of[0, :]] = True
+    return DiaphragmMesh(gx, gy, node_of, x, y, _grid_quads(node_of), wing_node, mach_line)
+
+
 def build_tip_diaphragm(mesh: WingSurfaceMesh, beta: float, *,
                         n_rows: int | None = None) -> DiaphragmMesh | None:
     """The diaphragm beside the streamwise tip for Prandtl–Glauert factor β (None if pointed).
@@ -191,14 +228,18 @@ def build_tip_diaphragm(mesh: WingSurfaceMesh, beta: float, *,
     x_le = float(tip_x[0])
     if n_rows is None:
         n_rows = max(4, int(math.ceil(0.5 * (mesh.grid_x.shape[0] - 1))))
-    eta = 1.0 - np.cos(0.5 * math.pi * np.arange(n_rows + 1) / n_rows)
-    eta[-1] = 1.0
+    eta = _edge_rows(n_rows)
     gx = np.broadcast_to(tip_x[:, None], (tip_x.size, n_rows + 1)).copy()   # (columns, rows)
-    gy = mesh.semispan + ((tip_x - x_le) / beta)[:, None] * eta[None, :]
+    if subsonic_leading_edge(mesh, beta):
+        width = tip_x / beta - mesh.semispan
+    else:
+        width = (tip_x - x_le) / beta
+    gy = mesh.semispan + width[:, None] * eta[None, :]
     x, y, node_of = _merge_duplicates(gx, gy, float(tip_x[-1] - x_le) + abs(x_le) + 1.0)
     wing_node = np.full(x.size, -1, np.int64)
     wing_node[node_of[:, 0]] = mesh.node_of[-1, :]
     mach_line = np.zeros(x.size, bool)
     mach_line[node_of[:, -1]] = True
-    mach_line[node_of[0, :]] = True
+    if width[0] <= 0.0:
+        mach_line[node_of[0, :]] = True
     return DiaphragmMesh(gx, gy, node_of, x, y, _grid_quads(node_of), wing_node, mach_line)
