@@ -20,23 +20,24 @@ from solver_core.flutter.tracking import match_modes
 
 __all__ = ["find_flutter", "default_speed_range", "pk_sweep", "SPEED_RANGE_SPAN", "N_SPEEDS"]
 
-#: Default upper/lower ratio of the searched speed range, and number of sweep speeds.
+#: Default least and largest upper/lower ratio of the searched speed range, number of sweep speeds.
 SPEED_RANGE_SPAN = 30.0
-N_SPEEDS = 30
+SPEED_RANGE_CAP = 200.0
+N_SPEEDS = 36
 #: Relative tolerance of the flutter speed from brentq.
 SPEED_RTOL = 1e-8
 
 
 def default_speed_range(solver: PkSolver) -> tuple[float, float]:
     """(lo, hi) m/s: lo puts the lowest in-vacuo mode at the table's highest k
-    (V = b ω_1 / k_max); hi = min(b ω_1 / k_min, SPEED_RANGE_SPAN · lo)."""
+    (V = b ω₁ / k_max); hi puts it at the smallest positive k of the table (b ω₁ / k₊),
+    but at least SPEED_RANGE_SPAN · lo and at most SPEED_RANGE_CAP · lo."""
     omega = np.abs(solver.structural_start()[0].imag)
     omega_1 = float(np.min(omega[omega > 0])) if np.any(omega > 0) else 1.0
-    k_lo, k_hi = solver.slice.k_grid[0], solver.slice.k_grid[-1]
-    lo = solver.semichord * omega_1 / k_hi
-    hi = SPEED_RANGE_SPAN * lo
-    if k_lo > 0:
-        hi = min(hi, solver.semichord * omega_1 / k_lo)
+    grid = solver.slice.k_grid
+    k_plus = float(grid[grid > 0][0])
+    lo = solver.semichord * omega_1 / float(grid[-1])
+    hi = min(max(SPEED_RANGE_SPAN * lo, solver.semichord * omega_1 / k_plus), SPEED_RANGE_CAP * lo)
     return float(lo), float(hi)
 
 
