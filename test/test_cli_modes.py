@@ -5,12 +5,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from shared_data import HA145_DECKS, require
+
 from solver_core.cli import main
 from solver_core.structure import load_modes
 
 ROOT = Path(__file__).resolve().parents[1]
 WING = ROOT / "config" / "wings" / "ha145_aluminium.yaml"
-DECK = Path("/work/shared/benchmarks/ha145_15deg_swept_wing/ha145_structure_aluminium.bdf")
+DECK = HA145_DECKS / "ha145_structure_aluminium.bdf"
 
 
 def test_modes_json_for_the_bundled_wing(capsys, tmp_path):
@@ -19,9 +21,10 @@ def test_modes_json_for_the_bundled_wing(capsys, tmp_path):
     result = json.loads(capsys.readouterr().out)
     f = np.array(result["frequencies_hz"])
     assert f.shape == (4,) and np.all(np.diff(f) > 0)
-    # the 16 x 24 mesh of the file is within 1 % of the 32 x 48 mesh (38.59, 228.87,
-    # 261.94, 650.95 Hz measured), see test_structure_wing.py for the Nastran comparison
-    assert f[0] == pytest.approx(38.6, rel=0.01)
+    # the wing file models the Nastran deck's root support (two clamped patches); its
+    # first mode on the file's own mesh against the deck's recorded 34.344 Hz (the
+    # converged comparison is in test_structure_wing.py / test_structure_root_support.py)
+    assert f[0] == pytest.approx(34.344, rel=0.03)
     assert np.allclose(result["mass_normalised_modal_mass"], 1.0)
     assert np.all(np.array(result["modal_mass_unit_peak_kg"]) > 0)
     modes = load_modes(out_file)
@@ -29,9 +32,7 @@ def test_modes_json_for_the_bundled_wing(capsys, tmp_path):
 
 
 def test_modes_table_for_the_deck(capsys):
-    if not DECK.is_file():
-        pytest.skip("shared benchmark deck not present")
-    assert main(["modes", str(DECK), "--n", "2"]) == 0
+    assert main(["modes", str(require(DECK)), "--n", "2"]) == 0
     text = capsys.readouterr().out
     assert "frequency (Hz)" in text
     assert "34.3" in text.splitlines()[-2]          # Nastran: 34.344 Hz

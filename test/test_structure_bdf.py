@@ -7,19 +7,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from shared_data import HA145_DECKS, require
+
 from solver_core import units
 from solver_core.structure import BdfImportError, load_bdf, solve_modes
 
-DECKS = Path("/work/shared/benchmarks/ha145_15deg_swept_wing")
+DECKS = HA145_DECKS
 NASTRAN_HZ = {
     "aluminium": np.array([34.344, 210.000, 260.429, 634.761]),
     "magnesium": np.array([35.467, 218.001, 273.680, 655.214]),
 }
-pytestmark = pytest.mark.skipif(not DECKS.is_dir(), reason="shared benchmark decks not present")
 
 
 def deck(material: str) -> Path:
-    return DECKS / f"ha145_structure_{material}.bdf"
+    return require(DECKS / f"ha145_structure_{material}.bdf")
 
 
 @pytest.mark.parametrize("material", sorted(NASTRAN_HZ))

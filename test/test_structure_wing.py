@@ -22,11 +22,13 @@ import dataclasses
 import numpy as np
 import pytest
 
+from shared_data import HA145_DECKS, require
+
 from solver_core.structure import build_plate_model, load_bdf, solve_modes
 from solver_core.wing import load_wing
 
 ROOT = Path(__file__).resolve().parents[1]
-DECKS = Path("/work/shared/benchmarks/ha145_15deg_swept_wing")
+DECKS = HA145_DECKS
 NASTRAN_HZ = {
     "aluminium": np.array([34.344, 210.000, 260.429, 634.761]),
     "magnesium": np.array([35.467, 218.001, 273.680, 655.214]),
@@ -84,10 +86,9 @@ def test_root_patches_are_the_better_model_of_the_deck(material):
     assert patched.max() < full.max()
 
 
-@pytest.mark.skipif(not DECKS.is_dir(), reason="shared benchmark decks not present")
 def test_root_support_explains_the_yaml_deck_difference():
     fine = fine_frequencies("aluminium", "clamped")[:2]
-    model = load_bdf(DECKS / "ha145_structure_aluminium.bdf")
+    model = load_bdf(require(DECKS / "ha145_structure_aluminium.bdf"))
     constrained = model.constrained.copy()
     constrained[np.isclose(model.node_xyz[:, 1], 0.0)] = True      # all five root grids
     clamped_deck = solve_modes(dataclasses.replace(model, constrained=constrained), 2).frequencies_hz
