@@ -53,7 +53,8 @@ def update_flutter(source, mach: float, density: float, *, previous: FlutterResu
                                  max_speed_change, rng)
         if result is not None:
             return result
-    full = find_flutter(interp, mach, density, structural_damping=g_s, speed_range=rng)
+    full = find_flutter(interp, mach, density, method=previous.method if previous.method in ("pk", "k")
+                        else "pk", structural_damping=g_s, speed_range=rng)
     full.message = f"warm start not used ({reason}); full search: {full.message}"
     return full
 

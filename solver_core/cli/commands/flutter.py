@@ -15,7 +15,7 @@ COMMAND = "flutter"
 HELP = "flutter speed, frequency and divergence speed at one Mach number and density"
 
 #: Reduced frequencies of a table built on the fly from a wing file.
-DEFAULT_WING_K = (0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0)
+DEFAULT_WING_K = (0.0, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8)
 
 
 def add_source_arguments(parser) -> None:
