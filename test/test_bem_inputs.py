@@ -114,3 +114,10 @@ def test_cli_contract_fields(capsys):
                  "--method", "piston", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["method"] == "piston"
+
+
+def test_subsonic_trailing_edge_is_refused():
+    """A trailing edge swept behind the Mach line (here 60° at M = 1.5) would feel its wake."""
+    wing = make_wing(1.0, 1.0, 1.0, 60.0, n_chord=4, n_span=4)
+    with pytest.raises(BemInputError, match="subsonic trailing edge"):
+        _call(BemAeroModel(wing, thickness=False), mach=1.5)

@@ -77,6 +77,13 @@ class _Operator:
     def __init__(self, model: "BemAeroModel", mach: float, k_over_b: float) -> None:
         mesh = model.mesh
         beta = math.sqrt(mach * mach - 1.0)
+        te_sweep = model.wing.planform.trailing_edge_sweep
+        if mach * math.cos(te_sweep) <= 1.0:
+            # A trailing edge inside the Mach cone lets the wake act on the wing; not modelled.
+            raise BemInputError(
+                f"BEM: mach = {mach:g} with trailing-edge sweep {math.degrees(te_sweep):.2f} deg: "
+                f"M cos(sweep) = {mach * math.cos(te_sweep):.4g} <= 1, a subsonic trailing edge "
+                f"(Mach-inclined to the flow); the wake is not modelled, use a higher Mach number")
         self.beta = beta
         self.k_over_b = k_over_b
         kappa = mach * k_over_b / beta
