@@ -61,7 +61,7 @@ def _element_data(surface, beta):
 
 @njit(cache=True)
 def _assemble_kernel(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigma, size, n_z,
-                     psi_thick, S, M, go, wo, gi, wi, go2, wo2, gi2, wi2, far_ratio):
+                     psi_thick, S, M, go, wo, gi, wi, go2, wo2, gi2, wi2, far_ratio, constant):
     n = X.shape[0]
     n_el = elements.shape[0]
     P2m = np.zeros((n, n), dtype=np.complex128)
@@ -100,12 +100,23 @@ def _assemble_kernel(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigma,
                 dist = math.sqrt((cx - xs) ** 2 + (cw - ws) ** 2 + (ch - hs) ** 2)
                 if dist < far_ratio * size[e]:
                     far = False
+                S_el = 0j if constant else S
                 if far:
                     element_p1_p2(xw[e], plane[e, 0], plane[e, 1], plane[e, 2], sigma[e], fam[e],
-                                  xs, ws, hs, S, M, go2, wo2, gi2, wi2, P1, P2)
+                                  xs, ws, hs, S_el, M, go2, wo2, gi2, wi2, P1, P2)
                 else:
                     element_p1_p2(xw[e], plane[e, 0], plane[e, 1], plane[e, 2], sigma[e], fam[e],
-                                  xs, ws, hs, S, M, go, wo, gi, wi, P1, P2)
+                                  xs, ws, hs, S_el, M, go, wo, gi, wi, P1, P2)
+                if constant:
+                    # eq. 12: K1, K2 frozen at the centroid, times the steady integrals
+                    qc = (cx - xs) ** 2 - (cw - ws) ** 2 - (ch - hs) ** 2
+                    rc = np.sqrt(complex(qc))
+                    ph = np.exp(S * M * (cx - xs))
+                    k1c = 2.0 * np.cosh(S * rc) * ph
+                    k2c = (2.0 * np.cosh(S * rc) - 2.0 * S * rc * np.sinh(S * rc)) * ph
+                    for k in range(4):
+                        P1[k] *= 0.5 * k1c
+                        P2[k] *= 0.5 * k2c
                 for k in range(4):
                     j = elements[e, k]
                     P2m[i, j] += P2[k]
@@ -114,21 +125,22 @@ def _assemble_kernel(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigma,
     return P2m, Bm, rt
 
 
-def assemble(surface, mach: float, S: complex):
+def assemble(surface, mach: float, S: complex, *, kernel: str = "exact", tip_offset: bool = True):
     """(P2 (n, n), B (n, n_plan), r_thick (n,), p2_rowsum (n,)) for Mach ``mach`` and PG
     Laplace variable ``S`` (module docstring); all complex except the row sums. Row i is
     collocated at ``surface.collocation()[0][i]`` (the node, or an offset point for edge
-    nodes)."""
+    nodes). ``kernel`` "exact" (K1, K2 of eqs. 10–11 inside the integrals) or "constant"
+    (eq. 12: the steady integrals times K1, K2 at the element centroid)."""
     beta = math.sqrt(mach * mach - 1.0)
     fr, centroid, size, n_z, psi_thick = _element_data(surface, beta)
     go, wo, gi, wi, go2, wo2, gi2, wi2 = _rules()
-    pts, _ = surface.collocation()
+    pts, _ = surface.collocation(tip_offset)
     Xc = np.column_stack([pts[:, 0] / beta, pts[:, 1], pts[:, 2]])
     P2m, Bm, rt = _assemble_kernel(
         np.ascontiguousarray(Xc), surface.elements, surface.plan_node, surface.plan.n_nodes,
         fr["xw"], np.ascontiguousarray(fr["plane"]), fr["hax"], fr["fam"],
         np.ascontiguousarray(fr["sigma"]), size, n_z, psi_thick, complex(S), float(mach),
-        go, wo, gi, wi, go2, wo2, gi2, wi2, FAR_RATIO)
+        go, wo, gi, wi, go2, wo2, gi2, wi2, FAR_RATIO, kernel == "constant")
     return P2m, Bm, rt, P2m.sum(axis=1).real
 
 

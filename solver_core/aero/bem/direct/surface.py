@@ -89,7 +89,7 @@ class ClosedSurface:
         return dict(xw=xw, plane=plane, hax=hax.astype(np.int64), fam=fam.astype(np.int64),
                     sigma=sigma, warp=warp, X=X)
 
-    def collocation(self):
+    def collocation(self, tip_offset: bool = True):
         """Collocation points (n, 3) physical (m) and interpolation weights (n, n).
 
         Smooth nodes and leading-edge nodes are collocated at the node (weight row = unit
@@ -120,7 +120,7 @@ class ClosedSurface:
                     continue
                 pn = int(self.plan_node[node])
                 at_te = te[pn] and s1[k] > 0
-                at_tip = tipe[pn] and s2[k] > 0
+                at_tip = tip_offset and tipe[pn] and s2[k] > 0
                 if not (at_te or at_tip):
                     continue
                 if len(set(corner_nodes.tolist())) < 4:

@@ -1,0 +1,190 @@
+"""The direct BEM as an :class:`solver_core.aero.model.AeroModel` (eqs. 7–19, 23–28, 31).
+
+For one wing: the closed surface (:mod:`.surface`); per Mach number the steady system
+(thickness problem, Ψ' = −N_X/β on each element); per (Mach, k/b) the unsteady system
+(motion problem, eq. 31 with each surface's normal: Ψ' = N_Z (i(k/b) w + ∂w/∂x)), both
+solved for the nodal potentials of the upper and lower surfaces, and forces at the planform
+nodes by eqs. 26–28 with the eq. 23 factor (see :mod:`.loads` and docs/DIRECT_BEM.md).
+PG length unit ℓ = 1 m, so S = i (k/b) M/β (b in m) and Φ = φ/U in m.
+"""
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+
+import numpy as np
+
+from solver_core.aero.bem.direct.influence import assemble
+from solver_core.aero.bem.direct.loads import (force_matrices, planform_forces, pressure_factor,
+                                               thickness_drag_from_potential)
+from solver_core.aero.bem.direct.surface import build_closed_surface
+from solver_core.aero.bem.direct.system import DirectSystem
+from solver_core.aero.thickness import GAMMA_AIR
+from solver_core.errors import InputError
+
+__all__ = ["DirectBemAeroModel", "DirectBemInputError", "MIN_MACH", "MAX_MACH",
+           "MAX_PG_SLOPE", "MAX_WARP"]
+
+#: Lowest Mach number: linear supersonic theory needs β well away from 0.
+MIN_MACH = 1.05
+MAX_MACH = 20.0
+#: Largest Prandtl–Glauert slope β·|dz/dx| of an element: at 1 it is Mach-inclined (R' = 0 on
+#: it); near 1 the element integrals lose their meaning for linear theory.
+MAX_PG_SLOPE = 0.9
+#: Largest distance of an element corner from the element's plane, relative to its size.
+MAX_WARP = 0.02
+_CACHE = 6
+
+
+class DirectBemInputError(InputError):
+    """Invalid argument of the direct BEM (Mach, k, b, kernel, motion arrays, geometry)."""
+
+
+def _number(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(value):
+        raise DirectBemInputError(f"direct BEM: {name} = {value!r}: must be a finite number")
+    return float(value)
+
+
+def check_mach(mach) -> float:
+    m = _number("mach", mach)
+    if m <= 1.0:
+        raise DirectBemInputError(f"direct BEM: mach = {m:g}: needs supersonic flow, M > 1")
+    if m < MIN_MACH:
+        raise DirectBemInputError(f"direct BEM: mach = {m:g}: too close to 1 for linear "
+                                  f"supersonic theory; must be >= {MIN_MACH}")
+    if m > MAX_MACH:
+        raise DirectBemInputError(f"direct BEM: mach = {m:g}: must be <= {MAX_MACH}")
+    return m
+
+
+class DirectBemAeroModel:
+    """Direct BEM on the upper, lower and tip surfaces of the real wing (AeroModel).
+
+    ``thickness`` applies the eq. 23 factor to the motion pressure (the thickness geometry
+    itself is always in the mesh); ``kernel`` "exact" integrates K1, K2 over each element,
+    "constant" freezes them at the element centroid (eq. 12). Divisions default to the
+    wing's aero mesh. Raises DirectBemInputError for Mach-inclined or warped elements.
+    """
+
+    method = "bem"
+
+    def __init__(self, wing, *, n_chord: int | None = None, n_span: int | None = None,
+                 thickness: bool = True, kernel: str = "exact", clustering: str | None = None,
+                 gamma: float = GAMMA_AIR) -> None:
+        if kernel not in ("exact", "constant"):
+            raise DirectBemInputError(f"direct BEM: kernel = {kernel!r}: must be 'exact' or "
+                                      f"'constant'")
+        self.wing = wing
+        self.kernel = kernel
+        self.thickness = bool(thickness)
+        self.gamma = float(gamma)
+        self.surface = build_closed_surface(wing, n_chord, n_span, clustering=clustering)
+        plan = self.surface.plan
+        self.points = np.column_stack([plan.x, plan.y])
+        self._ops: OrderedDict = OrderedDict()
+        self._steady: dict = {}
+        self._forces: dict = {}
+
+    # --- geometry checks ----------------------------------------------------------------
+    def _check_geometry(self, mach: float) -> None:
+        beta = math.sqrt(mach * mach - 1.0)
+        fr = self.surface.pg_frames(beta)
+        slope = np.abs(fr["plane"][:, 1])
+        e = int(np.argmax(slope))
+        if slope[e] >= MAX_PG_SLOPE:
+            raise DirectBemInputError(
+                f"direct BEM: element {e}: Prandtl-Glauert slope beta*|dz/dx| = {slope[e]:.3g} "
+                f"at mach = {mach:g}: must be < {MAX_PG_SLOPE} (the element is (nearly) "
+                f"Mach-inclined)")
+        corners = fr["X"][self.surface.elements]
+        size = np.max(np.linalg.norm(corners - corners.mean(axis=1)[:, None, :], axis=2), axis=1)
+        rel = fr["warp"] / np.maximum(size, 1e-300)
+        e = int(np.argmax(rel))
+        if rel[e] > MAX_WARP:
+            raise DirectBemInputError(
+                f"direct BEM: element {e}: corners {rel[e]:.3g} element sizes off their plane: "
+                f"must be <= {MAX_WARP} (refine the mesh)")
+
+    # --- cached pieces ------------------------------------------------------------------
+    def steady(self, mach: float):
+        """(system, B, r_thick) of the steady problem at ``mach``."""
+        key = round(mach, 12)
+        if key not in self._steady:
+            self._check_geometry(mach)
+            P2, B, rt, _ = assemble(self.surface, mach, 0j, kernel=self.kernel)
+            self._steady[key] = (DirectSystem(self.surface, P2), B, rt)
+        return self._steady[key]
+
+    def operator(self, mach: float, k_over_b: float):
+        """(system, B) of the motion problem at (mach, k/b), cached."""
+        if k_over_b == 0.0:
+            system, B, _ = self.steady(mach)
+            return system, B
+        key = (round(mach, 12), round(k_over_b, 12))
+        op = self._ops.get(key)
+        if op is None:
+            self._check_geometry(mach)
+            beta = math.sqrt(mach * mach - 1.0)
+            S = 1j * k_over_b * mach / beta
+            P2, B, _, _ = assemble(self.surface, mach, S, kernel=self.kernel)
+            op = (DirectSystem(self.surface, P2), B)
+            self._ops[key] = op
+            while len(self._ops) > _CACHE:
+                self._ops.popitem(last=False)
+        else:
+            self._ops.move_to_end(key)
+        return op
+
+    def force_matrices(self, mach: float):
+        key = round(mach, 12) if self.thickness else None
+        if key not in self._forces:
+            factor = pressure_factor(self.wing, mach, gamma=self.gamma) if self.thickness else None
+            self._forces[key] = force_matrices(self.surface.plan, factor)
+        return self._forces[key]
+
+    # --- solutions ----------------------------------------------------------------------
+    def potential(self, mach, reduced_frequency, semichord_ref, deflection, slope_x):
+        """Φ (m) at all surface nodes (upper block, then lower), (n_surface, n_cases) complex."""
+        mach = check_mach(mach)
+        k = _number("reduced_frequency", reduced_frequency)
+        b = _number("semichord_ref", semichord_ref)
+        if k < 0.0:
+            raise DirectBemInputError(f"direct BEM: reduced_frequency = {k:g}: must be >= 0")
+        if b <= 0.0:
+            raise DirectBemInputError(f"direct BEM: semichord_ref = {b:g}: must be > 0")
+        w, wx = self._check_motion(deflection, slope_x)
+        system, B = self.operator(mach, k / b)
+        psi = 1j * (k / b) * w + wx          # eq. 31 per unit N_Z (B carries N_Z)
+        return system.solve(B @ psi)
+
+    def force_per_dynamic_pressure(self, mach, reduced_frequency, semichord_ref,
+                                   deflection, slope_x) -> np.ndarray:
+        """Net z-force / q (m²) at the planform force points, (n_points, n_cases) complex."""
+        phi = self.potential(mach, reduced_frequency, semichord_ref, deflection, slope_x)
+        kb = float(reduced_frequency) / float(semichord_ref)
+        f = planform_forces(self.surface, phi, kb, self.force_matrices(float(mach)))
+        return f[:, 0] if np.asarray(deflection).ndim == 1 else f
+
+    def thickness_potential(self, mach) -> np.ndarray:
+        """Steady potential Φ (m) of the thickness at all surface nodes (real)."""
+        mach = check_mach(mach)
+        system, _, rt = self.steady(mach)
+        return system.solve(rt).real
+
+    def thickness_drag_per_dynamic_pressure(self, mach) -> float:
+        """Linear-theory wave drag / q (m²) of the half wing's thickness, both surfaces."""
+        return thickness_drag_from_potential(self.surface, self.wing,
+                                             self.thickness_potential(mach))
+
+    def _check_motion(self, deflection, slope_x):
+        w = np.asarray(deflection)
+        wx = np.asarray(slope_x)
+        n = self.points.shape[0]
+        if w.shape != wx.shape or w.ndim not in (1, 2) or w.shape[0] != n:
+            raise DirectBemInputError(f"direct BEM: deflection/slope_x shapes {w.shape}, "
+                                      f"{wx.shape}: must both be ({n},) or ({n}, n_cases)")
+        if not (np.all(np.isfinite(w)) and np.all(np.isfinite(wx))):
+            raise DirectBemInputError("direct BEM: deflection/slope_x contain non-finite values")
+        return w.reshape(n, -1).astype(complex), wx.reshape(n, -1).astype(complex)
