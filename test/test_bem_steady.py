@@ -222,3 +222,20 @@ def test_delta_wing_subsonic_leading_edge(mach):
     exact = 2.0 * math.pi * m / (beta * ellipe(1.0 - m * m))
     wing = make_wing(1.0, 0.0, 1.0, 45.0, n_chord=16, n_span=16)
     assert lift_slope(wing, mach)[0] == pytest.approx(exact, rel=1e-2)
+
+
+def test_source_integral_agrees_with_the_general_element_integrals():
+    """Cross-check against the separately written non-planar element integrals
+    (solver_core.aero.bem.element_integrals, eq. 13) on planar elements wholly inside the cone."""
+    element_integrals = pytest.importorskip("solver_core.aero.bem.element_integrals")
+    rng = np.random.default_rng(11)
+    for _ in range(6):
+        el = _random_element(rng)
+        y1, y2, xf1, xa1, xf2, xa2 = el
+        xs, ys = rng.uniform(4.0, 6.0), rng.uniform(-0.5, 0.5)
+        corners = np.array([[xf1, y1, 0.0], [xa1, y1, 0.0], [xa2, y2, 0.0], [xf2, y2, 0.0]])
+        for kappa in (0.0, 1.1):
+            theirs = element_integrals.element_influence(corners, np.array([xs, ys, 0.0]),
+                                                         S=1j * kappa, mach=1.4).P1
+            mine = element_source_reference(xs, ys, el, kappa, 1.4, 12, 12)
+            assert np.allclose(mine, theirs, rtol=0.0, atol=1e-9 * np.abs(theirs).max())
