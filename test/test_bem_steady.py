@@ -239,3 +239,32 @@ def test_source_integral_agrees_with_the_general_element_integrals():
                                                          S=1j * kappa, mach=1.4).P1
             mine = element_source_reference(xs, ys, el, kappa, 1.4, 12, 12)
             assert np.allclose(mine, theirs, rtol=0.0, atol=1e-9 * np.abs(theirs).max())
+
+
+def test_surface_mesh_geometry():
+    """Upper/lower surfaces ±t/2 of the double wedge (closed form), shared edge nodes, ridge on
+    a grid line, pointed tip merged, clustering toward the edges, tip diaphragm out to the
+    Mach line y = s + c_t/β."""
+    from solver_core.aero.bem.surface_mesh import build_surface_mesh, build_tip_diaphragm
+
+    tau, ridge = 0.05, 0.4
+    wing = make_wing(2.0, 1.0, 3.0, 10.0, tau=tau, ridge=ridge, n_chord=10, n_span=6)
+    mesh = build_surface_mesh(wing)
+    assert mesh.n_nodes == 11 * 7 and mesh.n_surface_elements == 2 * 60
+    c = wing.planform.chord(mesh.y)
+    xi = (mesh.x - wing.planform.leading_edge_x(mesh.y)) / c
+    t = tau * c * np.minimum(xi / ridge, (1 - xi) / (1 - ridge))
+    assert np.allclose(mesh.z_upper, t / 2, atol=1e-12) and np.allclose(mesh.z_lower, -t / 2)
+    assert np.any(np.isclose(xi, ridge))
+    edges = np.isclose(xi, 0.0) | np.isclose(xi, 1.0)
+    assert np.allclose(mesh.z_upper[edges], 0.0, atol=1e-15)   # the surfaces meet there
+    assert mesh.tip_edge.sum() == 11
+    beta = 1.5
+    dia = build_tip_diaphragm(mesh, beta)
+    assert dia.y.max() == pytest.approx(3.0 + 1.0 / beta)
+    cosine = build_surface_mesh(wing, clustering="cosine")
+    d = np.diff(cosine.grid_x[0])
+    assert d[0] < d[2] and d[-1] < d[-3]
+    delta = build_surface_mesh(make_wing(1.0, 0.0, 1.0, 45.0, n_chord=5, n_span=4))
+    assert delta.n_nodes == 6 * 4 + 1 and not delta.tip_edge.any()
+    assert build_tip_diaphragm(delta, beta) is None

@@ -115,3 +115,21 @@ def test_constant_kernel_option_differs_at_high_k_and_not_at_low_k():
     assert errs["exact_steady"] == pytest.approx(errs["constant_steady"], rel=1e-12)
     assert errs["exact"] < 1e-4
     assert errs["constant"] > 10 * errs["exact"]
+
+
+def test_fig5_bending_mode_near_leading_edge_equals_local_strip_theory():
+    """Paper's Fig. 5 case (rectangular wing, A = 3, eq. 35 bending mode, M = 1.3, k = ωb/U
+    = 0.2): at the first chord segment of each station the fore-cone is narrow (β x ≈ 0.04 c),
+    so ΔC_p equals the 2-D oscillating-plate value for the local amplitude."""
+    mach, k, c, b = 1.3, 0.2, 1.0, 0.5
+    wing = make_wing(c, c, 1.5 * c, n_chord=20, n_span=10)
+    model = BemAeroModel(wing, thickness=False)
+    eta = model.points[:, 1] / 1.5
+    coeffs = (0.18043, 1.70255, -1.13688, 0.25387)
+    z = b * sum(a * eta ** (p + 1) for p, a in enumerate(coeffs))
+    phi = model.potential(mach, k, b, z, np.zeros_like(z))[:, 0]
+    ys, x_mid, dcp = row_lifting_pressure(model.mesh, phi, k / b)
+    for j in (2, 5, 8):                                   # η = 0.2, 0.5, 0.8
+        h = b * sum(a * (ys[j] / 1.5) ** (p + 1) for p, a in enumerate(coeffs))
+        _, ref = _garrick_rubinow_plunge(x_mid[j][:1], mach, k / b, h)
+        assert abs(dcp[j][0] / ref[0] - 1.0) < 2e-2
