@@ -85,67 +85,88 @@ def pk_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V, s_start, vec_s
     q = 0.5 * rho * V * V
     T_ext = np.zeros((n + 1, n + 1), dtype=np.complex128)
     rhs = np.zeros(n + 1, dtype=np.complex128)
+    done = np.zeros(n, dtype=np.bool_)
     for r in which:
-        s = s_start[r]
-        x = vec_start[:, r].copy()
-        nrm = np.sqrt(np.sum(np.abs(x) ** 2))
-        x = x / nrm
-        c = x.conj()
-        status = NOT_CONVERGED
-        it = 0
-        k = b * abs(s.imag) / V
-        while it < max_iter:
-            it += 1
+        twin = -1
+        for attempt in range(2):  # the second attempt starts from the mirrored partner
+            if attempt == 0:
+                s = s_start[r]
+                x = vec_start[:, r].copy()
+            else:
+                s = complex(-out_s[twin].real, out_s[twin].imag)
+                x = out_vec[:, twin].copy()
+            nrm = np.sqrt(np.sum(np.abs(x) ** 2))
+            x = x / nrm
+            c = x.conj()
+            status = NOT_CONVERGED
+            it = 0
             k = b * abs(s.imag) / V
-            if k > k_hi * (1.0 + 1e-12):
-                status = ABOVE_TABLE
-                break
-            k_eval = max(k, k_lo)
-            q_re, q_imk, _, _ = spline_eval(k_grid, c_re, c_im, k_eval)
-            om = abs(s.imag)
-            damp = B - 0.5 * rho * b * V * q_imk
-            if g_s > 0.0 and om > 1e-9 * abs(s):
-                damp = damp + (g_s / om) * K
-            s2 = s * s
-            for i in range(n):
-                acc_t = 0j
-                acc_p = 0j
+            while it < max_iter:
+                it += 1
+                k = b * abs(s.imag) / V
+                if k > k_hi * (1.0 + 1e-12):
+                    status = ABOVE_TABLE
+                    break
+                k_eval = max(k, k_lo)
+                q_re, q_imk, _, _ = spline_eval(k_grid, c_re, c_im, k_eval)
+                om = abs(s.imag)
+                damp = B - 0.5 * rho * b * V * q_imk
+                if g_s > 0.0 and om > 1e-9 * abs(s):
+                    damp = damp + (g_s / om) * K
+                s2 = s * s
+                for i in range(n):
+                    acc_t = 0j
+                    acc_p = 0j
+                    for j in range(n):
+                        t_ij = M[i, j] * s2 + damp[i, j] * s + (K[i, j] - q * q_re[i, j])
+                        T_ext[i, j] = t_ij
+                        acc_t += t_ij * x[j]
+                        acc_p += (2.0 * s * M[i, j] + damp[i, j]) * x[j]
+                    T_ext[i, n] = acc_p
+                    rhs[i] = -acc_t
+                acc_c = 0j
                 for j in range(n):
-                    t_ij = M[i, j] * s2 + damp[i, j] * s + (K[i, j] - q * q_re[i, j])
-                    T_ext[i, j] = t_ij
-                    acc_t += t_ij * x[j]
-                    acc_p += (2.0 * s * M[i, j] + damp[i, j]) * x[j]
-                T_ext[i, n] = acc_p
-                rhs[i] = -acc_t
-            acc_c = 0j
-            for j in range(n):
-                T_ext[n, j] = c[j]
-                acc_c += c[j] * x[j]
-            T_ext[n, n] = 0.0
-            rhs[n] = 1.0 - acc_c
-            if not _solve_small(T_ext, rhs):
+                    T_ext[n, j] = c[j]
+                    acc_c += c[j] * x[j]
+                T_ext[n, n] = 0.0
+                rhs[n] = 1.0 - acc_c
+                if not _solve_small(T_ext, rhs):
+                    break
+                for j in range(n):
+                    x[j] += rhs[j]
+                s = s + rhs[n]
+                d_s = rhs[n]
+                k_new = b * abs(s.imag) / V
+                if abs(d_s) <= 1e-7 * abs(s) and abs(k_new - k) < tol_k:
+                    k = k_new
+                    status = OK
+                    break
+            if status == OK and s.imag < -1e-9 * abs(s):
+                status = NOT_CONVERGED   # went to the conjugate (lower half-plane) root
+            if status == OK and k > k_hi * (1.0 + 1e-12):
+                status = ABOVE_TABLE
+            if status == OK and k < k_lo * (1.0 - 1e-12):
+                status = BELOW_TABLE
+            out_s[r] = s
+            out_k[r] = k
+            out_iter[r] = it
+            out_status[r] = status
+            nrm = np.sqrt(np.sum(np.abs(x) ** 2))
+            out_vec[:, r] = x / nrm
+            twin = -1
+            if status == OK:
+                for j in range(n):
+                    if done[j] and abs(out_s[j] - s) <= 1e-7 * abs(s):
+                        twin = j
+                        break
+            if twin < 0:
                 break
-            for j in range(n):
-                x[j] += rhs[j]
-            s = s + rhs[n]
-            d_s = rhs[n]
-            k_new = b * abs(s.imag) / V
-            if abs(d_s) <= 1e-7 * abs(s) and abs(k_new - k) < tol_k:
-                k = k_new
-                status = OK
+            # collapsed onto root `twin`: after a coalescence the partner is its mirror
+            # image (−σ + iω for σ + iω); a second collapse leaves NOT_CONVERGED
+            out_status[r] = NOT_CONVERGED
+            if attempt == 1 or abs(out_s[twin].real) <= 1e-9 * abs(out_s[twin]):
                 break
-        if status == OK and s.imag < -1e-9 * abs(s):
-            status = NOT_CONVERGED   # went to the conjugate (lower half-plane) root
-        if status == OK and k > k_hi * (1.0 + 1e-12):
-            status = ABOVE_TABLE
-        if status == OK and k < k_lo * (1.0 - 1e-12):
-            status = BELOW_TABLE
-        out_s[r] = s
-        out_k[r] = k
-        out_iter[r] = it
-        out_status[r] = status
-        nrm = np.sqrt(np.sum(np.abs(x) ** 2))
-        out_vec[:, r] = x / nrm
+        done[r] = True
     return 0
 
 

@@ -57,7 +57,7 @@ def check_flight(mach: float, density: float, structural_damping: float = 0.0) -
 @dataclass
 class PkState:
     """All roots at one speed. s (n,) complex rad/s; k (n,); damping g (n,) (NaN for a
-    non-oscillatory root); frequency_hz (n,); status (n,) codes (see STATUS_TEXT);
+    non-oscillatory root, a root above the table's k range or not converged); frequency_hz (n,); status (n,) codes (see STATUS_TEXT);
     iterations (n,); vectors (n, n) unit mode shapes, column r for root r."""
 
     speed: float
@@ -111,16 +111,23 @@ class PkSolver:
     def roots(self, speed: float, previous: PkState | None = None, which=None) -> PkState:
         """p-k of every root at ``speed`` (m/s).
 
-        From nothing (``previous`` None): the classical eigenvalue iteration from the in-vacuo
-        roots. From a nearby solution: Newton continuation of each root (numba kernel, or its
-        numpy twin when use_numba is False); roots that fail, leave the table or collapse onto
-        another root are redone with the eigenvalue iteration. ``which`` (continuation only)
+        From nothing (``previous`` None): Newton continuation from the in-vacuo roots (numba),
+        or the classical eigenvalue iteration from them (use_numba False). From a nearby
+        solution: Newton continuation of each root (numba kernel, or its numpy twin when
+        use_numba is False). Roots that fail or collapse onto another root are redone with
+        the eigenvalue iteration. ``which`` (continuation only)
         limits the work to those root indices; the others are copied from ``previous``.
         """
         speed = float(speed)
         if not np.isfinite(speed) or speed <= 0:
             raise InputError(f"flutter: speed = {speed}: must be a finite speed > 0 (m/s)")
         args = (self.M, self.B, self.K, self.structural_damping)
+        if previous is None and self.use_numba:
+            # continue from the in-vacuo roots; failures fall back to the eigenvalue iteration
+            s_vac, v_vac = self.structural_start()
+            n = self.n
+            previous = PkState(0.0, s_vac, np.zeros(n), np.zeros(n), np.abs(s_vac.imag) / (2 * np.pi),
+                               np.zeros(n, np.int64), np.zeros(n, np.int64), v_vac.astype(complex))
         if previous is None:
             s, k, it, status, vec = pk_roots_reference(
                 *args, self.slice, self.density, self.semichord, speed, self.structural_start()[0],
@@ -157,7 +164,11 @@ class PkSolver:
         return self._state(speed, s, k, it, status, vec)
 
     def _state(self, speed, s, k, it, status, vec) -> PkState:
-        return PkState(speed, s, k, _damping(s), np.abs(s.imag) / (2 * np.pi), status, it, vec)
+        # no damping for a root outside the table's k range or not converged: never a number
+        # that the table cannot stand behind
+        g = np.where((status == _kernels.ABOVE_TABLE) | (status == _kernels.NOT_CONVERGED),
+                     np.nan, _damping(s))
+        return PkState(speed, s, k, g, np.abs(s.imag) / (2 * np.pi), status, it, vec)
 
 
 def _collapsed(s: np.ndarray) -> set[int]:

@@ -101,34 +101,53 @@ def pk_newton_reference(mass, damping, stiffness, structural_damping, mach_slice
     out_s, out_k = np.array(s_start, dtype=complex), np.full(n, np.nan)
     out_it, out_status = np.zeros(n, int), np.full(n, NOT_CONVERGED, int)
     out_vec = np.array(vec_start, dtype=complex)
+    done = np.zeros(n, bool)
     for r in (range(n) if which is None else which):
-        s = complex(s_start[r])
-        x = np.array(vec_start[:, r], dtype=complex)
-        x /= np.linalg.norm(x)
-        c = x.conj()
-        status, k = NOT_CONVERGED, semichord * abs(s.imag) / speed
-        for it in range(1, max_iter + 1):
-            out_it[r] = it
-            k = semichord * abs(s.imag) / speed
-            if k > k_hi * (1 + 1e-12):
-                status = ABOVE_TABLE
+        s0, x0 = complex(s_start[r]), np.array(vec_start[:, r], dtype=complex)
+        for attempt in range(2):
+            s, x, k, it, status = _newton_root(M, B, K, structural_damping, mach_slice, density,
+                                               semichord, speed, s0, x0, tol_k, max_iter)
+            out_s[r], out_k[r], out_it[r], out_status[r] = s, k, it, status
+            out_vec[:, r] = x
+            twin = next((j for j in range(n) if status == OK and done[j]
+                         and abs(out_s[j] - s) <= 1e-7 * abs(s)), -1)
+            if twin < 0:
                 break
-            damp, stiff = _matrices(M, B, K, structural_damping, mach_slice, density, semichord,
-                                    speed, k, s)
-            T = M * s**2 + damp * s + stiff
-            bordered = np.block([[T, ((2 * s * M + damp) @ x)[:, None]], [c[None, :], np.zeros((1, 1))]])
-            d = np.linalg.solve(bordered, np.concatenate([-(T @ x), [1.0 - c @ x]]))
-            x, s = x + d[:n], s + d[n]
-            k_new = semichord * abs(s.imag) / speed
-            if abs(d[n]) <= 1e-7 * abs(s) and abs(k_new - k) < tol_k:
-                k, status = k_new, OK
+            # collapsed onto an earlier root: after a coalescence the partner is its mirror
+            # image (−σ + iω for σ + iω); tried once, then NOT_CONVERGED for the caller
+            out_status[r] = NOT_CONVERGED
+            if attempt == 1 or abs(out_s[twin].real) <= 1e-9 * abs(out_s[twin]):
                 break
-        if status == OK and s.imag < -1e-9 * abs(s):
-            status = NOT_CONVERGED   # went to the conjugate (lower half-plane) root
-        if status == OK and k > k_hi * (1 + 1e-12):
-            status = ABOVE_TABLE
-        if status == OK and k < k_lo * (1 - 1e-12):
-            status = BELOW_TABLE
-        out_s[r], out_k[r], out_status[r] = s, k, status
-        out_vec[:, r] = x / np.linalg.norm(x)
+            s0, x0 = complex(-out_s[twin].real, out_s[twin].imag), out_vec[:, twin].copy()
+        done[r] = True
     return out_s, out_k, out_it, out_status, out_vec
+
+
+def _newton_root(M, B, K, g_s, mach_slice, density, semichord, speed, s, x, tol_k, max_iter):
+    """Newton continuation of one root (the loop of pk_newton_kernel): (s, ξ, k, iterations, status)."""
+    n = M.shape[0]
+    k_lo, k_hi = mach_slice.k_grid[0], mach_slice.k_grid[-1]
+    x = x / np.linalg.norm(x)
+    c = x.conj()
+    status, k, it = NOT_CONVERGED, semichord * abs(s.imag) / speed, 0
+    for it in range(1, max_iter + 1):
+        k = semichord * abs(s.imag) / speed
+        if k > k_hi * (1 + 1e-12):
+            status = ABOVE_TABLE
+            break
+        damp, stiff = _matrices(M, B, K, g_s, mach_slice, density, semichord, speed, k, s)
+        T = M * s**2 + damp * s + stiff
+        bordered = np.block([[T, ((2 * s * M + damp) @ x)[:, None]], [c[None, :], np.zeros((1, 1))]])
+        d = np.linalg.solve(bordered, np.concatenate([-(T @ x), [1.0 - c @ x]]))
+        x, s = x + d[:n], s + d[n]
+        k_new = semichord * abs(s.imag) / speed
+        if abs(d[n]) <= 1e-7 * abs(s) and abs(k_new - k) < tol_k:
+            k, status = k_new, OK
+            break
+    if status == OK and s.imag < -1e-9 * abs(s):
+        status = NOT_CONVERGED   # went to the conjugate (lower half-plane) root
+    if status == OK and k > k_hi * (1 + 1e-12):
+        status = ABOVE_TABLE
+    if status == OK and k < k_lo * (1 - 1e-12):
+        status = BELOW_TABLE
+    return s, x / np.linalg.norm(x), k, it, status
