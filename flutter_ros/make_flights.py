@@ -44,7 +44,9 @@ def _default_request():
     return TableRequest(
         wing=str(PACKAGE_ROOT / "config" / "wings" / "ha145_aluminium.yaml"),
         machs=[1.2, 1.3, 1.4, 1.5, 1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.0],
-        ks=[0.0, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3],
+        # k down to 0.002 puts flutter near 700 m/s inside the table (k = b ω / V,
+        # b = 26 mm); up to 1.5 keeps all ten modes' roots inside it at 300 m/s and up
+        ks=[0.0, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5],
         method="piston", thickness=True, n_modes=10)
 
 

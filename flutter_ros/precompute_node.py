@@ -31,9 +31,10 @@ STATUS_NAME = "flutter_precompute: table build"
 PARAMETERS = [
     ParamSpec("wing", "config/wings/ha145_aluminium.yaml", "wing definition YAML (relative "
               "paths: working directory, then share/flutter_ros)", read_only=True),
-    ParamSpec("machs", [1.2, 1.3, 1.4, 1.6, 1.8, 2.0, 2.2, 2.5], "Mach numbers of the table",
-              unit="1", low=1.0001, high=20.0, read_only=True),
-    ParamSpec("ks", [0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.6, 0.8],
+    ParamSpec("machs", [1.2, 1.3, 1.4, 1.5, 1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.0],
+              "Mach numbers of the table", unit="1", low=1.0001, high=20.0, read_only=True),
+    ParamSpec("ks", [0.0, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.45,
+                     0.7, 1.0, 1.5],
               "reduced frequencies k = omega b_ref / V of the table", unit="1", low=0.0,
               high=10.0, read_only=True),
     ParamSpec("method", "piston", "aerodynamic method", choices=("bem", "piston"), read_only=True),

@@ -17,6 +17,10 @@ import numpy as np
 
 __all__ = ["TableSolver", "file_sha256"]
 
+#: Largest relative change of Mach, density or speed across which the modal damping is
+#: continued from the previous roots rather than solved afresh.
+_CONTINUATION_STEP = 0.05
+
 
 def file_sha256(path: str | os.PathLike) -> str:
     """sha256 hex digest of a file's bytes."""
@@ -56,6 +60,7 @@ class TableSolver:
         lo, hi = self.interpolator.mach_range
         self.mach_range = (float(lo), float(hi))
         self.content_hash = self.table.content_hash
+        self._damping_state = None    # (mach, density, speed, PkState) of the last call
         self.identity = {
             "table_path": str(self.path),
             "table_hash": self.content_hash,
@@ -93,14 +98,33 @@ class TableSolver:
 
     def modal_damping(self, mach: float, density: float, speed: float) -> Any:
         """Damping of every mode at true airspeed ``speed`` (m/s), shape (n_modes,),
-        positive when damped (NaN for a non-oscillatory root).
+        positive when damped; NaN for a non-oscillatory root and for a root solver_core
+        flags (k outside the table, not converged).
 
         solver_core's p-k reports g = 2 Re(s)/Im(s), negative when damped (the V-g
         convention, flutter where it crosses zero from below); the monitor's threshold
         (MIL-A-8870C, g >= 0.03) is on the damping itself, so the sign is turned here.
         """
-        from solver_core.flutter import modal_damping_at
+        from solver_core.flutter import PkSolver, modal_damping_at
 
-        state = modal_damping_at(self.interpolator, mach, density, speed,
-                                 structural_damping=self.structural_damping)
-        return -np.asarray(state.damping, dtype=float)
+        state = None
+        last = self._damping_state
+        if last is not None and all(abs(new / old - 1.0) <= _CONTINUATION_STEP for new, old in
+                                    ((mach, last[0]), (density, last[1]), (speed, last[2]))):
+            # Newton continuation of every root from the last sample's roots (compiled
+            # kernel) instead of the eigenvalue iteration from the in-vacuo modes
+            try:
+                solver = PkSolver(self.interpolator, mach, density,
+                                  structural_damping=self.structural_damping)
+                state = solver.roots(speed, previous=last[3])
+            except (ValueError, ArithmeticError, RuntimeError):
+                state = None
+        if state is None:
+            state = modal_damping_at(self.interpolator, mach, density, speed,
+                                     structural_damping=self.structural_damping)
+        self._damping_state = (mach, density, speed, state)
+        damping = -np.asarray(state.damping, dtype=float)
+        # a root whose reduced frequency left the table's k range (or did not converge)
+        # has no damping we can stand behind: NaN, which lowest_damping skips
+        damping[np.asarray(state.status) != 0] = np.nan
+        return damping

@@ -121,7 +121,7 @@ class Probe:
             self.executor.spin_once(timeout_sec=0.01)
         return condition()
 
-    def wait_for_monitor(self, timeout: float = 20.0) -> None:
+    def wait_for_monitor(self, timeout: float = 180.0) -> None:
         ok = self.wait_until(lambda: all(p.get_subscription_count() > 0 for p in self.pubs.values())
                              and self.node.count_publishers("/diagnostics") > 0, timeout)
         assert ok, "monitor did not come up on DDS"

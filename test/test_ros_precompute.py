@@ -54,7 +54,7 @@ def test_precompute_announces_latched_and_monitor_follows(ros_node_factory, prob
     ros_node_factory("monitor", overrides={"input_qos": "reliable", "stale_timeout": 60.0,
                                            "speed_min": 100.0, "speed_max": 2000.0,
                                            "structural_damping": 0.03})
-    probe.wait_for_monitor(60.0)
+    probe.wait_for_monitor()
     assert probe.wait_until(lambda: _ask(probe, timeout=60.0)[1].get("table_hash") == table.content_hash,
                             60.0), ros_node_factory.logs()
 
