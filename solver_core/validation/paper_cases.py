@@ -24,7 +24,7 @@ from solver_core.errors import InputError
 from solver_core.units import FOOT, SLUG_PER_FT3
 
 __all__ = ["PaperCase", "AeroVariant", "CaseResult", "PAPER_CASES", "VARIANTS", "SOLVERS",
-           "WINGS_DIR", "DECKS_DIR", "STRUCTURES", "case_k_list", "case_mach_list",
+           "DEFAULT_VARIANTS", "WINGS_DIR", "DECKS_DIR", "STRUCTURES", "case_k_list", "case_mach_list",
            "case_speed_range", "run_paper_tables",
            "PaperTablesInputError", "FreeStreamThicknessBem"]
 
@@ -106,6 +106,9 @@ class AeroVariant:
     thickness: bool
     options: dict = field(default_factory=dict)
     free_stream_thickness: bool = False
+    #: the direct BEM on the closed surface (solver_core.aero.bem.direct) instead of the
+    #: mean-plane source BEM; slow (≈ 10 s per (M, k) at 12 × 16), so not run by default
+    direct: bool = False
 
 
 VARIANTS: tuple[AeroVariant, ...] = (
@@ -113,6 +116,10 @@ VARIANTS: tuple[AeroVariant, ...] = (
     AeroVariant("bem_thick_fs", "BEM + thickness (eq. 23 at free-stream M)", "bem", True,
                 free_stream_thickness=True),
     AeroVariant("bem", "BEM, no thickness", "bem", False),
+    AeroVariant("dbem_thick", "Direct BEM (closed surface) + eq. 23 at M_n", "bem", True,
+                direct=True),
+    AeroVariant("dbem", "Direct BEM (closed surface), no eq. 23 factor", "bem", False,
+                direct=True),
     AeroVariant("piston1", "Piston 1st order, no thickness", "piston", False, {"order": 1}),
     AeroVariant("piston1_thick", "Piston 1st order + thickness (C2 = (γ+1)/4)", "piston", True,
                 {"order": 1}),
@@ -122,7 +129,14 @@ VARIANTS: tuple[AeroVariant, ...] = (
 )
 
 
-def _bem_class():
+#: Variants run when none are named: all but the slow direct-BEM ones.
+DEFAULT_VARIANTS = tuple(v.key for v in VARIANTS if not v.direct)
+
+
+def _bem_class(direct: bool = False):
+    if direct:
+        from solver_core.aero.bem.direct.model import DirectBemAeroModel
+        return DirectBemAeroModel
     from solver_core.aero.bem.model import BemAeroModel
     return BemAeroModel
 
@@ -216,7 +230,8 @@ def _select(items, names, what):
 def _aero_model(wing, variant: AeroVariant, aero_mesh):
     mesh = {} if aero_mesh is None else {"n_chord": aero_mesh[0], "n_span": aero_mesh[1]}
     if variant.method == "bem":
-        make = FreeStreamThicknessBem if variant.free_stream_thickness else _bem_class()
+        make = FreeStreamThicknessBem if variant.free_stream_thickness else _bem_class(
+            variant.direct)
         return make(wing, thickness=variant.thickness, **mesh, **variant.options)
     from solver_core.aero.piston import PistonAeroModel
     return PistonAeroModel(wing, thickness=variant.thickness, **mesh, **variant.options)
@@ -231,7 +246,8 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
                      log: Callable[[str], None] | None = None) -> list[CaseResult]:
     """Flutter of every selected (case, variant) by every selected solver ("k", "pk").
 
-    ``cases``/``variants``: keys of :data:`PAPER_CASES`/:data:`VARIANTS` (None: all);
+    ``cases``/``variants``: keys of :data:`PAPER_CASES`/:data:`VARIANTS` (None: all cases,
+    :data:`DEFAULT_VARIANTS`); the direct-BEM variants always use one Mach number;
     ``structural_mesh``/``aero_mesh``: (n_chord, n_span) overrides of the wing files';
     ``n_k`` reduced frequencies over 0 … 2.5 k_f, ``n_mach`` 1 or 3 Mach numbers per table;
     ``structure`` "plate" (the wing file's plate model) or "deck" (the case's Nastran deck,
@@ -246,7 +262,8 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
     from solver_core.wing import load_wing
 
     chosen_cases = _select(PAPER_CASES, cases, "case")
-    chosen_variants = _select(VARIANTS, variants, "variant")
+    chosen_variants = _select(VARIANTS, DEFAULT_VARIANTS if variants is None else variants,
+                              "variant")
     bad = [s for s in solvers if s not in SOLVERS]
     if bad:
         raise PaperTablesInputError(f"paper tables: solver = {bad[0]!r}: must be 'k' or 'pk'")
@@ -285,7 +302,8 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
             start = time.perf_counter()
             try:
                 model = _aero_model(wing, variant, aero_mesh)
-                table = build_qtable(wing, modal, machs, ks, method=variant.method,
+                table = build_qtable(wing, modal, [case.mach] if variant.direct else machs, ks,
+                                     method=variant.method,
                                      thickness=variant.thickness, n_modes=n_modes,
                                      aero_model=model)
             except InputError as exc:

@@ -59,6 +59,8 @@ def format_si_table(results: Sequence[CaseResult]) -> str:
     lines = [f"{'case':10s} {'variant':16s} {'solver':6s} {'struct':5s} {'V_f m/s':>9s} "
              f"{'f_f Hz':>8s} {'k_f':>7s} {'mode':>4s} {'table s':>8s}"]
     for r in results:
+        if r.error is not None and r.error.startswith("no Nastran deck"):
+            continue
         if r.flutter_speed is None:
             what = "refused: " + r.error if r.error else r.message
             lines.append(f"{r.case:10s} {r.variant:16s} {r.solver:6s} {r.structure:5s} {what}")
