@@ -308,6 +308,34 @@ def test_flutter_speed_pk_and_k_against_exact_roots(mach, rho):
     assert v_b > v_ref
 
 
+@pytest.mark.parametrize("g_s", [0.03, 0.1])
+def test_structural_damping_is_hysteretic_at_the_neutral_point(g_s):
+    """With structural damping g_s (= 2ζ, NOTATION.md) the neutral point of both p-k and K
+    solves det[(1 + i g_s)K − ω²M − qQ0 − iω(ρVb/2)Q1] = 0 (harmonic motion, force
+    q(Q0 + ikQ1)ξ, kω b/V·q = ωρVb/2). Reference: that complex determinant solved here for
+    the two reals (V, ω) by Newton (scipy fsolve) from the exact g_s = 0 neutral point."""
+    from scipy.optimize import fsolve
+    mach, rho = 3.0, 0.5
+    b, M, K, Q0, Q1 = _section(mach)
+    v0, f0 = _exact_flutter(mach, rho, np.zeros((2, 2)))
+
+    def residual(x):
+        V, om = x[0] * v0, x[1] * 2 * np.pi * f0
+        d = np.linalg.det((1 + 1j * g_s) * K - om**2 * M - 0.5 * rho * V * V * Q0
+                          - 1j * om * (rho * V * b / 2) * Q1) / np.linalg.det(K)
+        return [d.real, d.imag]
+    x, info, ok, _ = fsolve(residual, [1.0, 1.0], full_output=True, xtol=1e-13)
+    assert ok == 1
+    v_ref, f_ref = x[0] * v0, x[1] * f0
+    table = _section_table(mach, np.zeros((2, 2)))
+    for method in ("pk", "k"):
+        res = find_flutter(table, mach, rho, method=method, structural_damping=g_s,
+                           speed_range=(20.0, 1200.0))
+        assert res.flutter_speed == pytest.approx(v_ref, rel=1e-6), method
+        assert res.flutter_frequency == pytest.approx(f_ref, rel=1e-6), method
+    assert v_ref > v0                              # damping raises the flutter speed
+
+
 # --- HA145B: own OUTPUT4 reader and own p-k in lbf-in-s ------------------------------------
 
 def _read_op4_ascii(path):
