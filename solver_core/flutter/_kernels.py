@@ -34,6 +34,25 @@ def spline_eval(k_grid, c_re, c_im, k):
 
 
 @njit(cache=True)
+def _spline_values_into(k_grid, c_re, c_im, k, out_re, out_im):
+    """Q^R(k) and Q^I(k)/k into preallocated (n, n) arrays (the hot-loop form of spline_eval)."""
+    n_int = k_grid.size - 1
+    i = np.searchsorted(k_grid, k) - 1
+    if i < 0:
+        i = 0
+    if i > n_int - 1:
+        i = n_int - 1
+    t = k - k_grid[i]
+    n = out_re.shape[0]
+    for a in range(n):
+        for b in range(n):
+            out_re[a, b] = ((c_re[0, i, a, b] * t + c_re[1, i, a, b]) * t + c_re[2, i, a, b]) * t \
+                + c_re[3, i, a, b]
+            out_im[a, b] = ((c_im[0, i, a, b] * t + c_im[1, i, a, b]) * t + c_im[2, i, a, b]) * t \
+                + c_im[3, i, a, b]
+
+
+@njit(cache=True)
 def _solve_small(A, b):
     """Solve A x = b in place (A, b overwritten; x returned in b) by Gaussian elimination with
     partial pivoting; for the small bordered systems here this beats LAPACK's call overhead.
@@ -84,6 +103,9 @@ def pk_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V, s_start, vec_s
     k_hi = k_grid[-1]
     q = 0.5 * rho * V * V
     T_ext = np.zeros((n + 1, n + 1), dtype=np.complex128)
+    q_re = np.empty((n, n))
+    q_imk = np.empty((n, n))
+    damp = np.empty((n, n))
     rhs = np.zeros(n + 1, dtype=np.complex128)
     done = np.zeros(n, dtype=np.bool_)
     for r in which:
@@ -108,11 +130,12 @@ def pk_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V, s_start, vec_s
                     status = ABOVE_TABLE
                     break
                 k_eval = max(k, k_lo)
-                q_re, q_imk, _, _ = spline_eval(k_grid, c_re, c_im, k_eval)
+                _spline_values_into(k_grid, c_re, c_im, k_eval, q_re, q_imk)
                 om = abs(s.imag)
-                damp = B - 0.5 * rho * b * V * q_imk
-                if g_s > 0.0 and om > 1e-9 * abs(s):
-                    damp = damp + (g_s / om) * K
+                g_over_om = g_s / om if (g_s > 0.0 and om > 1e-9 * abs(s)) else 0.0
+                for i in range(n):
+                    for j in range(n):
+                        damp[i, j] = B[i, j] - 0.5 * rho * b * V * q_imk[i, j] + g_over_om * K[i, j]
                 s2 = s * s
                 for i in range(n):
                     acc_t = 0j

@@ -121,10 +121,17 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
     involved = np.flatnonzero(np.isfinite(f_b) & np.any(
         np.abs(f_b[:, None] - f_b[None, crossing]) <= 0.15 * f_b[None, crossing], axis=1))
     counter = [0]
+    evaluated = [a, b]
 
     def largest_damping(speed):
+        # continue from the nearest speed already solved: the largest damping of the involved
+        # roots does not depend on their labels, so the path does not matter, and a close
+        # start keeps Newton quick near the coalescence
         counter[0] += 1
-        g = solver.roots(speed, previous=a, which=involved).damping[involved]
+        start = min(evaluated, key=lambda st: abs(st.speed - speed))
+        state = solver.roots(speed, previous=start, which=involved)
+        evaluated.append(state)
+        g = state.damping[involved]
         if not np.any(np.isfinite(g)):
             raise FloatingPointError(f"every root lost at {speed:.6g} m/s")
         return float(np.nanmax(g))

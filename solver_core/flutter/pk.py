@@ -149,16 +149,17 @@ class PkSolver:
                 *args, self.slice, self.density, self.semichord, speed, s0, v0,
                 tol_k=self.tol_k, max_iter=NEWTON_MAX_ITER, which=which)
         # roots outside the table's k range stay flagged (the eigenvalue iteration would only
-        # say the same, at many times the cost); failures and collapsed roots are redone
-        redo = (set(np.flatnonzero(status == _kernels.NOT_CONVERGED).tolist()) | _collapsed(s)) \
-            & set(which.tolist())
-        if redo:
-            kept = [s[j] for j in range(self.n) if j not in redo and status[j] == _kernels.OK]
+        # say the same, at many times the cost); failures (including roots that collapsed onto
+        # another one, which the Newton kernel flags) are redone
+        redo_mask = status[which] == _kernels.NOT_CONVERGED
+        if redo_mask.any():
+            idx = which[redo_mask]
+            kept_mask = status == _kernels.OK
+            kept_mask[idx] = False
             r_s, r_k, r_it, r_status, r_vec = pk_roots_reference(
                 *args, self.slice, self.density, self.semichord, speed, s0,
-                tol_k=self.tol_k, max_iter=self.max_iter, roots=sorted(redo), taken=kept,
+                tol_k=self.tol_k, max_iter=self.max_iter, roots=idx.tolist(), taken=s[kept_mask],
                 mass_inverse=self.M_inv)
-            idx = sorted(redo)
             s[idx], k[idx], it[idx], status[idx] = r_s[idx], r_k[idx], r_it[idx], r_status[idx]
             vec[:, idx] = r_vec[:, idx]
         return self._state(speed, s, k, it, status, vec)
@@ -166,15 +167,9 @@ class PkSolver:
     def _state(self, speed, s, k, it, status, vec) -> PkState:
         # no damping for a root outside the table's k range or not converged: never a number
         # that the table cannot stand behind
-        g = np.where((status == _kernels.ABOVE_TABLE) | (status == _kernels.NOT_CONVERGED),
-                     np.nan, _damping(s))
+        g = _damping(s)
+        g[(status == _kernels.ABOVE_TABLE) | (status == _kernels.NOT_CONVERGED)] = np.nan
         return PkState(speed, s, k, g, np.abs(s.imag) / (2 * np.pi), status, it, vec)
-
-
-def _collapsed(s: np.ndarray) -> set[int]:
-    """Indices of roots that converged onto the same eigenvalue as an earlier root."""
-    close = np.abs(s[:, None] - s[None, :]) <= 1e-7 * (np.abs(s)[None, :] + 1e-300)
-    return set(np.flatnonzero(np.tril(close, -1).any(axis=1)).tolist())
 
 
 def modal_damping_at(source, mach: float, density: float, speed: float, *,

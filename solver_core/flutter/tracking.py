@@ -25,6 +25,10 @@ def match_modes(previous: np.ndarray, current: np.ndarray) -> tuple[np.ndarray, 
     """Order (n,) with current[:, order[i]] the continuation of previous[:, i], and the MAC
     of each pair (n,). Non-finite vectors (roots not evaluated) correlate with nothing."""
     mac = np.nan_to_num(mac_matrix(previous, current), nan=0.0)
+    if np.all(np.argmax(mac, axis=1) == np.arange(mac.shape[0])):
+        # every row peaks on the diagonal: the identity reaches the upper bound
+        # Σ_i max_j MAC[i, j] of any assignment, so it is the optimal one
+        return np.arange(mac.shape[0]), np.diag(mac).copy()
     rows, cols = linear_sum_assignment(-mac)
     order = np.empty(previous.shape[1], dtype=int)
     order[rows] = cols
