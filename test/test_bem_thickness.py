@@ -117,13 +117,13 @@ def test_delta_wing_thickness_drag_fig4_against_direct_source_integral():
     """Fig. 4 wing (45° delta, double wedge, ridge at half chord, M = √2: a sonic LE)."""
     mach, tau, ridge = math.sqrt(2.0), 0.03, 0.5
     reference = _delta_drag_independent(ridge) * tau ** 2
-    errors = []
-    for n in (16, 32):
+    # The sources are constant on each facet and the facets are unions of elements, so the
+    # only mesh dependence left is quadrature: tight agreement on coarse and fine meshes
+    # (the paper used 250 elements).
+    for n in (8, 16):
         wing = make_wing(1.0, 0.0, 1.0, 45.0, tau=tau, ridge=ridge, n_chord=n, n_span=n)
         cd = steady_derivatives(BemAeroModel(wing, thickness=False), wing, mach)["CD_thickness"]
-        errors.append(abs(cd / reference - 1.0))
-    assert errors[1] < 2e-2
-    assert errors[1] < 0.6 * errors[0]
+        assert cd == pytest.approx(reference, rel=1e-3)
 
 
 # --- eq. 23 factor ---------------------------------------------------------------------------

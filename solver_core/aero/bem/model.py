@@ -218,28 +218,40 @@ class BemAeroModel:
         f = 4.0 * (1j * kb * (C @ phi) + D @ phi)
         return f[:, 0] if w.ndim == 1 else f
 
-    def thickness_potential(self, mach: float) -> np.ndarray:
-        """Steady symmetric potential Φ_s (m) of the thickness at the wing nodes (no solve)."""
+    def thickness_potential(self, mach: float, x=None, y=None) -> np.ndarray:
+        """Steady symmetric potential Φ_s = φ_s/U (m) of the thickness (no solve).
+
+        At the wing nodes, or at the planform points ``x``, ``y`` (m, arrays) if given:
+        Φ_s = −(1/2π) ∫ Ψ'_s/R' dΣ with Ψ'_s = dz_t/dx (eq. 9, symmetric part, mirrored).
+        """
         mach = _check_mach(mach)
         beta = math.sqrt(mach * mach - 1.0)
         mesh = self.mesh
         slope = self.wing.half_thickness_slope_x
-        # Slopes just inside each element's corners: a ridge on an element edge has two values.
+        # Slopes just inside each element's corners (moved toward the centroid, which stays
+        # inside any convex element): a ridge on an element edge has two values.
         y1, y2, xf1, xa1, xf2, xa2 = mesh.element_geometry()
         eps = 1e-7
-        cx = np.stack([xf1 + eps * (xa1 - xf1), xa1 - eps * (xa1 - xf1),
-                       xa2 - eps * (xa2 - xf2), xf2 + eps * (xa2 - xf2)], axis=1)
-        cy = np.stack([y1 + eps * (y2 - y1), y1 + eps * (y2 - y1),
-                       y2 - eps * (y2 - y1), y2 - eps * (y2 - y1)], axis=1)
+        cx = np.stack([xf1, xa1, xa2, xf2], axis=1)
+        cy = np.stack([y1, y1, y2, y2], axis=1)
+        cx = cx + eps * (cx.mean(axis=1, keepdims=True) - cx)
+        cy = cy + eps * (cy.mean(axis=1, keepdims=True) - cy)
         strength = slope(cx, cy).astype(complex)
-        _, r = source_influence_matrix(mesh.x / beta, mesh.y, mesh.panels(beta), mesh.n_nodes,
+        px = mesh.x if x is None else np.asarray(x, float).ravel()
+        py = mesh.y if y is None else np.asarray(y, float).ravel()
+        _, r = source_influence_matrix(px / beta, py, mesh.panels(beta), mesh.n_nodes,
                                        0.0, mach, corner_strength=strength)
         return (-r / (2.0 * math.pi)).real
 
     def thickness_drag_per_dynamic_pressure(self, mach: float) -> float:
-        """Linear-theory wave drag / q (m²) of the thickness of the half wing, both surfaces."""
-        phi_s = self.thickness_potential(mach)
-        return thickness_drag(self.mesh, phi_s, self.wing.half_thickness_slope_x)
+        """Linear-theory wave drag / q (m²) of the thickness of the half wing, both surfaces.
+
+        D/q = 2∫C_p,s dz_t/dx dA = −4∫σ ∂Φ_s/∂x dA, integrated by parts along x inside each
+        element (σ is smooth there; kinks lie on grid lines), with Φ_s evaluated directly at
+        Gauss points of the element edges — no interpolation of Φ_s (:func:`thickness_drag`).
+        """
+        return thickness_drag(self.mesh, lambda x, y: self.thickness_potential(mach, x, y),
+                              self.wing.half_thickness_slope_x)
 
     def _check_motion(self, deflection, slope_x):
         w = np.asarray(deflection)
