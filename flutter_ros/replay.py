@@ -144,7 +144,7 @@ class _Player:
 
 def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
            mode: str = "lockstep", rate: float = 1.0, clock: bool = True,
-           answer_timeout: float = 60.0, partial_wait: float = 0.3, clock_lead: float = 0.004,
+           answer_timeout: float = 300.0, partial_wait: float = 0.3, clock_lead: float = 0.004,
            discovery_timeout: float = 180.0, log=print) -> dict:
     """Replay ``in_bag`` through a running monitor; write the outputs to ``out_bag``.
 
@@ -248,7 +248,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rate", type=float, default=1.0, help="real-time factor of --mode rate")
     p.add_argument("--no-clock", dest="clock", action="store_false",
                    help="do not publish /clock (monitor on wall time; answers matched by sample)")
-    p.add_argument("--answer-timeout", type=float, default=60.0, help="s to wait for a complete step's answer")
+    p.add_argument("--answer-timeout", type=float, default=300.0,
+                   help="s to wait for a complete step's answer (a cold numba cache compiles on first use)")
     p.add_argument("--partial-wait", type=float, default=0.3, help="s to wait after a step with a sensor missing")
     p.add_argument("--discovery-timeout", type=float, default=180.0,
                    help="s to wait for the monitor (its start compiles kernels on a cold numba cache)")

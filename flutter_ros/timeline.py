@@ -85,7 +85,9 @@ def plot_timeline(rows: list[Row], path: str | os.PathLike, title: str = "") -> 
     ax2.set_ylabel("flutter frequency [Hz]")
     ax2.set_xlabel("bag time [s]  (shading: OK green, WARN yellow, ERROR red, STALE grey)")
     if title:
-        ax1.set_title(title)
+        import textwrap
+
+        ax1.set_title("\n".join(textwrap.wrap(title, 95)), fontsize=10)
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -21,6 +21,23 @@ from flutter_ros.timeline import read_timeline
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
+def _compile_kernels_in_process():
+    """Run the monitor's numerics over one flight here first: the monitor processes then
+    load solver_core's compiled kernels from numba's cache instead of compiling them in
+    the middle of a replay (minutes on a cold cache and a busy machine)."""
+    from flutter_ros.bags import air_data_steps, read_bag
+    from flutter_ros.monitor_core import MonitorCore, MonitorSettings
+    from flutter_ros.replay import INPUT_TOPICS
+    from flutter_ros.table_solver import TableSolver
+    from solver_core.flutter import standard_atmosphere
+
+    solver = TableSolver(DEFAULT_TABLE, structural_damping=0.03, speed_range=(100.0, 2000.0))
+    core = MonitorCore(solver, MonitorSettings(), standard_atmosphere)
+    for i, step in enumerate(air_data_steps(read_bag(FLIGHT_DIR / "accel_10km"), INPUT_TOPICS)):
+        for name in ("density", "altitude", "mach"):
+            core.on_input(name, step.values[name], 0.1 * i)
+
+
 @pytest.fixture(scope="module")
 def replayed(tmp_path_factory, ros_domain):
     """Each flight replayed once through a fresh monitor: {name: output bag path}."""
@@ -28,6 +45,7 @@ def replayed(tmp_path_factory, ros_domain):
     from flutter_ros.replay import replay
 
     out_dir = tmp_path_factory.mktemp("replay")
+    _compile_kernels_in_process()
     outputs = {}
     for name in FLIGHTS:
         log = out_dir / f"monitor-{name}.log"
