@@ -99,3 +99,26 @@ def test_import_nastran_then_flutter(tmp_path, capsys):
     assert main(["flutter", str(out), "--mach", "0", "--density", "1.2256", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["flutter_speed"] is not None and res["critical_mode"] == 1
+
+
+WING = Path(__file__).resolve().parents[1] / "config" / "wings" / "ha145_aluminium.yaml"
+
+
+@pytest.mark.skipif(not WING.is_file(), reason="wing definition not present")
+def test_flutter_from_a_wing_file_builds_the_table_first(capsys):
+    """TABLE|WING.yaml: a piston-theory table is built at the one Mach, then solved; the answer
+    equals the solution of the same table built explicitly."""
+    from solver_core.cli.commands.flutter import DEFAULT_WING_K
+    from solver_core.coupling.table_builder import build_qtable
+    from solver_core.structure import build_plate_model, solve_modes
+    from solver_core.wing import load_wing
+    argv = ["flutter", str(WING), "--mach", "3.0", "--density", "0.2525", "--aero", "piston",
+            "--modes", "3", "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    wing = load_wing(WING)
+    table = build_qtable(wing, solve_modes(build_plate_model(wing), 3), [3.0], list(DEFAULT_WING_K),
+                         method="piston", n_modes=3)
+    ref = find_flutter(table, 3.0, 0.2525)
+    assert out["flutter_speed"] == pytest.approx(ref.flutter_speed, rel=1e-9)
+    assert out["flutter_speed"] is not None

@@ -53,3 +53,13 @@ def test_match_modes_undoes_a_permutation():
     order, mac = match_modes(vecs, noisy)
     np.testing.assert_array_equal(perm[order], np.arange(5))
     assert np.all(mac > 0.99)
+
+
+def test_roots_outside_the_table_get_no_damping():
+    """At a low speed the k of every root exceeds the table's k_max: flagged, damping NaN."""
+    solver = PkSolver(crossing_table(), 2.0, RHO)
+    k_max = crossing_table().reduced_frequency[-1]
+    speed = 0.5 * B * 2 * np.pi * F1 / k_max          # k of mode 1 would be 2 k_max
+    state = solver.roots(speed)
+    assert np.all(state.status == 2)                   # ABOVE_TABLE
+    assert np.all(np.isnan(state.damping))
