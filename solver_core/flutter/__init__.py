@@ -2,19 +2,11 @@
 
 See docs/FLUTTER.md for the equations, conventions and the tests' closed-form references.
 """
+from solver_core.flutter.atmosphere import standard_atmosphere
 from solver_core.flutter.flutter_point import find_flutter
 from solver_core.flutter.pk import PkSolver, PkState, modal_damping_at
 from solver_core.flutter.result import FlutterResult
+from solver_core.flutter.warmstart import update_flutter
 
 __all__ = ["find_flutter", "update_flutter", "FlutterResult", "modal_damping_at", "PkSolver",
            "PkState", "standard_atmosphere"]
-
-
-def __getattr__(name):  # the modules below are still being written; import on demand
-    if name == "update_flutter":
-        from solver_core.flutter.warmstart import update_flutter
-        return update_flutter
-    if name == "standard_atmosphere":
-        from solver_core.flutter.atmosphere import standard_atmosphere
-        return standard_atmosphere
-    raise AttributeError(name)
