@@ -1,0 +1,116 @@
+"""Bag I/O and the --check comparison without ROS processes (rosbags only)."""
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from flutter_ros.bag_check import Tolerances, compare_bags
+from flutter_ros.bags import (DIAGNOSTIC_ARRAY, FLOAT64, BagError, BagMessage, air_data_steps,
+                              encode, read_bag, typestore, write_bag)
+from flutter_ros.replay import INPUT_TOPICS, main as replay_main
+
+
+def float_msg(topic, t_ns, value):
+    Float64 = typestore().types[FLOAT64]
+    return BagMessage(topic, FLOAT64, t_ns, encode(Float64(data=value), FLOAT64))
+
+
+def diag_msg(t_ns, level, message, values):
+    types = typestore().types
+    Time = types["builtin_interfaces/msg/Time"]
+    Header = types["std_msgs/msg/Header"]
+    Status = types["diagnostic_msgs/msg/DiagnosticStatus"]
+    KeyValue = types["diagnostic_msgs/msg/KeyValue"]
+    Array = types[DIAGNOSTIC_ARRAY]
+    sec, nsec = divmod(t_ns, 10**9)
+    msg = Array(header=Header(stamp=Time(sec=sec, nanosec=nsec), frame_id=""),
+                status=[Status(level=level, name="flutter_monitor: flutter margin",
+                               message=message, hardware_id="flutter_ros",
+                               values=[KeyValue(key=k, value=v) for k, v in values.items()])])
+    return BagMessage("/diagnostics", DIAGNOSTIC_ARRAY, t_ns, encode(msg, DIAGNOSTIC_ARRAY))
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_round_trip_and_steps(tmp_path, storage):
+    msgs = [float_msg("/air_data/density", 10, 0.4), float_msg("/air_data/altitude", 10, 9000.0),
+            float_msg("/air_data/mach", 10, 2.0), float_msg("/air_data/mach", 20, 2.1),
+            float_msg("/other", 20, 5.0)]
+    path = write_bag(tmp_path / "b", msgs, storage=storage)
+    back = read_bag(path)
+    assert [(m.topic, m.timestamp) for m in back] == [(m.topic, m.timestamp) for m in msgs]
+    steps = air_data_steps(back, INPUT_TOPICS)
+    assert [s.timestamp for s in steps] == [10, 20]
+    assert steps[0].values == {"density": 0.4, "altitude": 9000.0, "mach": 2.0}
+    assert steps[1].values == {"mach": 2.1}
+
+
+def test_write_refuses_to_overwrite_and_replaces_atomically(tmp_path):
+    good = write_bag(tmp_path / "b", [float_msg("/air_data/mach", 1, 2.0)])
+    with pytest.raises(BagError, match="already exists"):
+        write_bag(good, [float_msg("/air_data/mach", 1, 3.0)])
+
+    def broken():
+        yield float_msg("/air_data/mach", 1, 3.0)
+        raise KeyboardInterrupt          # the writer dies half-way
+
+    with pytest.raises(KeyboardInterrupt):
+        write_bag(good, broken(), overwrite=True)
+    # the good bag is untouched and no temp directory is left beside it
+    assert [m.data for m in read_bag(good)] == [float_msg("/air_data/mach", 1, 2.0).data]
+    assert sorted(os.listdir(tmp_path)) == ["b"]
+    write_bag(good, [float_msg("/air_data/mach", 1, 3.0)], overwrite=True)
+    assert len(read_bag(good)) == 1 and sorted(os.listdir(tmp_path)) == ["b"]
+
+
+def test_bad_bags_are_reported_by_path(tmp_path):
+    with pytest.raises(BagError, match="does not exist"):
+        read_bag(tmp_path / "none")
+    (tmp_path / "junk").mkdir()
+    (tmp_path / "junk" / "metadata.yaml").write_text("not: a bag\n")
+    with pytest.raises(BagError, match="junk"):
+        read_bag(tmp_path / "junk")
+    with pytest.raises(BagError, match="storage"):
+        write_bag(tmp_path / "x", [], storage="zip")
+    wrong_type = [diag_msg(5, 0, "x", {})]
+    with pytest.raises(BagError, match="expected std_msgs/msg/Float64"):
+        air_data_steps([BagMessage("/air_data/mach", DIAGNOSTIC_ARRAY, 5, wrong_type[0].data)],
+                       INPUT_TOPICS)
+
+
+def test_check_reports_every_difference_within_tolerances(tmp_path):
+    base = {"level": "OK", "margin": "0.25", "table_path": "/a/t.npz", "flutter_method": "pk"}
+    golden = write_bag(tmp_path / "g", [
+        float_msg("/flutter/margin", 10, 0.25), diag_msg(10, 0, "flutter margin 0.250", base),
+        float_msg("/flutter/margin", 20, 0.20)])
+    same = write_bag(tmp_path / "s", [
+        float_msg("/flutter/margin", 10, 0.25 * (1 + 1e-9)),
+        diag_msg(10, 0, "flutter margin 0.250", dict(base, table_path="/other/place/t.npz")),
+        float_msg("/flutter/margin", 20, 0.20)])
+    assert compare_bags(same, golden) == []
+    other = write_bag(tmp_path / "o", [
+        float_msg("/flutter/margin", 10, 0.26),
+        diag_msg(10, 1, "flutter margin 0.260", dict(base, margin="0.26", flutter_method="k",
+                                                        extra="1"))])
+    diffs = compare_bags(other, golden)
+    text = "\n".join(diffs)
+    assert "/flutter/margin: 1 messages != golden 2" in text
+    assert "0.26 != golden 0.25" in text                  # the float topic
+    assert ".level" in text and "[margin]" in text and "[flutter_method]" in text
+    assert "key 'extra' output only" in text
+    assert "number 0.260 != golden 0.250" in text          # numbers inside the message
+    assert len(diffs) == 7
+    # a looser tolerance hides the numeric differences only
+    loose = compare_bags(other, golden, Tolerances(rtol=0.1))
+    assert len(loose) == 4
+
+
+def test_check_command_exit_codes(tmp_path, capsys):
+    a = write_bag(tmp_path / "a", [float_msg("/flutter/margin", 1, 0.5)])
+    b = write_bag(tmp_path / "b", [float_msg("/flutter/margin", 1, 0.6)])
+    assert replay_main(["--check", str(a), str(a)]) == 0
+    assert replay_main(["--check", str(a), str(b)]) == 1
+    assert "0.5 != golden 0.6" in capsys.readouterr().out
+    assert replay_main(["--check", str(a), str(tmp_path / "missing")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert replay_main(["--check", "--rtol", "-1", str(a), str(b)]) == 2
