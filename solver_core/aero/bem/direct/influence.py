@@ -35,6 +35,10 @@ __all__ = ["assemble", "assemble_reference", "RULES"]
 
 #: Gauss orders (outer θ, inner τ): near elements, far elements wholly inside the cone.
 RULES = {"near": (12, 12), "far": (4, 5)}
+#: Coefficient c of the first-order Green term c·S·M·N_X·G·Φ (docs/DIRECT_BEM.md: c = 2).
+GREEN_X = 2.0
+#: Weight of the implicit conormal term of the boundary condition (1 = included).
+CONORMAL = 0.0
 #: An element counts as far when its centroid is more than this many element sizes away.
 FAR_RATIO = 4.0
 
@@ -56,17 +60,18 @@ def _element_data(surface, beta):
     # N_Z of the element: the H-component for wing surfaces, 0 on the tip face (H = Y)
     n_z = np.where(fr["hax"] == 2, fr["sigma"] / J, 0.0)
     psi_thick = -n_x / beta
-    return fr, centroid, size, n_z, psi_thick
+    return fr, centroid, size, n_z, psi_thick, n_x
 
 
 @njit(cache=True)
 def _assemble_kernel(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigma, size, n_z,
-                     psi_thick, S, M, go, wo, gi, wi, go2, wo2, gi2, wi2, far_ratio, constant):
+                     n_x, psi_thick, S, M, go, wo, gi, wi, go2, wo2, gi2, wi2, far_ratio, constant, conormal, green):
     n = X.shape[0]
     n_el = elements.shape[0]
     P2m = np.zeros((n, n), dtype=np.complex128)
     Bm = np.zeros((n, n_plan), dtype=np.complex128)
     rt = np.zeros(n, dtype=np.complex128)
+    green_x = green * S * M
     P1 = np.zeros(4, dtype=np.complex128)
     P2 = np.zeros(4, dtype=np.complex128)
     corner = np.empty(3)
@@ -119,7 +124,16 @@ def _assemble_kernel(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigma,
                         P2[k] *= 0.5 * k2c
                 for k in range(4):
                     j = elements[e, k]
-                    P2m[i, j] += P2[k]
+                    P2m[i, j] += P2[k] + green_x * n_x[e] * P1[k]
+                    if conormal != 0.0 and fam[e] == 0:
+                        # Ψ' = (n·∇φ)/U|∇| − (M²/β²) N_X Φ_X: the implicit conormal part
+                        a0 = 0 if k < 2 else 3
+                        a1 = 1 if k < 2 else 2
+                        dxe = xw[e, a1, 0] - xw[e, a0, 0]
+                        if dxe > 0.0:
+                            cfac = conormal * n_x[e] * P1[k] / dxe
+                            P2m[i, elements[e, a1]] -= cfac
+                            P2m[i, elements[e, a0]] += cfac
                     Bm[i, plan_node[j]] -= P1[k] * n_z[e]
                     rt[i] -= P1[k] * psi_thick[e]
     return P2m, Bm, rt
@@ -132,22 +146,23 @@ def assemble(surface, mach: float, S: complex, *, kernel: str = "exact", tip_off
     nodes). ``kernel`` "exact" (K1, K2 of eqs. 10–11 inside the integrals) or "constant"
     (eq. 12: the steady integrals times K1, K2 at the element centroid)."""
     beta = math.sqrt(mach * mach - 1.0)
-    fr, centroid, size, n_z, psi_thick = _element_data(surface, beta)
+    fr, centroid, size, n_z, psi_thick, n_x = _element_data(surface, beta)
     go, wo, gi, wi, go2, wo2, gi2, wi2 = _rules()
     pts, _ = surface.collocation(tip_offset)
     Xc = np.column_stack([pts[:, 0] / beta, pts[:, 1], pts[:, 2]])
     P2m, Bm, rt = _assemble_kernel(
         np.ascontiguousarray(Xc), surface.elements, surface.plan_node, surface.plan.n_nodes,
         fr["xw"], np.ascontiguousarray(fr["plane"]), fr["hax"], fr["fam"],
-        np.ascontiguousarray(fr["sigma"]), size, n_z, psi_thick, complex(S), float(mach),
-        go, wo, gi, wi, go2, wo2, gi2, wi2, FAR_RATIO, kernel == "constant")
+        np.ascontiguousarray(fr["sigma"]), size, n_z, n_x, psi_thick, complex(S), float(mach),
+        go, wo, gi, wi, go2, wo2, gi2, wi2, FAR_RATIO, kernel == "constant",
+        CONORMAL * mach * mach / (beta * beta), GREEN_X)
     return P2m, Bm, rt, P2m.sum(axis=1).real
 
 
 def assemble_reference(surface, mach: float, S: complex, *, order=RULES["near"]):
     """Plain-Python twin of :func:`assemble` (one rule for every pair, no far shortcut)."""
     beta = math.sqrt(mach * mach - 1.0)
-    fr, centroid, size, n_z, psi_thick = _element_data(surface, beta)
+    fr, centroid, size, n_z, psi_thick, n_x = _element_data(surface, beta)
     go, wo = gauss_legendre(order[0])
     gi, wi = gauss_legendre(order[1])
     pts, _ = surface.collocation()
@@ -167,7 +182,7 @@ def assemble_reference(surface, mach: float, S: complex, *, order=RULES["near"])
                 kernel(fr["xw"][e], H0, p, q, fr["sigma"][e], fr["fam"][e], X[i, 0], ws, hs,
                        complex(S), float(mach), go, wo, gi, wi, P1, P2)
                 for k, j in enumerate(surface.elements[e]):
-                    P2m[i, j] += P2[k]
+                    P2m[i, j] += P2[k] + GREEN_X * S * mach * n_x[e] * P1[k]
                     Bm[i, surface.plan_node[j]] -= P1[k] * n_z[e]
                     rt[i] -= P1[k] * psi_thick[e]
     return P2m, Bm, rt, P2m.sum(axis=1).real

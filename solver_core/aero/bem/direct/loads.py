@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from solver_core.aero.bem.pressure import force_matrices, thickness_drag
+from solver_core.aero.bem.pressure import force_matrices
 from solver_core.aero.thickness import GAMMA_AIR, thickness_coefficient
 
 __all__ = ["pressure_factor", "planform_forces", "split_surfaces", "thickness_drag_from_potential",
@@ -55,7 +55,30 @@ def planform_forces(surface, phi: np.ndarray, k_over_b: float, matrices) -> np.n
     return 2.0 * (1j * k_over_b * (C @ jump) + D @ jump)
 
 
-def thickness_drag_from_potential(surface, wing, phi_thickness: np.ndarray) -> float:
-    """Wave drag / q (m²) of the half wing from the steady thickness potential (both surfaces)."""
+def thickness_drag_from_potential(surface, wing, phi_thickness: np.ndarray, n_gauss: int = 4) -> float:
+    """Wave drag / q (m²) of the half wing from the steady thickness potential (both surfaces).
+
+    D/q = ∫ (C_p,u + C_p,l) dz_t/dx dA, C_p = −2 ∂Φ/∂x of the bilinear nodal potential on
+    each planform quadrilateral (x linear in the chordwise parameter at fixed y), Gauss
+    n_gauss × n_gauss per element, the slope sampled inside the element (a ridge on a grid
+    line is seen from each side).
+    """
     up, lo = split_surfaces(surface, np.asarray(phi_thickness).real)
-    return thickness_drag(surface.plan, 0.5 * (up + lo), wing.half_thickness_slope_x)
+    phi = (up + lo)[surface.plan.quads]                          # (n_el, 4), sum of both
+    y1, y2, xf1, xa1, xf2, xa2 = (np.asarray(a, float) for a in surface.plan.element_geometry())
+    g, w = np.polynomial.legendre.leggauss(n_gauss)
+    g, w = 0.5 * (g + 1.0), 0.5 * w
+    s, t = np.meshgrid(g, g, indexing="ij")
+    ww = np.outer(w, w).ravel()
+    s, t = s.ravel(), t.ravel()
+    xf = xf1[:, None] + t * (xf2 - xf1)[:, None]
+    xa = xa1[:, None] + t * (xa2 - xa1)[:, None]
+    width = xa - xf
+    x = xf + s * width
+    y = y1[:, None] + t * (y2 - y1)[:, None]
+    # ∂N/∂s of (1−s)(1−t), s(1−t), s t, (1−s) t; ∂/∂x = ∂/∂s / width at fixed y
+    dphids = (-(1 - t) * phi[:, [0]] + (1 - t) * phi[:, [1]] + t * phi[:, [2]] - t * phi[:, [3]])
+    safe = np.where(width > 0.0, width, 1.0)
+    cp_sum = -2.0 * dphids / safe
+    slope = np.asarray(wing.half_thickness_slope_x(x, y), float)
+    return float(np.sum(cp_sum * slope * width * (y2 - y1)[:, None] * ww))

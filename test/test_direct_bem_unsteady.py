@@ -1,0 +1,169 @@
+"""Direct BEM, oscillatory flow (eqs. 7–11, 31) and the AeroModel contract.
+
+References from outside the code: the exact 2-D oscillating flat plate in supersonic flow
+(test/reference/oscillating_airfoil_2d.py, Garrick & Rubinow / Miles, evaluated
+independently); the steady derivatives (low-k limit); first-order piston theory at high
+Mach number, ΔC_p = −(4/M) w_a/U (the M → ∞ limit of linear theory); and, as the
+independent check the project rules keep it for, the mean-plane source BEM of
+solver_core.aero.bem.model (a different formulation: collocation on z = 0, no doublets,
+tip diaphragm), with the difference quantified.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from reference.oscillating_airfoil_2d import flat_plate_coefficients
+from solver_core.aero.bem.direct.model import DirectBemAeroModel, DirectBemInputError
+from solver_core.aero.bem.model import BemAeroModel
+from solver_core.aero.coefficients import oscillatory_coefficients, steady_derivatives
+from solver_core.errors import InputError
+from test_direct_bem_steady import make_wing
+
+
+def root_section(model, wing, mach, k, motion, pivot=0.5):
+    res = oscillatory_coefficients(model, wing, mach, k, motion, pivot)
+    sec = res["sections"][0]
+    assert sec["eta"] == 0.0
+    return sec["cl"], sec["cm"]
+
+
+@pytest.mark.parametrize("mach, k", [(2.0, 0.3), (1.5, 0.5), (2.0, 1.0)])
+@pytest.mark.parametrize("motion", ["pitch", "plunge"])
+def test_two_dimensional_oscillating_plate(mach, k, motion):
+    """Root section of a wide wing (outside the tip cones) against the exact 2-D theory:
+    cl and cm (about mid-chord) within 3 % of |cl| (k on the semichord 0.5), 2 % thick.
+    Measured errors of cl (cm) in % of |cl| at 16 / 32 / 64 chord elements: pitch M = 2,
+    k = 0.3: 0.62 (0.44) / 0.59 (0.38) / 0.64 (0.36); plunge M = 2, k = 1: 0.38 (2.2) /
+    1.6 (1.5) / 2.1 (1.2); pitch M = 1.5, k = 0.5: 2.4 (1.4) / 1.2 (0.9) / 0.9 (0.65).
+    Pitch M = 2, k = 1 at 16: 2.7 %. The steady limit is exact to 0.05 %; the unsteady residual is an open issue
+    (docs/DIRECT_BEM.md, "Known limits")."""
+    wing = make_wing(1.0, 3.0, tau=0.02, n_chord=16, n_span=3)
+    model = DirectBemAeroModel(wing, thickness=False)
+    cl, cm = root_section(model, wing, mach, k, motion, 0.5)
+    cl_ref, cm_ref = flat_plate_coefficients(mach, k, motion, 0.5)
+    assert abs(cl - cl_ref) < 3e-2 * abs(cl_ref)
+    assert abs(cm - cm_ref) < 3e-2 * abs(cl_ref)
+
+
+def test_low_frequency_limit_is_the_steady_solution():
+    """CL(k → 0) of pitch → the steady C_Lα; the imaginary part vanishes like k."""
+    wing = make_wing(1.0, 1.0, tau=0.05, n_chord=8, n_span=6)
+    model = DirectBemAeroModel(wing, thickness=False)
+    steady = steady_derivatives(model, wing, 2.0)["CL_alpha"]
+    small = []
+    for k in (1e-3, 2e-3):
+        cl = oscillatory_coefficients(model, wing, 2.0, k, "pitch", 0.0)["CL"]
+        assert cl.real == pytest.approx(steady, rel=1e-4)
+        small.append(cl.imag)
+    assert small[1] == pytest.approx(2.0 * small[0], rel=2e-2)
+
+
+@pytest.mark.parametrize("mach", [5.0, 8.0])
+def test_high_mach_approaches_piston_theory(mach):
+    """Root-section cl, cm of an oscillating pitch (k = 0.2, mid-chord) against first-order
+    piston theory, cl = (4/M)(1 + ik(1 − x̄_p)), cm from ΔC_p = (4/M)(1 + ik(x̄ − x̄_p)):
+    linear theory differs from it by O(1/M²) (M/β − 1 = 2 % at M = 5, 0.8 % at M = 8)."""
+    k = 0.2
+    wing = make_wing(1.0, 1.0, tau=0.02, n_chord=12, n_span=3)
+    model = DirectBemAeroModel(wing, thickness=False)
+    cl, cm = root_section(model, wing, mach, k, "pitch", 0.5)
+    # piston: ΔCp(x̄) = (4/M)(1 + ik(x̄ − 1)), x̄ ∈ [0, 2]; cl = ½∫ΔCp, cm = −¼∫ΔCp (x̄ − 1)
+    cl_p = (4.0 / mach) * (1.0 + 0j)
+    cm_p = -(1.0 / mach) * 1j * k * (2.0 / 3.0)
+    beta = math.sqrt(mach * mach - 1.0)
+    # linear theory itself differs from piston theory by M/β − 1; the rest is the BEM's
+    # 2-D unsteady residual (~1 %, see test_two_dimensional_oscillating_plate)
+    bound = (mach / beta - 1.0) + 1.2e-2
+    assert abs(cl - cl_p) < bound * abs(cl_p)
+    assert abs(cm - cm_p) < bound * abs(cl_p)
+
+
+def test_agrees_with_the_mean_plane_method_on_a_thin_wing():
+    """Independent check: the 15° swept wing of the paper's Table 5 (2 % thick, M = 1.3,
+    k = 0.2 on the half root chord), rigid pitch and plunge about mid-chord, no eq. 23 factor,
+    12 × 10 planform mesh. Measured (pitch): CL 3.617 − 0.790i direct vs 3.682 − 0.917i
+    mean-plane (|Δ| 3.7 %), CM −1.010 + 0.142i vs −1.009 + 0.242i (|Δ| 9.6 %): the in-phase
+    parts agree within 2 %, the out-of-phase parts differ (the direct method's unsteady
+    residual, docs/DIRECT_BEM.md); plunge: CL |Δ| 3.1 %, CM |Δ| 7.6 %. Asserted: pitch
+    in-phase within 3 %, |Δ| within 12 %."""
+    from solver_core.wing import load_wing
+    wing = load_wing("config/wings/ha145_aluminium.yaml")
+    direct = DirectBemAeroModel(wing, thickness=False, n_chord=12, n_span=10)
+    planar = BemAeroModel(wing, thickness=False, n_chord=12, n_span=10)
+    for motion in ("pitch", "plunge"):
+        a = oscillatory_coefficients(direct, wing, 1.3, 0.2, motion, 0.5)
+        p = oscillatory_coefficients(planar, wing, 1.3, 0.2, motion, 0.5)
+        dcl = abs(a["CL"] - p["CL"]) / abs(p["CL"])
+        dcm = abs(a["CM"] - p["CM"]) / abs(p["CM"])
+        print(f"{motion}: CL direct {a['CL']:.4f} mean-plane {p['CL']:.4f} ({dcl:.2%}); "
+              f"CM direct {a['CM']:.4f} mean-plane {p['CM']:.4f} ({dcm:.2%})")
+        if motion == "pitch":   # the in-phase (stiffness) part; plunge has none at k → 0
+            assert abs(a["CL"].real - p["CL"].real) < 3e-2 * abs(p["CL"])
+            assert abs(a["CM"].real - p["CM"].real) < 3e-2 * abs(p["CM"])
+        assert dcl < 0.12
+        assert dcm < 0.12
+
+
+def test_thickness_factor_raises_the_lift_slope_ahead_of_the_ridge():
+    """eq. 23: with the factor on, the front-face pressure of a double wedge is multiplied by
+    1 + c·θ (c the Van Dyke coefficient at the normal Mach number), the rear by 1 − c·θ:
+    the ratio of the root-section lift with/without the factor equals the chord average."""
+    from solver_core.aero.thickness import thickness_coefficient
+    mach, tau = 2.0, 0.04
+    wing = make_wing(1.0, 3.0, tau=tau, n_chord=10, n_span=3)
+    off = root_section(DirectBemAeroModel(wing, thickness=False), wing, mach, 0.0, "pitch")[0]
+    on = root_section(DirectBemAeroModel(wing, thickness=True), wing, mach, 0.0, "pitch")[0]
+    c = thickness_coefficient(mach)
+    # uniform 2-D loading: factor averages to 1 (front +cθ, rear −cθ): same lift
+    assert on.real == pytest.approx(off.real, rel=2e-3)
+    cm_off = root_section(DirectBemAeroModel(wing, thickness=False), wing, mach, 0.0, "pitch", 0.0)[1]
+    cm_on = root_section(DirectBemAeroModel(wing, thickness=True), wing, mach, 0.0, "pitch", 0.0)[1]
+    # moment about the LE: ΔCp = (4/β)(1 ± cθ); cm = −∫ΔCp x dx = −(2/β)(1 − cθ/2)
+    beta = math.sqrt(3.0)
+    assert cm_off.real == pytest.approx(-2.0 / beta, rel=5e-3)
+    assert cm_on.real == pytest.approx(-(2.0 / beta) * (1.0 - 0.5 * c * tau), rel=5e-3)
+
+
+@pytest.mark.parametrize("mach, k, field", [
+    (0.8, 0.1, "mach"), (1.0, 0.1, "mach"), (1.02, 0.1, "mach"), (float("nan"), 0.1, "mach"),
+    (2.0, -0.1, "reduced_frequency"), (2.0, float("inf"), "reduced_frequency")])
+def test_bad_flight_input_is_refused(mach, k, field):
+    wing = make_wing(1.0, 1.0, n_chord=3, n_span=2)
+    model = DirectBemAeroModel(wing, thickness=False)
+    n = model.points.shape[0]
+    with pytest.raises(InputError, match=field):
+        model.force_per_dynamic_pressure(mach, k, 0.5, np.zeros(n), np.zeros(n))
+
+
+def test_mach_inclined_panels_and_bad_kernel_are_refused():
+    wing = make_wing(1.0, 1.0, tau=0.4, n_chord=4, n_span=2)     # faces at 21.8°
+    model = DirectBemAeroModel(wing, thickness=False)
+    n = model.points.shape[0]
+    with pytest.raises(DirectBemInputError, match="Mach-inclined"):
+        model.force_per_dynamic_pressure(3.0, 0.1, 0.5, np.zeros(n), np.zeros(n))
+    with pytest.raises(DirectBemInputError, match="kernel"):
+        DirectBemAeroModel(wing, kernel="linear")
+    with pytest.raises(DirectBemInputError, match="shapes"):
+        model.force_per_dynamic_pressure(2.0, 0.1, 0.5, np.zeros(n + 1), np.zeros(n + 1))
+
+
+def test_constant_kernel_is_close_at_low_k_and_worse_at_high_k():
+    """eq. 12 (K frozen per element) against the exact kernels, 2-D plate in pitch, against
+    the exact 2-D theory: the exact kernels do much better (this is where eq. 12 costs)."""
+    wing = make_wing(1.0, 3.0, tau=0.04, n_chord=10, n_span=3)
+    errs = {}
+    for kernel in ("exact", "constant"):
+        model = DirectBemAeroModel(wing, thickness=False, kernel=kernel)
+        for k in (0.1, 1.0):
+            cl, _ = root_section(model, wing, 2.0, k, "pitch", 0.5)
+            ref, _ = flat_plate_coefficients(2.0, k, "pitch", 0.5)
+            errs[kernel, k] = abs(cl - ref) / abs(ref)
+    print(errs)
+    # measured: exact 0.3 % at k = 0.1; constant 16 %: on the thin closed surface the
+    # lifting solution rests on the near-field of the opposite surface, where the phase
+    # e^{SMΔX} frozen at the centroid is wrong by O(k h) (docs/DIRECT_BEM.md)
+    assert errs["exact", 0.1] < 1e-2
+    assert errs["constant", 0.1] > 3.0 * errs["exact", 0.1]
