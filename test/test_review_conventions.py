@@ -216,11 +216,11 @@ def test_bem_rigid_motions_sign_and_reduced_frequency_convention(bem_rect):
 
 # --- p-k and K on an exactly solvable section -----------------------------------------------
 
-def _section(mach):
-    """Pitch-plunge section of chord c, pivot e, heave h and nose-up pitch θ, first-order
+def _section(mach, e=0.32):
+    """Pitch-plunge section of chord c, pivot e (m), heave h and nose-up pitch θ, first-order
     piston theory per unit span: Q0, Q1 with Q(k) = Q0 + ik Q1 (closed forms of the rigid
     plate test above with s = 1), mass and stiffness (kg, kg·m², N/m, N·m)."""
-    c, e, xcg, m, r2 = 0.8, 0.32, 0.38, 22.0, 0.05
+    c, xcg, m, r2 = 0.8, e + 0.06, 22.0, 0.05
     b = c / 2
     i1 = c * c / 2 - e * c
     i2 = ((c - e) ** 3 + e**3) / 3
@@ -245,8 +245,8 @@ def _state_space_roots(M, B, K, Q0, Q1, rho, b, V):
     return np.sort_complex(lam[lam.imag > 0])
 
 
-def _section_table(mach, B):
-    b, M, K, Q0, Q1 = _section(mach)
+def _section_table(mach, B, e=0.32):
+    b, M, K, Q0, Q1 = _section(mach, e)
     ks = np.linspace(0.0, 3.0, 13)
     Q = np.array([[Q0 + 1j * k * Q1 for k in ks]])
     fn = np.sqrt(np.linalg.eigvalsh(np.linalg.solve(np.linalg.cholesky(M), np.linalg.solve(
@@ -334,6 +334,24 @@ def test_structural_damping_is_hysteretic_at_the_neutral_point(g_s):
         assert res.flutter_speed == pytest.approx(v_ref, rel=1e-6), method
         assert res.flutter_frequency == pytest.approx(f_ref, rel=1e-6), method
     assert v_ref > v0                              # damping raises the flutter speed
+
+
+def test_divergence_speed_of_a_section_pivoted_behind_the_centre_of_pressure():
+    """Pivot e = 0.6 c, behind the piston-theory centre of pressure (mid-chord). With
+    Q0 = (4/M)[[0, c], [0, −I1]] upper triangular and K diagonal,
+    det(K − qQ0) = K_hh (K_θθ + q(4/M)I1), I1 = c²/2 − e c < 0, so the one divergence
+    pressure is q_d = −K_θθ M/(4 I1) and V_d = √(2 q_d/ρ) (a real root at s = 0)."""
+    mach, rho, c = 3.0, 0.5, 0.8
+    e = 0.6 * c
+    b, M, K, Q0, Q1 = _section(mach, e)
+    i1 = c * c / 2 - e * c
+    v_d = math.sqrt(2 * (-K[1, 1] * mach / (4 * i1)) / rho)
+    res = find_flutter(_section_table(mach, np.zeros((2, 2)), e), mach, rho,
+                       speed_range=(20.0, 3.0 * v_d))
+    assert res.divergence_speed == pytest.approx(v_d, rel=1e-9)
+    # pivot ahead of the centre of pressure: no divergence at any speed
+    fwd = find_flutter(_section_table(mach, np.zeros((2, 2))), mach, rho, speed_range=(20.0, 5000.0))
+    assert fwd.divergence_speed is None
 
 
 # --- HA145B: own OUTPUT4 reader and own p-k in lbf-in-s ------------------------------------
