@@ -27,3 +27,40 @@ def test_bad_parameter_value_is_refused_at_start(ros_node_factory, ros_domain):
     assert proc.wait(30) == 2
     log = ros_node_factory.logs()
     assert "warn_margin" in log and "-0.5" in log
+
+
+@pytest.mark.slow
+def test_live_sensor_qos_answers_and_a_params_file_changes_the_level(ros_node_factory, rclpy_node,
+                                                                     tmp_path):
+    """Default config (sensor-data QoS, best-effort publisher) on the bundled table: OK at
+    Mach 1.3, 10 km (margin about 0.43); the same sample under a params file that raises
+    warn_margin to 0.6 is WARN."""
+    from conftest import Probe
+    from flutter_ros.make_flights import DEFAULT_TABLE
+    from flutter_ros.processes import PACKAGE_ROOT, stop_node
+    from solver_core.flutter import standard_atmosphere
+
+    density = standard_atmosphere(10000.0)[2]
+    probe = Probe(rclpy_node, reliable=False)
+    strict = tmp_path / "strict.yaml"
+    strict.write_text("/**/monitor:\n  ros__parameters:\n    warn_margin: 0.6\n")
+    levels = []
+    for files in ([PACKAGE_ROOT / "config/monitor.yaml"],
+                  [PACKAGE_ROOT / "config/monitor.yaml", strict]):
+        proc = ros_node_factory("monitor", params_files=files,
+                                overrides={"table_path": str(DEFAULT_TABLE), "stale_timeout": 30.0})
+        probe.wait_for_monitor()
+        before = len(probe.statuses())
+        # best effort: send until answered (a sample lost on the way is simply sent again)
+        answered = lambda: len(probe.statuses()) > before  # noqa: E731
+        for _ in range(200):
+            probe.send(1.3, density, 10000.0)
+            if probe.wait_until(answered, 0.5):
+                break
+        assert answered(), ros_node_factory.logs()
+        level, values, message = probe.statuses()[-1]
+        assert 0.3 < values["margin"] < 0.6, message
+        levels.append(level)
+        stop_node(proc)
+        probe.spin(1.0)
+    assert levels == ["OK", "WARN"]
