@@ -230,10 +230,10 @@ class BemAeroModel:
         slope = self.wing.half_thickness_slope_x
         # Slopes just inside each element's corners (moved toward the centroid, which stays
         # inside any convex element): a ridge on an element edge has two values. The step,
-        # 1e-5 of the element, stays clear of the wing's kink tolerance (it returns the mean
+        # 1e-3 of the element, stays clear of the wing's kink tolerance (it returns the mean
         # slope within ~1e-9 of a kink).
         y1, y2, xf1, xa1, xf2, xa2 = mesh.element_geometry()
-        eps = 1e-5
+        eps = 1e-3
         cx = np.stack([xf1, xa1, xa2, xf2], axis=1)
         cy = np.stack([y1, y1, y2, y2], axis=1)
         cx = cx + eps * (cx.mean(axis=1, keepdims=True) - cx)

@@ -106,7 +106,7 @@ def thickness_drag(mesh, potential_at, slope, *, n_gauss: int = 4, n_inner: int 
     x_f = xf1[:, None] + tg[None, :] * (xf2 - xf1)[:, None]
     x_a = xa1[:, None] + tg[None, :] * (xa2 - xa1)[:, None]
     width = x_a - x_f
-    eps = 1e-5 * np.maximum(width, 1e-300)      # clear of the wing's kink tolerance
+    eps = 1e-3 * np.maximum(width, 1e-300)      # clear of the wing's kink tolerance
     sig_f = np.asarray(slope(x_f + eps, y), float)
     sig_a = np.asarray(slope(x_a - eps, y), float)
     # Interior term only where σ varies inside the element.
