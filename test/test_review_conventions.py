@@ -469,6 +469,9 @@ def test_ha145b_import_units_and_flutter_speed(ha145b):
     table, (v_f, f_f, v_div) = ha145b
     rho_si = HA_RHO * LBF / IN**4
     assert table.semichord_ref == pytest.approx(HA_REFC / 2 * IN, rel=1e-12)
+    # Nastran's QHH has the sign of f = +qQξ: each mode alone is aerodynamically damped,
+    # i.e. Im Q_ii < 0 for k > 0 (as Im Q[h, h] = −(k/b)(4/M)S in piston theory above)
+    assert np.all(np.diagonal(table.Q[0, 2:], axis1=1, axis2=2).imag < 0)
     for method in ("pk", "k"):
         res = find_flutter(table, 0.0, rho_si, method=method)
         assert res.flutter_speed == pytest.approx(v_f * IN, rel=2e-5), method
