@@ -7,7 +7,9 @@ SI in and out: density kg/m³, speeds m/s true airspeed, frequency Hz. With a wi
 Q table is built first at this one Mach (:func:`solver_core.coupling.table_builder.build_qtable`,
 ``--modes``, ``--aero``, ``--k``). ``--json`` prints flutter_speed, flutter_frequency,
 critical_mode, reduced_frequency, divergence_speed (null where none in the searched
-speed_range) and the rest of the result.
+speed_range) and the rest of the result. Exit status 0, or 3 when the solution could not be
+trusted (``converged`` false: e.g. a root already unstable at the lowest speed; the message
+says why), 2 for bad input.
 """
 from __future__ import annotations
 
