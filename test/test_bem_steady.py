@@ -268,3 +268,63 @@ def test_surface_mesh_geometry():
     delta = build_surface_mesh(make_wing(1.0, 0.0, 1.0, 45.0, n_chord=5, n_span=4))
     assert delta.n_nodes == 6 * 4 + 1 and not delta.tip_edge.any()
     assert build_tip_diaphragm(delta, beta) is None
+
+
+def _adaptive_column_p1(xs, ys, el, kappa, mach):
+    """P1_k of a constant-x-sided element by nested adaptive quadrature in (u, θ)."""
+    x1, x2, ylo1, yhi1, ylo2, yhi2 = el
+
+    def limits(u):
+        x = xs - u
+        if not x1 <= x <= x2:
+            return None
+        s = (x - x1) / (x2 - x1)
+        lo = max(ylo1 + s * (ylo2 - ylo1), ys - u)
+        hi = min(yhi1 + s * (yhi2 - yhi1), ys + u)
+        return ((math.asin(max(-1.0, (lo - ys) / u)), math.asin(min(1.0, (hi - ys) / u)))
+                if hi > lo else None)
+
+    u_a, u_b = max(0.0, xs - x2), xs - x1
+    grid = np.linspace(u_a, u_b, 4001)[1:-1]
+    vals = np.array([sum(limits(u) or (0.0, 0.0)) for u in grid])
+    curv = np.abs(np.diff(vals, 2))
+    points = list(grid[1:-1][curv > 50 * np.median(curv) + 1e-12])[:40]
+    out = np.zeros(4, complex)
+    for k in range(4):
+        def inner(u, part):
+            lim = limits(u)
+            if lim is None:
+                return 0.0
+
+            def g(th):
+                x, y = xs - u, ys + u * math.sin(th)
+                s = (x - x1) / (x2 - x1)
+                lo, hi = ylo1 + s * (ylo2 - ylo1), yhi1 + s * (yhi2 - yhi1)
+                t = (y - lo) / (hi - lo)
+                fk = [(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t][k]
+                v = 2.0 * math.cos(kappa * u * math.cos(th)) * np.exp(-1j * kappa * mach * u) * fk
+                return v.real if part == 0 else v.imag
+            return integrate.quad(g, *lim, epsabs=1e-14, epsrel=1e-12)[0]
+        re, im = (integrate.quad(inner, u_a, u_b, args=(p,), points=points or None, limit=400,
+                                 epsabs=1e-13, epsrel=1e-11)[0] for p in (0, 1))
+        out[k] = re + 1j * im
+    return out
+
+
+@pytest.mark.parametrize("seed", [4, 5])
+def test_column_element_kernel_matches_adaptive_quadrature(seed):
+    """The diaphragm's constant-x-sided elements (Numba kernel) against adaptive quadrature."""
+    from solver_core.aero.bem.assembly import _column_element_source
+
+    rng = np.random.default_rng(seed)
+    x1 = rng.uniform(-1.0, 0.0)
+    x2 = x1 + rng.uniform(0.2, 1.0)
+    ylo1 = rng.uniform(-1.0, 0.0)
+    ylo2 = ylo1 + rng.uniform(-0.4, 0.4)
+    el = (x1, x2, ylo1, ylo1 + rng.uniform(0.2, 1.0), ylo2, ylo2 + rng.uniform(0.2, 1.0))
+    xs, ys = rng.uniform(0.3, 1.5), rng.uniform(-1.0, 1.0)
+    ref = _adaptive_column_p1(xs, ys, el, 1.2, 1.4)
+    tu, wu = gauss_rule(12)
+    res = np.zeros(4, complex)
+    _column_element_source(xs, ys, *el, 1.2, 1.4, tu, wu, tu, wu, res)
+    assert np.max(np.abs(res - ref)) < 1e-6 * np.max(np.abs(ref))
