@@ -5,7 +5,8 @@ Formulation (docs/BEM.md). On the mean plane of the thin wing, eq. 9 with E = ½
 above the plane and, mirrored, below it. Split into the symmetric part (thickness; Ψ' = 0 off
 the wing, so Φ_s is a direct evaluation, no solve) and the antisymmetric part (motion,
 eq. 31: Ψ'_a = i(k/b) w + ∂w/∂x on the wing; off the wing the potential jump is zero and the
-upwash is unknown on the tip diaphragm). Unknowns: Φ_a at the wing nodes (zero on a
+upwash is unknown on the diaphragms: beside a streamwise tip and ahead of a subsonic leading
+edge). Subsonic trailing edges (wake acting on the wing) are refused. Unknowns: Φ_a at the wing nodes (zero on a
 streamwise tip edge) and Ψ'_a at the diaphragm nodes, ordered by X; the system is block
 lower triangular and solved by block forward substitution (:mod:`.solver`). The half wing
 is mirrored about y = 0 (symmetric flow, the root plane a wall).
