@@ -115,6 +115,15 @@ def test_warm_start_falls_back_and_says_why(table):
     far = update_flutter(table, 3.5, 0.4, previous=first)
     assert not far.warm_start and "Mach step 0.5 > 0.05" in far.message
     assert far.flutter_speed == pytest.approx(closed_form_flutter(3.5, 0.4)[0], rel=1e-6)
+    # a chain of small steps is re-anchored once it has drifted far from the last full search
+    state, mach = first, 3.0
+    while mach < 3.25:
+        mach += 0.04
+        state = update_flutter(table, mach, 0.4, previous=state)
+        if not state.warm_start:
+            break
+    assert not state.warm_start and "drifted from the last full search at M = 3" in state.message
+    assert state.search_point == (pytest.approx(mach), 0.4)
     none = find_flutter(table, 3.0, 0.4, speed_range=(20.0, 100.0))
     assert none.flutter_speed is None and none.converged
     assert "not a converged p-k flutter point" in update_flutter(table, 3.0, 0.4, previous=none).message

@@ -96,6 +96,7 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
         raise InputError(f"flutter: n_speeds = {n_speeds}: must be >= 2")
     divergence = [v for v in divergence_speeds(solver.K, solver.slice, density) if lo <= v <= hi]
     base = dict(method="pk", mach=mach, density=density, structural_damping=g_s,
+                search_point=(mach, density),
                 speed_range=(lo, hi), divergence_speed=float(divergence[0]) if divergence else None)
     states = pk_sweep(solver, np.geomspace(lo, hi, n_speeds), stop_at_flutter=True)
     first = states[0]

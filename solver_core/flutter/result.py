@@ -39,6 +39,8 @@ class FlutterResult:
     warm_start: bool = False
     #: largest damping of the other roots at their humps below V_f and at V_f (None: none)
     other_modes_max_damping: float | None = None
+    #: (Mach, density) of the last full search behind this result (warm starts keep it)
+    search_point: tuple[float, float] | None = None
     state: Any = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -46,6 +48,8 @@ class FlutterResult:
         d = asdict(self)
         d.pop("state")
         d["speed_range"] = [float(x) for x in self.speed_range]
+        if self.search_point is not None:
+            d["search_point"] = [float(x) for x in self.search_point]
         for key, value in d.items():
             if isinstance(value, (np.floating, np.integer)):
                 d[key] = value.item()

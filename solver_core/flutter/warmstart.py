@@ -6,7 +6,9 @@ neutral point. The answer is accepted only when all of these hold, else the full
 :func:`find_flutter` runs and the result says why:
 
 * the previous result is a converged p-k flutter point with its root state, same g_s;
-* the change is small: |ΔM| <= max_mach_step, |Δρ|/ρ <= max_density_change;
+* the change is small: |ΔM| <= max_mach_step, |Δρ|/ρ <= max_density_change, and the chain of
+  warm starts has not drifted from the last full search by more than max_drift_mach and
+  max_drift_density (relative);
 * the other roots were clear of instability during the previous sweep (largest damping
   <= −hump_clearance), so no hump mode can have crossed below the new point unseen;
 * Newton converges, k stays in the table, the mode still correlates (MAC >= 0.9) with the
@@ -34,12 +36,15 @@ NEWTON_MAX_ITER = 12
 def update_flutter(source, mach: float, density: float, *, previous: FlutterResult,
                    structural_damping: float | None = None, max_mach_step: float = 0.05,
                    max_density_change: float = 0.1, hump_clearance: float = 0.01,
-                   max_speed_change: float = 0.2, speed_range=None) -> FlutterResult:
+                   max_speed_change: float = 0.2, max_drift_mach: float = 0.2,
+                   max_drift_density: float = 0.3, speed_range=None) -> FlutterResult:
     """Flutter point at (``mach``, ``density``) from ``previous`` (a :class:`FlutterResult`).
 
     Same fields as :func:`find_flutter`; ``warm_start`` is True when Newton answered, and
     ``message`` says why the full search ran otherwise. ``structural_damping`` defaults to the
-    previous one; ``speed_range`` to the previous range.
+    previous one; ``speed_range`` to the previous range. A chain of warm starts is re-anchored
+    by a full search once Mach or density has drifted from the last full search's point by
+    more than ``max_drift_mach`` or ``max_drift_density`` (relative), whatever the steps.
     """
     if not isinstance(previous, FlutterResult):
         raise InputError(f"update_flutter: previous = {type(previous).__name__}: expected a FlutterResult")
@@ -48,6 +53,11 @@ def update_flutter(source, mach: float, density: float, *, previous: FlutterResu
     interp = as_interpolator(source)
     rng = previous.speed_range if speed_range is None else speed_range
     reason = _refusal(previous, mach, density, g_s, max_mach_step, max_density_change, hump_clearance)
+    if reason is None and previous.search_point is not None:
+        m0, rho0 = previous.search_point
+        if abs(mach - m0) > max_drift_mach or abs(density / rho0 - 1) > max_drift_density:
+            reason = (f"drifted from the last full search at M = {m0:g}, rho = {rho0:g} "
+                      f"beyond ({max_drift_mach}, {max_drift_density})")
     if reason is None:
         result, reason = _newton(interp, mach, density, g_s, previous, hump_clearance,
                                  max_speed_change, rng)
@@ -125,4 +135,5 @@ def _newton(interp, mach, density, g_s, prev, hump_clearance, max_speed_change, 
         iterations=int(iterations), residual=float(residual), speed_range=tuple(speed_range),
         message="warm start: Newton on the g = 0 flutter equations",
         method="pk", mach=mach, density=density, structural_damping=g_s, warm_start=True,
-        other_modes_max_damping=prev.other_modes_max_damping, state=new_state), None
+        other_modes_max_damping=prev.other_modes_max_damping, search_point=prev.search_point,
+        state=new_state), None
