@@ -161,6 +161,9 @@ class MonitorNode(Node):
         self._p[name] = list(value) if isinstance(value, (list, tuple)) else value
         if name in ("warn_margin", "min_damping", "stale_timeout", "matched_point"):
             self.core.settings = self._settings(self._p)
+        if name == "stale_timeout":
+            self.destroy_timer(self._watchdog)
+            self._watchdog = self.create_timer(float(value) / 2.0, self._on_watchdog)
         elif name in ("table_path", "flutter_method", "structural_damping", "speed_min",
                       "speed_max") and self._p["table_path"]:
             self._load_table(self._p["table_path"], None, f"parameter {name}")

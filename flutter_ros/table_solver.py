@@ -79,12 +79,15 @@ class TableSolver:
 
         lo, hi = self.mach_range
         try:
-            result = self.flutter(0.5 * (lo + hi), density)
-            self.modal_damping(0.5 * (lo + hi), density, 0.5 * (lo + hi) * 300.0)
+            mach = 0.5 * (lo + hi)
+            result = self.flutter(mach, density)
+            for step in (1.0, 1.001):      # from nothing, then by continuation
+                self.modal_damping(mach * step, density, mach * step * 300.0)
             if result.flutter_speed is not None:
-                self.flutter(0.5 * (lo + hi) * 1.001, density, previous=result)
+                self.flutter(mach * 1.001, density, previous=result)
         except (FlutterCoreError, ValueError, ArithmeticError, RuntimeError):
             pass    # a real sample will report whatever is wrong
+        self._damping_state = None      # the monitor's first sample starts afresh
 
     def flutter(self, mach: float, density: float, previous: Any = None) -> Any:
         """:class:`solver_core.flutter.FlutterResult` at (mach, density kg/m³)."""

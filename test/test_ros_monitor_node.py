@@ -1,6 +1,8 @@
 """The monitor node as a separate process over DDS (loopback only, own domain)."""
 from __future__ import annotations
 
+import time
+
 import pytest
 
 pytestmark = pytest.mark.ros
@@ -53,7 +55,8 @@ def test_live_sensor_qos_answers_and_a_params_file_changes_the_level(ros_node_fa
         before = len(probe.statuses())
         # best effort: send until answered (a sample lost on the way is simply sent again)
         answered = lambda: len(probe.statuses()) > before  # noqa: E731
-        for _ in range(200):
+        deadline = time.monotonic() + 300.0     # a cold numba cache compiles first
+        while time.monotonic() < deadline:
             probe.send(1.3, density, 10000.0)
             if probe.wait_until(answered, 0.5):
                 break
@@ -64,3 +67,28 @@ def test_live_sensor_qos_answers_and_a_params_file_changes_the_level(ros_node_fa
         stop_node(proc)
         probe.spin(1.0)
     assert levels == ["OK", "WARN"]
+
+
+def test_runtime_parameter_changes_are_validated(ros_node_factory, probe):
+    """A bad value is refused with a reason naming it; a good one takes effect."""
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    ros_node_factory("monitor", overrides={"input_qos": "reliable", "stale_timeout": 30.0})
+    probe.wait_for_monitor()
+    client = AsyncParameterClient(probe.node, "monitor")
+    assert client.wait_for_services(timeout_sec=60.0)
+
+    def set_one(name, value):
+        future = client.set_parameters([Parameter(name, value=value)])
+        assert probe.wait_until(future.done, 30.0)
+        return future.result().results[0]
+
+    bad = set_one("warn_margin", -0.5)
+    assert not bad.successful and "warn_margin" in bad.reason and "-0.5" in bad.reason
+    bad = set_one("input_qos", "reliable")            # read-only after start
+    assert not bad.successful
+    good = set_one("stale_timeout", 0.2)
+    assert good.successful
+    # the new timeout is in force: the watchdog's STALE names it
+    assert probe.wait_until(lambda: any("timeout 0.2 s" in m for _, _, m in probe.statuses()), 10.0)

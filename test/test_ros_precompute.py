@@ -16,7 +16,7 @@ def _latest_table_hash(probe):
     return statuses[-1][1].get("table_hash") if statuses else None
 
 
-def _ask(probe, mach=1.6, density=0.3, altitude=11000.0, timeout=60.0):
+def _ask(probe, mach=1.6, density=0.3, altitude=11000.0, timeout=300.0):
     before = len(probe.statuses())
     probe.send(mach, density, altitude)
     assert probe.wait_until(lambda: len(probe.statuses()) > before, timeout)
@@ -55,8 +55,8 @@ def test_precompute_announces_latched_and_monitor_follows(ros_node_factory, prob
                                            "speed_min": 100.0, "speed_max": 2000.0,
                                            "structural_damping": 0.03})
     probe.wait_for_monitor()
-    assert probe.wait_until(lambda: _ask(probe, timeout=60.0)[1].get("table_hash") == table.content_hash,
-                            60.0), ros_node_factory.logs()
+    assert probe.wait_until(lambda: _ask(probe)[1].get("table_hash") == table.content_hash,
+                            300.0), ros_node_factory.logs()
 
     # an announcement whose hash does not match the file is refused: the table stays
     announcer = probe.node.create_publisher(String, "/flutter/table", TABLE_QOS)
@@ -69,7 +69,7 @@ def test_precompute_announces_latched_and_monitor_follows(ros_node_factory, prob
     # a valid newer announcement is taken
     default_hash = load_table(copy).content_hash
     announcer.publish(String(data=json.dumps({"path": str(copy), "content_hash": default_hash})))
-    assert probe.wait_until(lambda: _ask(probe)[1].get("table_hash") == default_hash, 60.0), \
+    assert probe.wait_until(lambda: _ask(probe)[1].get("table_hash") == default_hash, 300.0), \
         ros_node_factory.logs()
     assert _ask(probe)[1].get("table_path").endswith("default_copy.npz")
 
