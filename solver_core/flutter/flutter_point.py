@@ -62,9 +62,36 @@ def pk_sweep(solver: PkSolver, speeds: np.ndarray, *, stop_at_flutter: bool = Fa
         if np.any(order != np.arange(order.size)):
             state = state.permuted(order)
         states.append(state)
-        if stop_at_flutter and np.any(_crossing(prev, state)):
+        if stop_at_flutter and (np.any(_crossing(prev, state)) or np.any(_entering_unstable(prev, state))):
             break
     return states
+
+
+def _entering_unstable(a: PkState, b: PkState) -> np.ndarray:
+    """Roots not evaluated at a (k outside the table, not converged, non-oscillatory) that are
+    evaluated and unstable at b: an instability that began where it could not be seen."""
+    seen_a = (a.status == 0) & np.isfinite(a.damping)
+    seen_b = (b.status == 0) & np.isfinite(b.damping)
+    return ~seen_a & seen_b & (np.where(seen_b, b.damping, -1.0) >= 0)
+
+
+def _unevaluated(states: list[PkState], upto: float) -> dict[int, list[float]]:
+    """{root: [lowest, highest] swept speed (m/s) <= upto where it was not evaluated}."""
+    out = {}
+    for st in states:
+        if st.speed > upto:
+            break
+        for r in np.flatnonzero((st.status != 0) | ~np.isfinite(st.damping)):
+            lo_hi = out.setdefault(int(r), [st.speed, st.speed])
+            lo_hi[1] = st.speed
+    return out
+
+
+def _unevaluated_note(unevaluated: dict[int, list[float]]) -> str:
+    if not unevaluated:
+        return ""
+    parts = ", ".join(f"{r} ({v[0]:.4g}..{v[1]:.4g} m/s)" for r, v in sorted(unevaluated.items()))
+    return f"; roots not evaluated (k outside the table or non-oscillatory) at: {parts}"
 
 
 def _crossing(a: PkState, b: PkState) -> np.ndarray:
@@ -108,11 +135,22 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
                              f"the lowest speed searched ({lo:.6g} m/s): flutter at or below the range",
                              **base)
     a, b = (states[-2], states[-1]) if len(states) > 1 else (first, first)
+    entering = np.flatnonzero(_entering_unstable(a, b)) if len(states) > 1 else np.array([], int)
+    if entering.size:
+        r = int(entering[0])
+        return FlutterResult(
+            None, None, r, None, converged=False, iterations=len(states), residual=float("nan"),
+            message=f"root {r} becomes evaluable (k inside the table, oscillatory) only at "
+            f"{b.speed:.6g} m/s and is already unstable there (g = {b.damping[r]:.4g}): flutter at or "
+            f"below {b.speed:.6g} m/s, not resolved" + _unevaluated_note(_unevaluated(states, b.speed)),
+            unevaluated_roots=_unevaluated(states, b.speed), **base)
     crossing = np.flatnonzero(_crossing(a, b))
     if crossing.size == 0:
+        unevaluated = _unevaluated(states, hi)
         return FlutterResult(None, None, None, None, converged=True, iterations=len(states),
-                             residual=0.0, message="no flutter in the speed range", **base,
-                             other_modes_max_damping=_max_damping(states, None))
+                             residual=0.0, message="no flutter in the speed range" + _unevaluated_note(unevaluated),
+                             **base, other_modes_max_damping=_max_damping(states, None),
+                             unevaluated_roots=unevaluated)
     # brentq on the largest damping of all roots, continued from the bracket's lower end: it
     # is continuous whatever labels the roots get (after a coalescence the two roots of the
     # pair are interchangeable), and < 0 at a, >= 0 at b.
@@ -149,7 +187,9 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
     return FlutterResult(
         float(v_f), float(at_flutter.frequency_hz[r]), r, float(at_flutter.k[r]), converged=True,
         iterations=iterations, residual=float(abs(at_flutter.damping[r])),
-        message="flutter found (p-k, brentq on the damping of the crossing root)", state=at_flutter,
+        message="flutter found (p-k, brentq on the damping of the crossing root)"
+        + _unevaluated_note(_unevaluated(states, v_f)), unevaluated_roots=_unevaluated(states, v_f),
+        state=at_flutter,
         other_modes_max_damping=_max_damping(states[:-1] + [at_flutter], r), **base)
 
 

@@ -62,12 +62,16 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
     base = dict(method="k", mach=mach, density=density, structural_damping=g_s, speed_range=(lo, hi),
                 divergence_speed=float(divergence[0]) if divergence else None)
     args = (sl, solver.M, solver.K, density, b)
+    note = (" (the table's viscous modal_damping B is ignored by the K method; use p-k)"
+            if np.any(solver.B != 0) else "")
     prev = k_method_eigen(*args, ks[0])
     best = None
+    entry = _unstable_entries(prev, None, lo, hi, g_s)   # [(V, branch, g)] entering unstable
     for k in ks[1:]:
         cur = k_method_eigen(*args, k)
         order, _ = match_modes(prev[4], cur[4])
         cur = tuple(a[order] if a.ndim == 1 else a[:, order] for a in cur)
+        entry += _unstable_entries(cur, prev, lo, hi, g_s)
         for r in range(solver.n):
             g0, g1 = prev[2][r], cur[2][r]
             # along a branch V need not grow as k falls (V-g loops): the crossing counts anyway
@@ -86,9 +90,27 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
             if lo <= v_f <= hi and (best is None or v_f < best[0]):
                 best = (v_f, float(sol[1][j]), r, k_f, abs(sol[2][j] - g_s))
         prev = cur
+    if entry and (best is None or min(entry)[0] < best[0]):
+        v_e, r_e, g_e = min(entry)
+        return FlutterResult(None, None, r_e, None, converged=False, iterations=len(ks), residual=float("nan"),
+                             message=f"K method: branch {r_e} has g = {g_e:.4g} >= g_s where it enters the "
+                             f"searched range (V = {v_e:.6g} m/s): flutter at or below that speed, not "
+                             "resolved" + note, **base)
     if best is None:
         return FlutterResult(None, None, None, None, converged=True, iterations=len(ks), residual=0.0,
-                             message="no flutter in the speed range (K method)", **base)
+                             message="no flutter in the speed range (K method)" + note, **base)
     v_f, f_f, r, k_f, res = best
     return FlutterResult(v_f, f_f, r, float(k_f), converged=True, iterations=len(ks), residual=float(res),
-                         message="flutter found (K method, brentq on g(k) of the tracked branch)", **base)
+                         message="flutter found (K method, brentq on g(k) of the tracked branch)" + note,
+                         **base)
+
+
+def _unstable_entries(cur, prev, lo, hi, g_s):
+    """[(V, branch, g)] for branches inside [lo, hi] with g >= g_s at this k that were not
+    inside the range (or had no real frequency) at the previous k (prev None: the first k)."""
+    speed, g = cur[0], cur[2]
+    inside = np.isfinite(g) & np.isfinite(speed) & (speed >= lo) & (speed <= hi)
+    if prev is not None:
+        was = np.isfinite(prev[2]) & np.isfinite(prev[0]) & (prev[0] >= lo) & (prev[0] <= hi)
+        inside &= ~was
+    return [(float(speed[r]), int(r), float(g[r])) for r in np.flatnonzero(inside & (g >= g_s))]

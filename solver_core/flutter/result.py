@@ -39,6 +39,9 @@ class FlutterResult:
     warm_start: bool = False
     #: largest damping of the other roots at their humps below V_f and at V_f (None: none)
     other_modes_max_damping: float | None = None
+    #: {root: [lowest, highest] swept speed m/s} where a root could not be evaluated (k outside
+    #: the table, not converged, non-oscillatory) below the answer; None when not computed
+    unevaluated_roots: dict | None = None
     #: (Mach, density) of the last full search behind this result (warm starts keep it)
     search_point: tuple[float, float] | None = None
     state: Any = field(default=None, repr=False, compare=False)
@@ -48,6 +51,8 @@ class FlutterResult:
         d = asdict(self)
         d.pop("state")
         d["speed_range"] = [float(x) for x in self.speed_range]
+        if self.unevaluated_roots is not None:
+            d["unevaluated_roots"] = {str(k): [float(x) for x in v] for k, v in self.unevaluated_roots.items()}
         if self.search_point is not None:
             d["search_point"] = [float(x) for x in self.search_point]
         for key, value in d.items():

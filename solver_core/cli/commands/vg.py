@@ -88,7 +88,7 @@ def run(args) -> int:
                            f"{res.flutter_speed:.1f} m/s, {res.flutter_frequency:.2f} Hz (mode {res.critical_mode})")
         else:
             ax_g.set_title(f"M = {args.mach:g}, ρ = {args.density:g} kg/m³: no flutter in range")
-        ax_g.set_ylabel("damping g")
+        ax_g.set_ylabel("damping g = 2 Re s / Im s  (< 0: stable)")
         ax_f.set_ylabel("frequency (Hz)")
         ax_f.set_xlabel("true airspeed V (m/s)")
         ax_g.legend(fontsize=8, loc="best")
