@@ -3,8 +3,8 @@
 The golden bags in test/data/golden/ were produced deliberately by
 ``python -m flutter_ros.make_flights --golden`` (never by these tests). Besides the
 golden comparison, the answers are checked against references from outside the monitor:
-the margin at a few samples against a fresh full flutter search on the same table
-(:func:`solver_core.flutter.find_flutter`, not the monitor's warm-started update) and the
+the margin at a few samples against ``flutter-core flutter`` on the same table (a fresh
+full p-k search, not the monitor's warm-started update) and the
 standard-atmosphere speed of sound; and the levels where the flight says they must be.
 """
 from __future__ import annotations
@@ -84,21 +84,31 @@ def test_check_command_prints_every_difference_and_fails(replayed):
 
 
 def _margin_reference(mach, density, altitude):
-    """Margin from a full p-k search on the bundled table (same parameters as the
-    monitor's config: structural damping 0.03, speed range 100-2000 m/s)."""
+    """Margin from ``flutter-core flutter TABLE --mach M --density RHO --json`` (a full p-k
+    search on the bundled table, with the monitor's configured structural damping and
+    speed range), and the standard-atmosphere speed of sound."""
+    import contextlib
+    import io
+    import json
+
     import yaml
 
-    from solver_core.flutter import find_flutter, standard_atmosphere
-    from solver_core.tables import load_table
+    from solver_core.cli import main as flutter_core
+    from solver_core.flutter import standard_atmosphere
 
     params = {}
     for f in REPLAY_PARAMS:
         params.update(yaml.safe_load(f.read_text())["/**/monitor"]["ros__parameters"])
-    result = find_flutter(load_table(DEFAULT_TABLE), mach, density,
-                          structural_damping=params["structural_damping"],
-                          speed_range=(params["speed_min"], params["speed_max"]))
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        status = flutter_core(["flutter", str(DEFAULT_TABLE), "--mach", repr(mach), "--density",
+                               repr(density), "--damping", repr(params["structural_damping"]),
+                               "--speed-range", repr(params["speed_min"]),
+                               repr(params["speed_max"]), "--json"])
+    assert status == 0, out.getvalue()
+    result = json.loads(out.getvalue())
     speed = mach * standard_atmosphere(altitude)[3]
-    return result.flutter_speed / speed - 1.0, result
+    return result["flutter_speed"] / speed - 1.0, result
 
 
 @pytest.mark.parametrize("name,index", [("accel_10km", 10), ("accel_10km", 150),
@@ -109,7 +119,7 @@ def test_replayed_margin_equals_full_flutter_search(replayed, name, index):
     reference, result = _margin_reference(row.get("input_mach"), row.get("input_density"),
                                           row.get("input_altitude"))
     assert row.get("margin") == pytest.approx(reference, rel=1e-3)
-    assert row.get("flutter_frequency") == pytest.approx(result.flutter_frequency, rel=1e-3)
+    assert row.get("flutter_frequency") == pytest.approx(result["flutter_frequency"], rel=1e-3)
 
 
 def test_acceleration_goes_ok_warn_error_at_the_threshold_crossings(replayed):
