@@ -73,12 +73,16 @@ def format_si_table(results: Sequence[CaseResult]) -> str:
 
 def thickness_effects(results: Sequence[CaseResult]) -> list[tuple[str, str, str, float]]:
     """(case, thickness variant, solver, structure, V_f with / without − 1) for each pair:
-    BEM (bem_thick or bem_thick_fs vs bem) and piston (piston*_thick vs piston1)."""
+    BEM (bem_thick, bem_thick_fs vs bem; dbem_thick vs dbem) and piston (piston*_thick vs piston1)."""
     by_key = {(r.case, r.variant, r.solver, r.structure): r for r in results}
     out = []
     for (case, variant, solver, structure), r in by_key.items():
-        base = "bem" if variant.startswith("bem_thick") else (
-            "piston1" if variant.startswith("piston") and variant.endswith("_thick") else None)
+        if variant.startswith(("bem_thick", "dbem_thick")):
+            base = variant.split("_thick")[0]
+        elif variant.startswith("piston") and variant.endswith("_thick"):
+            base = "piston1"
+        else:
+            base = None
         ref = by_key.get((case, base, solver, structure)) if base else None
         if ref is None or r.flutter_speed is None or ref.flutter_speed is None:
             continue
