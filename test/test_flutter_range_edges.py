@@ -49,3 +49,54 @@ def test_pk_stable_system_still_reports_no_flutter_with_unevaluated_roots_named(
     res = find_flutter(one_dof(damping=400.0), 0.0, 1.0, speed_range=(50.0, 1500.0))
     assert res.converged and res.flutter_speed is None
     assert "roots not evaluated" in res.message and res.unevaluated_roots[0][0] == pytest.approx(50.0)
+
+
+def _bump_table(h, ks, damping):
+    Q = np.array([[1j * k * h(k) * np.ones((1, 1)) for k in ks]])
+    return QTable([0.0], ks, Q, np.eye(1), np.array([[OMEGA**2]]), np.array([[damping]]), 1.0, [10.0],
+                  "nastran", False)
+
+
+def _exact_neutral(h, damping, v_lo, v_hi):
+    """One DOF: neutral where B = ρbV·h(k)/2 with k = bω₀/V (at c = 0 the frequency is ω₀)."""
+    from scipy.optimize import brentq
+    f = lambda v: 1.0 * 1.0 * v * h(OMEGA / v) / 2 - damping  # noqa: E731
+    vs = np.linspace(v_lo, v_hi, 20001)
+    i = int(np.argmax([f(v) > 0 for v in vs]))
+    assert i > 0
+    return brentq(f, vs[i - 1], vs[i], xtol=1e-12)
+
+
+def test_steep_destabilising_bump_is_resolved():
+    """Q^I/k with a triangular bump (half-width 10 % of k_c): the k iteration must converge on
+    the steep flanks, and the neutral point matches the closed form."""
+    kc, d = 0.3, 0.03
+    h = lambda k: np.maximum(0.0, 1 - abs(k - kc) / d)  # noqa: E731
+    ks = np.unique(np.concatenate([np.linspace(0.01, 1.0, 100), [kc - d, kc, kc + d]]))
+    table = QTable([0.0], ks, np.array([[1j * k * h(k) * np.ones((1, 1)) for k in ks]]), np.eye(1),
+                   np.array([[OMEGA**2]]), np.array([[0.5]]), 1.0, [10.0], "nastran", False,
+                   metadata={"k_interpolation": "linear"})
+    res = find_flutter(table, 0.0, 1.0, speed_range=(15.0, 500.0))
+    assert res.converged
+    assert res.flutter_speed == pytest.approx(_exact_neutral(h, 0.5, OMEGA / (kc + d), OMEGA / kc), rel=1e-6)
+
+
+def test_hump_between_sweep_speeds_is_found_by_the_probe():
+    """A smooth narrow bump whose unstable window lies between two sweep speeds: the sweep sees
+    only a local maximum of g just below zero; the probe must find the crossing."""
+    speeds = np.geomspace(15.0, 500.0, 36)
+    v_peak = np.sqrt(speeds[20] * speeds[21])          # midway (geometrically) between two speeds
+    kc = OMEGA / v_peak
+    w = 0.03 * kc
+    damping = 0.5
+    amp = 1.02 * 2 * damping / v_peak                  # ρbV·h/2 exceeds B by 2 % at the peak only
+    h = lambda k: amp * np.exp(-((k - kc) / w) ** 2)  # noqa: E731
+    ks = np.linspace(0.01, 1.0, 400)
+    table = _bump_table(h, ks, damping)
+    from solver_core.flutter import PkSolver
+    from solver_core.flutter.flutter_point import pk_sweep
+    sweep = pk_sweep(PkSolver(table, 0.0, 1.0), speeds)
+    assert all(np.all(s.damping[np.isfinite(s.damping)] < 0) for s in sweep)   # the grid misses it
+    res = find_flutter(table, 0.0, 1.0, speed_range=(15.0, 500.0))
+    assert res.converged and res.flutter_speed is not None
+    assert res.flutter_speed == pytest.approx(_exact_neutral(h, damping, 0.9 * v_peak, v_peak), rel=1e-4)

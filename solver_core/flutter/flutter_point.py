@@ -23,6 +23,8 @@ __all__ = ["find_flutter", "default_speed_range", "pk_sweep", "SPEED_RANGE_SPAN"
 #: Default least and largest upper/lower ratio of the searched speed range, number of sweep speeds.
 SPEED_RANGE_SPAN = 30.0
 SPEED_RANGE_CAP = 200.0
+#: Interior maxima of a root's damping above −HUMP_PROBE are searched for an unseen crossing.
+HUMP_PROBE = 0.02
 N_SPEEDS = 36
 #: Relative tolerance of the flutter speed from brentq.
 SPEED_RTOL = 1e-8
@@ -87,6 +89,17 @@ def _unevaluated(states: list[PkState], upto: float) -> dict[int, list[float]]:
     return out
 
 
+def _not_converged(states: list[PkState], upto: float):
+    """(root, speed) of the first root whose p-k iteration failed at a swept speed <= upto."""
+    for st in states:
+        if st.speed > upto:
+            break
+        bad = np.flatnonzero(st.status == 1)
+        if bad.size:
+            return int(bad[0]), float(st.speed)
+    return None
+
+
 def _unevaluated_note(unevaluated: dict[int, list[float]]) -> str:
     if not unevaluated:
         return ""
@@ -144,7 +157,20 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
             f"{b.speed:.6g} m/s and is already unstable there (g = {b.damping[r]:.4g}): flutter at or "
             f"below {b.speed:.6g} m/s, not resolved" + _unevaluated_note(_unevaluated(states, b.speed)),
             unevaluated_roots=_unevaluated(states, b.speed), **base)
-    crossing = np.flatnonzero(_crossing(a, b))
+    hump = _probe_humps(solver, states[:-1] if len(states) > 1 else states)
+    if hump is not None:
+        a, b, r_hump = hump
+        crossing = np.array([r_hump])
+    else:
+        crossing = np.flatnonzero(_crossing(a, b))
+    failed = _not_converged(states, hi if crossing.size == 0 else b.speed)
+    if failed:
+        r, v = failed
+        return FlutterResult(None, None, r, None, converged=False, iterations=len(states),
+                             residual=float("nan"), message=f"p-k iteration of root {r} did not converge "
+                             f"at {v:.6g} m/s: its damping there is unknown, so no flutter speed is claimed"
+                             + _unevaluated_note(_unevaluated(states, v)),
+                             unevaluated_roots=_unevaluated(states, v), **base)
     if crossing.size == 0:
         unevaluated = _unevaluated(states, hi)
         return FlutterResult(None, None, None, None, converged=True, iterations=len(states),
@@ -191,6 +217,54 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
         + _unevaluated_note(_unevaluated(states, v_f)), unevaluated_roots=_unevaluated(states, v_f),
         state=at_flutter,
         other_modes_max_damping=_max_damping(states[:-1] + [at_flutter], r), **base)
+
+
+def _probe_humps(solver: PkSolver, states: list[PkState]):
+    """Look between sweep speeds for a hump that crosses zero unseen.
+
+    Wherever a root's damping has an interior local maximum above −HUMP_PROBE on the swept
+    speeds, maximise g(V) of that root over the two neighbouring intervals (golden section,
+    the root continued from the maximum's state). Returns (state below, state at a speed
+    where g >= 0, root) for the lowest such hump, or None."""
+    if len(states) < 3:
+        return None
+    g = np.array([st.damping for st in states])
+    for i in range(1, len(states) - 1):
+        for r in range(g.shape[1]):
+            g0, g1, g2 = g[i - 1, r], g[i, r], g[i + 1, r]
+            if not (np.isfinite(g0) and np.isfinite(g1) and np.isfinite(g2)):
+                continue
+            if not (g1 > g0 and g1 >= g2 and -HUMP_PROBE < g1 < 0):
+                continue
+            top = _golden_max(lambda v: solver.roots(v, previous=states[i], which=[r]).damping[r],
+                              states[i - 1].speed, states[i + 1].speed, states[i].speed, g1)
+            if top is not None:
+                return states[i - 1], solver.roots(top, previous=states[i]), r
+    return None
+
+
+def _golden_max(f, lo, hi, x_start, f_start, n_eval=12):
+    """Golden-section search for a speed in [lo, hi] where f >= 0 (None when the maximum
+    found stays below zero); stops at the first non-negative value."""
+    inv_phi = (np.sqrt(5.0) - 1.0) / 2.0
+    a, b = lo, hi
+    c, d = b - inv_phi * (b - a), a + inv_phi * (b - a)
+    fc, fd = f(c), f(d)
+    for _ in range(n_eval):
+        for x, fx in ((c, fc), (d, fd)):
+            if np.isfinite(fx) and fx >= 0:
+                return x
+        if not (np.isfinite(fc) and np.isfinite(fd)):
+            return None
+        if fc > fd:
+            b, d, fd = d, c, fc
+            c = b - inv_phi * (b - a)
+            fc = f(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + inv_phi * (b - a)
+            fd = f(d)
+    return None
 
 
 def _max_damping(states: list[PkState], critical: int | None) -> float | None:

@@ -80,7 +80,10 @@ def pk_roots_reference(mass, damping, stiffness, structural_damping, mach_slice:
             if k_new < k_lo and k <= k_lo:
                 k, status = k_new, BELOW_TABLE
                 break
-            k = min(max(k_new, k_lo), k_hi)
+            # plain substitution first; if k still moves, under-relax it (a steep Q(k) makes the
+            # substitution oscillate), halving the step weight every 10 iterations
+            weight = 1.0 if it <= 5 else 0.5 ** (1 + (it - 6) // 10)
+            k = min(max(k + weight * (k_new - k), k_lo), k_hi)
         if status == OK and k > k_hi * (1 + 1e-12):
             status = ABOVE_TABLE
         if status == OK and k < k_lo * (1 - 1e-12):
