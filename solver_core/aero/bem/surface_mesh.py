@@ -165,8 +165,11 @@ def build_surface_mesh(wing, n_chord: int | None = None, n_span: int | None = No
         raise BemMeshError(f"BEM mesh: clustering = {spacing!r}: must be 'uniform' or 'cosine'")
     plan = wing.planform
     span_spacing = getattr(mesh_def, "span_clustering", "uniform")
+    # Grid lines on every thickness kink, also where a kink is not at a constant chord
+    # fraction (absolute bevel widths), so that no element straddles a slope jump.
+    breaks = getattr(wing, "chord_breaks_at", None) or wing.chord_breaks
     gx, gy = planform_grid(plan, int(nc), int(ns), chord_spacing=spacing,
-                           chord_breaks=wing.chord_breaks, span_spacing=span_spacing)
+                           chord_breaks=breaks, span_spacing=span_spacing)
     x, y, node_of = _merge_duplicates(gx, gy, plan.root_chord)
     t = wing.thickness_at(x, y)
     tip = np.zeros(x.size, bool)
