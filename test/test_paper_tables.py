@@ -149,3 +149,26 @@ def test_deck_structure_needs_a_deck(tmp_path):
                          decks_dir=tmp_path)
     with pytest.raises(PaperTablesInputError, match="structure = 'beam'"):
         run_paper_tables(["swept_m13"], ["piston1"], structure="beam")
+
+
+def test_cli_json_and_output_file(tmp_path, capsys):
+    """`flutter-core paper-tables --json -o FILE`: the same SI records on stdout and in the
+    file (written atomically, no temp file left), ft/s = m/s / 0.3048."""
+    import json
+
+    from solver_core.cli import main
+
+    out = tmp_path / "results.json"
+    status = main(["paper-tables", "--cases", "delta_m30", "--variants", "piston1",
+                   "--solvers", "k", "pk", "--structure", "plate", "--modes", "3", "--n-k", "5",
+                   "--n-mach", "1", "--json", "-o", str(out)])
+    assert status == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed == json.loads(out.read_text())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results.json"]
+    assert [r["solver"] for r in printed] == ["k", "pk"]
+    for r in printed:
+        assert r["case"] == "delta_m30" and r["variant"] == "piston1" and r["error"] is None
+        assert r["flutter_speed_ft_s"] == pytest.approx(r["flutter_speed"] / 0.3048, rel=1e-12)
+    assert main(["paper-tables", "--modes", "0"]) == 2
+    assert "--modes = 0" in capsys.readouterr().err
