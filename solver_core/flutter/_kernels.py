@@ -254,7 +254,10 @@ def flutter_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V0, omega0, 
         rhs[n:2 * n] = -r1.imag
         rhs[2 * n] = -r2.real
         rhs[2 * n + 1] = -r2.imag
-        d = np.linalg.solve(J, rhs)
+        if not _solve_small(J, rhs):
+            status = 1
+            break
+        d = rhs
         xi = xi + d[:n] + 1j * d[n:2 * n]
         V += d[2 * n]
         om += d[2 * n + 1]
