@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from solver_core.validation.paper_cases import PAPER_CASES, VARIANTS, CaseResult
+from solver_core.validation.paper_cases import PAPER_CASES, VARIANTS
+from solver_core.validation.paper_run import CaseResult
 
 __all__ = ["format_paper_table", "format_si_table", "thickness_effects"]
 

@@ -4,7 +4,8 @@
         [--solvers k pk] [--structure plate deck] [--modes 6] [--aero-mesh NC NS]
         [--struct-mesh NC NS] [--n-k 9] [--n-mach 3] [--json] [-o RESULTS.json]
 
-Cases, aerodynamic variants and the choice of grids: :mod:`solver_core.validation.paper_cases`;
+Cases, aerodynamic variants and grids: :mod:`solver_core.validation.paper_cases`; the run:
+:mod:`solver_core.validation.paper_run`;
 the printed table and the discussion of its gaps: docs/PAPER_TABLES.md. Progress goes to
 stderr; with ``--json`` stdout carries only the results (SI: m/s, Hz).
 """
