@@ -4,7 +4,7 @@
                                             [--no-matched-point] [--qos reliable|sensor_data]
 
 Starts the monitor as a separate process (loopback only, own ROS_DOMAIN_ID) on a 10-mode
-table (default: the bundled piston table of the HA145 aluminium wing), feeds it density,
+table (default: the bundled BEM table of the HA145 aluminium wing), feeds it density,
 altitude and Mach at ``--rate`` Hz for ``--duration`` s of a slow constant-altitude
 acceleration (each Mach value distinct, so every answer names its sample), and prints:
 
@@ -52,7 +52,7 @@ def _percentile(values, q):
 def _flight(n, rate):
     from solver_core.flutter import standard_atmosphere
 
-    altitude = 11000.0
+    altitude = 16000.0
     density = standard_atmosphere(altitude)[2]
     return [(1.5 + 0.3 * i / max(n - 1, 1), density, altitude) for i in range(n)]
 
@@ -82,7 +82,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--duration", type=float, default=60.0, help="s of feeding (default 60)")
     parser.add_argument("--rate", type=float, default=100.0, help="samples per s (default 100)")
-    parser.add_argument("--table", default=str(REPO / "test/data/tables/ha145_aluminium_piston.npz"))
+    parser.add_argument("--table", default=str(REPO / "test/data/tables/ha145_aluminium_bem.npz"))
     parser.add_argument("--no-matched-point", dest="matched_point", action="store_false")
     parser.add_argument("--qos", choices=("reliable", "sensor_data"), default="reliable")
     args = parser.parse_args(argv)

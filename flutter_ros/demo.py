@@ -1,13 +1,13 @@
 """``make demo``: the main job end to end on the bundled default wing and flight.
 
-1. Build, or reuse by content hash, the Q table of the 15° swept aluminium wing
-   (config/wings/ha145_aluminium.yaml; piston theory + thickness, 10 modes — the BEM
-   table replaces it once the BEM is the bundled default) in out/tables/.
+1. Reuse by content hash — the bundled test/data/tables/ha145_aluminium_bem.npz, or a
+   table built earlier in out/tables/ — or build the Q table of the 15° swept aluminium
+   wing (config/wings/ha145_aluminium.yaml; BEM + thickness, 10 modes, about 2 min).
 2. Start the monitor (config/monitor.yaml + config/flights/monitor_replay.yaml) as a
    separate process on loopback in its own ROS domain.
-3. Replay the bundled flight test/data/flights/accel_10km through it in lockstep.
+3. Replay the bundled flight test/data/flights/accel_12km through it in lockstep.
 4. Print the timeline (time, Mach, altitude, margin, flutter frequency, level) and write
-   out/demo/accel_10km_out (the output bag) and out/demo/accel_10km.png (margin and
+   out/demo/accel_12km_out (the output bag) and out/demo/accel_12km.png (margin and
    frequency over the flight).
 
     python -m flutter_ros.demo [--flight NAME] [--out DIR] [--rebuild]
@@ -30,7 +30,7 @@ def main(argv=None) -> int:
                                           REPLAY_PARAMS)
 
     parser = argparse.ArgumentParser(prog="python -m flutter_ros.demo", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--flight", default="accel_10km", choices=sorted(FLIGHTS))
+    parser.add_argument("--flight", default="accel_12km", choices=sorted(FLIGHTS))
     parser.add_argument("--out", default=str(PACKAGE_ROOT / "out"), help="output directory")
     parser.add_argument("--rebuild", action="store_true", help="rebuild the table even if it matches")
     args = parser.parse_args(argv)
@@ -55,9 +55,20 @@ def main(argv=None) -> int:
             print(f"  building: {done}/{total} (M = {mach:g}, k = {k:g}) {elapsed:.1f} s", flush=True)
 
     try:
-        table, table_path, reused = build_or_reuse(
-            request, out / "tables" / "ha145_aluminium_piston.npz", reuse=not args.rebuild,
-            progress=progress, log=lambda s: print(f"  {s}"))
+        table, table_path, reused = None, None, False
+        if not args.rebuild:
+            # the bundled table answers the same request: use it when it still does
+            from flutter_ros.make_flights import DEFAULT_TABLE
+            from flutter_ros.table_build import matches_request
+
+            table = matches_request(DEFAULT_TABLE, request)
+            table_path, reused = (DEFAULT_TABLE, True) if table is not None else (None, False)
+            if reused:
+                print(f"  reusing the bundled {DEFAULT_TABLE} (same wing hash and grid)")
+        if table is None:
+            table, table_path, reused = build_or_reuse(
+                request, out / "tables" / DEFAULT_TABLE.name, reuse=not args.rebuild,
+                progress=progress, log=lambda s: print(f"  {s}"))
     except FlutterCoreError as exc:
         print(f"demo: error: {exc}", file=sys.stderr)
         return 2

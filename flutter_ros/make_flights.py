@@ -31,7 +31,7 @@ __all__ = ["FLIGHTS", "Flight", "DEFAULT_TABLE", "DEFAULT_TABLE_REQUEST", "FLIGH
 DATA = PACKAGE_ROOT / "test" / "data"
 FLIGHT_DIR = DATA / "flights"
 GOLDEN_DIR = DATA / "golden"
-DEFAULT_TABLE = DATA / "tables" / "ha145_aluminium_piston.npz"
+DEFAULT_TABLE = DATA / "tables" / "ha145_aluminium_bem.npz"
 REPLAY_PARAMS = [PACKAGE_ROOT / "config" / "monitor.yaml",
                  PACKAGE_ROOT / "config" / "flights" / "monitor_replay.yaml"]
 RATE_HZ = 10
@@ -47,7 +47,7 @@ def _default_request():
         # k down to 0.002 puts flutter near 700 m/s inside the table (k = b ω / V,
         # b = 26 mm); up to 1.5 keeps all ten modes' roots inside it at 300 m/s and up
         ks=[0.0, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5],
-        method="piston", thickness=True, n_modes=10)
+        method="bem", thickness=True, n_modes=10)
 
 
 DEFAULT_TABLE_REQUEST = _default_request
@@ -68,17 +68,17 @@ class Flight:
 
 
 FLIGHTS = {f.name: f for f in (
-    Flight("accel_10km", "supersonic acceleration at 10 km, Mach 1.3 -> 2.6 in 26 s; "
+    Flight("accel_12km", "supersonic acceleration at 12.4 km, Mach 1.6 -> 2.98 in 27.6 s; "
            "crosses the 15 % warning line and then the flutter boundary",
-           26.0, lambda t: 1.3 + 0.05 * t, lambda t: np.full_like(t, 10000.0)),
-    Flight("climb", "climb 8 km -> 16 km while accelerating Mach 1.25 -> 2.9 in 30 s",
-           30.0, lambda t: 1.25 + 0.055 * t, lambda t: 8000.0 + 266.6666666666667 * t),
-    Flight("leave_table", "at 14 km, Mach 2.6 -> 3.3 -> 2.6 in 20 s: leaves the table "
+           27.6, lambda t: 1.6 + 0.05 * t, lambda t: np.full_like(t, 12400.0)),
+    Flight("climb", "climb 12 km -> 18 km while accelerating Mach 1.25 -> 2.9 in 30 s",
+           30.0, lambda t: 1.25 + 0.055 * t, lambda t: 12000.0 + 200.0 * t),
+    Flight("leave_table", "at 16 km, Mach 2.6 -> 3.3 -> 2.6 in 20 s: leaves the table "
            "(Mach 1.2-3.0) and comes back", 20.0,
-           lambda t: 3.3 - 0.07 * np.abs(t - 10.0), lambda t: np.full_like(t, 14000.0)),
-    Flight("density_dropout", "steady Mach 1.6 at 11 km for 12 s; the density sensor is "
+           lambda t: 3.3 - 0.07 * np.abs(t - 10.0), lambda t: np.full_like(t, 16000.0)),
+    Flight("density_dropout", "steady Mach 1.8 at 16 km for 12 s; the density sensor is "
            "silent from 4 s to 7 s", 12.0,
-           lambda t: np.full_like(t, 1.6), lambda t: np.full_like(t, 11000.0),
+           lambda t: np.full_like(t, 1.8), lambda t: np.full_like(t, 16000.0),
            density_gap=(4.0, 7.0), storage="sqlite3"),
 )}
 

@@ -37,7 +37,7 @@ PARAMETERS = [
                      0.7, 1.0, 1.5],
               "reduced frequencies k = omega b_ref / V of the table", unit="1", low=0.0,
               high=10.0, read_only=True),
-    ParamSpec("method", "piston", "aerodynamic method", choices=("bem", "piston"), read_only=True),
+    ParamSpec("method", "bem", "aerodynamic method", choices=("bem", "piston"), read_only=True),
     ParamSpec("thickness", True, "thickness correction on", read_only=True),
     ParamSpec("n_modes", 10, "number of structural modes", unit="modes", low=1, high=60,
               read_only=True),

@@ -16,7 +16,7 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-__all__ = ["TableRequest", "build_or_reuse", "announcement"]
+__all__ = ["TableRequest", "build_or_reuse", "matches_request", "announcement"]
 
 
 @dataclass(frozen=True)
@@ -26,7 +26,7 @@ class TableRequest:
     wing: str
     machs: Sequence[float]
     ks: Sequence[float]
-    method: str = "piston"
+    method: str = "bem"
     thickness: bool = True
     n_modes: int = 10
     aero_mesh: Optional[tuple[int, int]] = None
@@ -52,6 +52,19 @@ def _matches(table, request: TableRequest, wing_hash: str) -> Optional[str]:
     if request.aero_mesh is not None and (mesh.get("n_chord"), mesh.get("n_span")) != tuple(request.aero_mesh):
         return f"aero mesh {mesh} != {request.aero_mesh}"
     return None
+
+
+def matches_request(path: str | os.PathLike, request: TableRequest):
+    """The table at ``path`` if it loads, validates and answers ``request``; else None."""
+    from solver_core.errors import FlutterCoreError
+    from solver_core.tables import load_table
+    from solver_core.wing import load_wing
+
+    try:
+        table = load_table(path)
+        return table if _matches(table, request, load_wing(request.wing).content_hash) is None else None
+    except (FlutterCoreError, OSError):
+        return None
 
 
 def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: bool = True,

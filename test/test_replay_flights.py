@@ -32,8 +32,9 @@ def _compile_kernels_in_process():
     from solver_core.flutter import standard_atmosphere
 
     solver = TableSolver(DEFAULT_TABLE, structural_damping=0.03, speed_range=(100.0, 2000.0))
+    solver.warm_up()
     core = MonitorCore(solver, MonitorSettings(), standard_atmosphere)
-    for i, step in enumerate(air_data_steps(read_bag(FLIGHT_DIR / "accel_10km"), INPUT_TOPICS)):
+    for i, step in enumerate(air_data_steps(read_bag(FLIGHT_DIR / "accel_12km"), INPUT_TOPICS)):
         for name in ("density", "altitude", "mach"):
             core.on_input(name, step.values[name], 0.1 * i)
 
@@ -71,7 +72,7 @@ def test_flight_matches_golden(replayed, name):
 def test_check_command_prints_every_difference_and_fails(replayed):
     # a different flight as "golden": the command must list differences and exit 1
     run = subprocess.run([sys.executable, "-m", "flutter_ros.replay", "--check",
-                          str(replayed["climb"]), str(GOLDEN_DIR / "accel_10km")],
+                          str(replayed["climb"]), str(GOLDEN_DIR / "accel_12km")],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 1
     lines = run.stdout.strip().splitlines()
@@ -111,7 +112,7 @@ def _margin_reference(mach, density, altitude):
     return result["flutter_speed"] / speed - 1.0, result
 
 
-@pytest.mark.parametrize("name,index", [("accel_10km", 10), ("accel_10km", 150),
+@pytest.mark.parametrize("name,index", [("accel_12km", 10), ("accel_12km", 150),
                                         ("climb", 200), ("leave_table", 40)])
 def test_replayed_margin_equals_full_flutter_search(replayed, name, index):
     row = read_timeline(replayed[name])[index]
@@ -123,14 +124,14 @@ def test_replayed_margin_equals_full_flutter_search(replayed, name, index):
 
 
 def test_acceleration_goes_ok_warn_error_at_the_threshold_crossings(replayed):
-    rows = read_timeline(replayed["accel_10km"])
+    rows = read_timeline(replayed["accel_12km"])
     levels = [r.level for r in rows]
     changes = [lv for k, lv in enumerate(levels) if k == 0 or levels[k - 1] != lv]
     assert changes == ["OK", "WARN", "ERROR"]
-    for r in rows:      # each level where its margin puts it
-        m = r.get("margin")
-        assert (r.level == "ERROR") == (m <= 0.0)
-        assert (r.level == "WARN") == (0.0 < m < 0.15)
+    for r in rows:      # each level where its margin and damping put it
+        m, g = r.get("margin"), r.get("lowest_damping")
+        assert (r.level == "ERROR") == (m <= 0.0 or g < 0.0)
+        assert (r.level == "WARN") == (not r.level == "ERROR" and (m < 0.15 or g < 0.03))
 
 
 def test_leaving_the_table_gives_error_and_no_margin(replayed):

@@ -35,17 +35,17 @@ def test_bad_parameter_value_is_refused_at_start(ros_node_factory, ros_domain):
 def test_live_sensor_qos_answers_and_a_params_file_changes_the_level(ros_node_factory, rclpy_node,
                                                                      tmp_path):
     """Default config (sensor-data QoS, best-effort publisher) on the bundled table: OK at
-    Mach 1.3, 10 km (margin about 0.43); the same sample under a params file that raises
-    warn_margin to 0.6 is WARN."""
+    Mach 1.8, 16 km (margin about 0.54); the same sample under a params file that raises
+    warn_margin to 0.7 is WARN."""
     from conftest import Probe
     from flutter_ros.make_flights import DEFAULT_TABLE
     from flutter_ros.processes import PACKAGE_ROOT, stop_node
     from solver_core.flutter import standard_atmosphere
 
-    density = standard_atmosphere(10000.0)[2]
+    density = standard_atmosphere(16000.0)[2]
     probe = Probe(rclpy_node, reliable=False)
     strict = tmp_path / "strict.yaml"
-    strict.write_text("/**/monitor:\n  ros__parameters:\n    warn_margin: 0.6\n")
+    strict.write_text("/**/monitor:\n  ros__parameters:\n    warn_margin: 0.7\n")
     levels = []
     for files in ([PACKAGE_ROOT / "config/monitor.yaml"],
                   [PACKAGE_ROOT / "config/monitor.yaml", strict]):
@@ -57,12 +57,12 @@ def test_live_sensor_qos_answers_and_a_params_file_changes_the_level(ros_node_fa
         answered = lambda: len(probe.statuses()) > before  # noqa: E731
         deadline = time.monotonic() + 300.0     # a cold numba cache compiles first
         while time.monotonic() < deadline:
-            probe.send(1.3, density, 10000.0)
+            probe.send(1.8, density, 16000.0)
             if probe.wait_until(answered, 0.5):
                 break
         assert answered(), ros_node_factory.logs()
         level, values, message = probe.statuses()[-1]
-        assert 0.3 < values["margin"] < 0.6, message
+        assert 0.3 < values["margin"] < 0.7, message
         levels.append(level)
         stop_node(proc)
         probe.spin(1.0)

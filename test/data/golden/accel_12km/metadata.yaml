@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 26000000000
+    nanoseconds: 27600000000
   files:
   - duration:
-      nanoseconds: 26000000000
-    message_count: 2088
-    path: accel_10km.mcap
+      nanoseconds: 27600000000
+    message_count: 2216
+    path: accel_12km.mcap
     starting_time:
       nanoseconds_since_epoch: 1000000000
-  message_count: 2088
+  message_count: 2216
   relative_file_paths:
-  - accel_10km.mcap
+  - accel_12km.mcap
   ros_distro: rosbags
   starting_time:
     nanoseconds_since_epoch: 1000000000
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 261
+  - message_count: 277
     topic_metadata:
       name: /air_data/density
       offered_qos_profiles: []
@@ -27,7 +27,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/Float64
       type_description_hash: 
         RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 261
+  - message_count: 277
     topic_metadata:
       name: /air_data/altitude
       offered_qos_profiles: []
@@ -35,7 +35,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/Float64
       type_description_hash: 
         RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 261
+  - message_count: 277
     topic_metadata:
       name: /air_data/mach
       offered_qos_profiles: []
@@ -43,7 +43,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/Float64
       type_description_hash: 
         RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 261
+  - message_count: 277
     topic_metadata:
       name: /flutter/margin
       offered_qos_profiles: []
@@ -51,7 +51,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/Float64
       type_description_hash: 
         RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 261
+  - message_count: 277
     topic_metadata:
       name: /flutter/speed
       offered_qos_profiles: []
@@ -59,7 +59,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/Float64
       type_description_hash: 
         RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 261
+  - message_count: 277
     topic_metadata:
       name: /flutter/frequency
       offered_qos_profiles: []
@@ -67,7 +67,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/Float64
       type_description_hash: 
         RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 261
+  - message_count: 277
     topic_metadata:
       name: /diagnostics
       offered_qos_profiles: []
@@ -75,7 +75,7 @@ rosbag2_bagfile_information:
       type: diagnostic_msgs/msg/DiagnosticArray
       type_description_hash: 
         RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-  - message_count: 261
+  - message_count: 277
     topic_metadata:
       name: /clock
       offered_qos_profiles: []
