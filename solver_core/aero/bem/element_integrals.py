@@ -261,7 +261,11 @@ def integrate_element(coeffs, apex, integrand, order=DEFAULT_ORDER, regions=()):
                     if ins != a_inside:
                         return False
                 return True
-        t, W1, W3 = line_rule(A, B, C, P[0], D[0], n_in, extra_cuts=cuts, keep=keep)
+        Qc = None
+        if A != 0.0:
+            Rc = P - D * (B / A)
+            Qc = _sdot(Rc, Rc)
+        t, W1, W3 = line_rule(A, B, C, P[0], D[0], n_in, extra_cuts=cuts, keep=keep, Qc=Qc)
         if t.size == 0:
             continue
         R = P[None, :] + t[:, None] * D[None, :]

@@ -124,26 +124,41 @@ def _substituted_piece(A, B, r, a, b, from_below, n, roots=()):
     return t_all, W1_all, W3_all
 
 
-def _plain_piece(A, B, C, a, b, n):
+def _plain_piece(Qf, a, b, n):
     x, w = gauss_legendre(n)
     t = a + (b - a) * x
     om = (b - a) * w
-    Q = (A * t + 2.0 * B) * t + C
+    Q = Qf(t)
     Q = np.maximum(Q, 1e-300)
     return t, om / np.sqrt(Q), om / (Q * np.sqrt(Q))
 
 
-def line_rule(A, B, C, rx0, rx1, n, lo=-1.0, hi=1.0, extra_cuts=(), keep=None):
+def line_rule(A, B, C, rx0, rx1, n, lo=-1.0, hi=1.0, extra_cuts=(), keep=None, Qc=None):
     """Rule for the part of the line t ∈ [lo, hi] inside the Mach fore-cone.
 
     ``Q(t) = A t² + 2B t + C`` is R'² along the line and ``R_X(t) = rx0 + rx1 t`` the
     streamwise offset X − X* (the fore-cone is Q > 0 and R_X < 0). ``n`` Gauss points per
     piece. ``extra_cuts`` and ``keep(t) -> bool`` restrict the line further to a
     sub-region whose boundary is regular for the integrand (used by the error study).
+    ``Qc`` = Q(t_c) at the parabola's vertex t_c = −B/A, computed by the caller from the
+    point itself: near the cone apex the coefficient form loses the small roots' accuracy
+    (C − B²/A cancels), the vertex form Q = A (t − t_c)² + Qc does not.
     Returns (t, W1, W3) as described in the module docstring; empty arrays when the
     line misses the cone.
     """
-    roots = quadratic_roots(A, B, C)
+    if Qc is not None and A != 0.0:
+        tc = -B / A
+        B = -A * tc
+        h2 = -Qc / A
+        roots = [] if h2 < 0.0 else sorted([tc - np.sqrt(h2), tc + np.sqrt(h2)])
+
+        def Qf(t):
+            return A * (t - tc) ** 2 + Qc
+    else:
+        roots = quadratic_roots(A, B, C)
+
+        def Qf(t):
+            return (A * t + 2.0 * B) * t + C
     cuts = sorted([lo] + [r for r in roots if lo < r < hi]
                   + [c for c in extra_cuts if lo < c < hi] + [hi])
     ts, w1s, w3s = [], [], []
@@ -151,7 +166,7 @@ def line_rule(A, B, C, rx0, rx1, n, lo=-1.0, hi=1.0, extra_cuts=(), keep=None):
         if b <= a:
             continue
         m = 0.5 * (a + b)
-        if not ((A * m + 2.0 * B) * m + C > 0.0 and rx0 + rx1 * m < 0.0):
+        if not (Qf(m) > 0.0 and rx0 + rx1 * m < 0.0):
             continue
         if keep is not None and not keep(m):
             continue
@@ -168,7 +183,7 @@ def line_rule(A, B, C, rx0, rx1, n, lo=-1.0, hi=1.0, extra_cuts=(), keep=None):
         elif r_hi is not None:
             pieces = [_substituted_piece(A, B, r_hi, a, b, False, n, roots)]
         else:
-            pieces = [_plain_piece(A, B, C, a, b, n)]
+            pieces = [_plain_piece(Qf, a, b, n)]
         for t, W1, W3 in pieces:
             ts.append(t)
             w1s.append(W1)
