@@ -120,6 +120,9 @@ class QTableInterpolator:
                                    for j in range(real.shape[0])])
         self.coef_imag_over_k = np.stack([_spline_coefficients(k, imag_over_k[j], k_interpolation)
                                           for j in range(real.shape[0])])
+        # (n_m, everything else) views: a Mach slice is one vector-matrix product
+        self._flat_real = self.coef_real.reshape(self.mach_grid.size, -1)
+        self._flat_imag = self.coef_imag_over_k.reshape(self.mach_grid.size, -1)
         if self.mach_grid.size >= 2:
             self._mach_coef = _spline_coefficients(self.mach_grid, np.eye(self.mach_grid.size))
         self.modal_mass = np.asarray(table.modal_mass)
@@ -160,9 +163,9 @@ class QTableInterpolator:
     def slice(self, mach: float) -> MachSlice:
         """The k-splines at one Mach number (weights applied, 1/β(M) folded in)."""
         w = self.mach_weights(mach) / float(self._scale(mach))
+        shape = self.coef_real.shape[1:]
         return MachSlice(float(mach), self.k_grid,
-                         np.tensordot(w, self.coef_real, axes=1),
-                         np.tensordot(w, self.coef_imag_over_k, axes=1))
+                         (w @ self._flat_real).reshape(shape), (w @ self._flat_imag).reshape(shape))
 
     def Q(self, mach: float, k: float) -> np.ndarray:
         """Q(M, k) (n, n) complex, m² per unit coordinate; OutOfTableError outside the table."""
