@@ -1,0 +1,323 @@
+"""Reliability (issue 6): property-based fuzzing of the monitor's sample-handling path.
+
+:class:`flutter_ros.monitor_core.MonitorCore` is fed random streams of air-data values —
+NaN, ±inf, ±0, negative, huge (1e308), denormal (5e-324), values just outside the table's
+Mach range and the atmosphere's altitude range, subsonic Mach — with random, backwards
+(out-of-order) and repeated receipt times, duplicated messages, a topic that never
+arrives, and watchdog ticks in between. Invariants checked on every answer:
+
+- no exception escapes ``on_input`` or ``watchdog``;
+- every answer has a level OK/WARN/ERROR/STALE and a non-empty message;
+- an invalid sample (non-finite or non-positive Mach or density, non-finite altitude,
+  Mach <= 1, Mach outside the table, altitude outside the atmosphere) is ERROR, carries
+  no margin and no flutter speed, and the message names the offending input;
+- a STALE answer carries no margin and names the stale input;
+- a margin that is produced equals the closed-form one below.
+
+The solver is closed-form, written here, so the reference values come from outside the
+monitor: a two-degree-of-freedom typical section under first-order piston theory whose
+aerodynamic stiffness is Q = 4 q c / M (q = ½ρV², c chord, unit span). Coalescence flutter
+occurs at a fixed value Q_f of that stiffness (a property of the structure alone), so
+
+    V_f(M, ρ) = sqrt(Q_f · M / (2 c ρ)),
+
+and at constant altitude (ρ, a fixed) the matched point V_f(M*) = M*·a gives
+M* = Q_f / (2 c ρ a²). The modal damping is a made-up but closed-form vector
+g = (0.08, 0.1·(1 − V/V_f)) so the WARN/ERROR damping branches are reachable too.
+The speed of sound comes from the product's standard atmosphere (valid −610..86 000 m).
+
+A last test runs a few of the same invalid samples through the real
+:class:`flutter_ros.table_solver.TableSolver` on the bundled HA145 table.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from flutter_ros.monitor_core import (ERROR, INPUTS, LEVEL_NAMES, OK, STALE, WARN,
+                                      MonitorCore, MonitorSettings)
+from solver_core.flutter import standard_atmosphere
+from solver_core.flutter.atmosphere import ALTITUDE_RANGE
+
+TABLE = Path(__file__).parent / "data" / "tables" / "ha145_aluminium_bem.npz"
+MACH_RANGE = (1.2, 3.0)
+SPEED_TOP = 5000.0          # m/s: top of the "searched" range of the closed-form solver
+Q_FLUTTER = 2.0e5           # N/m: coalescence value of the aerodynamic stiffness
+CHORD = 0.5                 # m
+FLUTTER_HZ = 24.0
+
+#: inputs tried, by test (reported in docs/RELIABILITY.md; printed by the last test)
+TRIED = {"values": 0, "streams": 0, "answers": 0, "invalid_answers": 0, "margins": 0}
+
+
+@dataclass
+class Result:
+    flutter_speed: float | None
+    flutter_frequency: float
+    critical_mode: int
+    reduced_frequency: float
+    divergence_speed: float | None
+    converged: bool
+    message: str
+    speed_range: tuple
+
+
+def closed_form_flutter_speed(mach, density):
+    """V_f = sqrt(Q_f M / (2 c ρ)), m/s (module docstring)."""
+    return math.sqrt(Q_FLUTTER * mach / (2.0 * CHORD * density))
+
+
+class PistonSection:
+    """Closed-form solver (module docstring) with the FlutterSolver methods."""
+
+    mach_range = MACH_RANGE
+    identity = {"table_path": "closed-form", "flutter_method": "piston-section"}
+
+    def flutter(self, mach, density, previous=None):
+        vf = closed_form_flutter_speed(mach, density)
+        found = vf <= SPEED_TOP
+        k = 2 * math.pi * FLUTTER_HZ * 0.5 * CHORD / vf
+        return Result(vf if found else None, FLUTTER_HZ, 1, k, None, True,
+                      "closed form", (1.0, SPEED_TOP))
+
+    def modal_damping(self, mach, density, speed):
+        vf = closed_form_flutter_speed(mach, density)
+        return np.array([0.08, 0.1 * (1.0 - speed / vf)])
+
+
+def invalid_reason(inputs):
+    """Which input makes a complete sample invalid (None if it is valid) — written from
+    the monitor's documented contract (docs/ROS.md), not from its code."""
+    mach, density, altitude = (inputs[n][0] for n in INPUTS)
+    if not math.isfinite(mach) or mach <= 0:
+        return "mach"
+    if not math.isfinite(density) or density <= 0:
+        return "density"
+    if not math.isfinite(altitude):
+        return "altitude"
+    if mach <= 1.0:
+        return "subsonic"
+    if not MACH_RANGE[0] <= mach <= MACH_RANGE[1]:
+        return "mach"
+    if not ALTITUDE_RANGE[0] <= altitude <= ALTITUDE_RANGE[1]:
+        return "altitude"
+    return None
+
+
+def check_answer(answer, core_settings):
+    """The invariants of the module docstring on one answer."""
+    TRIED["answers"] += 1
+    assert answer.level in LEVEL_NAMES
+    assert isinstance(answer.message, str) and answer.message
+    if answer.level == STALE:
+        assert "margin" not in answer.values and "flutter_speed" not in answer.values
+        assert "stale input" in answer.message
+        return
+    assert set(answer.inputs) == set(INPUTS), answer
+    why = invalid_reason(answer.inputs)
+    if why is not None:
+        TRIED["invalid_answers"] += 1
+        assert answer.level == ERROR, answer
+        assert "margin" not in answer.values and "flutter_speed" not in answer.values, answer
+        assert why in answer.message, (why, answer.message)
+        return
+    mach, density, altitude = (answer.inputs[n][0] for n in INPUTS)
+    a = standard_atmosphere(altitude)[3]
+    vf = closed_form_flutter_speed(mach, density)
+    margin = answer.values["margin"]
+    TRIED["margins"] += 1
+    assert math.isfinite(margin)
+    if vf <= SPEED_TOP:
+        assert margin == pytest.approx(vf / (mach * a) - 1.0, rel=1e-12, abs=1e-12)
+        assert answer.values["margin_is_lower_bound"] is False
+    else:
+        assert margin == pytest.approx(SPEED_TOP / (mach * a) - 1.0, rel=1e-12)
+        assert answer.values["margin_is_lower_bound"] is True
+    if margin <= 0 or answer.values["lowest_damping"] < 0:
+        assert answer.level == ERROR
+    elif margin < core_settings.warn_margin or answer.values["lowest_damping"] < core_settings.min_damping:
+        assert answer.level == WARN
+    else:
+        assert answer.level == OK
+    matched = Q_FLUTTER / (2.0 * CHORD * density * a * a)
+    if core_settings.matched_point and MACH_RANGE[0] + 1e-3 < matched < MACH_RANGE[1] - 1e-3 \
+            and closed_form_flutter_speed(MACH_RANGE[1], density) <= SPEED_TOP:
+        assert answer.values["matched_mach"] == pytest.approx(matched, abs=1e-4)
+
+
+SPECIAL = [math.nan, math.inf, -math.inf, 0.0, -0.0, 5e-324, 2.2250738585072014e-308,
+           1e308, -1e308, -1.0, 1.0, 0.999999, 1.0000001]
+MACH_EDGES = [1.2, 3.0, 1.19999999, 3.00000001, 0.8, 1.5, 2.2]
+ALT_EDGES = [ALTITUDE_RANGE[0], ALTITUDE_RANGE[1], ALTITUDE_RANGE[0] - 1e-6,
+             ALTITUDE_RANGE[1] + 1e-6, 0.0, 11000.0, 20000.0]
+
+values = {
+    "mach": st.one_of(st.sampled_from(SPECIAL + MACH_EDGES), st.floats(0.5, 3.5),
+                      st.floats(allow_nan=True, allow_infinity=True)),
+    "density": st.one_of(st.sampled_from(SPECIAL), st.floats(1e-3, 2.0),
+                         st.floats(allow_nan=True, allow_infinity=True)),
+    "altitude": st.one_of(st.sampled_from(SPECIAL + ALT_EDGES), st.floats(-1000.0, 90000.0),
+                          st.floats(allow_nan=True, allow_infinity=True)),
+}
+steps = st.one_of(st.sampled_from([0.0, 0.001, 0.01, 0.1, 0.3, 0.6, 2.0, -0.05, -1.0]),
+                  st.floats(0.0, 1.0))
+
+
+@st.composite
+def event(draw):
+    kind = draw(st.sampled_from(INPUTS + ("duplicate", "watchdog")))
+    if kind in INPUTS:
+        return kind, draw(values[kind]), draw(steps)
+    return kind, None, draw(steps)
+
+
+FUZZ = settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@FUZZ
+@given(stream=st.lists(event(), min_size=1, max_size=40),
+       timeout=st.sampled_from([0.05, 0.5, 3.0]), matched=st.booleans())
+def test_random_streams_never_raise_and_never_give_a_margin_for_an_invalid_sample(
+        stream, timeout, matched):
+    core_settings = MonitorSettings(stale_timeout=timeout, matched_point=matched)
+    core = MonitorCore(PistonSection(), core_settings, standard_atmosphere, start_time=0.0)
+    TRIED["streams"] += 1
+    time, last = 0.0, None
+    for kind, value, dt in stream:
+        time += dt
+        if kind == "watchdog":
+            answer = core.watchdog(time)
+        elif kind == "duplicate":
+            if last is None:
+                continue
+            TRIED["values"] += 1
+            answer = core.on_input(*last)           # same value, same receipt time
+        else:
+            TRIED["values"] += 1
+            last = (kind, value, time)
+            answer = core.on_input(kind, value, time)
+        if answer is not None:
+            check_answer(answer, core_settings)
+
+
+@FUZZ
+@given(good=st.lists(st.tuples(st.floats(1.25, 2.9), st.floats(0.05, 1.2),
+                               st.floats(0.0, 20000.0)), min_size=1, max_size=10),
+       missing=st.sampled_from(INPUTS[1:]))
+def test_one_topic_missing_gives_stale_naming_it_and_no_margin(good, missing):
+    core_settings = MonitorSettings(stale_timeout=0.5)
+    core = MonitorCore(PistonSection(), core_settings, standard_atmosphere, start_time=0.0)
+    TRIED["streams"] += 1
+    stale_seen = False
+    for i, sample in enumerate(good):
+        time = 0.3 * (i + 1)
+        for name, value in zip(INPUTS[::-1], sample[::-1]):   # altitude, density, mach last
+            if name == missing:
+                continue
+            TRIED["values"] += 1
+            answer = core.on_input(name, value, time)
+            if answer is not None:
+                check_answer(answer, core_settings)
+                assert answer.level == STALE
+                assert f"{missing} never received" in answer.message
+                stale_seen = True
+    watch = core.watchdog(0.3 * len(good) + 1.0)
+    assert watch is None or watch.level == STALE
+    if 0.3 * len(good) > 0.5:
+        assert stale_seen
+
+
+@FUZZ
+@given(sample=st.tuples(st.floats(1.25, 2.9), st.floats(0.05, 1.2), st.floats(0.0, 20000.0)),
+       copies=st.integers(2, 5))
+def test_duplicated_sample_is_answered_once_then_not_reused(sample, copies):
+    """The same Mach message delivered several times: the first closes the sample, the
+    repeats find no fresh density/altitude and are not judged (docs/ROS.md pairing)."""
+    core = MonitorCore(PistonSection(), MonitorSettings(), standard_atmosphere, start_time=0.0)
+    TRIED["streams"] += 1
+    mach, density, altitude = sample
+    core.on_input("density", density, 0.1)
+    core.on_input("altitude", altitude, 0.1)
+    answers = [core.on_input("mach", mach, 0.1) for _ in range(copies)]
+    TRIED["values"] += 2 + copies
+    assert answers[0] is not None and "margin" in answers[0].values
+    check_answer(answers[0], core.settings)
+    assert all(a is None for a in answers[1:])
+
+
+@pytest.fixture(scope="module")
+def table_solver():
+    from flutter_ros.table_solver import TableSolver
+
+    return TableSolver(TABLE)
+
+
+@pytest.mark.parametrize("mach, density, altitude, named", [
+    (math.nan, 0.4, 5000.0, "mach"), (math.inf, 0.4, 5000.0, "mach"),
+    (-1.5, 0.4, 5000.0, "mach"), (0.0, 0.4, 5000.0, "mach"),
+    (1.5, math.nan, 5000.0, "density"), (1.5, -math.inf, 5000.0, "density"),
+    (1.5, 0.0, 5000.0, "density"), (1.5, -0.4, 5000.0, "density"),
+    (1.5, 0.4, math.nan, "altitude"), (1.5, 0.4, 1e308, "altitude"),
+    (0.95, 0.4, 5000.0, "subsonic"), (1.0, 0.4, 5000.0, "subsonic"),
+    (1.1999999, 0.4, 5000.0, "outside the table"), (3.0000001, 0.4, 5000.0, "outside the table"),
+])
+def test_invalid_samples_through_the_real_table_solver(table_solver, mach, density, altitude, named):
+    core = MonitorCore(table_solver, MonitorSettings(), standard_atmosphere, start_time=0.0)
+    core.on_input("density", density, 0.0)
+    core.on_input("altitude", altitude, 0.0)
+    answer = core.on_input("mach", mach, 0.01)
+    TRIED["values"] += 3
+    assert answer.level == ERROR
+    assert "margin" not in answer.values and "flutter_speed" not in answer.values
+    assert named in answer.message
+
+
+@pytest.mark.xfail(strict=True, reason="an ERROR answer whose modal damping failed still "
+                   "carries the margin, which monitor_node publishes on /flutter/margin "
+                   "(density 1e300 kg/m^3 gives a 'no flutter' lower-bound margin 0.599)")
+def test_implausible_density_gives_no_margin_through_the_real_table_solver(table_solver):
+    """ρ = 1e300 kg/m³ passes the monitor's physical check (finite, > 0); the p-k search
+    then evaluates no root at any speed (every k leaves the table) yet reports "no flutter
+    in the speed range", and the modal damping is all NaN. The answer is ERROR, but its
+    values still hold margin = V_top/V − 1 as a lower bound, and the node publishes any
+    margin present in an answer. At such a density the true flutter speed is ~0 m/s."""
+    core = MonitorCore(table_solver, MonitorSettings(), standard_atmosphere, start_time=0.0)
+    core.on_input("density", 1e300, 0.0)
+    core.on_input("altitude", 5000.0, 0.0)
+    answer = core.on_input("mach", 1.5, 0.01)
+    assert answer.level == ERROR
+    assert "margin" not in answer.values
+
+
+@FUZZ
+@given(samples=st.lists(st.tuples(values["mach"], values["density"], values["altitude"],
+                                  steps), min_size=1, max_size=15),
+       order=st.permutations(INPUTS[1:]))
+def test_complete_samples_of_random_values(samples, order):
+    """Every sample complete (density and altitude, then Mach), values from the special
+    and random strategies, times possibly going backwards."""
+    core_settings = MonitorSettings(stale_timeout=0.5)
+    core = MonitorCore(PistonSection(), core_settings, standard_atmosphere, start_time=0.0)
+    TRIED["streams"] += 1
+    time = 0.0
+    for mach, density, altitude, dt in samples:
+        time += dt
+        given_values = {"mach": mach, "density": density, "altitude": altitude}
+        for name in (*order, "mach"):
+            TRIED["values"] += 1
+            answer = core.on_input(name, given_values[name], time)
+        assert answer is not None
+        check_answer(answer, core_settings)
+
+
+def test_zz_report_inputs_tried(capsys):
+    """Prints how many inputs the fuzz tests above tried (figures for docs/RELIABILITY.md)."""
+    with capsys.disabled():
+        print(f"\nreliability fuzz: {TRIED}")
+    if TRIED["streams"]:
+        assert TRIED["values"] > TRIED["streams"]
