@@ -139,15 +139,39 @@ def test_compiled_assembly_matches_the_plain_loop():
     surface = build_closed_surface(wing)
     S = 0.4j
     fast = influence.assemble(surface, 1.6, S)
-    old = dict(influence.RULES)
+    old = dict(influence.RULES), influence.FAR_RATIO
     try:
-        influence.RULES["far"] = influence.RULES["near"]   # same rule everywhere as the twin
+        # the twin uses the near rule everywhere: switch the mid and far tiers off
+        influence.RULES["mid"] = influence.RULES["near"]
+        influence.FAR_RATIO = 1e9
         fast_same = influence.assemble(surface, 1.6, S)
     finally:
-        influence.RULES.update(old)
+        influence.RULES.update(old[0])
+        influence.FAR_RATIO = old[1]
     slow = influence.assemble_reference(surface, 1.6, S)
     for a, b in zip(fast_same[:3], slow[:3]):
         assert np.abs(a - b).max() <= 1e-10 * np.abs(b).max()
-    # the low-order far rule changes nothing that matters
+    # the lower-order mid and far tiers (measured 6e-5 / 4e-4 of max |P2| / |B| on the
+    # ha145 wing against 24 × 24 rules; docs/DIRECT_BEM.md §8)
     for a, b in zip(fast[:3], slow[:3]):
-        assert np.abs(a - b).max() <= 1e-5 * np.abs(b).max()
+        assert np.abs(a - b).max() <= 1e-3 * np.abs(b).max()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_far_tensor_rule_matches_the_cone_aware_rule(seed):
+    """Element wholly inside the cone, > 4 sizes away: the plain 4 × 4 tensor rule of the
+    far tier against the cone-aware rule, 1e-4 of the integrals' size."""
+    from solver_core.aero.bem.direct.element import element_p1_p2_far
+    rng = np.random.default_rng(300 + seed)
+    C = random_element(rng)
+    H0, p, q = planar(C)
+    point = C.mean(axis=0) + np.array([rng.uniform(2.5, 4.0), rng.uniform(-0.3, 0.3),
+                                       rng.uniform(-0.3, 0.3)])
+    P1, P2 = mine(C, point, 0.7j)
+    F1 = np.zeros(4, complex)
+    F2 = np.zeros(4, complex)
+    g, w = gauss_legendre(4)
+    element_p1_p2_far(np.ascontiguousarray(C[:, :2]), H0, p, q, 1.0, 0, *point, 0.7j, 1.5, g, w,
+                      F1, F2)
+    assert np.abs(F1 - P1).max() <= 1e-4 * np.abs(P1).max()
+    assert np.abs(F2 - P2).max() <= 1e-4 * np.abs(P2).max()

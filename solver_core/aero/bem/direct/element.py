@@ -251,3 +251,50 @@ def element_p1_p2(xw, H0, p, q, sigma, fam, xs, ws, hs, S, M, gx_out, gw_out, gx
     n_x = -sigma * p / J
     for k in range(4):
         P2[k] = sigma * D0 * P2[k] - S * M * n_x * P1[k]
+
+
+@njit(cache=True)
+def element_p1_p2_far(xw, H0, p, q, sigma, fam, xs, ws, hs, S, M, gx, gw, P1, P2):
+    """P1, P2 of an element wholly inside the fore-cone and far from the point (no cone
+    cut, smooth integrand): tensor Gauss rule gx, gw in the element's (s, t) parameters.
+
+    Family 0: W = w1 + t (w2 − w1), X between the fore and aft edges at that W; family 1:
+    X = x1 + s (x2 − x1), W between the lower and upper edges at that X. The complete doublet
+    kernel f [K2 (N·R)/R'³ − S M N_X K1/R'] as in :func:`element_p1_p2`.
+    """
+    for k in range(4):
+        P1[k] = 0.0
+        P2[k] = 0.0
+    J = math.sqrt(1.0 + p * p + q * q)
+    D0 = H0 + p * xs + q * ws - hs
+    nr = sigma * D0 / J
+    n_x = -sigma * p / J
+    f = np.empty(4)
+    n = gx.shape[0]
+    for a in range(n):
+        u = 0.5 * (gx[a] + 1.0)
+        for b in range(n):
+            v = 0.5 * (gx[b] + 1.0)
+            wt = 0.25 * gw[a] * gw[b]
+            if fam == 0:
+                W = xw[0, 1] + v * (xw[3, 1] - xw[0, 1])
+                xf = xw[0, 0] + v * (xw[3, 0] - xw[0, 0])
+                xa = xw[1, 0] + v * (xw[2, 0] - xw[1, 0])
+                X = xf + u * (xa - xf)
+                jac = (xa - xf) * (xw[3, 1] - xw[0, 1])
+            else:
+                X = xw[0, 0] + u * (xw[1, 0] - xw[0, 0])
+                wl = xw[0, 1] + u * (xw[1, 1] - xw[0, 1])
+                wh = xw[3, 1] + u * (xw[2, 1] - xw[3, 1])
+                W = wl + v * (wh - wl)
+                jac = (xw[1, 0] - xw[0, 0]) * (wh - wl)
+            H = H0 + p * X + q * W
+            dx = X - xs
+            Q = dx * dx - (W - ws) ** 2 - (H - hs) ** 2
+            rp = math.sqrt(Q)
+            K1, K2 = _kernels(S, M, rp, dx)
+            _shape(fam, xw, X, W, f)
+            w_area = wt * abs(jac) * J
+            for k in range(4):
+                P1[k] += w_area * f[k] * K1 / rp
+                P2[k] += w_area * f[k] * (K2 * nr / (Q * rp) - S * M * n_x * K1 / rp)

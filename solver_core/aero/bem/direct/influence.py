@@ -27,24 +27,29 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from solver_core.aero.bem.direct.element import element_p1_p2, gauss_legendre
+from solver_core.aero.bem.direct.element import element_p1_p2, element_p1_p2_far, gauss_legendre
 
 __all__ = ["assemble", "assemble_reference", "RULES"]
 
-#: Gauss orders (outer θ, inner τ): near elements, far elements wholly inside the cone.
-RULES = {"near": (12, 12), "far": (4, 5)}
+#: Gauss orders (outer θ, inner τ) for near and mid-distance elements; for far elements
+#: wholly inside the cone a plain tensor rule (first entry) in the element parameters.
+RULES = {"near": (12, 12), "mid": (8, 8), "far": (4, 4)}
 #: Coefficient c of the first-order Green term c·S·M·N_X·G·Φ (docs/DIRECT_BEM.md: c = 2).
 GREEN_X = 2.0
 #: Weight of the implicit conormal term of the boundary condition (1 = included).
 CONORMAL = 0.0
 #: An element counts as far when its centroid is more than this many element sizes away.
 FAR_RATIO = 4.0
+#: A far element's corners must have R'² above this many element sizes² (clear of the cone).
+CONE_MARGIN = 4.0
+#: Elements closer than this many sizes use the near rule; between it and FAR_RATIO the mid.
+NEAR_RATIO = 1.5
 
 
 def _rules():
-    g = [gauss_legendre(n) for n in (*RULES["near"], *RULES["far"])]
+    g = [gauss_legendre(n) for n in (*RULES["near"], *RULES["far"], *RULES["mid"])]
     return tuple(np.ascontiguousarray(a) for pair in g for a in pair)
 
 
@@ -63,19 +68,19 @@ def _element_data(surface, beta):
     return fr, centroid, size, n_z, psi_thick, n_x
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _assemble_kernel(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigma, size, n_z,
-                     n_x, psi_thick, S, M, go, wo, gi, wi, go2, wo2, gi2, wi2, far_ratio, constant, conormal, green):
+                     n_x, psi_thick, S, M, go, wo, gi, wi, go2, wo2, gi2, wi2, go3, wo3, gi3, wi3,
+                     far_ratio, near_ratio, cone_margin, constant, conormal, green):
     n = X.shape[0]
     n_el = elements.shape[0]
     P2m = np.zeros((n, n), dtype=np.complex128)
     Bm = np.zeros((n, n_plan), dtype=np.complex128)
     rt = np.zeros(n, dtype=np.complex128)
     green_x = green * S * M
-    P1 = np.zeros(4, dtype=np.complex128)
-    P2 = np.zeros(4, dtype=np.complex128)
-    corner = np.empty(3)
-    for i in range(n):
+    for i in prange(n):
+        P1 = np.zeros(4, dtype=np.complex128)
+        P2 = np.zeros(4, dtype=np.complex128)
         for mirror in range(2):
             xs = X[i, 0]
             ys = X[i, 1] if mirror == 0 else -X[i, 1]
@@ -99,7 +104,7 @@ def _assemble_kernel(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigma,
                     rx = xw[e, k, 0] - xs
                     rw = xw[e, k, 1] - ws
                     rh = hk - hs
-                    if rx >= 0.0 or rx * rx - rw * rw - rh * rh <= 0.25 * size[e] * size[e]:
+                    if rx >= 0.0 or rx * rx - rw * rw - rh * rh <= cone_margin * size[e] * size[e]:
                         far = False
                 ch = plane[e, 0] + plane[e, 1] * cx + plane[e, 2] * cw
                 dist = math.sqrt((cx - xs) ** 2 + (cw - ws) ** 2 + (ch - hs) ** 2)
@@ -107,8 +112,11 @@ def _assemble_kernel(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigma,
                     far = False
                 S_el = 0j if constant else S
                 if far:
+                    element_p1_p2_far(xw[e], plane[e, 0], plane[e, 1], plane[e, 2], sigma[e],
+                                      fam[e], xs, ws, hs, S_el, M, go2, wo2, P1, P2)
+                elif dist >= near_ratio * size[e]:
                     element_p1_p2(xw[e], plane[e, 0], plane[e, 1], plane[e, 2], sigma[e], fam[e],
-                                  xs, ws, hs, S_el, M, go2, wo2, gi2, wi2, P1, P2)
+                                  xs, ws, hs, S_el, M, go3, wo3, gi3, wi3, P1, P2)
                 else:
                     element_p1_p2(xw[e], plane[e, 0], plane[e, 1], plane[e, 2], sigma[e], fam[e],
                                   xs, ws, hs, S_el, M, go, wo, gi, wi, P1, P2)
@@ -147,14 +155,15 @@ def assemble(surface, mach: float, S: complex, *, kernel: str = "exact", tip_off
     (eq. 12: the steady integrals times K1, K2 at the element centroid)."""
     beta = math.sqrt(mach * mach - 1.0)
     fr, centroid, size, n_z, psi_thick, n_x = _element_data(surface, beta)
-    go, wo, gi, wi, go2, wo2, gi2, wi2 = _rules()
+    go, wo, gi, wi, go2, wo2, gi2, wi2, go3, wo3, gi3, wi3 = _rules()
     pts, _ = surface.collocation(tip_offset)
     Xc = np.column_stack([pts[:, 0] / beta, pts[:, 1], pts[:, 2]])
     P2m, Bm, rt = _assemble_kernel(
         np.ascontiguousarray(Xc), surface.elements, surface.plan_node, surface.plan.n_nodes,
         fr["xw"], np.ascontiguousarray(fr["plane"]), fr["hax"], fr["fam"],
         np.ascontiguousarray(fr["sigma"]), size, n_z, n_x, psi_thick, complex(S), float(mach),
-        go, wo, gi, wi, go2, wo2, gi2, wi2, FAR_RATIO, kernel == "constant",
+        go, wo, gi, wi, go2, wo2, gi2, wi2, go3, wo3, gi3, wi3, FAR_RATIO, NEAR_RATIO, CONE_MARGIN,
+        kernel == "constant",
         CONORMAL * mach * mach / (beta * beta), GREEN_X)
     return P2m, Bm, rt, P2m.sum(axis=1).real
 

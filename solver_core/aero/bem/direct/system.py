@@ -7,8 +7,9 @@ eq. 9 holds for it only with that E (the "rigid-body" identity of potential BEM)
 node's fore-cone meets no surface at all (a supersonic leading edge), the sum is zero and E
 stays ½: the equation then gives Φ from its (empty) right-hand side, Φ = 0.
 
-Unknowns are sorted by X; the matrix is then block lower triangular (a point sees nothing
-downstream of its fore-cone; blocks group the nodes that share elements straddling their X),
+Unknowns are sorted by chordwise grid column (:func:`downstream_order`); the matrix is then
+block lower triangular (a point sees nothing downstream of its fore-cone; blocks group the
+nodes that share elements straddling them),
 and :class:`solver_core.aero.bem.solver.BlockTriangularOperator` factorises the diagonal
 blocks and solves by forward substitution: O(N²) plus Σ n_b³.
 """
@@ -20,7 +21,7 @@ import numpy as np
 
 from solver_core.aero.bem.solver import BlockTriangularOperator
 
-__all__ = ["free_term", "DirectSystem"]
+__all__ = ["free_term", "DirectSystem", "downstream_order"]
 
 #: Row sums below this fraction of 2π mean "nothing upstream": keep E = ½.
 EMPTY_CONE = 0.05
@@ -35,14 +36,32 @@ def free_term(surface, steady_rowsum: np.ndarray) -> np.ndarray:
     return four_pi_e
 
 
+def downstream_order(surface) -> np.ndarray:
+    """Node order for the block forward substitution: by planform grid column (chordwise
+    station along the swept chord lines), then surface, then span.
+
+    A node's fore-cone meets the elements on both sides of its column, so the nodes of one
+    column (both surfaces, the whole span) couple through the shape functions of the
+    elements that straddle it; ordering by x alone would chain these couplings along a
+    swept column into one block as large as the system. With Mach lines steeper than the
+    grid columns (β cot Λ > 1 for a column of sweep Λ), no node reaches a later column, and
+    the diagonal blocks are the columns: 2(n_span + 1) nodes each.
+    """
+    plan = surface.plan
+    col_of_plan = np.full(plan.n_nodes, np.iinfo(np.int64).max, np.int64)
+    rows, cols = plan.node_of.shape
+    for j in range(cols):
+        np.minimum.at(col_of_plan, plan.node_of[:, j], j)
+    col = col_of_plan[surface.plan_node]
+    return np.lexsort((surface.nodes[:, 1], surface.node_side, surface.nodes[:, 0], col))
+
+
 class DirectSystem:
     """Factorised A = diag(4πE) − P2 in downstream order; :meth:`solve` returns Φ (n, m)."""
 
     def __init__(self, surface, P2: np.ndarray, four_pi_e: np.ndarray | None = None) -> None:
-        X = surface.nodes[:, 0]
         _, weights = surface.collocation()
-        # ties in x: keep a fixed order (upper before lower, inboard first)
-        self.order = np.lexsort((surface.nodes[:, 1], surface.node_side, X))
+        self.order = downstream_order(surface)
         if four_pi_e is None:
             four_pi_e = np.full(surface.n_nodes, 2.0 * math.pi)
         A = four_pi_e[:, None] * weights - P2
