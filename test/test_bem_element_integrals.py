@@ -359,3 +359,14 @@ def test_bad_input_raises_clear_errors():
 def test_element_outside_the_cone_is_zero():
     res = element_influence(FLAT, np.array([-5.0, 0.0, 0.0]))
     assert res.inside == "outside" and not np.any(res.P1) and not np.any(res.P2)
+
+
+def test_edge_tangent_to_the_cone_returns_the_mean_of_both_sides():
+    # cone circle (centre (0.1, 0.2), radius 0.9 on the plane X = 2) touches the edge Y = 1
+    X = np.array([2.9, 0.1, 0.2])
+    at = element_influence(ERROR_STUDY, X).P2
+    up = element_influence(ERROR_STUDY, X + [1e-6, 0, 0]).P2
+    down = element_influence(ERROR_STUDY, X - [1e-6, 0, 0]).P2
+    jump = np.max(np.abs(up - down))
+    assert jump > 1.0                                  # P2 really jumps here
+    assert np.max(np.abs(at - 0.5 * (up + down))) < 1e-4 * jump

@@ -23,6 +23,15 @@ implicit, it vanishes only on panels with N_X = 0 (derivation in docs/BEM_DERIVA
 FP is the Hadamard finite part on the cone (= the derivative of the convergent source
 integral with respect to X*, see :mod:`.quadrature`).
 
+Degenerate positions: a corner on the cone is regular (P2 continuous, √-type). When the
+cone is tangent to an edge, P1 has a kink and P2 a jump as X* crosses that position; the
+value returned there is the mean of the two one-sided limits (evaluated at X* ± 1e-8 of
+the element size along X), the symmetric derivative of P1. The collocation point on the
+element (its own element, an edge, a corner) is integrated with geometric grading
+towards the apex line; off the surface but closer than ~1e-6 element sizes the doublet
+integral is not resolved (it changes by O(1) over that distance). A Mach-inclined element
+raises InputError.
+
 kernel="constant" is the paper's eq. 12: K1, K2 taken at the element centroid ξ = 0 and
 put in front of the steady integrals ∫f_k H/R' dΣ and FP∫f_k ∂/∂N'(H/R') dΣ (no phase
 term); kept for comparison with the default "exact" kernel.
@@ -316,6 +325,14 @@ def element_influence(corners, collocation, *, S=0j, mach=None, kernel="exact",
     M = float(mach) if mach is not None else 0.0
     coeffs = bilinear_coefficients(C)
     zero = np.zeros(4, dtype=complex)
+    if _edge_tangent(coeffs, Xs):
+        # P2 jumps when the cone touches an edge (P1 has a kink there): return the mean
+        # of the two one-sided limits, i.e. the symmetric derivative of P1 (module doc).
+        eps = 1e-8 * max(np.max(np.abs(C - coeffs[0])), 1e-300)
+        shift = np.array([eps, 0.0, 0.0])
+        a = element_influence(C, Xs + shift, S=S, mach=mach, kernel=kernel, order=order)
+        b = element_influence(C, Xs - shift, S=S, mach=mach, kernel=kernel, order=order)
+        return ElementInfluence(0.5 * (a.P1 + b.P1), 0.5 * (a.P2 + b.P2), "cut")
     if _classify(coeffs, Xs) == "outside":
         return ElementInfluence(zero, zero.copy(), "outside")
 
@@ -344,6 +361,25 @@ def element_influence(corners, collocation, *, S=0j, mach=None, kernel="exact",
         K1c, K2c = kernel_k1_k2(_sdot(coeffs[0] - Xs, coeffs[0] - Xs), coeffs[0][0] - Xs[0], S, M)
         P1, P2 = complex(K1c) * P1, complex(K2c) * P2
     return ElementInfluence(P1, P2, _inside_state(C, Xs))
+
+
+def _edge_tangent(coeffs, apex, tol=1e-12):
+    """True when the fore-cone touches one of the four straight edges inside its span."""
+    c0, c1, c2, c12 = coeffs
+    p0 = c0 - apex
+    edges = []
+    for sgn in (-1.0, 1.0):
+        edges.append((p0 + sgn * c1, c2 + sgn * c12))      # ξ1 = ±1, parameter ξ2
+        edges.append((p0 + sgn * c2, c1 + sgn * c12))      # ξ2 = ±1, parameter ξ1
+    for e0, e1 in edges:
+        A, B, Cq = _sdot(e1, e1), _sdot(e0, e1), _sdot(e0, e0)
+        if A >= 0.0:
+            continue  # timelike or null edge: crosses the cone, never touches it
+        if abs(B * B - A * Cq) <= tol * (B * B + abs(A * Cq)):
+            tm = -B / A
+            if -1.0 <= tm <= 1.0 and (e0 + e1 * tm)[0] < 0.0:
+                return True
+    return False
 
 
 def _inside_state(C, Xs):
