@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shared_data import HA145B_OP4, require
 
 from solver_core.cli import main
 from solver_core.flutter import find_flutter
@@ -87,11 +88,8 @@ def test_matched_json(table_path, capsys):
     assert out["flutter_speed"] == pytest.approx(out["mach"] * out["speed_of_sound"], rel=1e-9)
 
 
-OP4 = Path("/work/shared/benchmarks/ha145b_bah_wing/ha145b.op4")
-
-
-@pytest.mark.skipif(not OP4.is_file(), reason="HA145B benchmark file not present")
 def test_import_nastran_then_flutter(tmp_path, capsys):
+    OP4 = require(HA145B_OP4)
     out = tmp_path / "ha145b.npz"
     assert main(["import-nastran", str(OP4), "--k", "0.000001", "0.001", "0.05", "0.1", "0.2", "0.5", "1.0",
                  "--refc", "131.232", "-o", str(out)]) == 0

@@ -5,20 +5,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shared_data import HA145B_OP4, require
 
 from solver_core.flutter import find_flutter
 from solver_core.tables import QTable, QTableInterpolator, TableError, load_table, save_table
 from solver_core.tables.nastran_op4 import import_op4
 from solver_core.units import INCH, LBF, LBF_S2_PER_IN4
 
-OP4 = Path(__file__).resolve().parents[2] / "shared" / "benchmarks" / "ha145b_bah_wing" / "ha145b.op4"
-if not OP4.is_file():
-    OP4 = Path("/work/shared/benchmarks/ha145b_bah_wing/ha145b.op4")
+OP4 = require(HA145B_OP4)
 K_LIST = [0.000001, 0.001, 0.05, 0.10, 0.20, 0.50, 1.0]   # MKAERO1 of the deck (README)
 REFC_IN = 131.232
 RHO_IN = 1.1468e-7                                        # lbf·s²/in⁴, sea level
 
-pytestmark = pytest.mark.skipif(not OP4.is_file(), reason="HA145B benchmark file not present")
 
 
 def read_ascii_op4(path):

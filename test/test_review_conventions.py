@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shared_data import HA145B_OP4, require
 from scipy.optimize import brentq
 
 from solver_core.aero.piston import (PistonAeroModel, piston_coefficients, pressure_bracket,
@@ -26,7 +27,7 @@ from solver_core.flutter import PkSolver, find_flutter, modal_damping_at
 from solver_core.tables import QTable
 
 GAMMA = 1.4
-HA145B = Path("/work/shared/benchmarks/ha145b_bah_wing/ha145b.op4")
+HA145B = HA145B_OP4
 
 
 # --- piston theory ------------------------------------------------------------------------
@@ -455,8 +456,7 @@ def _ha145b_own_pk():
 
 @pytest.fixture(scope="module")
 def ha145b():
-    if not HA145B.is_file():
-        pytest.skip("HA145B OUTPUT4 file not present")
+    require(HA145B)
     from solver_core.tables.nastran_op4 import import_op4
     table = import_op4(HA145B, reduced_frequencies=HA_K, mach=(0.0,), reference_chord=HA_REFC)
     return table, _ha145b_own_pk()

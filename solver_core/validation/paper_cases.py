@@ -12,6 +12,7 @@ here are the plate model of the wing file, as they are (docs/PAPER_TABLES.md).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -25,7 +26,9 @@ __all__ = ["PaperCase", "AeroVariant", "PAPER_CASES", "VARIANTS", "SOLVERS", "DE
 #: Bundled wing files (config/wings/ of the source tree).
 WINGS_DIR = Path(__file__).resolve().parents[2] / "config" / "wings"
 #: The 15° swept wing's Nastran decks (HA145, lbf-in-s; README there).
-DECKS_DIR = Path("/work/shared/benchmarks/ha145_15deg_swept_wing")
+#: Found in the ``shared/`` folder beside the source tree, or below ``$FLUTTER_ROS_SHARED``.
+DECKS_DIR = (Path(os.environ.get("FLUTTER_ROS_SHARED", Path(__file__).resolve().parents[3] / "shared"))
+             / "benchmarks" / "ha145_15deg_swept_wing")
 SOLVERS = ("k", "pk")
 #: "plate": modes of the wing file's plate model; "deck": modes of the case's Nastran deck.
 STRUCTURES = ("plate", "deck")
