@@ -19,6 +19,7 @@ difference, 1 a step went unanswered / differences, 2 bad input.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections import defaultdict
@@ -155,6 +156,8 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
     import rclpy
     from rclpy.node import Node
 
+    if os.path.exists(out_bag) and not overwrite:      # say so now, not after the replay
+        raise BagError(f"bag {out_bag}: already exists (pass --overwrite to replace it)")
     inputs = read_bag(in_bag)
     steps = air_data_steps(inputs, INPUT_TOPICS)
     if not steps:

@@ -42,7 +42,7 @@ def _compile_kernels_in_process():
 @pytest.fixture(scope="module")
 def replayed(tmp_path_factory, ros_domain):
     """Each flight replayed once through a fresh monitor: {name: output bag path}."""
-    from flutter_ros.processes import start_node, stop_node
+    from flutter_ros.processes import ros_environment, start_node, stop_node
     from flutter_ros.replay import replay
 
     out_dir = tmp_path_factory.mktemp("replay")
@@ -53,7 +53,15 @@ def replayed(tmp_path_factory, ros_domain):
         proc = start_node("monitor", ros_domain, REPLAY_PARAMS, {"table_path": str(DEFAULT_TABLE)},
                           log_path=log)
         try:
-            replay(FLIGHT_DIR / name, out_dir / name, log=lambda s: None)
+            if name == "density_dropout":   # this one through the command line, as a user runs it
+                run = subprocess.run([sys.executable, "-m", "flutter_ros.replay",
+                                      str(FLIGHT_DIR / name), str(out_dir / name)],
+                                     env=ros_environment(ros_domain), capture_output=True,
+                                     text=True, timeout=600)
+                assert run.returncode == 0, run.stdout + run.stderr
+                assert "'steps': 121" in run.stdout
+            else:
+                replay(FLIGHT_DIR / name, out_dir / name, log=lambda s: None)
         except Exception:
             print(log.read_text())
             raise
@@ -67,6 +75,15 @@ def replayed(tmp_path_factory, ros_domain):
 def test_flight_matches_golden(replayed, name):
     diffs = compare_bags(replayed[name], GOLDEN_DIR / name)
     assert not diffs, "\n".join(diffs[:40])
+
+
+def test_replay_never_overwrites_a_bag_unless_asked(replayed):
+    before = sorted(p.name for p in replayed["climb"].iterdir())
+    run = subprocess.run([sys.executable, "-m", "flutter_ros.replay",
+                          str(FLIGHT_DIR / "climb"), str(replayed["climb"])],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2 and "already exists" in run.stderr
+    assert sorted(p.name for p in replayed["climb"].iterdir()) == before
 
 
 def test_check_command_prints_every_difference_and_fails(replayed):
