@@ -175,3 +175,31 @@ def test_far_tensor_rule_matches_the_cone_aware_rule(seed):
                       F1, F2)
     assert np.abs(F1 - P1).max() <= 1e-4 * np.abs(P1).max()
     assert np.abs(F2 - P2).max() <= 1e-4 * np.abs(P2).max()
+
+
+@pytest.mark.parametrize("case", ["rectangle", "swept", "delta"])
+def test_closed_surface_doublet_sums_to_the_interior_free_term(case):
+    """Green's identity for the body's interior (Φ ≡ 1 there, Ψ' = 0): at S = 0 the
+    doublet integrals over the closed, mirrored surface sum to −4π E_int = −2π at every
+    smooth collocation point (all but the leading-edge nodes, whose cone is empty, and the
+    root crease of swept wings). Includes a cone through a tip-face edge at its vertex
+    (the 15° wing, node (1.034, 0.75): 0.879 before that degenerate case was handled). Tests
+    the element integrals incl. the opposite surface at distance t, the tip face and the
+    mirror image together."""
+    from solver_core.aero.bem.direct import influence
+    from solver_core.aero.bem.direct.surface import build_closed_surface
+    from test_direct_bem_steady import make_wing
+    wing = {"rectangle": make_wing(1.0, 0.8, tau=0.03, n_chord=6, n_span=4),
+            "swept": make_wing(1.0, 1.0, sweep_deg=15.0, tau=0.02, n_chord=6, n_span=4),
+            "delta": make_wing(1.0, 1.0, tip=0.0, sweep_deg=45.0, tau=0.05, n_chord=6,
+                               n_span=6)}[case]
+    surface = build_closed_surface(wing)
+    rowsum = influence.assemble(surface, 2.0, 0j)[3]
+    le = np.isin(surface.plan_node, surface.plan.node_of[:, 0])
+    # a swept or delta half wing and its mirror image meet at y = 0 in a crease (the
+    # bevel faces tilt spanwise): not smooth there (measured sums −2π·0.9966 for the 15°
+    # wing, −2π·0.968 for the 5 % delta, i.e. E_int ≠ ½ on the crease)
+    crease = (surface.nodes[:, 1] == 0.0) if case != "rectangle" else np.zeros_like(le)
+    smooth = ~le & ~crease
+    assert np.max(np.abs(rowsum[smooth] / (-2.0 * math.pi) - 1.0)) < 1e-4
+    assert np.all(np.abs(rowsum[le]) < 1e-12)

@@ -111,8 +111,69 @@ def _kernels(S, M, rp, dx):
 
 
 @njit(cache=True)
+def _apex_on_edge(xw, H0, p, q, xs, ws, hs):
+    """True when the vertex of the cone curve on the element's plane (the point of the line
+    W = W* nearest to the collocation point in the hyperbolic sense) lies on the element's
+    boundary with W* strictly inside its W-range: then a boundary edge is tangent to the
+    cone curve and the iterated finite part along W = const is not integrable in W."""
+    wlo = xw[:, 1].min()
+    whi = xw[:, 1].max()
+    span = whi - wlo
+    if not (wlo + 1e-9 * span < ws < whi - 1e-9 * span):
+        return False
+    xf, xa, ok = _chord(xw, ws)
+    if not ok:
+        return False
+    a = 1.0 - p * p
+    sa = math.sqrt(a)
+    d = H0 + p * xs + q * ws - hs
+    c = p * d / a
+    rho = abs(d) / sa
+    tol = 1e-7 * (span + xa - xf)
+    if rho <= 1e3 * tol:
+        return False          # (nearly) in the element's plane: no doublet, nothing to fix
+    u_hi = sa * (c - (xf - xs))
+    u_lo = sa * (c - (xa - xs))
+    return abs(u_hi - rho) < tol or abs(u_lo - rho) < tol
+
+
+@njit(cache=True)
 def element_p1_p2(xw, H0, p, q, sigma, fam, xs, ws, hs, S, M, gx_out, gw_out, gx_in, gw_in,
                   P1, P2):
+    """P1, P2 of :func:`element_p1_p2_lines`, with the one degenerate configuration (an
+    element edge tangent to the cone curve at its vertex, :func:`_apex_on_edge`) done by the
+    identity P2 = −N'·∇*P1 (central differences of the convergent source integral, step
+    1e-5 of the element size; METHOD.md §3) instead of the iterated finite part."""
+    if not _apex_on_edge(xw, H0, p, q, xs, ws, hs):
+        element_p1_p2_lines(xw, H0, p, q, sigma, fam, xs, ws, hs, S, M, gx_out, gw_out, gx_in,
+                            gw_in, P1, P2)
+        return
+    size = (xw[:, 0].max() - xw[:, 0].min()) + (xw[:, 1].max() - xw[:, 1].min())
+    h = 1e-5 * size
+    J = math.sqrt(1.0 + p * p + q * q)
+    # conormal N' = (−N_X, N_W, N_H) of N = σ(−p, −q, 1)/J
+    nc = np.array([sigma * p / J, -sigma * q / J, sigma / J])
+    tmp1 = np.zeros(4, dtype=np.complex128)
+    tmp2 = np.zeros(4, dtype=np.complex128)
+    deriv = np.zeros(4, dtype=np.complex128)
+    for axis in range(3):
+        for sg in (1.0, -1.0):
+            x1 = xs + (sg * h if axis == 0 else 0.0)
+            w1 = ws + (sg * h if axis == 1 else 0.0)
+            h1 = hs + (sg * h if axis == 2 else 0.0)
+            element_p1_p2_lines(xw, H0, p, q, sigma, fam, x1, w1, h1, S, M, gx_out, gw_out,
+                                gx_in, gw_in, tmp1, tmp2)
+            for k in range(4):
+                deriv[k] += nc[axis] * sg * tmp1[k] / (2.0 * h)
+    element_p1_p2_lines(xw, H0, p, q, sigma, fam, xs, ws, hs, S, M, gx_out, gw_out, gx_in,
+                        gw_in, P1, P2)
+    for k in range(4):
+        P2[k] = -deriv[k]
+
+
+@njit(cache=True)
+def element_p1_p2_lines(xw, H0, p, q, sigma, fam, xs, ws, hs, S, M, gx_out, gw_out, gx_in,
+                        gw_in, P1, P2):
     """Accumulate P1 (4,), P2 (4,) complex (eqs. 13–14, exact kernels) of one planar element.
 
     xw (4, 2): corners (X, W); plane H = H0 + pX + qW; sigma = ±1 orients the unit normal

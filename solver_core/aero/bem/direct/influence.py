@@ -17,7 +17,8 @@ Outputs (per Mach and Laplace variable S):
 - ``r_thick`` (n,) complex: −Σ P1 Ψ'_thick,e, the steady thickness right-hand side with
   Ψ'_thick,e = −N_X,e/β, constant on each planar element (first-order tangency, eq. 4 with
   ∂Φ/∂N' = n·∇φ/U · |∇_PG|⁻¹; derivation in docs/DIRECT_BEM.md);
-- ``p2_rowsum`` (n,): Σ_j P2_ij (the constant-potential identity gives 4πE_i at S = 0).
+- ``p2_rowsum`` (n,): Σ_j P2_ij; at S = 0 the interior constant potential gives
+  Σ_j P2_ij = −4π E_int = −2π at every smooth collocation point (a check, DIRECT_BEM.md §3).
 
 Hot loop compiled with Numba (cache=True). :func:`assemble_reference` is the plain loop over
 element pairs in Python, kept to test the compiled loop.

@@ -1,11 +1,10 @@
 """The direct-BEM system A Φ = B Ψ' (eq. 18) ordered downstream and solved block by block.
 
-A = diag(4π E) − P2 (eq. 9 moved to one side). E = ½ (4πE = 2π) at smooth nodes; at the
-non-smooth ones (leading/trailing edges, tip-face edges) 4πE_i is the row sum Σ_j P2_ij of
-the STEADY doublet matrix: the constant potential Φ ≡ 1 is a steady solution with Ψ' = 0, so
-eq. 9 holds for it only with that E (the "rigid-body" identity of potential BEM). Where a
-node's fore-cone meets no surface at all (a supersonic leading edge), the sum is zero and E
-stays ½: the equation then gives Φ from its (empty) right-hand side, Φ = 0.
+A = 4πE·W − P2 (eq. 9 moved to one side; P2 includes the first-order Green term, see
+:mod:`.influence`), E = ½ at every collocation point: smooth nodes are collocated at the
+node (W the unit row), trailing-edge and tip-edge nodes at an offset smooth point where W
+holds the bilinear interpolation weights (:meth:`ClosedSurface.collocation`). A node whose
+fore-cone meets no surface (a supersonic leading edge) gets Φ = 0 from its equation.
 
 Unknowns are sorted by chordwise grid column (:func:`downstream_order`); the matrix is then
 block lower triangular (a point sees nothing downstream of its fore-cone; blocks group the
@@ -21,20 +20,7 @@ import numpy as np
 
 from solver_core.aero.bem.solver import BlockTriangularOperator
 
-__all__ = ["free_term", "DirectSystem", "downstream_order"]
-
-#: Row sums below this fraction of 2π mean "nothing upstream": keep E = ½.
-EMPTY_CONE = 0.05
-
-
-def free_term(surface, steady_rowsum: np.ndarray) -> np.ndarray:
-    """4π E_i (n,) from the steady doublet row sums at the surface's edge nodes, 2π elsewhere."""
-    four_pi_e = np.full(surface.n_nodes, 2.0 * math.pi)
-    rs = np.asarray(steady_rowsum, float)
-    use = surface.edge & (rs > EMPTY_CONE * 2.0 * math.pi)
-    four_pi_e[use] = rs[use]
-    return four_pi_e
-
+__all__ = ["DirectSystem", "downstream_order"]
 
 def downstream_order(surface) -> np.ndarray:
     """Node order for the block forward substitution: by planform grid column (chordwise
