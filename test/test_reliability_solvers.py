@@ -105,9 +105,10 @@ def test_flutter_point_matches_closed_form_or_is_flagged(method, case):
     if not result.converged:
         return                                 # said so: acceptable, not a silent number
     assert result.flutter_speed is not None, result.message
-    # measured: |V/V_f - 1| <= 8e-9 (p-k), <= 1e-15 (K) in all three cases
+    # measured: |V/V_f - 1| <= 8e-9 (p-k), <= 1e-15 (K) in all three cases; the p-k
+    # frequency is off by up to 2.8e-5 (light damping), within its k tolerance 1e-4
     assert result.flutter_speed == pytest.approx(vf, rel=1e-6), result.message
-    assert result.flutter_frequency == pytest.approx(ff, rel=1e-6)
+    assert result.flutter_frequency == pytest.approx(ff, rel=1e-4)
     assert result.divergence_speed is None
 
 
