@@ -7,3 +7,6 @@ Hadamard finite part) with the exact frequency-domain kernels (eqs. 10–11), A 
 has the formulation and the derivation of each sign. The mean-plane source method of
 :mod:`solver_core.aero.bem.model` is kept beside it as an independent check.
 """
+from solver_core.aero.bem.direct.model import DirectBemAeroModel, DirectBemInputError
+
+__all__ = ["DirectBemAeroModel", "DirectBemInputError"]
