@@ -317,3 +317,35 @@ def test_monitor_node_offered_bad_tables_keeps_its_good_one_and_logs_error(good,
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+@pytest.mark.ros
+@pytest.mark.xfail(strict=True, raises=zipfile.BadZipFile,
+                   reason="a damaged table announced to a running monitor raises BadZipFile out "
+                   "of MonitorNode._on_announcement (its _load_table catches FlutterCoreError, "
+                   "OSError, ValueError only), which would end the node's spin")
+def test_monitor_node_offered_a_corrupted_archive_keeps_its_good_one(good, tmp_path, ros_domain):
+    import rclpy
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import String
+
+    from flutter_ros.monitor_node import MonitorNode
+
+    data = bytearray(good.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    bad = tmp_path / "flipped.npz"
+    bad.write_bytes(bytes(data))
+    context = rclpy.context.Context()
+    rclpy.init(args=[], context=context)
+    try:
+        node = MonitorNode(context=context,
+                           parameter_overrides=[Parameter("table_path", value=str(good))])
+        solver = node.core.solver
+        try:
+            node._on_announcement(String(data=json.dumps({"path": str(bad),
+                                                          "content_hash": "f" * 64})))
+            assert node.core.solver is solver
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
