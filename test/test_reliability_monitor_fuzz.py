@@ -315,6 +315,51 @@ def test_complete_samples_of_random_values(samples, order):
         check_answer(answer, core_settings)
 
 
+@pytest.mark.ros
+@pytest.mark.slow
+def test_invalid_samples_through_dds_against_the_running_monitor(ros_node_factory, probe):
+    """The same invalid values over DDS (reliable QoS, loopback, own domain) into a monitor
+    process on the bundled table: 60 invalid samples drawn (fixed seed) from the special
+    values, each answered ERROR naming the input, and not one message on /flutter/margin;
+    then one valid sample, which must get its margin (the channel works). Bounded: 5 s per
+    answer, 300 s for the first (cold numba cache)."""
+    import random
+
+    from flutter_ros.make_flights import DEFAULT_TABLE
+
+    ros_node_factory("monitor", overrides={"table_path": str(DEFAULT_TABLE), "input_qos": "reliable",
+                                           "stale_timeout": 60.0})
+    probe.wait_for_monitor()
+    rng = random.Random(6)
+    bad = {"mach": [math.nan, math.inf, -math.inf, 0.0, -1.5, 0.95, 1.0, 1.1999999, 3.0000001, 1e308],
+           "density": [math.nan, math.inf, -math.inf, 0.0, -0.0, -0.4],
+           "altitude": [math.nan, math.inf, -math.inf, -1e308, ALTITUDE_RANGE[1] + 1.0]}
+    good = {"mach": 2.0, "density": 0.3, "altitude": 10000.0}
+    samples = []
+    for _ in range(60):
+        sample = dict(good)
+        name = rng.choice(INPUTS)
+        sample[name] = rng.choice(bad[name])
+        samples.append(sample)
+    samples.append(dict(good))
+    for i, sample in enumerate(samples):
+        before = len(probe.statuses())
+        probe.send(sample["mach"], sample["density"], sample["altitude"])
+        assert probe.wait_until(lambda: len(probe.statuses()) > before, 300.0 if i == 0 else 5.0), \
+            (i, sample, ros_node_factory.logs())
+        TRIED["values"] += 3
+        level, values, message = probe.statuses()[-1]
+        if i < len(samples) - 1:
+            assert level == "ERROR", (sample, message)
+            assert "margin" not in values, (sample, message)
+            named = [n for n in INPUTS if sample[n] != good[n]][0]
+            assert named in message or "subsonic" in message or "outside the table" in message, \
+                (sample, message)
+    probe.spin(0.3)
+    assert len(probe.floats["/flutter/margin"]) == 1, probe.floats["/flutter/margin"]
+    assert "margin" in probe.statuses()[-1][1]
+
+
 def test_zz_report_inputs_tried(capsys):
     """Prints how many inputs the fuzz tests above tried (figures for docs/RELIABILITY.md)."""
     with capsys.disabled():
