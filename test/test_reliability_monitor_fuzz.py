@@ -315,6 +315,56 @@ def test_complete_samples_of_random_values(samples, order):
         check_answer(answer, core_settings)
 
 
+@settings(max_examples=40, deadline=None)
+@given(silent=st.sampled_from(INPUTS), gap=st.floats(0.0, 5.0), timeout=st.sampled_from([0.2, 0.5, 1.0]))
+def test_publisher_that_disappears_gives_stale_in_time_and_recovers(silent, gap, timeout):
+    """Samples every 50 ms with the watchdog ticking every timeout/4; input ``silent`` stops
+    for ``gap`` s. Within timeout + one tick of its last message a STALE answer naming it
+    must appear when the gap is longer than timeout + tick (none when shorter than
+    the timeout); no margin while it is missing; the first complete sample after it returns
+    is judged again (a margin)."""
+    core = MonitorCore(PistonSection(), MonitorSettings(stale_timeout=timeout, matched_point=False),
+                       standard_atmosphere, start_time=0.0)
+    TRIED["streams"] += 1
+    tick, period = timeout / 4.0, 0.05
+    values_ = {"mach": 2.0, "density": 0.3, "altitude": 10000.0}
+    t, next_tick = 0.0, tick
+    last_heard, stop = None, 1.0
+    stale_at = None
+    answers_after = []
+    while t < stop + gap + 0.5:
+        t = round(t + period, 9)
+        missing = stop <= t < stop + gap
+        for name in ("density", "altitude", "mach"):
+            if name == silent and missing:
+                continue
+            TRIED["values"] += 1
+            answer = core.on_input(name, values_[name], t)
+            if name == silent:
+                last_heard = t
+            if answer is not None:
+                check_answer(answer, core.settings)
+                if missing and answer.level == STALE and silent in answer.message and stale_at is None:
+                    stale_at = t
+                if missing:
+                    assert "margin" not in answer.values
+                if t >= stop + gap and name == "mach":
+                    answers_after.append(answer)
+        while next_tick <= t:
+            answer = core.watchdog(next_tick)
+            if answer is not None:
+                check_answer(answer, core.settings)
+                if missing and stale_at is None and silent in answer.message:
+                    stale_at = next_tick
+            next_tick = round(next_tick + tick, 9)
+    if gap > timeout + tick + period:
+        assert stale_at is not None, (silent, gap, timeout)
+        assert stale_at - stop <= timeout + tick + period + 1e-9, (stale_at, stop)
+    if gap < timeout - period:
+        assert stale_at is None
+    assert answers_after and "margin" in answers_after[-1].values
+
+
 @pytest.mark.ros
 @pytest.mark.slow
 def test_invalid_samples_through_dds_against_the_running_monitor(ros_node_factory, probe):
