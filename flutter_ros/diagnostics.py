@@ -4,6 +4,7 @@ One status per answer, named :data:`STATUS_NAME`, hardware_id ``flutter_ros``. K
 
     level                 OK | WARN | ERROR | STALE (also in the status' level byte)
     sample                number of the complete sample answered (0 before the first)
+    trusted               true when the values are published on /flutter/* (see Answer)
     input_mach, input_density (kg/m^3), input_altitude (m)      the values answered
     input_mach_time, input_density_time, input_altitude_time    their receipt times, s
     true_airspeed, speed_of_sound, flutter_speed, divergence_speed (m/s),
@@ -49,7 +50,8 @@ def answer_to_status(answer: Answer, status_cls=None, key_value_cls=None):
     """
     if status_cls is None:
         from diagnostic_msgs.msg import DiagnosticStatus as status_cls, KeyValue as key_value_cls
-    pairs = [("level", answer.level_name), ("sample", answer.sample)]
+    pairs = [("level", answer.level_name), ("sample", answer.sample),
+             ("trusted", answer.trusted)]
     for name in INPUTS:
         if name in answer.inputs:
             value, time = answer.inputs[name]

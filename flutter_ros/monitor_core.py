@@ -79,7 +79,10 @@ class Answer:
     reduced_frequency, margin, margin_is_lower_bound, divergence_speed m/s,
     matched_mach, matched_margin, lowest_damping, lowest_damping_mode); a key is absent
     when that number cannot be stood behind. ``inputs`` is the sample answered:
-    value and receipt time (s) of each input.
+    value and receipt time (s) of each input. ``trusted`` is True only for an answer the
+    monitor stands behind (judged OK, WARN or ERROR on its margin or damping); only such
+    answers go out on /flutter/margin, /flutter/speed and /flutter/frequency. The values of
+    an untrusted answer are there for diagnosis only.
     """
 
     level: int
@@ -89,6 +92,7 @@ class Answer:
     inputs: dict[str, tuple[float, float]] = field(default_factory=dict)
     values: dict[str, Any] = field(default_factory=dict)
     table: dict[str, str] = field(default_factory=dict)
+    trusted: bool = False
 
     @property
     def level_name(self) -> str:
@@ -326,4 +330,6 @@ class MonitorCore:
                                  f"(mode {values['lowest_damping_mode']}) < {s.min_damping:g}")
         else:
             level, head = OK, f"{what} margin {margin:.3f}"
-        return self._answer(level, "; ".join([head] + notes), time, **values)
+        answer = self._answer(level, "; ".join([head] + notes), time, **values)
+        answer.trusted = True
+        return answer

@@ -195,7 +195,7 @@ class MonitorNode(Node):
     def _publish(self, answer) -> None:
         if not self.context.ok():
             return      # shutting down (SIGINT during a long solve): nothing to publish on
-        values = answer.values
+        values = answer.values if answer.trusted else {}
         if "margin" in values:
             self._pub_margin.publish(Float64(data=float(values["margin"])))
         if "flutter_speed" in values:

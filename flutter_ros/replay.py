@@ -137,9 +137,10 @@ class _Player:
         return None
 
     def companions_done(self, start, values) -> bool:
-        need = {"/flutter/margin": "margin" in values,
-                "/flutter/speed": "flutter_speed" in values,
-                "/flutter/frequency": "flutter_speed" in values}
+        published = values.get("trusted") == "true"
+        need = {"/flutter/margin": published and "margin" in values,
+                "/flutter/speed": published and "flutter_speed" in values,
+                "/flutter/frequency": published and "flutter_speed" in values}
         return all(len(self.received[t]) > start[t] for t, needed in need.items() if needed)
 
 

@@ -312,3 +312,18 @@ def test_watch_starts_at_first_call_when_start_time_unknown_and_survives_clock_j
     assert core2.watchdog(0.2) is None
     assert core2.watchdog(50.0) is None               # ... clock jumped: judged from 50 s on
     assert core2.watchdog(50.6).level == STALE
+
+
+def test_only_judged_answers_are_trusted_for_publication():
+    """A damping failure after a flutter answer is ERROR and untrusted: the node publishes
+    no margin for it, whatever the values hold for diagnosis."""
+    class NoDamping(TypicalSection):
+        def modal_damping(self, mach, density, speed):
+            return np.full(2, np.nan)
+
+    answer = feed(make(NoDamping()), 2.0, 0.3, 9000.0, 0.0)
+    assert answer.level == ERROR and "modal damping" in answer.message
+    assert answer.trusted is False
+    good = feed(make(TypicalSection(structural_damping=0.05)), 2.0, 0.3, 9000.0, 0.0)
+    assert good.trusted is True
+    assert feed(make(), 4.5, 0.3, 9000.0, 0.0).trusted is False      # outside the table
