@@ -349,3 +349,65 @@ def test_monitor_node_offered_a_corrupted_archive_keeps_its_good_one(good, tmp_p
             node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_precompute_killed_at_random_points_leaves_no_partial_table(ros_node_factory, tmp_path):
+    """The precompute node (piston, 2 modes, 2 × 3 grid) SIGKILLed twice (fixed seed): once
+    at a random moment of its run, once just after it logs its last point (around the
+    write). Afterwards the output either does not exist or is a complete, valid table, and no temp file is left
+    beside it; the next run completes and writes the same table as an undisturbed one
+    (to 1e-7 of each array's largest entry: two builds of the same request differ in the
+    last digits — the modal solve is not bit-reproducible — so content hashes differ)."""
+    import random
+    import signal
+    import time
+
+    out = tmp_path / "tables" / "t.npz"
+    out.parent.mkdir()
+    overrides = {"wing": str(Path(__file__).resolve().parent.parent / "config" / "wings" /
+                             "ha145_aluminium.yaml"),
+                 "machs": [1.5, 2.0], "ks": [0.0, 0.1, 0.5], "method": "piston",
+                 "thickness": False, "n_modes": 2, "output": str(out), "exit_when_done": True}
+    start = time.monotonic()
+    proc = ros_node_factory("precompute", overrides=overrides)
+    assert proc.wait(180) == 0, ros_node_factory.logs()
+    duration = time.monotonic() - start
+    reference = load_table(out).arrays()
+
+    def same_as_reference(path):
+        for name, arr in load_table(path).arrays().items():
+            scale = max(float(np.max(np.abs(reference[name]))), 1e-300)
+            assert np.max(np.abs(arr - reference[name])) <= 1e-7 * scale, name
+        return True
+
+    out.unlink()
+    rng = random.Random(66)
+    kills = []
+    for attempt in range(2):
+        proc = ros_node_factory("precompute", overrides=overrides)
+        t0 = time.monotonic()
+        if attempt == 0:
+            delay = rng.uniform(0.3, 0.9) * duration
+            time.sleep(delay)
+        else:
+            # just after the build's last point is logged, i.e. around the atomic write
+            done = ros_node_factory.logs().count("6/6 points")
+            while ros_node_factory.logs().count("6/6 points") == done and proc.poll() is None \
+                    and time.monotonic() - t0 < 120:
+                time.sleep(0.005)
+            time.sleep(rng.uniform(0.0, 0.05 * attempt))
+            delay = time.monotonic() - t0
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(30)
+        kills.append((round(delay, 2), out.exists()))
+        if out.exists():
+            assert same_as_reference(out)
+            out.unlink()
+        leftovers = [p.name for p in out.parent.iterdir()]
+        assert not leftovers, (delay, leftovers)
+    proc = ros_node_factory("precompute", overrides=overrides)
+    assert proc.wait(180) == 0, ros_node_factory.logs()
+    assert same_as_reference(out)
+    print(f"\nprecompute SIGKILL: full run {duration:.1f} s; kills (delay s, table written) {kills}")
