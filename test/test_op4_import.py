@@ -12,7 +12,14 @@ from solver_core.tables import QTable, QTableInterpolator, TableError, load_tabl
 from solver_core.tables.nastran_op4 import import_op4
 from solver_core.units import INCH, LBF, LBF_S2_PER_IN4
 
-OP4 = require(HA145B_OP4)
+OP4 = HA145B_OP4
+
+
+@pytest.fixture(autouse=True)
+def _reference_file_present():
+    require(OP4)
+
+
 K_LIST = [0.000001, 0.001, 0.05, 0.10, 0.20, 0.50, 1.0]   # MKAERO1 of the deck (README)
 REFC_IN = 131.232
 RHO_IN = 1.1468e-7                                        # lbf·s²/in⁴, sea level
