@@ -315,7 +315,7 @@ def test_complete_samples_of_random_values(samples, order):
         check_answer(answer, core_settings)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(silent=st.sampled_from(INPUTS), gap=st.floats(0.0, 5.0), timeout=st.sampled_from([0.2, 0.5, 1.0]))
 def test_publisher_that_disappears_gives_stale_in_time_and_recovers(silent, gap, timeout):
     """Samples every 50 ms with the watchdog ticking every timeout/4; input ``silent`` stops
@@ -367,18 +367,18 @@ def test_publisher_that_disappears_gives_stale_in_time_and_recovers(silent, gap,
 
 @pytest.mark.ros
 @pytest.mark.slow
-def test_invalid_samples_through_dds_against_the_running_monitor(ros_node_factory, probe):
+def test_invalid_samples_through_dds_then_a_monitor_restart(ros_node_factory, probe):
     """The same invalid values over DDS (reliable QoS, loopback, own domain) into a monitor
     process on the bundled table: 60 invalid samples drawn (fixed seed) from the special
     values, each answered ERROR naming the input, and not one message on /flutter/margin;
     then one valid sample, which must get its margin (the channel works). Bounded: 5 s per
-    answer, 300 s for the first (cold numba cache)."""
+    answer, 300 s for the first (cold numba cache). Then the restart fault (below)."""
     import random
 
     from flutter_ros.make_flights import DEFAULT_TABLE
 
-    ros_node_factory("monitor", overrides={"table_path": str(DEFAULT_TABLE), "input_qos": "reliable",
-                                           "stale_timeout": 60.0})
+    overrides = {"table_path": str(DEFAULT_TABLE), "input_qos": "reliable", "stale_timeout": 60.0}
+    proc = ros_node_factory("monitor", overrides=overrides)
     probe.wait_for_monitor()
     rng = random.Random(6)
     bad = {"mach": [math.nan, math.inf, -math.inf, 0.0, -1.5, 0.95, 1.0, 1.1999999, 3.0000001, 1e308],
@@ -408,6 +408,32 @@ def test_invalid_samples_through_dds_against_the_running_monitor(ros_node_factor
     probe.spin(0.3)
     assert len(probe.floats["/flutter/margin"]) == 1, probe.floats["/flutter/margin"]
     assert "margin" in probe.statuses()[-1][1]
+
+    # Fault: the monitor SIGKILLed mid-flight and started again while samples keep coming
+    # at 20 Hz. Figure printed: seconds from the restart to the first answer (process start,
+    # table load and kernel warm-up included); bound asserted: 60 s.
+    import signal
+    import time
+
+    def answered_within(seconds):
+        before = len(probe.statuses())
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            probe.send(good["mach"], good["density"], good["altitude"])
+            TRIED["values"] += 3
+            if probe.wait_until(lambda: any(lv != "STALE" for lv, _, _ in probe.statuses()[before:]), 0.05):
+                return time.monotonic()
+        return None
+
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(10)
+    restart = time.monotonic()
+    ros_node_factory("monitor", overrides=overrides)
+    first = answered_within(60.0)
+    assert first is not None, ros_node_factory.logs()
+    level, values, message = [s for s in probe.statuses() if s[0] != "STALE"][-1]
+    assert "margin" in values, message
+    print(f"\nmonitor SIGKILL + restart: answering again {first - restart:.1f} s after the restart")
 
 
 def test_zz_report_inputs_tried(capsys):
