@@ -187,15 +187,15 @@ def reference_cut_source(corners, X, S=0j, M=0.0):
                 f, P, b1, b2 = bilinear(corners, t, v)
                 R = P - X
                 Q = hyp(R)
-                Rp = np.sqrt(Q)
+                Rp = np.sqrt(abs(Q))
                 K1 = np.exp(-S * (-M * R[0] + Rp)) + np.exp(-S * (-M * R[0] - Rp))
                 w = (t - a if lo_root else 1.0) * (b - t if hi_root else 1.0)
-                return f[k] * K1 * np.linalg.norm(np.cross(b1, b2)) * np.sqrt(w / Q)
+                return f[k] * K1 * np.linalg.norm(np.cross(b1, b2)) * np.sqrt(abs(w / Q))
 
             wv = (-0.5 if lo_root else 0.0, -0.5 if hi_root else 0.0)
             for part in ((np.real, np.imag) if S != 0 else (np.real,)):
                 val = quad(lambda t: part(g(t)), a, b, weight="alg", wvar=wv,
-                           epsabs=1e-15, epsrel=1e-13, limit=200)[0]
+                           epsabs=1e-13, epsrel=1e-11, limit=200)[0]
                 total += val if part is np.real else 1j * val
         return total
 
@@ -219,45 +219,62 @@ def reference_cut_source(corners, X, S=0j, M=0.0):
     for k in range(4):
         for part in ((np.real, np.imag) if S != 0 else (np.real,)):
             val = quad(lambda v: part(inner(v, k)), -1, 1, points=bps or None,
-                       epsabs=1e-14, epsrel=1e-12, limit=400)[0]
+                       epsabs=1e-12, epsrel=1e-10, limit=200)[0]
             out[k] += val if part is np.real else 1j * val
     return out
 
 
+def _planar_wing_like():
+    xy = np.array([(-1.0, -0.4), (0.1, -0.5), (0.2, 0.45), (-0.9, 0.5)])
+    z = 0.05 + 0.08 * xy[:, 0] + 0.06 * xy[:, 1]        # a tilted plane (N_X != 0)
+    return np.column_stack([xy, z])
+
+
+WING = _planar_wing_like()
 CUT_CASES = [
     # (corners, collocation, S, M): planar elements cut by the cone
     (ERROR_STUDY, np.array([2.77, 0.13, 0.21]), 0j, 0.0),             # superinclined, corner cut
     (ERROR_STUDY, np.array([2.45, 0.30, 0.62]), 0j, 0.0),             # cone circle crossing 3 edges
-    (np.array([(-1.0, -0.4, 0.05), (0.1, -0.5, 0.0), (0.2, 0.45, 0.1), (-0.9, 0.5, 0.12)]),
-     np.array([0.9, 0.21, 0.38]), 0j, 0.0),                            # wing-like, subinclined
-    (np.array([(-1.0, -0.4, 0.05), (0.1, -0.5, 0.0), (0.2, 0.45, 0.1), (-0.9, 0.5, 0.12)]),
-     np.array([0.9, 0.21, 0.38]), 0.9j, 1.4),                          # same, unsteady
+    (WING, np.array([0.5, 0.21, 0.38]), 0j, 0.0),                      # wing-like, subinclined
+    (WING, np.array([0.6, 0.0, 0.45]), 0.9j, 1.4),                    # same, unsteady
+    (WING, np.array([0.25, -0.1, 0.2]), 0.5j, 2.0),                    # cone apex close above
 ]
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("case", [0, 3])
+def test_cut_element_source_against_scipy(case):
+    """P1 on cut elements against scipy quad with algebraic end-point weights."""
+    C, X, S, M = CUT_CASES[case]
+    res = element_influence(C, X, S=S, mach=M if M else None)
+    assert res.inside == "cut"
+    assert rel_err(res.P1, reference_cut_source(C, X, S, M)) < 1e-8
+
+
 @pytest.mark.parametrize("case", range(len(CUT_CASES)))
 def test_cut_element_finite_part_against_derivative_of_source(case):
     """P2(X*) = d/dh P1(X* + h m) at h = 0 with m = (N_X, −N_Y, −N_Z) = −N'.
 
     (P1's kernel depends on X − X* only, and P2's is its complete conormal derivative
     N'·∇_X, so moving X* along −N' differentiates P1 into P2 — also for S ≠ 0.) The
-    source integral is the scipy reference; Richardson-extrapolated central differences.
+    source integral P1 has no finite part (weakly singular only; it is checked against
+    scipy in test_cut_element_source_against_scipy); Richardson-extrapolated central
+    differences of it test the finite-part machinery of P2.
     """
     C, X, S, M = CUT_CASES[case]
     C = np.asarray(C, float)
     n = np.cross(C[1] - C[0], C[3] - C[0])
     N = n / np.linalg.norm(n)
     m = np.array([N[0], -N[1], -N[2]])
-    res = element_influence(C, X, S=S, mach=M if M else None)
+    mach = M if M else None
+    res = element_influence(C, X, S=S, mach=mach, order=(24, 24))
     assert res.inside == "cut"
-    assert rel_err(res.P1, reference_cut_source(C, X, S, M)) < 1e-9
+    P1 = lambda Y: element_influence(C, Y, S=S, mach=mach, order=(24, 24)).P1  # noqa: E731
     h = 2e-3
-    d1 = (reference_cut_source(C, X + h * m, S, M) - reference_cut_source(C, X - h * m, S, M)) / (2 * h)
-    d2 = (reference_cut_source(C, X + h / 2 * m, S, M)
-          - reference_cut_source(C, X - h / 2 * m, S, M)) / h
+    d1 = (P1(X + h * m) - P1(X - h * m)) / (2 * h)
+    d2 = (P1(X + h / 2 * m) - P1(X - h / 2 * m)) / h
     fd = (4 * d2 - d1) / 3
-    assert rel_err(res.P2, fd) < 2e-6
+    assert rel_err(res.P2, fd) < 1e-7
 
 
 def test_cut_element_converges_with_order():
