@@ -365,6 +365,54 @@ def test_publisher_that_disappears_gives_stale_in_time_and_recovers(silent, gap,
     assert answers_after and "margin" in answers_after[-1].values
 
 
+def isa_speed_of_sound(h):
+    """a (m/s) of the 1976 standard atmosphere at geometric altitude h, 0 <= h <= 20 km,
+    written here: geopotential H = r0 h/(r0 + h), T = 288.15 - 0.0065 H below 11 km and
+    216.65 K above, a = sqrt(1.4 * 287.05287 * T) (ICAO Doc 7488 constants)."""
+    H = 6356766.0 * h / (6356766.0 + h)
+    T = 288.15 - 0.0065 * H if H <= 11000.0 else 216.65
+    return math.sqrt(1.4 * 287.05287 * T)
+
+
+@settings(max_examples=25, deadline=None)
+@given(mach=st.one_of(st.sampled_from([1.2, 3.0]), st.floats(1.2, 3.0)),
+       altitude=st.floats(0.0, 20000.0), density_scale=st.floats(0.02, 1.5))
+def test_real_solver_answers_are_consistent(table_solver, mach, altitude, density_scale):
+    """Valid samples through the real TableSolver on the bundled table: no exception; a
+    margin is V_f/(M a) - 1 with a from the independent ISA above (to 1e-6), or, when no
+    flutter lies below the top of the searched range, that top over the airspeed (a
+    lower bound, said so in the message); the level follows the documented thresholds;
+    an ERROR that is not about the margin or the damping carries no margin."""
+    density = density_scale * standard_atmosphere(altitude)[2]
+    core = MonitorCore(table_solver, MonitorSettings(matched_point=False), standard_atmosphere,
+                       start_time=0.0)
+    core.on_input("density", density, 0.0)
+    core.on_input("altitude", altitude, 0.0)
+    answer = core.on_input("mach", mach, 0.01)
+    TRIED["values"] += 3
+    TRIED["answers"] += 1
+    assert answer is not None and answer.message
+    values = answer.values
+    if "margin" not in values:
+        assert answer.level == ERROR and "no trustworthy answer" in answer.message, answer
+        return
+    TRIED["margins"] += 1
+    true_airspeed = mach * isa_speed_of_sound(altitude)
+    assert values["true_airspeed"] == pytest.approx(true_airspeed, rel=1e-6)
+    if values["margin_is_lower_bound"]:
+        assert "no flutter below" in answer.message
+        assert "flutter_speed" not in values
+    else:
+        assert 0.0 < values["flutter_speed"] < math.inf and values["flutter_frequency"] > 0.0
+        # the two atmospheres agree to ~1e-7 in a (gas constants to the last digit)
+        expected = values["flutter_speed"] / true_airspeed - 1.0
+        assert values["margin"] == pytest.approx(expected, abs=1e-6 * (1.0 + abs(expected)))
+    if answer.level in (OK, WARN):
+        assert values["margin"] > 0.0 and values["lowest_damping"] >= 0.0
+    if answer.level == OK:
+        assert values["margin"] >= 0.15 and values["lowest_damping"] >= 0.03
+
+
 @pytest.mark.ros
 @pytest.mark.slow
 def test_invalid_samples_through_dds_then_a_monitor_restart(ros_node_factory, probe):
