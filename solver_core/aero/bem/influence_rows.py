@@ -277,7 +277,9 @@ def _element(C, X, S, mach, exact, xg, wg, xo, wo, acc):
             vi = abs(z.imag)
             Av = (Ap[0] * vr + Ap[1]) * vr + Ap[2]
             if Av > 0.0 and vi <= 0.5 and -1.5 <= vr <= 1.5:
-                return 2          # a line through or near the apex: reference path
+                Bv = (Bp[0] * vr + Bp[1]) * vr + Bp[2]
+                if abs(Bv / Av) <= 2.0:
+                    return 2      # a line through or near the apex, on the element: reference
             if vi <= 1e-9 * (1.0 + abs(vr)):
                 bps[nb] = vr
                 nb += 1
