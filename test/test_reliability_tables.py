@@ -83,9 +83,6 @@ def test_truncated_file(good, tmp_path, fraction):
     expect_error(cut, "not a Q table")
 
 
-@pytest.mark.xfail(strict=True, raises=zipfile.BadZipFile,
-                   reason="a byte flipped inside the zip (member header or data) "
-                   "escapes load_table as zipfile.BadZipFile, not TableError")
 @pytest.mark.parametrize("where", [0.25, 0.5, 0.75])
 def test_corrupted_bytes_inside_the_archive(good, tmp_path, where):
     """One byte flipped inside the archive: CRC error, name mismatch or hash mismatch —
@@ -320,10 +317,6 @@ def test_monitor_node_offered_bad_tables_keeps_its_good_one_and_logs_error(good,
 
 
 @pytest.mark.ros
-@pytest.mark.xfail(strict=True, raises=zipfile.BadZipFile,
-                   reason="a damaged table announced to a running monitor raises BadZipFile out "
-                   "of MonitorNode._on_announcement (its _load_table catches FlutterCoreError, "
-                   "OSError, ValueError only), which would end the node's spin")
 def test_monitor_node_offered_a_corrupted_archive_keeps_its_good_one(good, tmp_path, ros_domain):
     import rclpy
     from rclpy.parameter import Parameter

@@ -77,6 +77,10 @@ def load_table(path: str | os.PathLike, *, expected_wing_hash: str | None = None
             except ValueError as exc:  # object arrays need pickle: refused
                 raise TableError(f"Q table file {path}: member {name!r} would need pickle "
                                  f"to load; refused ({exc})") from None
+            except (zipfile.BadZipFile, OSError, EOFError) as exc:
+                # a damaged archive is only found when the member is read (CRC, header)
+                raise TableError(f"Q table file {path}: member {name!r} is damaged: "
+                                 f"not a readable Q table ({exc})") from None
     try:
         header = json.loads(str(data["header"][()]))
     except (json.JSONDecodeError, TypeError) as exc:
