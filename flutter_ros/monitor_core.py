@@ -103,14 +103,23 @@ class Answer:
         return self.values.get("margin")
 
 
+#: Air density a flight can meet (kg/m³): the 1976 standard atmosphere gives 1.35 at
+#: −610 m and 7e-6 at 86 km; a cold sea-level day stays below 1.6. A reading outside
+#: [DENSITY_MIN, DENSITY_MAX] is a sensor fault, and a flutter answer for it would be a
+#: number nobody can stand behind (1e300 kg/m³ would flutter at ~0 m/s).
+DENSITY_MIN = 1.0e-6
+DENSITY_MAX = 2.0
+
+
 def _is_physical(name: str, value: float) -> Optional[str]:
     """None if ``value`` is a usable reading of input ``name``, else the reason."""
     if not isinstance(value, (int, float)) or not math.isfinite(value):
         return f"{name} = {value!r}: not a finite number"
     if name == "mach" and value <= 0.0:
         return f"mach = {value!r}: must be > 0"
-    if name == "density" and value <= 0.0:
-        return f"density = {value!r} kg/m^3: must be > 0"
+    if name == "density" and not DENSITY_MIN <= value <= DENSITY_MAX:
+        return (f"density = {value!r} kg/m^3: outside the physical range "
+                f"[{DENSITY_MIN:g}, {DENSITY_MAX:g}]")
     return None
 
 
@@ -297,8 +306,13 @@ class MonitorCore:
                           margin_is_lower_bound=False)
         else:
             # No flutter below the top of the searched range: what we can stand behind is
-            # that the margin is at least that of the top of the range.
+            # that the margin is at least that of the top of the range — and nothing at all
+            # when the aircraft flies faster than the range reaches.
             top = float(result.speed_range[1])
+            if top <= true_airspeed:
+                return self._answer(ERROR, f"no trustworthy answer: true airspeed "
+                                    f"{true_airspeed:.1f} m/s is above the searched speed "
+                                    f"range (top {top:.1f} m/s)", time, **values)
             values.update(margin=top / true_airspeed - 1.0, margin_is_lower_bound=True)
             notes.append(f"no flutter below {top:.1f} m/s")
         if result.divergence_speed is not None:
@@ -308,8 +322,10 @@ class MonitorCore:
             g, mode = lowest_damping(self._solver.modal_damping(mach, density, true_airspeed))
             values.update(lowest_damping=g, lowest_damping_mode=mode)
         except (ValueError, ArithmeticError, RuntimeError) as exc:
+            # the flutter values are not carried: an untrusted answer holds no margin
             return self._answer(ERROR, f"no trustworthy answer: modal damping failed: {exc}",
-                                time, **values)
+                                time, true_airspeed=true_airspeed,
+                                speed_of_sound=speed_of_sound)
         if s.matched_point:
             matched, why = self._matched(mach, density, speed_of_sound)
             if matched is not None:

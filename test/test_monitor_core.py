@@ -237,11 +237,21 @@ def test_low_damping_warns_even_with_a_large_margin():
 
 
 def test_no_flutter_in_range_reports_a_lower_bound():
-    ts = TypicalSection(speed_max=100.0)
+    # V = 2 a(9 km) = 607 m/s; the searched range ends at 700 m/s, below the flutter speed
+    ts = TypicalSection(speed_max=700.0)
     answer = feed(make(ts), 2.0, 0.3, 9000.0, 0.0)
     assert answer.values["margin_is_lower_bound"] is True
-    assert answer.margin == pytest.approx(100.0 / (2.0 * isa(9000.0)[3]) - 1, rel=1e-12)
+    assert answer.margin == pytest.approx(700.0 / (2.0 * isa(9000.0)[3]) - 1, rel=1e-12)
     assert "flutter_speed" not in answer.values
+
+
+def test_flying_above_the_searched_range_gives_no_margin():
+    # no flutter found below 100 m/s says nothing about V = 607 m/s: ERROR, no margin
+    ts = TypicalSection(speed_max=100.0)
+    answer = feed(make(ts), 2.0, 0.3, 9000.0, 0.0)
+    assert answer.level == ERROR and not answer.trusted
+    assert "margin" not in answer.values
+    assert "above the searched speed range" in answer.message
 
 
 def test_silent_density_gives_stale():

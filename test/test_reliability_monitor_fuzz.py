@@ -96,7 +96,9 @@ def invalid_reason(inputs):
     mach, density, altitude = (inputs[n][0] for n in INPUTS)
     if not math.isfinite(mach) or mach <= 0:
         return "mach"
-    if not math.isfinite(density) or density <= 0:
+    # a density a flight can meet: 1e-6 .. 2 kg/m^3 (the 1976 atmosphere spans 7e-6 at
+    # 86 km to 1.35 at -610 m; docs/ROS.md)
+    if not math.isfinite(density) or not 1.0e-6 <= density <= 2.0:
         return "density"
     if not math.isfinite(altitude):
         return "altitude"
@@ -129,6 +131,13 @@ def check_answer(answer, core_settings):
     mach, density, altitude = (answer.inputs[n][0] for n in INPUTS)
     a = standard_atmosphere(altitude)[3]
     vf = closed_form_flutter_speed(mach, density)
+    if vf > SPEED_TOP and SPEED_TOP <= mach * a:
+        # no flutter in the searched range, but the aircraft is faster than its top:
+        # nothing to stand behind, so no margin at all
+        assert answer.level == ERROR, answer
+        assert "margin" not in answer.values, answer
+        assert "above the searched speed range" in answer.message
+        return
     margin = answer.values["margin"]
     TRIED["margins"] += 1
     assert math.isfinite(margin)
@@ -151,7 +160,7 @@ def check_answer(answer, core_settings):
 
 
 SPECIAL = [math.nan, math.inf, -math.inf, 0.0, -0.0, 5e-324, 2.2250738585072014e-308,
-           1e308, -1e308, -1.0, 1.0, 0.999999, 1.0000001]
+           1e308, -1e308, -1.0, 1.0, 0.999999, 1.0000001, 1e-6, 9.99e-7, 2.0, 2.0000001]
 MACH_EDGES = [1.2, 3.0, 1.19999999, 3.00000001, 0.8, 1.5, 2.2]
 ALT_EDGES = [ALTITUDE_RANGE[0], ALTITUDE_RANGE[1], ALTITUDE_RANGE[0] - 1e-6,
              ALTITUDE_RANGE[1] + 1e-6, 0.0, 11000.0, 20000.0]
@@ -277,9 +286,6 @@ def test_invalid_samples_through_the_real_table_solver(table_solver, mach, densi
     assert named in answer.message
 
 
-@pytest.mark.xfail(strict=True, reason="an ERROR answer whose modal damping failed still "
-                   "carries the margin, which monitor_node publishes on /flutter/margin "
-                   "(density 1e300 kg/m^3 gives a 'no flutter' lower-bound margin 0.599)")
 def test_implausible_density_gives_no_margin_through_the_real_table_solver(table_solver):
     """ρ = 1e300 kg/m³ passes the monitor's physical check (finite, > 0); the p-k search
     then evaluates no root at any speed (every k leaves the table) yet reports "no flutter
