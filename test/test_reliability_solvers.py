@@ -176,8 +176,6 @@ def test_divergence_speed_of_a_one_dof_table():
     assert result.divergence_speed == pytest.approx(vd, rel=1e-9), result.message
 
 
-@pytest.mark.xfail(strict=True, reason="find_flutter reports converged=True 'no flutter in the "
-                   "speed range' when no root was evaluated at any speed (density 1e300)")
 @pytest.mark.parametrize("method", ["pk", "k"])
 def test_no_root_evaluated_anywhere_is_not_a_converged_no_flutter(method):
     """Bundled HA145 table, Mach 1.5, ρ = 1e300 kg/m³ (finite and > 0, so accepted): every

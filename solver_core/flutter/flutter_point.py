@@ -173,6 +173,18 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
                              unevaluated_roots=_unevaluated(states, v), **base)
     if crossing.size == 0:
         unevaluated = _unevaluated(states, hi)
+        top = states[-1]
+        blind = np.flatnonzero((top.status != 0) | ~np.isfinite(top.damping))
+        if blind.size:
+            # a root not evaluated at the top of the range was never seen there: "no flutter
+            # in the range" cannot be claimed for it (e.g. a density so high that every k
+            # leaves the table)
+            r = int(blind[0])
+            return FlutterResult(None, None, r, None, converged=False, iterations=len(states),
+                                 residual=float("nan"), message=f"root {r} is not evaluated at the "
+                                 f"top of the speed range ({top.speed:.6g} m/s): no flutter cannot be "
+                                 "claimed" + _unevaluated_note(unevaluated),
+                                 unevaluated_roots=unevaluated, **base)
         return FlutterResult(None, None, None, None, converged=True, iterations=len(states),
                              residual=0.0, message="no flutter in the speed range" + _unevaluated_note(unevaluated),
                              **base, other_modes_max_damping=_max_damping(states, None),

@@ -97,6 +97,16 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
                              f"searched range (V = {v_e:.6g} m/s): flutter at or below that speed, not "
                              "resolved" + note, **base)
     if best is None:
+        short = np.flatnonzero(~(prev[0] >= hi))      # NaN speed counts as not reaching
+        if short.size:
+            # at the smallest k swept this branch is still below the top of the range (or has
+            # no real frequency): the range above it was never seen on that branch
+            r = int(short[0])
+            return FlutterResult(None, None, r, None, converged=False, iterations=len(ks),
+                                 residual=float("nan"), message=f"K method: branch {r} reaches only "
+                                 f"V = {prev[0][r]:.6g} m/s at the smallest k swept ({ks[-1]:.4g}), below "
+                                 f"the top of the speed range ({hi:.6g} m/s): no flutter cannot be "
+                                 "claimed" + note, **base)
         return FlutterResult(None, None, None, None, converged=True, iterations=len(ks), residual=0.0,
                              message="no flutter in the speed range (K method)" + note, **base)
     v_f, f_f, r, k_f, res = best
