@@ -259,3 +259,30 @@ def test_progress_display_lines_and_terminal_updates():
     for done in (1, 2):
         show(done, 2, 2.0, 0.0, elapsed=0.1)
     assert tty.getvalue().count("\r") == 2 and tty.getvalue().endswith("\n")
+
+
+def test_direct_bem_formulation_through_the_builder():
+    """``aero_options={"formulation": "direct"}`` builds the table on the paper's
+    closed-surface direct BEM: the rigid-pitch lift of a 5 %-thick double-wedge rectangle
+    at M = 2 against linear theory C_Lα = (4/β)(1 − 1/(2βA))·S (thickness changes lift
+    only at second order). The table records the formulation it came from."""
+    chord, semispan, mach = 1.0, 1.0, 2.0
+    wing = load_wing_dict({
+        "name": "thick rectangle", "units": "SI",
+        "planform": {"root_chord": chord, "tip_chord": chord, "semispan": semispan,
+                     "leading_edge_sweep_deg": 0.0},
+        "thickness": {"kind": "double_wedge", "thickness_ratio": 0.05},
+        "material": {"youngs_modulus": 7.0e10, "poisson_ratio": 0.3, "density": 2700.0},
+        "structural_mesh": {"n_chord": 4, "n_span": 4},
+        "aero_mesh": {"n_chord": 12, "n_span": 12},
+    })
+    table = build_qtable(wing, rigid_modal_model(chord, semispan, 0.5 * chord), [mach],
+                         [0.0, 0.1], method="bem", thickness=False,
+                         aero_options={"formulation": "direct"})
+    beta = math.sqrt(mach**2 - 1)
+    expected = (4 / beta) * (1 - 1 / (2 * beta * 2 * semispan / chord)) * chord * semispan
+    assert table.metadata["aero_options"] == {"formulation": "direct"}
+    assert table.Q[0, 0, 0, 1].real == pytest.approx(expected, rel=0.01)
+    with pytest.raises(InputError, match="formulation = 'planar'"):
+        build_qtable(wing, rigid_modal_model(chord, semispan, 0.5 * chord), [mach], [0.0, 0.1],
+                     aero_options={"formulation": "planar"})

@@ -19,7 +19,7 @@ import numpy as np
 from solver_core.coupling.generalized_forces import generalized_forces
 from solver_core.coupling.shape_transfer import CouplingInputError, modes_at_points
 
-__all__ = ["build_qtable", "make_aero_model", "METHODS", "check_grid", "piston_modal_Q0_Q1"]
+__all__ = ["build_qtable", "make_aero_model", "METHODS", "BEM_FORMULATIONS", "check_grid", "piston_modal_Q0_Q1"]
 
 METHODS = ("bem", "piston")
 
@@ -50,10 +50,25 @@ def check_grid(name: str, values: Sequence[float], *, minimum: float, strict_min
     return arr
 
 
+#: BEM formulations: "mean-plane" (thin-wing collocation on z = 0, the default while the
+#: closed-surface method loses accuracy on very thin wings, docs/DIRECT_BEM.md §8) and
+#: "direct" (the paper's eqs. 7–18 on the real upper and lower surfaces).
+BEM_FORMULATIONS = ("mean-plane", "direct")
+
+
 def make_aero_model(wing, method: str, thickness: bool, **options):
-    """The aerodynamic model of ``method`` for ``wing``: BEM (the paper's) or piston
-    theory (third-order, Ashley–Zartarian coefficients unless ``options`` say otherwise)."""
+    """The aerodynamic model of ``method`` for ``wing``: BEM (``options["formulation"]``
+    one of :data:`BEM_FORMULATIONS`, default "mean-plane") or piston theory (third-order,
+    Ashley–Zartarian coefficients unless ``options`` say otherwise)."""
     if method == "bem":
+        formulation = options.pop("formulation", "mean-plane")
+        if formulation == "direct":
+            from solver_core.aero.bem.direct import DirectBemAeroModel
+            return DirectBemAeroModel(wing, thickness=thickness, **options)
+        if formulation != "mean-plane":
+            raise CouplingInputError(
+                f"Q table build: formulation = {formulation!r}: must be one of "
+                f"{', '.join(BEM_FORMULATIONS)}")
         from solver_core.aero.bem.model import BemAeroModel
         return BemAeroModel(wing, thickness=thickness, **options)
     if method == "piston":
@@ -85,7 +100,7 @@ def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float],
         raise CouplingInputError(
             f"Q table build: method = {method!r}: must be one of {', '.join(METHODS)}")
     model = aero_model if aero_model is not None else make_aero_model(
-        wing, method, thickness, **(aero_options or {}))
+        wing, method, thickness, **dict(aero_options or {}))
     modes = modes_at_points(modal_model, np.asarray(model.points), transfer=transfer,
                             n_modes=n_modes)
     n = modes.deflection.shape[1]

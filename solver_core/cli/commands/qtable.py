@@ -28,6 +28,11 @@ def add_arguments(parser) -> None:
                              "(>= 0, increasing, at least two)")
     parser.add_argument("--method", choices=("bem", "piston"), default="bem",
                         help="aerodynamic model (default: bem)")
+    parser.add_argument("--bem-formulation", choices=("mean-plane", "direct"),
+                        default="mean-plane",
+                        help="with --method bem: mean-plane thin-wing BEM (default) or the "
+                             "paper's direct BEM on the real upper and lower surfaces "
+                             "(slower; less accurate below ~1 %% thickness, docs/DIRECT_BEM.md)")
     parser.add_argument("--no-thickness", action="store_true",
                         help="switch off the thickness correction (eq. 23 / piston terms)")
     parser.add_argument("--modes", type=int, default=DEFAULT_MODES, metavar="N",
@@ -85,7 +90,7 @@ def run(args) -> int:
     wing = load_wing(args.wing)
     modal = solve_modes(build_plate_model(wing), args.modes)
     options = ({"order": args.piston_order, "van_dyke": args.van_dyke}
-               if args.method == "piston" else {})
+               if args.method == "piston" else {"formulation": args.bem_formulation})
     if args.aero_mesh is not None:
         if min(args.aero_mesh) < 1:
             raise InputError(f"--aero-mesh = {args.aero_mesh}: both counts must be >= 1")
