@@ -140,9 +140,6 @@ def test_unstable_from_the_bottom_of_the_range_is_not_converged(method):
     assert result.message
 
 
-@pytest.mark.xfail(strict=True, reason="a zero-stiffness (rigid-body) mode makes find_flutter "
-                   "raise numpy LinAlgError 'Singular matrix' (divergence_speeds solves with K; "
-                   "the K method divides by K too) instead of answering or naming the mode")
 @pytest.mark.parametrize("method", ["pk", "k"])
 def test_rigid_body_mode_does_not_change_the_flutter_point(method):
     """A zero-frequency mode, uncoupled (zero row and column of Q0), with damping only: its

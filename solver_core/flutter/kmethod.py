@@ -10,6 +10,13 @@ so each eigenvalue at a chosen k gives ω = 1/sqrt(Re λ), g = Im λ / Re λ, V 
 The system flutters where a branch's g rises through the structural damping g_s as k falls;
 the flutter speed is the lowest such crossing speed over the whole k sweep.
 Branches are followed in k by eigenvector correlation; the crossing is found by brentq in k.
+
+Rigid-body (zero-stiffness) modes: K is singular and the pencil has λ = ∞ (ω = 0) there. The
+finite eigenvalues are still the exact harmonic solutions of the coupled system, so the
+oscillatory flutter point is found as usual; but a zero-frequency branch has no harmonic
+(ω > 0) solution, so the K method cannot say whether it is stable (its roots are real:
+use p-k). Such branches get NaN speed, frequency and g, are left out of the flutter search,
+and every result message says so.
 """
 from __future__ import annotations
 
@@ -17,6 +24,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq
 
+from solver_core.errors import InputError
 from solver_core.flutter.divergence import divergence_speeds
 from solver_core.flutter.pk import PkSolver, as_interpolator, check_flight
 from solver_core.flutter.result import FlutterResult
@@ -27,14 +35,20 @@ __all__ = ["k_method_eigen", "find_flutter_k", "N_K"]
 #: Number of reduced frequencies of the K-method sweep.
 N_K = 120
 
+#: |β| below this times ‖K‖ (QZ pair (α, β), λ = α/β) is an infinite λ: a zero-frequency branch.
+_RIGID_TOL = 1e-10
+
 
 def k_method_eigen(mach_slice, mass, stiffness, density, semichord, k):
     """Eigen-solution at one k: (speed (n,) m/s, frequency (n,) Hz, g (n,), λ (n,), ξ (n, n)).
-    Branches with Re λ <= 0 (no real frequency) get NaN speed, frequency and g."""
+    Branches with Re λ <= 0 (no real frequency) get NaN speed, frequency and g; zero-frequency
+    (rigid-body) branches, λ = ∞ because K is singular, get λ = inf and NaN too."""
     A = mass + (density * semichord**2 / (2.0 * k**2)) * mach_slice.Q(k)
-    lam, vec = scipy.linalg.eig(A, stiffness)
+    (alpha, beta), vec = scipy.linalg.eig(A, stiffness, homogeneous_eigvals=True)
+    rigid = np.abs(beta) <= _RIGID_TOL * max(np.linalg.norm(stiffness), np.finfo(float).tiny)
     with np.errstate(invalid="ignore", divide="ignore"):
-        good = lam.real > 0
+        lam = np.where(rigid, np.inf, alpha / np.where(rigid, 1.0, beta))
+        good = (lam.real > 0) & ~rigid
         omega = np.where(good, 1.0 / np.sqrt(np.abs(lam.real)), np.nan)
         g = np.where(good, lam.imag / lam.real, np.nan)
     return omega * semichord / k, omega / (2 * np.pi), g, lam, vec / np.linalg.norm(vec, axis=0)
@@ -53,6 +67,11 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
     solver = PkSolver(as_interpolator(source), mach, density, structural_damping=g_s)
     lo, hi = default_speed_range(solver) if speed_range is None else _check_range(speed_range)
     omega = np.abs(solver.structural_start()[0].imag)
+    stiff = np.linalg.eigvalsh(0.5 * (solver.K + solver.K.T))
+    n_rigid = int(np.sum(stiff <= _RIGID_TOL * max(np.abs(stiff).max(), np.finfo(float).tiny)))
+    if n_rigid == solver.n:
+        raise InputError(f"K method: modal_stiffness has no elastic (nonzero-stiffness) mode "
+                         f"({solver.n} rigid-body modes): there is no harmonic branch to follow; use p-k")
     b, sl = solver.semichord, solver.slice
     k_lo, k_hi = float(sl.k_grid[0]), float(sl.k_grid[-1])
     k_top = min(k_hi, 1.5 * b * omega.max() / lo)
@@ -64,6 +83,9 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
     args = (sl, solver.M, solver.K, density, b)
     note = (" (the table's viscous modal_damping B is ignored by the K method; use p-k)"
             if np.any(solver.B != 0) else "")
+    if n_rigid:
+        note += (f" ({n_rigid} rigid-body (zero-stiffness) mode(s): no harmonic solution, their "
+                 "stability is not assessed by the K method; use p-k)")
     prev = k_method_eigen(*args, ks[0])
     best = None
     entry = _unstable_entries(prev, None, lo, hi, g_s)   # [(V, branch, g)] entering unstable
@@ -97,7 +119,8 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
                              f"searched range (V = {v_e:.6g} m/s): flutter at or below that speed, not "
                              "resolved" + note, **base)
     if best is None:
-        short = np.flatnonzero(~(prev[0] >= hi))      # NaN speed counts as not reaching
+        # NaN speed counts as not reaching, except a zero-frequency (λ = ∞) branch: never harmonic
+        short = np.flatnonzero(~(prev[0] >= hi) & np.isfinite(prev[3]))
         if short.size:
             # at the smallest k swept this branch is still below the top of the range (or has
             # no real frequency): the range above it was never seen on that branch
