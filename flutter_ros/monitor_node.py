@@ -11,7 +11,14 @@ stand behind — and one stamped diagnostic_msgs/DiagnosticArray per answer on
 from __future__ import annotations
 
 import json
+import os
 import sys
+
+# One BLAS thread, set before numpy is first imported (by monitor_core below): the
+# matrices are 10x10, and multi-threaded OpenBLAS on a busy 2-core machine makes each
+# solve wait for its worker threads (milliseconds, the latency tail) for no gain.
+for _blas_threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_blas_threads, "1")
 from pathlib import Path
 
 import rclpy

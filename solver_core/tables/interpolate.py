@@ -28,6 +28,10 @@ __all__ = ["QTableInterpolator", "OutOfTableError", "MachSlice"]
 #: Relative slack at the grid ends (round-off only; nothing is extrapolated).
 _EDGE_SLACK = 1e-12
 
+#: Mach slices kept by :meth:`QTableInterpolator.slice` (the monitor's sample and its
+#: matched-point iterates).
+_SLICE_CACHE_SIZE = 8
+
 
 class OutOfTableError(InputError):
     """A Mach number or reduced frequency lies outside the table; nothing is extrapolated."""
@@ -130,6 +134,7 @@ class QTableInterpolator:
         self.modal_damping = np.asarray(table.modal_damping)
         self.semichord_ref = float(table.semichord_ref)
         self.n_modes = table.n_modes
+        self._slices: dict[float, MachSlice] = {}
 
     def _scale(self, mach):
         if self.supersonic:
@@ -161,11 +166,26 @@ class QTableInterpolator:
         return ((c[0] * t + c[1]) * t + c[2]) * t + c[3]
 
     def slice(self, mach: float) -> MachSlice:
-        """The k-splines at one Mach number (weights applied, 1/β(M) folded in)."""
+        """The k-splines at one Mach number (weights applied, 1/β(M) folded in).
+
+        The last few slices are kept (keyed by the exact Mach value): a monitor sample asks
+        for the same Mach several times (flutter point, divergence, modal damping), and each
+        slice is an (n_m) x (4 (n_k − 1) n²) product. The slice arrays are read-only.
+        """
+        key = float(mach)
+        cached = self._slices.get(key)
+        if cached is not None:
+            return cached
         w = self.mach_weights(mach) / float(self._scale(mach))
         shape = self.coef_real.shape[1:]
-        return MachSlice(float(mach), self.k_grid,
-                         (w @ self._flat_real).reshape(shape), (w @ self._flat_imag).reshape(shape))
+        real, imag = (w @ self._flat_real).reshape(shape), (w @ self._flat_imag).reshape(shape)
+        real.flags.writeable = False
+        imag.flags.writeable = False
+        result = MachSlice(key, self.k_grid, real, imag)
+        if len(self._slices) >= _SLICE_CACHE_SIZE:
+            self._slices.pop(next(iter(self._slices)))     # oldest first (dict order)
+        self._slices[key] = result
+        return result
 
     def Q(self, mach: float, k: float) -> np.ndarray:
         """Q(M, k) (n, n) complex, m² per unit coordinate; OutOfTableError outside the table."""
