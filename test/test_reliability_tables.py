@@ -404,9 +404,6 @@ def test_precompute_killed_at_random_points_leaves_no_partial_table(ros_node_fac
     print(f"\nprecompute SIGKILL: full run {duration:.1f} s; kills (delay s, table written) {kills}")
 
 
-@pytest.mark.xfail(strict=True, reason="a temp file left by a save_table killed mid-write "
-                   "(SIGKILL inside np.savez) is never removed: later saves of the same table "
-                   "leave it, so repeated crashes accumulate partial '.t.npz.*.tmp' files")
 def test_stale_temp_file_is_cleaned_up(tmp_path):
     """What a SIGKILL inside ``np.savez`` leaves (observed in the precompute SIGKILL test):
     a partial ``.t.npz.<random>.tmp`` beside the output. The next successful save of that

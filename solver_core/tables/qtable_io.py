@@ -6,8 +6,10 @@ Loading uses ``allow_pickle=False``, so a file that needs pickle is refused, not
 """
 from __future__ import annotations
 
+import fcntl
 import json
 import os
+import re
 import tempfile
 import zipfile
 from pathlib import Path
@@ -16,7 +18,7 @@ import numpy as np
 
 from solver_core.tables.qtable import FORMAT_VERSION, QTable, TableError, content_hash_of
 
-__all__ = ["save_table", "load_table"]
+__all__ = ["save_table", "load_table", "remove_stale_temps"]
 
 _ARRAY_NAMES = ("mach", "reduced_frequency", "Q_real", "Q_imag", "modal_mass",
                 "modal_stiffness", "modal_damping", "natural_frequencies_hz")
@@ -32,20 +34,85 @@ def save_table(table: QTable, path: str | os.PathLike) -> Path:
     payload["header"] = np.array(json.dumps(header, sort_keys=True, allow_nan=False))
     payload["content_hash"] = np.array(content_hash_of(arrays, header))
     directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    fh, tmp = _locked_temp(path, directory)
     try:
-        with os.fdopen(fd, "wb") as fh:
+        with fh:
             np.savez(fh, **payload)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, path)
+            # replaced while still locked: a cleaner never sees this temp unlocked under its name
+            os.replace(tmp, path)
     except BaseException:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
         raise
+    remove_stale_temps(path)
     return path
+
+
+def _temp_pattern(path: Path) -> re.Pattern:
+    """The names :func:`save_table` gives its temp files for ``path``: ``.<name>.<random>.tmp``
+    (``tempfile.mkstemp``'s random part: lowercase letters, digits, underscore)."""
+    return re.compile(re.escape(f".{path.name}.") + r"[a-z0-9_]+\.tmp")
+
+
+def _locked_temp(path: Path, directory: Path):
+    """A new temp file for ``path`` opened "wb" and held under an exclusive flock, and its name.
+
+    The lock tells :func:`remove_stale_temps` in other processes that a live writer owns it.
+    A cleaner may remove the file between its creation and the lock; then the name no longer
+    leads to the locked file and a new one is made."""
+    while True:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+        fh = os.fdopen(fd, "wb")
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+            if os.stat(tmp).st_ino == os.fstat(fh.fileno()).st_ino:
+                return fh, tmp
+        except FileNotFoundError:
+            pass
+        except BaseException:
+            fh.close()
+            raise
+        fh.close()
+
+
+def remove_stale_temps(path: str | os.PathLike) -> list[Path]:
+    """Remove the temp files a killed :func:`save_table` of ``path`` left beside it; returns them.
+
+    Only names of this writer's own pattern for this target (``.<name>.<random>.tmp``) are
+    touched, and only when no live writer holds them: each writer keeps an exclusive flock on
+    its temp file until it has been renamed to ``path``, so a temp that can be locked here
+    (non-blocking) belongs to a dead writer. It is removed while locked and only if its name
+    still leads to the locked file. Failures (permissions, races) leave the file alone.
+    (flock is advisory and per host: writers on other hosts of a network file system are not seen.)
+    """
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    pattern = _temp_pattern(path)
+    removed = []
+    try:
+        names = [n for n in os.listdir(directory) if pattern.fullmatch(n)]
+    except OSError:
+        return removed
+    for name in names:
+        candidate = directory / name
+        try:
+            fd = os.open(candidate, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+        except OSError:
+            continue
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            if os.stat(candidate, follow_symlinks=False).st_ino == os.fstat(fd).st_ino:
+                os.unlink(candidate)
+                removed.append(candidate)
+        except OSError:
+            pass     # held by a live writer (BlockingIOError), vanished, or not ours to remove
+        finally:
+            os.close(fd)
+    return removed
 
 
 def load_table(path: str | os.PathLike, *, expected_wing_hash: str | None = None) -> QTable:
