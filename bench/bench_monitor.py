@@ -2,6 +2,7 @@
 
     .venv/bin/python bench/bench_monitor.py [--duration 60] [--rate 100] [--table T]
                                             [--no-matched-point] [--qos reliable|sensor_data]
+                                            [--mach-lag 0.002]
 
 Starts the monitor as a separate process (loopback only, own ROS_DOMAIN_ID) on a 10-mode
 table (default: the bundled BEM table of the HA145 aluminium wing), feeds it density,
@@ -28,6 +29,11 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
+
+# One BLAS thread here too (before numpy is imported), as in the monitor node: idle OpenBLAS
+# workers of this feeder spinning on the second core would slow the monitor it measures.
+for _blas_threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_blas_threads, "1")
 
 
 def _proc_cpu_seconds(pid: int) -> float:
@@ -85,6 +91,10 @@ def main(argv=None) -> int:
     parser.add_argument("--table", default=str(REPO / "test/data/tables/ha145_aluminium_bem.npz"))
     parser.add_argument("--no-matched-point", dest="matched_point", action="store_false")
     parser.add_argument("--qos", choices=("reliable", "sensor_data"), default="reliable")
+    parser.add_argument("--mach-lag", type=float, default=0.002,
+                        help="s between density/altitude and Mach, as flutter-replay does, so "
+                             "that Mach does not overtake them on loopback (docs/ROS.md pairing); "
+                             "0 publishes the three back to back (default 0.002)")
     args = parser.parse_args(argv)
 
     import rclpy
@@ -102,6 +112,7 @@ def main(argv=None) -> int:
     params = {"table_path": args.table, "input_qos": args.qos, "input_depth": 10000,
               "stale_timeout": 60.0, "matched_point": args.matched_point,
               "structural_damping": 0.03, "speed_min": 100.0, "speed_max": 2000.0}
+    load0 = Path("/proc/loadavg").read_text().split()[0]
     n = int(round(args.duration * args.rate))
     samples = _flight(n, args.rate)
     modes = load_table(args.table).n_modes
@@ -155,6 +166,9 @@ def main(argv=None) -> int:
                 executor.spin_once(timeout_sec=min(left, 0.002))
             pubs["density"].publish(Float64(data=rho))
             pubs["altitude"].publish(Float64(data=h))
+            lag_end = time.perf_counter() + args.mach_lag
+            while time.perf_counter() < lag_end:
+                executor.spin_once(timeout_sec=max(0.0, min(lag_end - time.perf_counter(), 0.001)))
             key = repr(float(m))
             sent_at[key] = time.perf_counter()
             pubs["mach"].publish(Float64(data=float(m)))
@@ -175,7 +189,8 @@ def main(argv=None) -> int:
     base_ms = [v * 1e3 for v in base]
     print(f"bench_monitor: {modes}-mode table {Path(args.table).name}, {args.rate:g} Hz for "
           f"{args.duration:g} s ({n} samples, fed in {feed_wall:.1f} s), QoS {args.qos}, "
-          f"matched point {'on' if args.matched_point else 'off'}")
+          f"matched point {'on' if args.matched_point else 'off'}, Mach lag {args.mach_lag * 1e3:g} ms; "
+          f"load average before {load0}")
     print(f"  latency Mach -> diagnostics: p50 {_percentile(lat_ms, 50):.2f} ms, "
           f"p99 {_percentile(lat_ms, 99):.2f} ms, max {max(lat_ms, default=float('nan')):.2f} ms "
           f"(target p99 <= 10 ms)")
