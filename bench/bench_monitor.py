@@ -194,7 +194,10 @@ def main(argv=None) -> int:
     print(f"  latency Mach -> diagnostics: p50 {_percentile(lat_ms, 50):.2f} ms, "
           f"p99 {_percentile(lat_ms, 99):.2f} ms, max {max(lat_ms, default=float('nan')):.2f} ms "
           f"(target p99 <= 10 ms)")
-    print(f"  samples: sent {n}, answered {len(latency)}, lost {n - len(latency)}")
+    lost = [i for i, (m, _, _) in enumerate(samples) if repr(float(m)) not in latency]
+    print(f"  samples: sent {n}, answered {len(latency)}, lost {n - len(latency)}"
+          + (f" (sample numbers {', '.join(map(str, lost[:10]))}{' ...' if len(lost) > 10 else ''})"
+             if lost else ""))
     print(f"  monitor CPU share {cpu:.2f} of one core; RSS {rss0:.1f} MB after warm-up -> "
           f"{rss1:.1f} MB at the end ({rss1 - rss0:+.1f} MB)")
     print(f"  baseline (MonitorCore in-process, no DDS, first {len(base)} samples): "
