@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/bench_monitor.py [--duration 60] [--rate 100] [--table T]
                                             [--no-matched-point] [--qos reliable|sensor_data]
-                                            [--mach-lag 0.002]
+                                            [--mach-lag 0]
 
 Starts the monitor as a separate process (loopback only, own ROS_DOMAIN_ID) on a 10-mode
 table (default: the bundled BEM table of the HA145 aluminium wing), feeds it density,
@@ -91,10 +91,12 @@ def main(argv=None) -> int:
     parser.add_argument("--table", default=str(REPO / "test/data/tables/ha145_aluminium_bem.npz"))
     parser.add_argument("--no-matched-point", dest="matched_point", action="store_false")
     parser.add_argument("--qos", choices=("reliable", "sensor_data"), default="reliable")
-    parser.add_argument("--mach-lag", type=float, default=0.002,
-                        help="s between density/altitude and Mach, as flutter-replay does, so "
-                             "that Mach does not overtake them on loopback (docs/ROS.md pairing); "
-                             "0 publishes the three back to back (default 0.002)")
+    # Measured (reliable, load ~0.8): back to back lost 0 of 8000 samples; with flutter-replay's
+    # 2 ms lag 13 of 11000 closed incomplete (Mach overtook its density anyway), so the
+    # default is an air-data computer's back-to-back cycle.
+    parser.add_argument("--mach-lag", type=float, default=0.0,
+                        help="s between density/altitude and Mach (flutter-replay: 0.002); "
+                             "0 publishes the three back to back (default)")
     args = parser.parse_args(argv)
 
     import rclpy
@@ -133,6 +135,7 @@ def main(argv=None) -> int:
             for k in ("density", "altitude", "mach")}
     sent_at: dict[str, float] = {}
     latency: dict[str, float] = {}
+    complete = [0]     # highest complete-sample number the monitor reported
 
     def on_diag(msg):
         now = time.perf_counter()
@@ -142,6 +145,8 @@ def main(argv=None) -> int:
             for kv in s.values:
                 if kv.key == "input_mach" and kv.value in sent_at and kv.value not in latency:
                     latency[kv.value] = now - sent_at[kv.value]
+                elif kv.key == "sample" and kv.value.isdigit():
+                    complete[0] = max(complete[0], int(kv.value))
 
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag,
                              QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE))
@@ -198,6 +203,9 @@ def main(argv=None) -> int:
     print(f"  samples: sent {n}, answered {len(latency)}, lost {n - len(latency)}"
           + (f" (sample numbers {', '.join(map(str, lost[:10]))}{' ...' if len(lost) > 10 else ''})"
              if lost else ""))
+    print(f"  the monitor counted {complete[0]} complete samples: "
+          f"{n - complete[0]} Mach values closed incomplete (pairing), "
+          f"{complete[0] - len(latency)} answers missing on the way back")
     print(f"  monitor CPU share {cpu:.2f} of one core; RSS {rss0:.1f} MB after warm-up -> "
           f"{rss1:.1f} MB at the end ({rss1 - rss0:+.1f} MB)")
     print(f"  baseline (MonitorCore in-process, no DDS, first {len(base)} samples): "
