@@ -5,6 +5,10 @@ A table on disk is reused when it loads and validates and was made from the same
 (content hash of the definition), with the same method, thickness flag, Mach list,
 k list and number of modes; otherwise it is rebuilt and written atomically
 (:func:`solver_core.tables.save_table`).
+
+Where the table may be written (:func:`check_output`): into a directory that already exists,
+or into missing directories that are created only inside the working directory. A params
+file therefore cannot make the node create directory trees elsewhere.
 """
 from __future__ import annotations
 
@@ -16,7 +20,10 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-__all__ = ["TableRequest", "build_or_reuse", "matches_request", "announcement"]
+from solver_core.errors import InputError
+
+__all__ = ["TableRequest", "build_or_reuse", "matches_request", "announcement", "check_output",
+           "OutputPathError"]
 
 
 @dataclass(frozen=True)
@@ -67,13 +74,51 @@ def matches_request(path: str | os.PathLike, request: TableRequest):
         return None
 
 
+class OutputPathError(InputError):
+    """The precompute ``output`` path is not an allowed place (:func:`check_output`)."""
+
+
+def check_output(output: str | os.PathLike, *, workdir: str | os.PathLike | None = None) -> Path:
+    """The table path ``output`` (absolute, ``..`` and symlinks resolved) if it may be written.
+
+    Allowed: a file (existing or not) in an existing directory, or one whose missing parent
+    directories all lie inside ``workdir`` (default: the working directory), where
+    :func:`build_or_reuse` creates them. Refused (``OutputPathError`` naming ``output`` and
+    its value): an empty path, an existing directory, a path whose parent is not a directory,
+    and missing directories outside ``workdir``.
+    """
+    def bad(why: str) -> OutputPathError:
+        return OutputPathError(f"precompute: output = {str(output)!r}: {why}")
+
+    given = Path(output).expanduser()
+    if not str(output).strip() or given.name in ("", ".", ".."):
+        raise bad("not a file name")
+    # the directory is resolved, not the file: an existing symlink is replaced, never followed
+    target = given.parent.resolve() / given.name
+    if target.is_dir():
+        raise bad("is a directory (give a file name, e.g. flutter_table.npz)")
+    parent = target.parent
+    if parent.exists():
+        if not parent.is_dir():
+            raise bad(f"{parent} is not a directory")
+        return target
+    root = Path(workdir if workdir is not None else os.getcwd()).resolve()
+    if not parent.is_relative_to(root):
+        raise bad(f"directory {parent} does not exist; missing directories are created only "
+                  f"inside the working directory ({root}), so create it first or choose an "
+                  "existing one")
+    return target
+
+
 def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: bool = True,
                    progress: Optional[Callable[[int, int, float, float, float], None]] = None,
                    log: Callable[[str], None] = lambda s: None):
     """(QTable, path, reused) for ``request`` at ``output``.
 
     ``progress(done, total, mach, k, elapsed_s)`` is called after each (M, k) point of a
-    build. Raises solver_core errors (InputError subclasses) for a bad wing or grid.
+    build. Raises solver_core errors (InputError subclasses) for a bad wing or grid and,
+    before anything is built or created, for an ``output`` outside the allowed places
+    (:func:`check_output`).
     """
     from solver_core.coupling.table_builder import build_qtable, check_grid
     from solver_core.errors import InputError
@@ -84,8 +129,8 @@ def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: b
         raise InputError(f"precompute: n_modes = {request.n_modes}: must be >= 1")
     check_grid("mach", request.machs, minimum=1.0, strict_min=True, min_count=1)
     check_grid("reduced_frequency", request.ks, minimum=0.0, strict_min=False, min_count=2)
+    output = check_output(output)
     wing = load_wing(request.wing)
-    output = Path(output)
     if reuse and output.is_file():
         try:
             existing = load_table(output)

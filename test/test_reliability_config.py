@@ -170,9 +170,6 @@ def test_wing_file_not_a_wing(tmp_path, content):
     assert str(path) in str(info.value)
 
 
-@pytest.mark.xfail(strict=True, reason="precompute 'output' is not confined: build_or_reuse "
-                   "creates missing parent directories anywhere (e.g. /tmp/../<new dir>) "
-                   "instead of refusing a path outside the working/share directories")
 def test_precompute_output_outside_the_allowed_places_is_refused(tmp_path):
     """An output whose directory does not exist is refused up front (nothing built, no
     directory created). There is no documented allowed-places policy yet; the least is
