@@ -66,6 +66,9 @@ def main(argv=None) -> int:
             if reused:
                 print(f"  reusing the bundled {DEFAULT_TABLE} (same wing hash and grid)")
         if table is None:
+            # the demo's own output folder: made here, so that build_or_reuse's rule (missing
+            # directories only inside the working directory) holds wherever --out points
+            (out / "tables").mkdir(parents=True, exist_ok=True)
             table, table_path, reused = build_or_reuse(
                 request, out / "tables" / DEFAULT_TABLE.name, reuse=not args.rebuild,
                 progress=progress, log=lambda s: print(f"  {s}"))
