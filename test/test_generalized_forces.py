@@ -12,6 +12,8 @@ import math
 import numpy as np
 import pytest
 
+from reference.piston_sine_modes import piston_q_sine_modes
+from reference.piston_sine_modes import sin_modes as reference_sin_modes
 from solver_core.aero.piston import PistonAeroModel, structured_quads
 from solver_core.coupling.generalized_forces import generalized_forces
 from solver_core.coupling.shape_transfer import (CouplingInputError, ModesAtPoints,
@@ -28,22 +30,11 @@ def plate_nodes(n_x, n_y):
 
 
 def sin_modes(xy):
-    w = np.column_stack([np.sin(m * math.pi * xy[:, 0] / A) * np.sin(n * math.pi * xy[:, 1] / B)
-                         for m, n in MODES])
-    s = np.column_stack([(m * math.pi / A) * np.cos(m * math.pi * xy[:, 0] / A)
-                         * np.sin(n * math.pi * xy[:, 1] / B) for m, n in MODES])
-    return w, s
+    return reference_sin_modes(xy, MODES, A, B)
 
 
 def closed_form(mach, k, b_ref):
-    q = np.zeros((len(MODES), len(MODES)), complex)
-    for i, (m, n) in enumerate(MODES):
-        for j, (r, s) in enumerate(MODES):
-            if n == s and (m + r) % 2 == 1:
-                q[i, j] += -(4 / mach) * m * r * B / (m * m - r * r)
-            if i == j:
-                q[i, j] += -1j * (k / b_ref) * (4 / mach) * A * B / 4
-    return q
+    return piston_q_sine_modes(mach, k, b_ref, MODES, A, B)
 
 
 def piston_on_plate(n_x=40, n_y=32):

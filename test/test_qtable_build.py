@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from reference.piston_sine_modes import piston_q_sine_modes, sin_modes
 from solver_core.aero.piston import PistonAeroModel, piston_Q0_Q1, structured_quads
 from solver_core.coupling.shape_transfer import CouplingInputError, modes_at_points
 from solver_core.coupling.table_builder import build_qtable
@@ -34,10 +35,7 @@ def sin_modal_model(n_x=16, n_y=12):
 
     x, y = np.meshgrid(np.linspace(0, A, n_x + 1), np.linspace(0, B, n_y + 1), indexing="ij")
     xy = np.column_stack([x.ravel(), y.ravel()])
-    w = np.column_stack([np.sin(m * math.pi * xy[:, 0] / A) * np.sin(n * math.pi * xy[:, 1] / B)
-                         for m, n in MODES])
-    s = np.column_stack([(m * math.pi / A) * np.cos(m * math.pi * xy[:, 0] / A)
-                         * np.sin(n * math.pi * xy[:, 1] / B) for m, n in MODES])
+    w, s = sin_modes(xy, MODES, A, B)
     nm = len(MODES)
     freqs = np.array([10.0, 25.0, 50.0, 40.0])
     return ModalModel(frequencies_hz=freqs, modal_mass=np.eye(nm) * 0.1,
@@ -48,15 +46,8 @@ def sin_modal_model(n_x=16, n_y=12):
 
 
 def closed_form(mach, k, b_ref):
-    """Q_ij of first-order piston theory on sin modes (test_generalized_forces docstring)."""
-    q = np.zeros((len(MODES), len(MODES)), complex)
-    for i, (m, n) in enumerate(MODES):
-        for j, (r, s) in enumerate(MODES):
-            if n == s and (m + r) % 2 == 1:
-                q[i, j] += -(4 / mach) * m * r * B / (m * m - r * r)
-            if i == j:
-                q[i, j] += -1j * (k / b_ref) * (4 / mach) * A * B / 4
-    return q
+    """Q_ij of first-order piston theory on the sin modes (test/reference/piston_sine_modes)."""
+    return piston_q_sine_modes(mach, k, b_ref, MODES, A, B)
 
 
 def test_piston_table_against_closed_form():
