@@ -11,8 +11,6 @@ Target: 2000 elements under 10 s including the solve; solve growth no faster tha
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 from pathlib import Path
 
 import numpy as np
@@ -20,18 +18,13 @@ import scipy.linalg as la
 
 from solver_core.aero.bem.model import BemAeroModel
 from solver_core.wing import load_wing
+from timing import median_seconds
 
 ROOT = Path(__file__).resolve().parents[1]
 MESHES = ((10, 25), (16, 32), (20, 50))     # (n_chord, n_span): 500, 1024, 2000 elements
 
 
-def _median(f, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = f()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
+_median = median_seconds
 
 
 def main() -> None:

@@ -10,6 +10,7 @@ import numpy as np
 
 from solver_core.aero.bem.element_integrals import element_influence
 from solver_core.aero.bem.influence_rows import element_influence_numba
+from timing import median_seconds
 
 CORNERS = np.array([(2, 0, 0), (2, 1, 0), (2, 1, 1), (2, 0, 1)], float)
 WING = np.array([(-1.0, -0.4, 0.05), (0.1, -0.5, 0.0), (0.2, 0.45, 0.1), (-0.9, 0.5, 0.12)])
@@ -22,12 +23,8 @@ CASES = {
 
 
 def median_time(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e6 * float(np.median(times))
+    """Median time of one call, µs."""
+    return 1e6 * median_seconds(fn, repeat)[0]
 
 
 def main():

@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
-import time
 from pathlib import Path
 
 import numpy as np
@@ -25,18 +23,13 @@ from solver_core.aero.bem.direct.influence import assemble
 from solver_core.aero.bem.direct.surface import build_closed_surface
 from solver_core.aero.bem.direct.system import DirectSystem
 from solver_core.wing import load_wing
+from timing import median_seconds
 
 ROOT = Path(__file__).resolve().parents[1]
 MESHES = ((12, 20), (16, 31), (24, 41))     # (n_chord, n_span) -> ~500, 1000, 2000 elements
 
 
-def _median(f, repeat):
-    times, out = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = f()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
+_median = median_seconds
 
 
 def main() -> None:

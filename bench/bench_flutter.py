@@ -24,8 +24,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
-import statistics
-import time
 
 import numpy as np
 from scipy.optimize import brentq
@@ -35,6 +33,7 @@ from solver_core.flutter.pk import PkState, _damping
 from solver_core.flutter.pk_reference import pk_roots_reference
 from solver_core.flutter.tracking import match_modes
 from solver_core.tables import QTable, QTableInterpolator
+from timing import median_seconds
 
 SIDE, THICK, YOUNG, POISSON, RHO_PLATE = 1.0, 0.002, 70e9, 0.3, 2700.0
 MACH, DENSITY = 5.1, 0.3
@@ -62,13 +61,8 @@ def panel_table(n: int) -> QTable:
 
 
 def median_ms(fn, repeat):
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
+    """Median time of one call after a warm-up call, ms."""
+    return 1e3 * median_seconds(fn, repeat, warmup=True)[0]
 
 
 def numpy_roots(solver, speed, prev):

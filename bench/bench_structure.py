@@ -7,8 +7,6 @@ Prints one line per case; the kernel ratio is measured in the same run.
 """
 from __future__ import annotations
 
-import statistics
-import time
 from pathlib import Path
 
 import numpy as np
@@ -17,17 +15,13 @@ from solver_core.structure import build_plate_model, solve_modes
 from solver_core.structure.assembly import assemble
 from solver_core.structure.mitc4_shear import shear_stiffness, shear_stiffness_reference
 from solver_core.wing import load_wing
+from timing import median_seconds
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def median_time(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    return median_seconds(fn, repeat)[0]
 
 
 def main() -> None:
