@@ -73,6 +73,19 @@ def _adaptive_p1(xs, ys, el, kappa, mach):
         lo, hi = max(sec[0], ys - u), min(sec[1], ys + u)
         return (math.asin((lo - ys) / u), math.asin((hi - ys) / u)) if hi > lo else None
 
+    def local(x, y):
+        t = (y - y1) / (y2 - y1)
+        x_f, x_a = xf1 + t * (xf2 - xf1), xa1 + t * (xa2 - xa1)
+        return (x - x_f) / (x_a - x_f), t
+
+    return _polar_p1(xs, ys, u_a, u_b, grid, limits, local, kappa, mach)
+
+
+def _polar_p1(xs, ys, u_a, u_b, grid, limits, local, kappa, mach):
+    """∫ 2cos(κu cos θ)e^{−iκMu} f_k du dθ over the element part in the fore-cone, f_k the
+    bilinear shape functions at local coordinates ``local(x, y) -> (s, t)``, θ-limits
+    ``limits(u)`` (None where the element is not met); kinks of the limits are sampled on
+    ``grid`` and passed to the outer quadrature as break points."""
     vals = np.array([sum(limits(u) or (0.0, 0.0)) for u in grid])
     curv = np.abs(np.diff(vals, 2))
     points = list(grid[1:-1][curv > 50 * np.median(curv) + 1e-12])[:40]
@@ -84,10 +97,7 @@ def _adaptive_p1(xs, ys, el, kappa, mach):
                 return 0.0
 
             def g(th):
-                x, y = xs - u, ys + u * math.sin(th)
-                t = (y - y1) / (y2 - y1)
-                x_f, x_a = xf1 + t * (xf2 - xf1), xa1 + t * (xa2 - xa1)
-                s = (x - x_f) / (x_a - x_f)
+                s, t = local(xs - u, ys + u * math.sin(th))
                 fk = [(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t][k]
                 v = 2.0 * math.cos(kappa * u * math.cos(th)) * np.exp(-1j * kappa * mach * u) * fk
                 return v.real if part == 0 else v.imag
@@ -286,29 +296,12 @@ def _adaptive_column_p1(xs, ys, el, kappa, mach):
 
     u_a, u_b = max(0.0, xs - x2), xs - x1
     grid = np.linspace(u_a, u_b, 4001)[1:-1]
-    vals = np.array([sum(limits(u) or (0.0, 0.0)) for u in grid])
-    curv = np.abs(np.diff(vals, 2))
-    points = list(grid[1:-1][curv > 50 * np.median(curv) + 1e-12])[:40]
-    out = np.zeros(4, complex)
-    for k in range(4):
-        def inner(u, part):
-            lim = limits(u)
-            if lim is None:
-                return 0.0
+    def local(x, y):
+        s = (x - x1) / (x2 - x1)
+        lo, hi = ylo1 + s * (ylo2 - ylo1), yhi1 + s * (yhi2 - yhi1)
+        return s, (y - lo) / (hi - lo)
 
-            def g(th):
-                x, y = xs - u, ys + u * math.sin(th)
-                s = (x - x1) / (x2 - x1)
-                lo, hi = ylo1 + s * (ylo2 - ylo1), yhi1 + s * (yhi2 - yhi1)
-                t = (y - lo) / (hi - lo)
-                fk = [(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t][k]
-                v = 2.0 * math.cos(kappa * u * math.cos(th)) * np.exp(-1j * kappa * mach * u) * fk
-                return v.real if part == 0 else v.imag
-            return integrate.quad(g, *lim, epsabs=1e-14, epsrel=1e-12)[0]
-        re, im = (integrate.quad(inner, u_a, u_b, args=(p,), points=points or None, limit=400,
-                                 epsabs=1e-13, epsrel=1e-11)[0] for p in (0, 1))
-        out[k] = re + 1j * im
-    return out
+    return _polar_p1(xs, ys, u_a, u_b, grid, limits, local, kappa, mach)
 
 
 @pytest.mark.parametrize("seed", [4, 5])
