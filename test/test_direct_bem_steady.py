@@ -92,22 +92,55 @@ def _rect_error(mach, semispan, n_chord, n_span):
 @pytest.mark.parametrize("mach, semispan", [(2.0, 1.0), (2.0, 2.0), (1.5, 1.0), (1.5, 2.0)])
 def test_rectangular_wing_lift_slope(mach, semispan):
     """C_Lα = (4/β)(1 − 1/(2βA)) within 1 % (two aspect ratios, two Mach numbers), and the
-    error of a mesh twice as coarse is larger (mesh convergence). 5 % thick: the direct
-    method's error near the tips grows as t/c falls at a fixed mesh (measured at M = 1.5,
-    A = 2, 24 × 9: −2.4 % at 3 %, −0.6 % at 5 %; docs/DIRECT_BEM.md)."""
+    error of a mesh twice as coarse is larger (mesh convergence). 5 % thick. Measured
+    (24 × 9s / 12 × 4.5s): M = 2, A = 2: −0.20 / −2.26 %; A = 4: −0.09 / −0.78 %;
+    M = 1.5, A = 2: +0.32 / −1.36 %; A = 4: +0.16 / −0.35 %."""
     fine = _rect_error(mach, semispan, 24, int(9 * semispan))
     coarse = _rect_error(mach, semispan, 12, max(3, int(4.5 * semispan)))
     assert abs(fine) < 1e-2
     assert abs(fine) < abs(coarse)
 
 
+@pytest.mark.parametrize("tau", [0.10, 0.03, 0.01, 0.005])
+def test_thin_delta_wing_lift_slope_does_not_depend_on_thickness(tau):
+    """The thin-body limit (docs/DIRECT_BEM.md §3): on the real surfaces the lift rests on
+    the doublet near field of the opposite surface, which a collocation point on a spanwise
+    kink of the bilinear potential gets wrong by O(h·log(h/t)). Supersonic-LE delta (M = 2,
+    Λ = 45°), 8 × 8, C_Lα = 4/β within 1 % at 10 % down to 0.5 % thickness (measured with
+    midspan points 0.68, 0.65, 0.76, 0.88 %; with points on the node lines −3.1, −6.5,
+    −9.5, −11.2 %)."""
+    beta = math.sqrt(3.0)
+    wing = make_wing(1.0, 1.0, tip=0.0, sweep_deg=45.0, tau=tau, n_chord=8, n_span=8)
+    cla = steady_derivatives(DirectBemAeroModel(wing, thickness=False), wing, 2.0)["CL_alpha"]
+    assert abs(cla / (4.0 / beta) - 1.0) < 1e-2
+
+
+@pytest.mark.parametrize("tau", [0.03, 0.01])
+def test_thin_rectangular_wing_tip(tau):
+    """A streamwise tip on a thin wing: rectangle M = 2, A = 2, 8 × 6, C_Lα against
+    (4/β)(1 − 1/(2βA)) within 1 % at 3 % and 1 % thickness (measured −0.47, −0.55 %; without
+    the tip-edge closure Φ_u = Φ_l of system.tip_edge_rows: +4.7 %; with neither it nor the
+    midspan points: −0.84, −2.7 %). And the potential jump at the tip edge, zero in linear
+    theory, is held there."""
+    beta = math.sqrt(3.0)
+    wing = make_wing(1.0, 1.0, tau=tau, n_chord=8, n_span=6)
+    model = DirectBemAeroModel(wing, thickness=False)
+    cla = steady_derivatives(model, wing, 2.0)["CL_alpha"]
+    assert abs(cla / ((4.0 / beta) * (1.0 - 1.0 / (2.0 * beta * 2.0))) - 1.0) < 1e-2
+    phi = pitch_potential(model, 2.0)
+    plan = model.surface.plan
+    tip = plan.node_of[-1, 1:-1]
+    jump_tip = np.abs(phi[tip] - phi[plan.n_nodes + tip])
+    root = plan.node_of[0, 1:-1]
+    assert np.all(jump_tip < 1e-10 * np.abs(phi[root] - phi[plan.n_nodes + root]).max())
+
+
 @pytest.mark.slow
 def test_delta_wing_lift_slope_converges():
     """Delta wing with supersonic leading edges (M = 2, Λ = 45°, β cot Λ = 1.73):
-    C_Lα → 4/β within 1 %. Measured error (5 % thick): −1.6 % at 16, −0.74 % at 24 elements
-    per chord and semispan (3 % thick: −6.5 %, −2.4 %, −1.2 % at 8, 16, 24): it falls about
-    like 1/n, faster for thicker wings (the thin-body behaviour of the direct method,
-    docs/DIRECT_BEM.md); checked here at 12 and 24."""
+    C_Lα → 4/β within 1 %. Measured error (5 % thick): +0.39, +0.27, +0.15 % at 12, 16, 24
+    elements per chord and semispan (before the midspan collocation points: −1.6 % at 16,
+    −0.74 % at 24); checked here at 12 and 24."""
     mach = 2.0
     beta = math.sqrt(3.0)
     errs = []

@@ -84,27 +84,30 @@ def test_high_mach_approaches_piston_theory(mach):
 def test_agrees_with_the_mean_plane_method_on_a_thin_wing():
     """Independent check: the 15° swept wing of the paper's Table 5 (2 % thick, M = 1.3,
     k = 0.2 on the half root chord), rigid pitch and plunge about mid-chord, no eq. 23 factor,
-    12 × 10 planform mesh. Measured (pitch): CL 3.617 − 0.790i direct vs 3.682 − 0.917i
-    mean-plane (|Δ| 3.7 %), CM −1.010 + 0.142i vs −1.009 + 0.242i (|Δ| 9.6 %): the in-phase
-    parts agree within 2 %, the out-of-phase parts differ (the direct method's unsteady
-    residual, docs/DIRECT_BEM.md); plunge: CL |Δ| 3.1 %, CM |Δ| 7.6 %. Asserted: pitch
-    in-phase within 3 %, |Δ| within 12 %."""
+    against the mean-plane source method on the same planform meshes. Measured |Δ|/|ref|
+    (pitch CL, CM; plunge CL, CM): 12 × 10: 0.99, 6.9, 1.7, 5.6 %; 18 × 15: 0.37, 3.9, 0.78,
+    2.8 %; 24 × 20: 0.47, 3.3, 0.46, 2.5 % — the two converge toward each other (the moment
+    about mid-chord is a small difference of large parts; steady C_Mα about the root LE
+    differs by 0.4 % at 24 × 20). Asserted: at 18 × 15 CL within 1 %, CM within 5 %, and
+    every difference smaller than at 12 × 10."""
     from solver_core.wing import load_wing
     wing = load_wing("config/wings/ha145_aluminium.yaml")
-    direct = DirectBemAeroModel(wing, thickness=False, n_chord=12, n_span=10)
-    planar = BemAeroModel(wing, thickness=False, n_chord=12, n_span=10)
+    diffs = {}
+    for mesh in ((12, 10), (18, 15)):
+        direct = DirectBemAeroModel(wing, thickness=False, n_chord=mesh[0], n_span=mesh[1])
+        planar = BemAeroModel(wing, thickness=False, n_chord=mesh[0], n_span=mesh[1])
+        for motion in ("pitch", "plunge"):
+            a = oscillatory_coefficients(direct, wing, 1.3, 0.2, motion, 0.5)
+            p = oscillatory_coefficients(planar, wing, 1.3, 0.2, motion, 0.5)
+            dcl = abs(a["CL"] - p["CL"]) / abs(p["CL"])
+            dcm = abs(a["CM"] - p["CM"]) / abs(p["CM"])
+            print(f"{mesh} {motion}: CL direct {a['CL']:.4f} mean-plane {p['CL']:.4f} "
+                  f"({dcl:.2%}); CM direct {a['CM']:.4f} mean-plane {p['CM']:.4f} ({dcm:.2%})")
+            diffs[mesh, motion] = (dcl, dcm)
     for motion in ("pitch", "plunge"):
-        a = oscillatory_coefficients(direct, wing, 1.3, 0.2, motion, 0.5)
-        p = oscillatory_coefficients(planar, wing, 1.3, 0.2, motion, 0.5)
-        dcl = abs(a["CL"] - p["CL"]) / abs(p["CL"])
-        dcm = abs(a["CM"] - p["CM"]) / abs(p["CM"])
-        print(f"{motion}: CL direct {a['CL']:.4f} mean-plane {p['CL']:.4f} ({dcl:.2%}); "
-              f"CM direct {a['CM']:.4f} mean-plane {p['CM']:.4f} ({dcm:.2%})")
-        if motion == "pitch":   # the in-phase (stiffness) part; plunge has none at k → 0
-            assert abs(a["CL"].real - p["CL"].real) < 3e-2 * abs(p["CL"])
-            assert abs(a["CM"].real - p["CM"].real) < 3e-2 * abs(p["CM"])
-        assert dcl < 0.12
-        assert dcm < 0.12
+        coarse, fine = diffs[(12, 10), motion], diffs[(18, 15), motion]
+        assert fine[0] < 1e-2 and fine[1] < 5e-2
+        assert fine[0] < coarse[0] and fine[1] < coarse[1]
 
 
 def test_thickness_factor_raises_the_lift_slope_ahead_of_the_ridge():

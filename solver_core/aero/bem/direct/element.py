@@ -190,6 +190,14 @@ def element_p1_p2_lines(xw, H0, p, q, sigma, fam, xs, ws, hs, S, M, gx_out, gw_o
     sa = math.sqrt(a)
     J = math.sqrt(1.0 + p * p + q * q)
     D0 = H0 + p * xs + q * ws - hs
+    size = (xw[:, 0].max() - xw[:, 0].min()) + (xw[:, 1].max() - xw[:, 1].min())
+    if abs(D0) <= 1e-10 * size:
+        # the point lies in the element's plane up to rounding: there N·R = σD0/J vanishes
+        # and the doublet part is exactly zero; a residual D0 ~ 1e-17 would multiply
+        # finite parts ~ 1/ρ² at W → W* (measured: a point on an element's edge got P2
+        # 0.0013 with 12 Gauss points, 0.018 with 24)
+        hs = H0 + p * xs + q * ws
+        D0 = 0.0
     # quick rejection: the whole element outside the fore-cone's W-reach
     wlo = xw[:, 1].min()
     whi = xw[:, 1].max()

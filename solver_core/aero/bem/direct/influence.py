@@ -148,16 +148,16 @@ def _assemble_kernel(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigma,
     return P2m, Bm, rt
 
 
-def assemble(surface, mach: float, S: complex, *, kernel: str = "exact", tip_offset: bool = True):
+def assemble(surface, mach: float, S: complex, *, kernel: str = "exact"):
     """(P2 (n, n), B (n, n_plan), r_thick (n,), p2_rowsum (n,)) for Mach ``mach`` and PG
     Laplace variable ``S`` (module docstring); all complex except the row sums. Row i is
-    collocated at ``surface.collocation()[0][i]`` (the node, or an offset point for edge
-    nodes). ``kernel`` "exact" (K1, K2 of eqs. 10–11 inside the integrals) or "constant"
+    collocated at ``surface.collocation()[0][i]`` (the node, or an offset point: see
+    :meth:`ClosedSurface.collocation`). ``kernel`` "exact" (K1, K2 of eqs. 10–11 inside the integrals) or "constant"
     (eq. 12: the steady integrals times K1, K2 at the element centroid)."""
     beta = math.sqrt(mach * mach - 1.0)
     fr, centroid, size, n_z, psi_thick, n_x = _element_data(surface, beta)
     go, wo, gi, wi, go2, wo2, gi2, wi2, go3, wo3, gi3, wi3 = _rules()
-    pts, _ = surface.collocation(tip_offset)
+    pts, _ = surface.collocation()
     Xc = np.column_stack([pts[:, 0] / beta, pts[:, 1], pts[:, 2]])
     P2m, Bm, rt = _assemble_kernel(
         np.ascontiguousarray(Xc), surface.elements, surface.plan_node, surface.plan.n_nodes,

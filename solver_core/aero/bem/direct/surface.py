@@ -32,6 +32,11 @@ __all__ = ["ClosedSurface", "build_closed_surface", "UPPER", "LOWER", "TIP"]
 
 UPPER, LOWER, TIP = 0, 1, 2
 
+#: Spanwise place of the collocation points: "midspan" (every row but the root row half
+#: an element inboard of its node line, where the bilinear Φ has no spanwise kink) or
+#: "node" (on the node lines; only the tip row offset). See docs/DIRECT_BEM.md §3.
+SPAN_COLLOCATION = "midspan"
+
 
 @dataclass(frozen=True)
 class ClosedSurface:
@@ -89,49 +94,60 @@ class ClosedSurface:
         return dict(xw=xw, plane=plane, hax=hax.astype(np.int64), fam=fam.astype(np.int64),
                     sigma=sigma, warp=warp, X=X)
 
-    def collocation(self, tip_offset: bool = True):
+    def collocation(self):
         """Collocation points (n, 3) physical (m) and interpolation weights (n, n).
 
-        Smooth nodes and leading-edge nodes are collocated at the node (weight row = unit
-        row). A trailing-edge node (ξ1 = +1 corner of the last element of its chord line)
-        is collocated at ξ1 = 0 on that element's edge line, a tip-edge node at ξ2 = 0
-        (half an element inboard): there the surface is smooth (E = ½), and the potential
-        there is the bilinear interpolation of the element's corner values, whose weights
-        form the row. A point on the trailing edge or the tip corner has no single E (the
-        upper and lower potentials differ there; see docs/DIRECT_BEM.md).
+        Row i of the system is the integral equation at point ``pts[i]``, where the
+        potential is ``weights[i] @ Φ`` (the bilinear interpolation in the element holding
+        the point; a unit row when the point is the node). Node (span row r, chord column
+        j) is collocated at
+        - chordwise: the node's own x, except a trailing-edge node, which goes to ξ1 = 0 of
+          its last element (half an element upstream): the upper and lower potentials
+          differ at the trailing edge, where E is not defined;
+        - spanwise (``SPAN_COLLOCATION = "midspan"``): ξ2 = 0 of the element inboard of the
+          node (half an element inboard) for every row but the root row. The lift of a thin
+          body rests on the hypersingular (doublet) part of the opposite surface's integral,
+          and a piecewise-linear Φ with a kink at the collocation point makes that part
+          err like h·log(h/t) (measured: −3/−6.5/−9.5 % at 10/3/1 % thickness on an 8 × 8
+          delta with points on the node lines; midspan points: 0.7/0.65/0.8 %). The root
+          row stays on the mirror plane (the mirrored Φ is even in y there).
+        Degenerate (triangular) elements at a pointed tip hold no collocation point.
         """
         n = self.n_nodes
         pts = self.nodes.copy()
         weights = np.eye(n)
         plan = self.plan
-        te = np.zeros(self.plan.n_nodes, bool)
+        te = np.zeros(plan.n_nodes, bool)
         te[plan.node_of[:, -1]] = True
-        tipe = plan.tip_edge.copy()
+        midspan = SPAN_COLLOCATION == "midspan"
+        if SPAN_COLLOCATION not in ("midspan", "node"):
+            raise ValueError(f"SPAN_COLLOCATION = {SPAN_COLLOCATION!r}: 'midspan' or 'node'")
         s1 = np.array([-1.0, 1.0, 1.0, -1.0])
         s2 = np.array([-1.0, -1.0, 1.0, 1.0])
-        done = np.zeros(n, bool)
+        # a node can be a corner of up to four elements: take the one that offsets it in
+        # every direction it needs (score = number of offset directions)
+        best = np.zeros(n, np.int64)
         for e in range(self.n_elements):
             if self.element_side[e] == TIP:
                 continue
             corner_nodes = self.elements[e]
+            if len(set(corner_nodes.tolist())) < 4:
+                continue
             for k in range(4):
                 node = int(corner_nodes[k])
-                if done[node]:
-                    continue
                 pn = int(self.plan_node[node])
                 at_te = te[pn] and s1[k] > 0
-                at_tip = tip_offset and tipe[pn] and s2[k] > 0
-                if not (at_te or at_tip):
-                    continue
-                if len(set(corner_nodes.tolist())) < 4:
+                at_span = s2[k] > 0 and (midspan or plan.tip_edge[pn])
+                score = int(at_te) + int(at_span)
+                if score <= best[node]:
                     continue
                 xi1 = 0.0 if at_te else s1[k]
-                xi2 = 0.0 if at_tip else s2[k]
+                xi2 = 0.0 if at_span else s2[k]
                 f = (1.0 + s1 * xi1) * (1.0 + s2 * xi2) / 4.0
                 pts[node] = f @ self.nodes[corner_nodes]
                 weights[node] = 0.0
                 np.add.at(weights[node], corner_nodes, f)
-                done[node] = True
+                best[node] = score
         return pts, weights
 
 

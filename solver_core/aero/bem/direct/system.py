@@ -1,10 +1,13 @@
 """The direct-BEM system A Φ = B Ψ' (eq. 18) ordered downstream and solved block by block.
 
 A = 4πE·W − P2 (eq. 9 moved to one side; P2 includes the first-order Green term, see
-:mod:`.influence`), E = ½ at every collocation point: smooth nodes are collocated at the
-node (W the unit row), trailing-edge and tip-edge nodes at an offset smooth point where W
-holds the bilinear interpolation weights (:meth:`ClosedSurface.collocation`). A node whose
-fore-cone meets no surface (a supersonic leading edge) gets Φ = 0 from its equation.
+:mod:`.influence`), E = ½ at every collocation point, each a smooth point of the surface
+where W holds the bilinear interpolation weights of the potential
+(:meth:`ClosedSurface.collocation`: half an element inboard of the node line, and half an
+element upstream for trailing-edge nodes). A node whose fore-cone meets no surface (a
+supersonic leading edge) gets Φ = 0 from its equation. At a streamwise tip the pair of
+equations of each tip-edge node is replaced by their sum and Φ_u = Φ_l
+(:func:`tip_edge_rows`).
 
 Unknowns are sorted by chordwise grid column (:func:`downstream_order`); the matrix is then
 block lower triangular (a point sees nothing downstream of its fore-cone; blocks group the
@@ -42,6 +45,42 @@ def downstream_order(surface) -> np.ndarray:
     return np.lexsort((surface.nodes[:, 1], surface.node_side, surface.nodes[:, 0], col))
 
 
+#: Tip-edge closure: True replaces the two equations of each tip-edge node pair of nonzero
+#: thickness by their sum and by Φ_upper = Φ_lower (see :func:`tip_edge_rows`).
+TIP_EDGE_NO_JUMP = True
+
+
+def tip_edge_rows(surface) -> np.ndarray | None:
+    """Row map T (n, n) of the tip-edge closure, or None (no streamwise tip, or off).
+
+    The tip face is one element high: its bilinear potential cannot resolve the flow
+    around the edge, which in the thin limit makes the potential jump there vanish like
+    √(distance) (linear theory: ΔΦ → 0 at a streamwise side edge; across a tip face of
+    height t the jump is O(√t)). Left to the two collocated equations, the tip nodes kept
+    a jump of 0.4–1.0 times the 2-D value (rectangle, M = 2, 8 × 6), and C_Lα came out
+    +4.7 %, converging like h^0.6. So for each tip-edge pair (u, l) of nonzero
+    thickness, row u becomes row u + row l (the symmetric part of the two equations,
+    which carries the thickness flow) and row l becomes Φ_u − Φ_l = 0, right-hand side 0.
+    Zero-thickness tip corners (a sharp trailing or leading edge) keep their equations:
+    the trailing-edge pair carries the circulation's jump (measured: imposing no jump there
+    too moves the same C_Lα to −2.7 %). ``T`` maps the original rows (and right-hand
+    sides) to the new ones; the no-jump rows are the zero rows of ``T``.
+    """
+    if not TIP_EDGE_NO_JUMP or not surface.plan.tip_edge.any():
+        return None
+    n = surface.n_nodes
+    n_plan = surface.plan.n_nodes
+    T = np.eye(n)
+    thick = surface.nodes[:n_plan, 2] - surface.nodes[n_plan:, 2]
+    for p in np.flatnonzero(surface.plan.tip_edge):
+        if thick[p] <= 0.0:
+            continue
+        upper, lower = p, n_plan + p
+        T[upper, lower] = 1.0
+        T[lower] = 0.0
+    return T
+
+
 class DirectSystem:
     """Factorised A = diag(4πE) − P2 in downstream order; :meth:`solve` returns Φ (n, m)."""
 
@@ -51,6 +90,13 @@ class DirectSystem:
         if four_pi_e is None:
             four_pi_e = np.full(surface.n_nodes, 2.0 * math.pi)
         A = four_pi_e[:, None] * weights - P2
+        self.row_map = tip_edge_rows(surface)
+        if self.row_map is not None:
+            A = self.row_map @ A
+            n_plan = surface.plan.n_nodes
+            for lower in np.flatnonzero(~self.row_map.any(axis=1)):
+                A[lower] = 0.0
+                A[lower, lower - n_plan], A[lower, lower] = 1.0, -1.0
         Ao = np.ascontiguousarray(A[np.ix_(self.order, self.order)])
         self.op = BlockTriangularOperator(Ao)
         self.n = surface.n_nodes
@@ -63,6 +109,8 @@ class DirectSystem:
         r = np.asarray(rhs)
         vec = r.ndim == 1
         r2 = r.reshape(self.n, -1)
+        if self.row_map is not None:
+            r2 = self.row_map @ r2
         x = self.op.solve(r2[self.order])
         out = np.empty_like(x)
         out[self.order] = x
