@@ -152,6 +152,29 @@ def test_delta_wing_lift_slope_converges():
     assert abs(errs[1]) < 1e-2
 
 
+@pytest.mark.parametrize("mach", [1.3, 1.2])
+def test_delta_wing_subsonic_leading_edge(mach):
+    """Delta inside its apex Mach cone (Λ = 45°, m = β cot Λ < 1): C_Lα = 2π m /
+    (β E(√(1 − m²))) (Stewart 1946). The closed surface needs no diaphragm: the upper and
+    lower leading-edge nodes coincide and their two equations force Φ_u = Φ_l there (their
+    integrals are the same). Measured (3 % thick) at M = 1.3: −2.63, −1.74, −1.44, −1.05 % at
+    8, 12, 16, 24 elements per chord and semispan (1 % thick: −2.57 … −1.08 %); M = 1.2:
+    −2.00, −1.39 % at 8, 12. Asserted at 12: within 2.5 %, and smaller than at 8."""
+    from scipy.special import ellipe
+
+    beta = math.sqrt(mach * mach - 1.0)
+    m = beta / math.tan(math.radians(45.0))
+    assert m < 1.0
+    exact = 2.0 * math.pi * m / (beta * ellipe(1.0 - m * m))
+    errs = []
+    for n in (8, 12):
+        wing = make_wing(1.0, 1.0, tip=0.0, sweep_deg=45.0, tau=0.03, n_chord=n, n_span=n)
+        cla = steady_derivatives(DirectBemAeroModel(wing, thickness=False), wing, mach)["CL_alpha"]
+        errs.append(cla / exact - 1.0)
+    assert abs(errs[1]) < 2.5e-2
+    assert abs(errs[1]) < abs(errs[0])
+
+
 def test_double_wedge_delta_wave_drag_fig4():
     """The paper's Fig. 4 case (45° double-wedge delta, M = √2, ridge at mid-chord): thickness
     wave drag within 2 % of the independent conical-flow evaluation."""
