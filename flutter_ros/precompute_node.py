@@ -38,6 +38,9 @@ PARAMETERS = [
               "reduced frequencies k = omega b_ref / V of the table", unit="1", low=0.0,
               high=10.0, read_only=True),
     ParamSpec("method", "bem", "aerodynamic method", choices=("bem", "piston"), read_only=True),
+    ParamSpec("bem_formulation", "direct", "with method bem: the paper's direct BEM on the "
+              "real surfaces, or the mean-plane source BEM", choices=("direct", "mean-plane"),
+              read_only=True),
     ParamSpec("thickness", True, "thickness correction on", read_only=True),
     ParamSpec("n_modes", 10, "number of structural modes", unit="modes", low=1, high=60,
               read_only=True),
@@ -103,7 +106,7 @@ class PrecomputeNode(Node):
         p = self._p
         request = TableRequest(wing=str(resolve_wing(p["wing"])), machs=list(p["machs"]),
                                ks=list(p["ks"]), method=p["method"], thickness=p["thickness"],
-                               n_modes=p["n_modes"])
+                               n_modes=p["n_modes"], bem_formulation=p["bem_formulation"])
         self._status(DiagnosticStatus.OK, f"starting: {request.method} table for {request.wing}")
         try:
             table, path, reused = build_or_reuse(request, p["output"], reuse=p["reuse"],

@@ -37,6 +37,20 @@ class TableRequest:
     thickness: bool = True
     n_modes: int = 10
     aero_mesh: Optional[tuple[int, int]] = None
+    #: with method "bem": "direct" (the paper's closed-surface BEM) or "mean-plane"
+    bem_formulation: str = "direct"
+
+
+def table_formulation(table) -> Optional[str]:
+    """The BEM formulation a table was built with (None for piston and Nastran tables).
+
+    Tables written before ``metadata["bem_formulation"]`` was recorded were built with the
+    mean-plane method unless their ``aero_options`` asked for "direct"."""
+    if table.method != "bem":
+        return None
+    meta = table.metadata
+    return meta.get("bem_formulation") or meta.get("aero_options", {}).get("formulation",
+                                                                             "mean-plane")
 
 
 def _matches(table, request: TableRequest, wing_hash: str) -> Optional[str]:
@@ -47,6 +61,8 @@ def _matches(table, request: TableRequest, wing_hash: str) -> Optional[str]:
         ("thickness", bool(table.thickness), bool(request.thickness)),
         ("modes", table.n_modes, int(request.n_modes)),
     ]
+    if request.method == "bem":
+        checks.append(("BEM formulation", table_formulation(table), request.bem_formulation))
     for name, have, want in checks:
         if have != want:
             return f"{name} {have!r} != {want!r}"
@@ -146,6 +162,8 @@ def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: b
     start = time.perf_counter()
     modal = solve_modes(build_plate_model(wing), int(request.n_modes))
     options: dict = {}
+    if request.method == "bem":
+        options["formulation"] = request.bem_formulation
     if request.aero_mesh is not None:
         options |= {"n_chord": int(request.aero_mesh[0]), "n_span": int(request.aero_mesh[1])}
     table = build_qtable(wing, modal, request.machs, request.ks, method=request.method,

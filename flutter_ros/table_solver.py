@@ -61,10 +61,13 @@ class TableSolver:
         self.mach_range = (float(lo), float(hi))
         self.content_hash = self.table.content_hash
         self._damping_state = None    # (mach, density, speed, PkState) of the last call
+        from flutter_ros.table_build import table_formulation
+
         self.identity = {
             "table_path": str(self.path),
             "table_hash": self.content_hash,
             "table_aero_method": self.table.method,
+            "table_bem_formulation": table_formulation(self.table) or "",
             "table_thickness": str(self.table.thickness).lower(),
             "table_modes": str(self.table.n_modes),
             "table_mach_range": f"{lo:g}..{hi:g}",

@@ -256,7 +256,8 @@ def test_direct_bem_formulation_through_the_builder():
     """``aero_options={"formulation": "direct"}`` builds the table on the paper's
     closed-surface direct BEM: the rigid-pitch lift of a 5 %-thick double-wedge rectangle
     at M = 2 against linear theory C_Lα = (4/β)(1 − 1/(2βA))·S (thickness changes lift
-    only at second order). The table records the formulation it came from."""
+    only at second order). The table records the formulation it came from; "direct" is
+    also what a build without options uses (the paper's method is the product)."""
     chord, semispan, mach = 1.0, 1.0, 2.0
     wing = load_wing_dict({
         "name": "thick rectangle", "units": "SI",
@@ -273,7 +274,16 @@ def test_direct_bem_formulation_through_the_builder():
     beta = math.sqrt(mach**2 - 1)
     expected = (4 / beta) * (1 - 1 / (2 * beta * 2 * semispan / chord)) * chord * semispan
     assert table.metadata["aero_options"] == {"formulation": "direct"}
+    assert table.metadata["bem_formulation"] == "direct"
     assert table.Q[0, 0, 0, 1].real == pytest.approx(expected, rel=0.01)
+    default = build_qtable(wing, rigid_modal_model(chord, semispan, 0.5 * chord), [mach],
+                           [0.0, 0.1], method="bem", thickness=False)
+    assert default.metadata["bem_formulation"] == "direct"
+    assert default.Q[0, 0, 0, 1] == table.Q[0, 0, 0, 1]
+    mean_plane = build_qtable(wing, rigid_modal_model(chord, semispan, 0.5 * chord), [mach],
+                              [0.0, 0.1], method="bem", thickness=False,
+                              aero_options={"formulation": "mean-plane"})
+    assert mean_plane.metadata["bem_formulation"] == "mean-plane"
     with pytest.raises(InputError, match="formulation = 'planar'"):
         build_qtable(wing, rigid_modal_model(chord, semispan, 0.5 * chord), [mach], [0.0, 0.1],
                      aero_options={"formulation": "planar"})

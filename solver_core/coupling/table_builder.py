@@ -50,18 +50,19 @@ def check_grid(name: str, values: Sequence[float], *, minimum: float, strict_min
     return arr
 
 
-#: BEM formulations: "mean-plane" (thin-wing collocation on z = 0, the default while the
-#: closed-surface method loses accuracy on very thin wings, docs/DIRECT_BEM.md §8) and
-#: "direct" (the paper's eqs. 7–18 on the real upper and lower surfaces).
-BEM_FORMULATIONS = ("mean-plane", "direct")
+#: BEM formulations: "direct" (the paper's eqs. 7–18 on the real upper and lower surfaces,
+#: the default) and "mean-plane" (thin-wing source collocation on z = 0, kept as an
+#: independent check; faster).
+BEM_FORMULATIONS = ("direct", "mean-plane")
+DEFAULT_BEM_FORMULATION = "direct"
 
 
 def make_aero_model(wing, method: str, thickness: bool, **options):
     """The aerodynamic model of ``method`` for ``wing``: BEM (``options["formulation"]``
-    one of :data:`BEM_FORMULATIONS`, default "mean-plane") or piston theory (third-order,
+    one of :data:`BEM_FORMULATIONS`, default "direct") or piston theory (third-order,
     Ashley–Zartarian coefficients unless ``options`` say otherwise)."""
     if method == "bem":
-        formulation = options.pop("formulation", "mean-plane")
+        formulation = options.pop("formulation", DEFAULT_BEM_FORMULATION)
         if formulation == "direct":
             from solver_core.aero.bem.direct import DirectBemAeroModel
             return DirectBemAeroModel(wing, thickness=thickness, **options)
@@ -124,6 +125,7 @@ def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float],
         code_version=__version__, description=description,
         metadata={"transfer": transfer, "n_aero_points": int(np.asarray(model.points).shape[0]),
                   "aero_options": {str(a): v for a, v in (aero_options or {}).items()},
+                  "bem_formulation": getattr(model, "formulation", None),
                   "structure_source": str(getattr(modal_model, "source", ""))})
 
 

@@ -103,31 +103,35 @@ class AeroVariant:
     thickness: bool
     options: dict = field(default_factory=dict)
     free_stream_thickness: bool = False
-    #: the direct BEM on the closed surface (solver_core.aero.bem.direct) instead of the
-    #: mean-plane source BEM; slow (≈ 10 s per (M, k) at 12 × 16), so not run by default
-    direct: bool = False
+    #: the direct BEM on the closed surface (solver_core.aero.bem.direct, the paper's
+    #: method); False: the mean-plane source BEM (solver_core.aero.bem.model), kept as an
+    #: independent check
+    direct: bool = True
 
 
 VARIANTS: tuple[AeroVariant, ...] = (
     AeroVariant("bem_thick", "BEM + thickness (eq. 23, M_n = M cos Λ)", "bem", True),
     AeroVariant("bem_thick_fs", "BEM + thickness (eq. 23 at free-stream M)", "bem", True,
                 free_stream_thickness=True),
-    AeroVariant("bem", "BEM, no thickness", "bem", False),
-    AeroVariant("dbem_thick", "Direct BEM (closed surface) + eq. 23 at M_n", "bem", True,
-                direct=True),
-    AeroVariant("dbem", "Direct BEM (closed surface), no eq. 23 factor", "bem", False,
-                direct=True),
-    AeroVariant("piston1", "Piston 1st order, no thickness", "piston", False, {"order": 1}),
+    AeroVariant("bem", "BEM, no eq. 23 factor", "bem", False),
+    AeroVariant("mp_thick", "Mean-plane BEM (check) + thickness (eq. 23 at M_n)", "bem", True,
+                direct=False),
+    AeroVariant("mp_thick_fs", "Mean-plane BEM (check) + thickness (eq. 23 at M)", "bem", True,
+                free_stream_thickness=True, direct=False),
+    AeroVariant("mp", "Mean-plane BEM (check), no thickness", "bem", False, direct=False),
+    AeroVariant("piston1", "Piston 1st order, no thickness", "piston", False, {"order": 1},
+                direct=False),
     AeroVariant("piston1_thick", "Piston 1st order + thickness (C2 = (γ+1)/4)", "piston", True,
-                {"order": 1}),
-    AeroVariant("piston3_thick", "Piston 3rd order + thickness", "piston", True, {"order": 3}),
+                {"order": 1}, direct=False),
+    AeroVariant("piston3_thick", "Piston 3rd order + thickness", "piston", True, {"order": 3},
+                direct=False),
     AeroVariant("piston_vd_thick", "Piston Van Dyke C1, C2 + thickness", "piston", True,
-                {"order": 1, "van_dyke": True}),
+                {"order": 1, "van_dyke": True}, direct=False),
 )
 
 
-#: Variants run when none are named: all but the slow direct-BEM ones.
-DEFAULT_VARIANTS = tuple(v.key for v in VARIANTS if not v.direct)
+#: Variants run when none are named: all.
+DEFAULT_VARIANTS = tuple(v.key for v in VARIANTS)
 
 
 def case_k_list(case: PaperCase, semichord_ref: float, n_k: int = 9,

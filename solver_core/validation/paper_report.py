@@ -74,11 +74,12 @@ def format_si_table(results: Sequence[CaseResult]) -> str:
 
 def thickness_effects(results: Sequence[CaseResult]) -> list[tuple[str, str, str, float]]:
     """(case, thickness variant, solver, structure, V_f with / without − 1) for each pair:
-    BEM (bem_thick, bem_thick_fs vs bem; dbem_thick vs dbem) and piston (piston*_thick vs piston1)."""
+    BEM (bem_thick, bem_thick_fs vs bem; mp_thick, mp_thick_fs vs mp) and piston
+    (piston*_thick vs piston1)."""
     by_key = {(r.case, r.variant, r.solver, r.structure): r for r in results}
     out = []
     for (case, variant, solver, structure), r in by_key.items():
-        if variant.startswith(("bem_thick", "dbem_thick")):
+        if variant.startswith(("bem_thick", "mp_thick")):
             base = variant.split("_thick")[0]
         elif variant.startswith("piston") and variant.endswith("_thick"):
             base = "piston1"

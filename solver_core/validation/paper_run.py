@@ -29,17 +29,18 @@ def _bem_class(direct: bool = False):
     return BemAeroModel
 
 
-def free_stream_thickness_bem(wing, **options):
-    """A BemAeroModel whose eq. 23 factor uses the free-stream Mach number.
+def free_stream_thickness_bem(wing, *, direct: bool = True, **options):
+    """A BEM (the direct one, or the mean-plane one with ``direct=False``) whose eq. 23
+    factor uses the free-stream Mach number.
 
     The paper's rule (normal Mach number, after eq. 23) has no meaning on a subsonic
     leading edge (45° delta at M = 1.3: M cos Λ = 0.92), where the paper still reports a
     thickness result; this variant shows what the streamwise-Mach bracket gives there.
-    It overrides ``BemAeroModel.pressure_factor``; if that method changes, so must this.
+    It overrides the models' ``pressure_factor``; if that method changes, so must this.
     """
     from solver_core.aero.thickness import thickness_coefficient
 
-    class _Model(_bem_class()):
+    class _Model(_bem_class(direct)):
         def pressure_factor(self, mach):
             if not self.thickness:
                 return None
@@ -90,9 +91,12 @@ def _select(items, names, what):
 def _aero_model(wing, variant: AeroVariant, aero_mesh):
     mesh = {} if aero_mesh is None else {"n_chord": aero_mesh[0], "n_span": aero_mesh[1]}
     if variant.method == "bem":
-        make = free_stream_thickness_bem if variant.free_stream_thickness else _bem_class(
-            variant.direct)
-        return make(wing, thickness=variant.thickness, **mesh, **variant.options)
+        if variant.free_stream_thickness:
+            return free_stream_thickness_bem(wing, direct=variant.direct,
+                                             thickness=variant.thickness, **mesh,
+                                             **variant.options)
+        return _bem_class(variant.direct)(wing, thickness=variant.thickness, **mesh,
+                                          **variant.options)
     from solver_core.aero.piston import PistonAeroModel
     return PistonAeroModel(wing, thickness=variant.thickness, **mesh, **variant.options)
 
@@ -107,7 +111,8 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
     """Flutter of every selected (case, variant) by every selected solver ("k", "pk").
 
     ``cases``/``variants``: keys of :data:`PAPER_CASES`/:data:`VARIANTS` (None: all cases,
-    :data:`DEFAULT_VARIANTS`); the direct-BEM variants always use one Mach number;
+    :data:`DEFAULT_VARIANTS`); the (direct) BEM variants use one Mach number, the case's
+    (≈ 5–13 s per table at 12 × 16; the interpolator is then used at exactly that Mach);
     ``structural_mesh``/``aero_mesh``: (n_chord, n_span) overrides of the wing files';
     ``n_k`` reduced frequencies over 0 … 2.5 k_f, ``n_mach`` 1 or 3 Mach numbers per table;
     ``structure`` "plate" (the wing file's plate model) or "deck" (the case's Nastran deck,

@@ -156,6 +156,8 @@ class BemAeroModel:
     """
 
     method = "bem"
+    #: which BEM (recorded in Q tables as metadata["bem_formulation"])
+    formulation = "mean-plane"
 
     def __init__(self, wing, *, n_chord: int | None = None, n_span: int | None = None,
                  thickness: bool = True, kernel: str = "exact", clustering: str | None = None,

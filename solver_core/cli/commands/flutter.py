@@ -30,6 +30,8 @@ def add_source_arguments(parser) -> None:
                         help="wing files: aerodynamic model of the table (default bem)")
     parser.add_argument("--no-thickness", action="store_true",
                         help="wing files: switch off the thickness correction")
+    from solver_core.cli.commands.qtable import add_formulation_argument
+    add_formulation_argument(parser)
     parser.add_argument("--k", type=float, nargs="+", default=list(DEFAULT_WING_K), metavar="K",
                         help="wing files: reduced frequencies of the table built")
 
@@ -70,8 +72,10 @@ def load_source(args, machs):
         raise InputError(f"--modes = {args.modes}: must be >= 1")
     wing = load_wing(path)
     modal = solve_modes(build_plate_model(wing), args.modes)
+    options = {"formulation": args.bem_formulation} if args.aero == "bem" else {}
     table = build_qtable(wing, modal, list(machs), list(args.k), method=args.aero,
                          thickness=not args.no_thickness, n_modes=args.modes,
+                         aero_options=options,
                          description=f"flutter-core {args.command} {args.source}")
     return QTableInterpolator(table)
 

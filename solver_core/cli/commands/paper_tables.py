@@ -24,7 +24,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--cases", nargs="+", choices=[c.key for c in PAPER_CASES],
                         help="cases (default: all four)")
     parser.add_argument("--variants", nargs="+", choices=[v.key for v in VARIANTS],
-                        help="aerodynamic variants (default: all but the slow direct-BEM dbem*)")
+                        help="aerodynamic variants (default: all)")
     parser.add_argument("--solvers", nargs="+", default=["k", "pk"], choices=["k", "pk"],
                         help="flutter solvers (default: k pk)")
     parser.add_argument("--structure", nargs="+", default=["plate", "deck"],

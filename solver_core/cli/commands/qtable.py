@@ -19,6 +19,15 @@ HELP = "build the generalized aerodynamic force table Q(Mach, k) of a wing"
 DEFAULT_MODES = 6
 
 
+def add_formulation_argument(parser) -> None:
+    """``--bem-formulation direct|mean-plane`` (shared by steady, aero, qtable, flutter)."""
+    parser.add_argument("--bem-formulation", choices=("direct", "mean-plane"),
+                        default="direct",
+                        help="with the BEM: the paper's direct BEM on the real upper and lower "
+                             "surfaces (default) or the mean-plane thin-wing source BEM (an "
+                             "independent check, faster; docs/BEM.md, docs/DIRECT_BEM.md)")
+
+
 def add_arguments(parser) -> None:
     parser.add_argument("wing", metavar="WING.yaml", help="wing definition file")
     parser.add_argument("--mach", type=float, nargs="+", required=True, metavar="M",
@@ -28,11 +37,7 @@ def add_arguments(parser) -> None:
                              "(>= 0, increasing, at least two)")
     parser.add_argument("--method", choices=("bem", "piston"), default="bem",
                         help="aerodynamic model (default: bem)")
-    parser.add_argument("--bem-formulation", choices=("mean-plane", "direct"),
-                        default="mean-plane",
-                        help="with --method bem: mean-plane thin-wing BEM (default) or the "
-                             "paper's direct BEM on the real upper and lower surfaces "
-                             "(slower; less accurate below ~1 %% thickness, docs/DIRECT_BEM.md)")
+    add_formulation_argument(parser)
     parser.add_argument("--no-thickness", action="store_true",
                         help="switch off the thickness correction (eq. 23 / piston terms)")
     parser.add_argument("--modes", type=int, default=DEFAULT_MODES, metavar="N",

@@ -22,6 +22,8 @@ def add_model_arguments(parser) -> None:
                         help="aerodynamic model: the paper's BEM (default) or piston theory")
     parser.add_argument("--no-thickness", action="store_true",
                         help="switch off the thickness correction (eq. 23 / piston thickness terms)")
+    from solver_core.cli.commands.qtable import add_formulation_argument
+    add_formulation_argument(parser)
     parser.add_argument("--n-chord", type=int, metavar="N", help="chordwise divisions (default: wing's)")
     parser.add_argument("--n-span", type=int, metavar="N", help="spanwise divisions (default: wing's)")
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
@@ -35,10 +37,10 @@ def build_model(args):
     wing = load_wing(args.wing)
     thickness = not args.no_thickness
     if args.method == "bem":
-        from solver_core.aero.bem.model import BemAeroModel
+        from solver_core.coupling.table_builder import make_aero_model
 
-        return wing, BemAeroModel(wing, n_chord=args.n_chord, n_span=args.n_span,
-                                  thickness=thickness)
+        return wing, make_aero_model(wing, "bem", thickness, n_chord=args.n_chord,
+                                     n_span=args.n_span, formulation=args.bem_formulation)
     try:
         from solver_core.aero.piston import PistonAeroModel
     except ImportError as exc:  # pragma: no cover - present in this tree

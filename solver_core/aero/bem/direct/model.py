@@ -69,6 +69,8 @@ class DirectBemAeroModel:
     """
 
     method = "bem"
+    #: which BEM (recorded in Q tables as metadata["bem_formulation"])
+    formulation = "direct"
 
     def __init__(self, wing, *, n_chord: int | None = None, n_span: int | None = None,
                  thickness: bool = True, kernel: str = "exact", clustering: str | None = None,
@@ -137,11 +139,16 @@ class DirectBemAeroModel:
             self._ops.move_to_end(key)
         return op
 
+    def pressure_factor(self, mach: float):
+        """Callable F(x, y) of eq. 23 (normal Mach number), or None without thickness."""
+        if not self.thickness:
+            return None
+        return pressure_factor(self.wing, mach, gamma=self.gamma)
+
     def force_matrices(self, mach: float):
         key = round(mach, 12) if self.thickness else None
         if key not in self._forces:
-            factor = pressure_factor(self.wing, mach, gamma=self.gamma) if self.thickness else None
-            self._forces[key] = force_matrices(self.surface.plan, factor)
+            self._forces[key] = force_matrices(self.surface.plan, self.pressure_factor(mach))
         return self._forces[key]
 
     # --- solutions ----------------------------------------------------------------------
