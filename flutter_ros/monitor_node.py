@@ -30,11 +30,15 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityP
 from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Float64, String
 
-from flutter_ros.diagnostics import answer_to_status
-from flutter_ros.monitor_core import ERROR, INPUTS, MonitorCore, MonitorSettings
+from flutter_ros.diagnostics import HARDWARE_ID, answer_to_status
+from flutter_ros.monitor_core import ERROR, INPUTS, OK, MonitorCore, MonitorSettings
 from flutter_ros.params import ParamSpec, declare
 
-__all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS"]
+__all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS", "TABLE_STATUS_NAME"]
+
+#: Name of the /diagnostics status about the table: ERROR when an offered table is refused
+#: (naming the file and why; the good table stays), OK when a table is taken at run time.
+TABLE_STATUS_NAME = "flutter_monitor: table"
 
 PARAMETERS = [
     ParamSpec("table_path", "", "Q table file (.npz); empty: wait for table_topic"),
@@ -111,7 +115,7 @@ class MonitorNode(Node):
         self._pub_speed = self.create_publisher(Float64, self._p["speed_topic"], _OUTPUT_QOS)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", _OUTPUT_QOS)
         if self._p["table_path"]:
-            self._load_table(self._p["table_path"], None, "table_path parameter")
+            self._load_table(self._p["table_path"], None, "table_path parameter", at_run_time=False)
         self.create_subscription(String, self._p["table_topic"], self._on_announcement, TABLE_QOS)
         qos = input_qos(self._p["input_qos"], self._p["input_depth"])
         # Created density, altitude, then Mach: when several are ready in one wait, the
@@ -135,8 +139,11 @@ class MonitorNode(Node):
         return MonitorSettings(warn_margin=p["warn_margin"], min_damping=p["min_damping"],
                                stale_timeout=p["stale_timeout"], matched_point=p["matched_point"])
 
-    def _load_table(self, path: str, expected_hash, source: str) -> bool:
-        """Load, validate and swap to the table at ``path``; keep the old one on failure."""
+    def _load_table(self, path: str, expected_hash, source: str, at_run_time: bool = True) -> bool:
+        """Load, validate and swap to the table at ``path``; keep the old one on failure.
+
+        A refusal is also an ERROR ``TABLE_STATUS_NAME`` status on /diagnostics; a table
+        taken at run time (not the one of the start) an OK one."""
         from flutter_ros.table_solver import TableSolver
         from solver_core.errors import FlutterCoreError
 
@@ -150,8 +157,10 @@ class MonitorNode(Node):
                                  speed_range=(lo, hi) if hi > 0.0 else None,
                                  expected_hash=expected_hash)
         except (FlutterCoreError, OSError, ValueError) as exc:
-            self.get_logger().error(f"table from {source} rejected, keeping "
-                                    f"{'none' if self._table_hash is None else self._table_hash[:12]}: {exc}")
+            kept = "none" if self._table_hash is None else self._table_hash[:12]
+            self.get_logger().error(f"table from {source} rejected, keeping {kept}: {exc}")
+            self._publish_table_status(ERROR, f"table {path} from {source} rejected, keeping "
+                                       f"{kept}: {exc}", path, source)
             return False
         solver.warm_up()
         self.core.set_solver(solver)
@@ -161,7 +170,25 @@ class MonitorNode(Node):
                                f"{solver.identity['table_modes']} modes, Mach "
                                f"{solver.identity['table_mach_range']}, hash "
                                f"{solver.content_hash[:12]}) from {source}")
+        if at_run_time:
+            self._publish_table_status(OK, f"table {solver.path} (hash {solver.content_hash[:12]}) "
+                                       f"from {source} in use", str(solver.path), source)
         return True
+
+    def _publish_table_status(self, level: int, message: str, path: str, source: str) -> None:
+        """One TABLE_STATUS_NAME status on /diagnostics (stamped now, node clock)."""
+        from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+
+        if not self.context.ok():
+            return
+        level_byte = {OK: DiagnosticStatus.OK, ERROR: DiagnosticStatus.ERROR}[level]
+        values = [KeyValue(key="table_path", value=str(path)), KeyValue(key="source", value=source),
+                  KeyValue(key="table_hash_in_use", value=self._table_hash or "none")]
+        diag = DiagnosticArray()
+        diag.header.stamp = self.get_clock().now().to_msg()
+        diag.status = [DiagnosticStatus(level=level_byte, name=TABLE_STATUS_NAME, message=message,
+                                        hardware_id=HARDWARE_ID, values=values)]
+        self._pub_diag.publish(diag)
 
     # -- callbacks ----------------------------------------------------------------------
     def _on_parameter(self, name, value) -> None:
