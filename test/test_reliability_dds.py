@@ -21,8 +21,6 @@ from pathlib import Path
 
 import pytest
 
-pytestmark = pytest.mark.ros
-
 SEED = 20261213
 N_SAMPLES = 300
 STEP_NS = 100_000_000               # 0.1 s of sim time between samples
@@ -136,6 +134,7 @@ def build_stream(rng):
     return samples[:N_SAMPLES]
 
 
+@pytest.mark.ros
 @pytest.mark.slow
 def test_seeded_stream_of_bad_and_good_samples_through_dds(ros_node_factory, rclpy_node):
     """300 samples (seed SEED) in lockstep into a monitor process on the bundled table,
@@ -171,12 +170,12 @@ def test_seeded_stream_of_bad_and_good_samples_through_dds(ros_node_factory, rcl
             msg.clock.sec, msg.clock.nanosec = divmod(sample["clock"], 1_000_000_000)
             clock_pub.publish(msg)
             published_clock = sample["clock"]
-            probe.spin(0.004)           # the clock ahead of the data (as flutter-replay)
+            time.sleep(0.004)           # the clock ahead of the data (as flutter-replay)
         values = sample["values"]
         for name in ("density", "altitude"):
             if name in values:
                 probe.pubs[name].publish(probe.Float64(data=float(values[name])))
-        probe.spin(0.002)
+        time.sleep(0.002)               # Mach last, as flutter-replay
         probe.pubs["mach"].publish(probe.Float64(data=float(values["mach"])))
         before = len(monitor_statuses(probe))
         expect = sample["expect"]
@@ -258,6 +257,7 @@ PERIOD = 0.05           # s between samples (20 Hz)
 LATENCY_MARGIN = 0.3    # s allowed on top of the contract for DDS and scheduling on 2 busy cores
 
 
+@pytest.mark.ros
 def test_input_publisher_destroyed_gives_stale_in_time_and_recovers(ros_node_factory, probe):
     """Samples at 20 Hz (Mach 1.8, 16 km, standard density: an OK sample) into a monitor
     process (reliable inputs, stale_timeout 0.5 s). The density publisher's node is
@@ -372,6 +372,7 @@ def bad_copies_of(table, folder):
     return out
 
 
+@pytest.mark.ros
 def test_bad_table_offered_to_a_running_monitor_keeps_the_good_one_and_says_so(
         ros_node_factory, probe, tmp_path):
     """A monitor process answering from the bundled table is offered bad tables — by
@@ -449,3 +450,25 @@ def test_bad_table_offered_to_a_running_monitor_keeps_the_good_one_and_says_so(
     assert answer_hash() == good_hash
     print(f"\nbad tables offered over DDS: {len(offers)} refused with an ERROR table status, "
           f"the good table kept every time")
+
+
+@pytest.mark.xfail(strict=True, reason="B7: Mach just outside the table is printed with %g, "
+                   "so the message names a value inside the range it says it is outside of")
+@pytest.mark.parametrize("mach", [3.0 + 1e-7, 1.2 - 1e-7])
+def test_mach_just_outside_the_table_is_named_with_its_value(mach):
+    """Seen in the DDS stream above: Mach 3.0000001 is answered "mach = 3 outside the
+    table [1.2, 3]". The value named must be the one received (no ROS needed to show it)."""
+    import re
+
+    from test_reliability_monitor_fuzz import MACH_RANGE, PistonSection
+
+    from flutter_ros.monitor_core import ERROR, MonitorCore, MonitorSettings
+    from solver_core.flutter import standard_atmosphere
+
+    core = MonitorCore(PistonSection(), MonitorSettings(), standard_atmosphere, start_time=0.0)
+    core.on_input("density", 0.3, 0.0)
+    core.on_input("altitude", 10000.0, 0.0)
+    answer = core.on_input("mach", mach, 0.01)
+    assert answer.level == ERROR and "outside the table" in answer.message
+    named = float(re.search(r"mach = (\S+)", answer.message).group(1))
+    assert not MACH_RANGE[0] <= named <= MACH_RANGE[1], answer.message
