@@ -1,8 +1,9 @@
-"""Monitor speed over DDS: latency input -> output, CPU share, memory growth, lost samples.
+"""Monitor speed and load over DDS: latency input -> output, CPU share, memory growth,
+samples answered and dropped.
 
     .venv/bin/python bench/bench_monitor.py [--duration 60] [--rate 100] [--table T]
                                             [--no-matched-point] [--qos reliable|sensor_data]
-                                            [--mach-lag 0]
+                                            [--mach-lag 0] [--warmup 10] [--stale-timeout 1]
 
 Starts the monitor as a separate process (loopback only, own ROS_DOMAIN_ID) on a 10-mode
 table (default: the bundled BEM table of the HA145 aluminium wing), feeds it density,
@@ -10,13 +11,21 @@ altitude and Mach at ``--rate`` Hz for ``--duration`` s of a slow constant-altit
 acceleration (each Mach value distinct, so every answer names its sample), and prints:
 
 - latency from publishing a sample's Mach value to receiving its DiagnosticArray, p50/p99/max
-- samples sent, answered, lost (no answer by 5 s after the end)
-- CPU share of the monitor process (utime + stime over wall time; 1.0 = one core)
-- resident memory of the monitor after warm-up and at the end, and the growth
+  (answered samples only)
+- samples sent, answered (seen here), dropped as the monitor's own diagnostics count them
+  (``dropped_samples``, read off the watchdog status that follows the end of the feed, when
+  everything has settled), compared with sent − answered; values that never reached the
+  monitor (sent − ``samples_received``) and answers lost on the way back
+- CPU share of the monitor process and of this feeder (utime + stime over wall time; 1.0 =
+  one core) during the feed
+- resident memory of the monitor before the feed, after ``--warmup`` s of it, the largest
+  and at the end; the growth after warm-up (target < 10 MB)
 - the baseline measured in the same run: MonitorCore alone in this process on the same
   inputs (no DDS), p50/p99 per sample, and the ratio of the DDS p50 to it.
 
-Targets (issue 5): p99 <= 10 ms, no lost samples in reliable mode, memory flat.
+Targets (issue 5): p99 <= 10 ms at 100 Hz, no lost samples in reliable mode, memory flat.
+Issue 6 (load): at 1 kHz the monitor cannot solve every sample (about 1 ms each in-process);
+it must not crash, must keep memory flat, and must count every sample it drops.
 """
 from __future__ import annotations
 
@@ -97,6 +106,13 @@ def main(argv=None) -> int:
     parser.add_argument("--mach-lag", type=float, default=0.0,
                         help="s between density/altitude and Mach (flutter-replay: 0.002); "
                              "0 publishes the three back to back (default)")
+    parser.add_argument("--warmup", type=float, default=10.0,
+                        help="s of feeding after which memory growth is counted (default 10)")
+    parser.add_argument("--stale-timeout", type=float, default=1.0,
+                        help="the monitor's stale_timeout, s (default 1): its watchdog status "
+                             "after the feed carries the settled counts")
+    parser.add_argument("--trace", help="write sample, sent (s from the feed start), latency "
+                        "(ms, empty: dropped) per sample to this CSV file")
     args = parser.parse_args(argv)
 
     import rclpy
@@ -106,13 +122,13 @@ def main(argv=None) -> int:
     from diagnostic_msgs.msg import DiagnosticArray
     from std_msgs.msg import Float64
 
-    from flutter_ros.diagnostics import STATUS_NAME
+    from flutter_ros.diagnostics import STATUS_NAME, level_name
     from flutter_ros.processes import (clean_shared_memory, free_domain_id, ros_environment,
                                        start_node, stop_node)
     from solver_core.tables import load_table
 
     params = {"table_path": args.table, "input_qos": args.qos, "input_depth": 10000,
-              "stale_timeout": 60.0, "matched_point": args.matched_point,
+              "stale_timeout": args.stale_timeout, "matched_point": args.matched_point,
               "structural_damping": 0.03, "speed_min": 100.0, "speed_max": 2000.0}
     load0 = Path("/proc/loadavg").read_text().split()[0]
     n = int(round(args.duration * args.rate))
@@ -135,21 +151,38 @@ def main(argv=None) -> int:
             for k in ("density", "altitude", "mach")}
     sent_at: dict[str, float] = {}
     latency: dict[str, float] = {}
-    complete = [0]     # highest complete-sample number the monitor reported
+    seen = {"answers": 0, "stale": 0, "twice": 0}   # stale: STALE statuses during the feed
+    counts: dict[str, int] = {}       # the monitor's counts, from its latest status
+    phase = ["before"]                # before, feed, after (the feed)
 
     def on_diag(msg):
         now = time.perf_counter()
         for s in msg.status:
             if s.name != STATUS_NAME:
                 continue
-            for kv in s.values:
-                if kv.key == "input_mach" and kv.value in sent_at and kv.value not in latency:
-                    latency[kv.value] = now - sent_at[kv.value]
-                elif kv.key == "sample" and kv.value.isdigit():
-                    complete[0] = max(complete[0], int(kv.value))
+            values = {kv.key: kv.value for kv in s.values}
+            if level_name(s.level) == "STALE":
+                # the watchdog (or an incomplete sample): no sample's answer to time
+                seen["stale"] += phase[0] == "feed"
+            else:
+                seen["answers"] += 1
+                key = values.get("input_mach")
+                if key in latency:
+                    seen["twice"] += 1
+                elif key in sent_at:
+                    latency[key] = now - sent_at[key]
+            if values.get("samples_received", "").isdigit():
+                fresh = {k: int(v) for k, v in values.items()
+                         if k.startswith(("samples_", "dropped_")) and v.isdigit()}
+                if fresh["samples_received"] >= counts.get("samples_received", -1):
+                    counts.clear()
+                    counts.update(fresh)
+                    counts["stale_after_feed"] = int(phase[0] == "after"
+                                                     and level_name(s.level) == "STALE")
 
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag,
                              QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE))
+    rss_trace = []
     try:
         end = time.monotonic() + 60.0
         while time.monotonic() < end and not (
@@ -159,9 +192,12 @@ def main(argv=None) -> int:
         deadline = time.monotonic() + 2.0
         while time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
-        rss0, cpu0, wall0 = _proc_rss_mb(proc.pid), _proc_cpu_seconds(proc.pid), time.monotonic()
+        rss0 = _proc_rss_mb(proc.pid)
+        cpu0, own0, wall0 = _proc_cpu_seconds(proc.pid), _proc_cpu_seconds(os.getpid()), time.monotonic()
         period = 1.0 / args.rate
+        phase[0] = "feed"
         t0 = time.perf_counter()
+        next_rss = t0
         for i, (m, rho, h) in enumerate(samples):
             due = t0 + i * period
             while True:
@@ -178,36 +214,64 @@ def main(argv=None) -> int:
             sent_at[key] = time.perf_counter()
             pubs["mach"].publish(Float64(data=float(m)))
             executor.spin_once(timeout_sec=0.0)
+            if sent_at[key] >= next_rss:
+                rss_trace.append((sent_at[key] - t0, _proc_rss_mb(proc.pid)))
+                next_rss += 1.0
         feed_wall = time.perf_counter() - t0
-        drain = time.monotonic() + 5.0
-        while time.monotonic() < drain and len(latency) < n:
+        wall = time.monotonic() - wall0
+        cpu = (_proc_cpu_seconds(proc.pid) - cpu0) / wall
+        own = (_proc_cpu_seconds(os.getpid()) - own0) / wall
+        phase[0] = "after"
+        # settle: every sample answered or counted; the watchdog status that follows the
+        # end of the feed (stale_timeout later) carries the final counts
+        drain = time.monotonic() + 5.0 + 3.0 * args.stale_timeout
+        while time.monotonic() < drain and not counts.get("stale_after_feed"):
             executor.spin_once(timeout_sec=0.01)
-        cpu = (_proc_cpu_seconds(proc.pid) - cpu0) / (time.monotonic() - wall0)
         rss1 = _proc_rss_mb(proc.pid)
+        alive = proc.poll() is None
     finally:
         node.destroy_node()
         rclpy.try_shutdown(context=context)
-        stop_node(proc)
+        code = stop_node(proc)
         clean_shared_memory()
 
     lat_ms = [v * 1e3 for v in latency.values()]
+    if args.trace:
+        with open(args.trace, "w") as f:
+            f.write("sample,sent_s,latency_ms\n")
+            for i, (m, _, _) in enumerate(samples):
+                key = repr(float(m))
+                lat = latency.get(key)
+                f.write(f"{i},{sent_at[key] - t0:.6f},{'' if lat is None else f'{lat * 1e3:.3f}'}\n")
     base_ms = [v * 1e3 for v in base]
+    answered = len(latency)
     print(f"bench_monitor: {modes}-mode table {Path(args.table).name}, {args.rate:g} Hz for "
           f"{args.duration:g} s ({n} samples, fed in {feed_wall:.1f} s), QoS {args.qos}, "
           f"matched point {'on' if args.matched_point else 'off'}, Mach lag {args.mach_lag * 1e3:g} ms; "
           f"load average before {load0}")
-    print(f"  latency Mach -> diagnostics: p50 {_percentile(lat_ms, 50):.2f} ms, "
+    print(f"  latency Mach -> diagnostics (answered samples): p50 {_percentile(lat_ms, 50):.2f} ms, "
           f"p99 {_percentile(lat_ms, 99):.2f} ms, max {max(lat_ms, default=float('nan')):.2f} ms "
-          f"(target p99 <= 10 ms)")
-    lost = [i for i, (m, _, _) in enumerate(samples) if repr(float(m)) not in latency]
-    print(f"  samples: sent {n}, answered {len(latency)}, lost {n - len(latency)}"
-          + (f" (sample numbers {', '.join(map(str, lost[:10]))}{' ...' if len(lost) > 10 else ''})"
-             if lost else ""))
-    print(f"  the monitor counted {complete[0]} complete samples: "
-          f"{n - complete[0]} Mach values closed incomplete (pairing), "
-          f"{complete[0] - len(latency)} answers missing on the way back")
-    print(f"  monitor CPU share {cpu:.2f} of one core; RSS {rss0:.1f} MB after warm-up -> "
-          f"{rss1:.1f} MB at the end ({rss1 - rss0:+.1f} MB)")
+          f"(target p99 <= 10 ms at 100 Hz)")
+    dropped = counts.get("dropped_samples")
+    print(f"  samples: sent {n}, answered {answered} (seen here), sent - answered {n - answered}; "
+          f"the monitor's diagnostics{'' if counts.get('stale_after_feed') else ' (NOT settled)'}: "
+          f"received {counts.get('samples_received')}, answered {counts.get('samples_answered')}, "
+          f"dropped {dropped} (superseded {counts.get('dropped_superseded')}, incomplete "
+          f"{counts.get('dropped_incomplete')})")
+    if dropped is not None:
+        unseen = n - counts["samples_received"]
+        print(f"  check: dropped {dropped} {'==' if dropped == n - answered else '!='} sent - "
+              f"answered {n - answered}; never reached the monitor {unseen}; answers lost on "
+              f"the way back {counts['samples_answered'] - answered}; answered twice "
+              f"{seen['twice']}; STALE statuses during the feed {seen['stale']}")
+    print(f"  CPU share during the feed: monitor {cpu:.2f}, feeder {own:.2f} of one core")
+    warm = [r for t, r in rss_trace if t >= args.warmup] or [rss_trace[-1][1]] if rss_trace else []
+    rss_w = warm[0] if warm else float("nan")
+    print(f"  monitor RSS: {rss0:.1f} MB before the feed, {rss_w:.1f} MB after {args.warmup:g} s "
+          f"of it, max {max([r for _, r in rss_trace] + [rss1]):.1f} MB, {rss1:.1f} MB at the end: "
+          f"growth after warm-up {rss1 - rss_w:+.1f} MB (target < 10 MB)")
+    print(f"  monitor process {'alive' if alive else 'DIED'} at the end; exit status {code} "
+          f"after SIGINT")
     print(f"  baseline (MonitorCore in-process, no DDS, first {len(base)} samples): "
           f"p50 {statistics.median(base_ms):.2f} ms, p99 {_percentile(base_ms, 99):.2f} ms; "
           f"DDS p50 / baseline p50 = {_percentile(lat_ms, 50) / statistics.median(base_ms):.2f}")

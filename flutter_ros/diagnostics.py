@@ -5,6 +5,8 @@ One status per answer, named :data:`STATUS_NAME`, hardware_id ``flutter_ros``. K
     level                 OK | WARN | ERROR | STALE (also in the status' level byte)
     sample                number of the complete sample answered (0 before the first)
     trusted               true when the values are published on /flutter/* (see Answer)
+    samples_received, samples_answered, dropped_samples, dropped_superseded,
+    dropped_incomplete    running sample counts of the monitor (MonitorCore.counts)
     input_mach, input_density (kg/m^3), input_altitude (m)      the values answered
     input_mach_time, input_density_time, input_altitude_time    their receipt times, s
     true_airspeed, speed_of_sound, flutter_speed, divergence_speed (m/s),
@@ -19,7 +21,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from flutter_ros.monitor_core import INPUTS, LEVEL_NAMES, Answer
+from flutter_ros.monitor_core import COUNT_KEYS, INPUTS, LEVEL_NAMES, Answer
 
 __all__ = ["STATUS_NAME", "HARDWARE_ID", "answer_to_status", "status_values", "level_name"]
 
@@ -52,6 +54,7 @@ def answer_to_status(answer: Answer, status_cls=None, key_value_cls=None):
         from diagnostic_msgs.msg import DiagnosticStatus as status_cls, KeyValue as key_value_cls
     pairs = [("level", answer.level_name), ("sample", answer.sample),
              ("trusted", answer.trusted)]
+    pairs += [(k, answer.counts[k]) for k in COUNT_KEYS if k in answer.counts]
     for name in INPUTS:
         if name in answer.inputs:
             value, time = answer.inputs[name]

@@ -15,6 +15,21 @@ value that finds one of them missing closes an incomplete sample: it is answered
 if the missing input is older than ``stale_timeout``, and not at all otherwise. Either
 way the next sample starts afresh, so a value never serves two Mach samples.
 A watchdog (:meth:`MonitorCore.watchdog`) reports STALE when Mach itself falls silent.
+
+Solving can be deferred (:meth:`MonitorCore.receive`, then :meth:`MonitorCore.solve_pending`):
+a complete sample is then held as *pending* until the caller solves it, and a newer
+complete sample (or a STALE answer) that arrives first supersedes it — it is dropped, never
+solved. This is how the node keeps up when samples come faster than it can solve them:
+it drains the inputs that are waiting and solves only the newest sample.
+:meth:`MonitorCore.on_input` does both steps at once (nothing is ever superseded).
+
+Every sample (= every Mach value received) ends either answered or dropped, and the running
+counts go with every answer (:attr:`Answer.counts`, :meth:`MonitorCore.counts`):
+``samples_received`` = ``samples_answered`` + ``dropped_samples`` whenever no sample is
+pending, ``dropped_samples`` = ``dropped_superseded`` (replaced by a newer sample before
+being solved, or discarded by a clock reset) + ``dropped_incomplete`` (closed incomplete with
+no input stale yet, so not answered: pairing). Values lost on the way (best-effort QoS, a
+full queue) never reach the monitor and cannot be counted by it.
 """
 from __future__ import annotations
 
@@ -25,7 +40,7 @@ from typing import Any, Callable, Mapping, Optional, Protocol
 from flutter_ros.margins import matched_mach, lowest_damping
 
 __all__ = [
-    "OK", "WARN", "ERROR", "STALE", "LEVEL_NAMES", "INPUTS",
+    "OK", "WARN", "ERROR", "STALE", "LEVEL_NAMES", "INPUTS", "COUNT_KEYS",
     "MonitorSettings", "Answer", "FlutterSolver", "MonitorCore",
 ]
 
@@ -35,6 +50,10 @@ LEVEL_NAMES = {OK: "OK", WARN: "WARN", ERROR: "ERROR", STALE: "STALE"}
 
 #: The three air-data inputs, in the order they are reported.
 INPUTS = ("mach", "density", "altitude")
+
+#: Keys of :meth:`MonitorCore.counts` (running sample counts), in the order reported.
+COUNT_KEYS = ("samples_received", "samples_answered", "dropped_samples",
+              "dropped_superseded", "dropped_incomplete")
 
 
 class FlutterSolver(Protocol):
@@ -82,7 +101,8 @@ class Answer:
     value and receipt time (s) of each input. ``trusted`` is True only for an answer the
     monitor stands behind (judged OK, WARN or ERROR on its margin or damping); only such
     answers go out on /flutter/margin, /flutter/speed and /flutter/frequency. The values of
-    an untrusted answer are there for diagnosis only.
+    an untrusted answer are there for diagnosis only. ``counts`` are the monitor's running
+    sample counts (:data:`COUNT_KEYS`) when the answer was made, this answer included.
     """
 
     level: int
@@ -93,6 +113,7 @@ class Answer:
     values: dict[str, Any] = field(default_factory=dict)
     table: dict[str, str] = field(default_factory=dict)
     trusted: bool = False
+    counts: dict[str, int] = field(default_factory=dict)
 
     @property
     def level_name(self) -> str:
@@ -123,6 +144,15 @@ def _is_physical(name: str, value: float) -> Optional[str]:
     return None
 
 
+@dataclass(frozen=True)
+class _Sample:
+    """A complete sample closed by its Mach value: number, Mach receipt time, the inputs."""
+
+    number: int
+    time: float
+    inputs: dict[str, tuple[float, float]]
+
+
 class MonitorCore:
     """Pairs air-data values into samples and turns each into an :class:`Answer`.
 
@@ -146,6 +176,11 @@ class MonitorCore:
         self._previous_matched = None  # last matched Mach (bracket hint)
         self._last_answer_time: Optional[float] = None
         self._last_watch: Optional[float] = None
+        self._pending: Optional[_Sample] = None
+        self._received = 0     # Mach values = samples closed
+        self._answered = 0     # samples answered (judged, ERROR or STALE)
+        self._superseded = 0   # complete samples replaced before being solved
+        self._incomplete = 0   # incomplete samples not answered (no input stale yet)
 
     # -- table --------------------------------------------------------------------------
     @property
@@ -158,12 +193,45 @@ class MonitorCore:
         self._previous = None
         self._previous_matched = None
 
+    # -- counts -------------------------------------------------------------------------
+    def counts(self) -> dict[str, int]:
+        """Running sample counts, keys :data:`COUNT_KEYS` (see the module docstring)."""
+        return {"samples_received": self._received, "samples_answered": self._answered,
+                "dropped_samples": self._superseded + self._incomplete,
+                "dropped_superseded": self._superseded, "dropped_incomplete": self._incomplete}
+
+    @property
+    def pending(self) -> bool:
+        """True while a complete sample waits for :meth:`solve_pending`."""
+        return self._pending is not None
+
+    def _drop_pending(self) -> None:
+        if self._pending is not None:
+            self._pending = None
+            self._superseded += 1
+
     # -- inputs -------------------------------------------------------------------------
     def on_input(self, name: str, value: float, time: float) -> Optional[Answer]:
-        """Record input ``name`` (one of :data:`INPUTS`) received at ``time`` (s).
+        """Record input ``name`` (one of :data:`INPUTS`) received at ``time`` (s) and solve
+        at once.
 
         Returns, for a Mach value, the answer of the sample it closes (complete: judged;
         incomplete with a stale input: STALE), else None.
+        """
+        answer = self.receive(name, value, time)
+        if answer is not None:
+            return answer
+        return self.solve_pending()
+
+    def receive(self, name: str, value: float, time: float) -> Optional[Answer]:
+        """Record input ``name`` (one of :data:`INPUTS`) received at ``time`` (s), deferring
+        the solve.
+
+        A Mach value closing a complete sample makes it the pending sample, for
+        :meth:`solve_pending`; a sample still pending is superseded (dropped). A Mach value
+        closing an incomplete sample returns its STALE answer if an input is stale (a
+        pending sample is then superseded too: the answer is newer), and is dropped
+        otherwise. Returns that STALE answer, else None.
         """
         if name not in INPUTS:
             raise KeyError(f"unknown input {name!r}; expected one of {INPUTS}")
@@ -177,21 +245,36 @@ class MonitorCore:
         if name != "mach":
             self._fresh.add(name)
             return None
+        self._received += 1
         complete = self._fresh.issuperset(("density", "altitude"))
         self._fresh.clear()
         if complete:
             self._sample += 1
-            return self._evaluate(time)
+            self._drop_pending()
+            self._pending = _Sample(self._sample, float(time), dict(self._latest))
+            return None
         stale = self._stale_inputs(time)
         if stale:
+            self._drop_pending()
+            self._answered += 1
             return self._stale_answer(time, stale)
+        self._incomplete += 1
         return None
+
+    def solve_pending(self) -> Optional[Answer]:
+        """The answer of the pending sample (judged with the inputs it closed with, stamped
+        with its Mach time), or None when no sample is pending."""
+        sample, self._pending = self._pending, None
+        if sample is None:
+            return None
+        self._answered += 1
+        return self._evaluate(sample)
 
     def watchdog(self, time: float) -> Optional[Answer]:
         """STALE answer if Mach has been silent for ``stale_timeout`` and nothing was
-        reported for as long; None otherwise. Call it periodically (period well under
-        ``stale_timeout``); a gap of more than two timeouts between calls is taken as a
-        jump of the clock."""
+        reported for as long; None otherwise (also while a sample is pending: its answer
+        comes first). Call it periodically (period well under ``stale_timeout``); a gap of
+        more than two timeouts between calls is taken as a jump of the clock."""
         timeout = self.settings.stale_timeout
         if self._start_time is None:
             self._start_time = float(time)
@@ -201,6 +284,8 @@ class MonitorCore:
             # from now on, not from a start time on the other side of the jump.
             self._start_time = time
         self._last_watch = time
+        if self._pending is not None:
+            return None
         mach_time = self._latest.get("mach", (None, self._start_time))[1]
         if time - mach_time <= timeout:
             return None
@@ -209,6 +294,7 @@ class MonitorCore:
         return self._stale_answer(time, self._stale_inputs(time))
 
     def _reset(self, time: float) -> None:
+        self._drop_pending()      # from the other time line
         self._latest.clear()
         self._fresh.clear()
         self._start_time = time
@@ -221,53 +307,60 @@ class MonitorCore:
         return [n for n in INPUTS
                 if time - self._latest.get(n, (None, self._start_time))[1] > timeout]
 
-    def _answer(self, level: int, message: str, time: float, **values) -> Answer:
+    def _answer(self, level: int, message: str, sample: Optional[_Sample], time: float,
+                **values) -> Answer:
+        """An answer for ``sample`` (None: for the inputs as they are now, e.g. STALE)."""
         self._last_answer_time = time
         table = dict(self._solver.identity) if self._solver is not None else {}
-        return Answer(level=level, message=message, sample=self._sample, time=time,
-                      inputs=dict(self._latest), values=values, table=table)
+        number, inputs = ((self._sample, dict(self._latest)) if sample is None
+                          else (sample.number, dict(sample.inputs)))
+        return Answer(level=level, message=message, sample=number, time=time,
+                      inputs=inputs, values=values, table=table, counts=self.counts())
 
     def _stale_answer(self, time: float, stale: list[str]) -> Answer:
         ages = ", ".join(
             f"{n} {'never received' if n not in self._latest else f'{time - self._latest[n][1]:.3f} s old'}"
             for n in stale)
         return self._answer(STALE, f"stale input: {ages} (timeout {self.settings.stale_timeout:g} s)",
-                            time)
+                            None, time)
 
     # -- evaluation ---------------------------------------------------------------------
-    def _evaluate(self, time: float) -> Answer:
-        mach, density, altitude = (self._latest[n][0] for n in INPUTS)
+    def _evaluate(self, sample: _Sample) -> Answer:
+        time = sample.time
+        mach, density, altitude = (sample.inputs[n][0] for n in INPUTS)
         for name, value in zip(INPUTS, (mach, density, altitude)):
             reason = _is_physical(name, value)
             if reason:
-                return self._answer(ERROR, f"non-physical input: {reason}", time)
+                return self._answer(ERROR, f"non-physical input: {reason}", sample, time)
         if self._solver is None:
-            return self._answer(ERROR, "no flutter table loaded", time)
+            return self._answer(ERROR, "no flutter table loaded", sample, time)
         if mach <= 1.0:
             return self._answer(ERROR, f"subsonic: mach = {mach:g} <= 1; the tables are "
-                                       "supersonic only", time)
+                                       "supersonic only", sample, time)
         lo, hi = self._solver.mach_range
         if not lo <= mach <= hi:
             return self._answer(ERROR, f"mach = {mach:g} outside the table [{lo:g}, {hi:g}]",
-                                time)
+                                sample, time)
         try:
             speed_of_sound = float(self._atmosphere(altitude)[3])
         except ValueError as exc:
             return self._answer(ERROR, f"non-physical input: altitude = {altitude:g} m: {exc}",
-                                time)
+                                sample, time)
         true_airspeed = mach * speed_of_sound
         try:
             result = self._solver.flutter(mach, density, previous=self._previous)
         except (ValueError, ArithmeticError, RuntimeError) as exc:
             self._previous = None
-            return self._answer(ERROR, f"no trustworthy answer: solver failed: {exc}", time,
-                                true_airspeed=true_airspeed)
+            return self._answer(ERROR, f"no trustworthy answer: solver failed: {exc}", sample,
+                                time, true_airspeed=true_airspeed)
         if not result.converged:
             self._previous = None
             return self._answer(ERROR, f"no trustworthy answer: solver not converged: "
-                                       f"{result.message}", time, true_airspeed=true_airspeed)
+                                       f"{result.message}", sample, time,
+                                true_airspeed=true_airspeed)
         self._previous = result
-        return self._judge(mach, density, altitude, speed_of_sound, true_airspeed, result, time)
+        return self._judge(mach, density, altitude, speed_of_sound, true_airspeed, result,
+                           sample)
 
     def _matched(self, mach, density, speed_of_sound):
         """Matched flutter Mach M* at this density and speed of sound (cached: M* does not
@@ -292,8 +385,8 @@ class MonitorCore:
                                   "start": state.get("mach"), "result": state.get("result")}
         return matched, why
 
-    def _judge(self, mach, density, altitude, speed_of_sound, true_airspeed, result, time):
-        s = self.settings
+    def _judge(self, mach, density, altitude, speed_of_sound, true_airspeed, result, sample):
+        s, time = self.settings, sample.time
         values: dict[str, Any] = {"true_airspeed": true_airspeed,
                                   "speed_of_sound": speed_of_sound}
         notes = []
@@ -312,7 +405,7 @@ class MonitorCore:
             if top <= true_airspeed:
                 return self._answer(ERROR, f"no trustworthy answer: true airspeed "
                                     f"{true_airspeed:.1f} m/s is above the searched speed "
-                                    f"range (top {top:.1f} m/s)", time, **values)
+                                    f"range (top {top:.1f} m/s)", sample, time, **values)
             values.update(margin=top / true_airspeed - 1.0, margin_is_lower_bound=True)
             notes.append(f"no flutter below {top:.1f} m/s")
         if result.divergence_speed is not None:
@@ -324,7 +417,7 @@ class MonitorCore:
         except (ValueError, ArithmeticError, RuntimeError) as exc:
             # the flutter values are not carried: an untrusted answer holds no margin
             return self._answer(ERROR, f"no trustworthy answer: modal damping failed: {exc}",
-                                time, true_airspeed=true_airspeed,
+                                sample, time, true_airspeed=true_airspeed,
                                 speed_of_sound=speed_of_sound)
         if s.matched_point:
             matched, why = self._matched(mach, density, speed_of_sound)
@@ -346,6 +439,6 @@ class MonitorCore:
                                  f"(mode {values['lowest_damping_mode']}) < {s.min_damping:g}")
         else:
             level, head = OK, f"{what} margin {margin:.3f}"
-        answer = self._answer(level, "; ".join([head] + notes), time, **values)
+        answer = self._answer(level, "; ".join([head] + notes), sample, time, **values)
         answer.trusted = True
         return answer

@@ -7,12 +7,19 @@ the latest announcement on ``table_topic``; publishes std_msgs/Float64 on
 ``margin_topic``, ``frequency_topic`` (Hz), ``speed_topic`` (m/s) — only values it can
 stand behind — and one stamped diagnostic_msgs/DiagnosticArray per answer on
 ``/diagnostics``. Pairing, levels and QoS: docs/ROS.md.
+
+Under load (samples faster than it can solve them) the node does not queue solves:
+:func:`spin` takes every input that is waiting (pairing only, cheap) and then solves only
+the newest complete sample; the older ones are dropped and counted (``dropped_samples`` and
+the other counts on every monitor status, :meth:`MonitorCore.counts`). Spun by any other
+executor (``rclpy.spin``) the node solves every sample as it closes.
 """
 from __future__ import annotations
 
 import json
 import os
 import sys
+import time
 
 # One BLAS thread, set before numpy is first imported (by monitor_core below): the
 # matrices are 10x10, and multi-threaded OpenBLAS on a busy 2-core machine makes each
@@ -22,7 +29,7 @@ for _blas_threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREAD
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.time import Time
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
@@ -34,7 +41,13 @@ from flutter_ros.diagnostics import HARDWARE_ID, answer_to_status
 from flutter_ros.monitor_core import ERROR, INPUTS, OK, MonitorCore, MonitorSettings
 from flutter_ros.params import ParamSpec, declare
 
-__all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS", "TABLE_STATUS_NAME"]
+__all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS", "TABLE_STATUS_NAME",
+           "spin", "MAX_DRAIN_SECONDS"]
+
+#: Longest wall time (s) :func:`spin` keeps taking waiting inputs before it solves the
+#: pending sample anyway (inputs arriving faster than they can even be paired would
+#: otherwise starve the solver).
+MAX_DRAIN_SECONDS = 0.02
 
 #: Name of the /diagnostics status about the table: ERROR when an offered table is refused
 #: (naming the file and why; the good table stays), OK when a table is taken at run time.
@@ -107,6 +120,9 @@ class MonitorNode(Node):
         self._p = declare(self, PARAMETERS, on_change=self._on_parameter)
         self._table_hash = None
         self._last_level = None
+        #: True while :func:`spin` drives the node: inputs are paired at once, solving waits
+        #: until no input is waiting (False: every sample is solved as it closes).
+        self.coalesce = False
         now = self._now()
         self.core = MonitorCore(None, self._settings(self._p), _default_atmosphere,
                                 start_time=None if now == 0.0 else now)
@@ -121,9 +137,11 @@ class MonitorNode(Node):
         # Created density, altitude, then Mach: when several are ready in one wait, the
         # executor takes them in creation order, so the Mach value of a step (the one a
         # STALE check hangs on) is handled after the other two (docs/ROS.md, pairing).
+        self._inputs = []
         for name in ("density", "altitude", "mach"):
-            self.create_subscription(Float64, self._p[f"{name}_topic"],
-                                     lambda msg, n=name: self._on_input(n, msg.data), qos)
+            self._inputs.append((name, self.create_subscription(
+                Float64, self._p[f"{name}_topic"], lambda msg, n=name: self._on_input(n, msg.data),
+                qos)))
         self._watchdog = self.create_timer(self._p["stale_timeout"] / 2.0, self._on_watchdog)
         import flutter_ros
         self.get_logger().info(f"monitoring {', '.join(self._p[n + '_topic'] for n in INPUTS)} "
@@ -214,9 +232,32 @@ class MonitorNode(Node):
         self._load_table(path, digest, "announcement")
 
     def _on_input(self, name: str, value: float) -> None:
-        answer = self.core.on_input(name, value, self._now())
+        receive = self.core.receive if self.coalesce else self.core.on_input
+        answer = receive(name, value, self._now())
         if answer is not None:
             self._publish(answer)
+
+    def solve_pending(self) -> None:
+        """Solve and publish the pending sample, if any (see :func:`spin`)."""
+        answer = self.core.solve_pending()
+        if answer is not None:
+            self._publish(answer)
+
+    def take_waiting_inputs(self, deadline: float) -> int:
+        """Take the input messages waiting in the subscriptions' queues and pair them, as
+        the executor does from one wait — one message per input per round, density,
+        altitude, Mach — round after round until none is left or ``time.monotonic()``
+        passes ``deadline``. Returns the number of messages taken."""
+        taken, more = 0, True
+        while more and time.monotonic() < deadline and self.context.ok():
+            more = False
+            for name, sub in self._inputs:
+                with sub.handle:
+                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+                if got is not None:
+                    more, taken = True, taken + 1
+                    self._on_input(name, got[0].data)
+        return taken
 
     def _on_watchdog(self) -> None:
         now = self._now()
@@ -246,6 +287,36 @@ class MonitorNode(Node):
         self._last_level = answer.level
 
 
+def spin(node: MonitorNode, executor=None) -> None:
+    """Run ``node`` until its context shuts down, solving only the newest sample.
+
+    Callbacks run one at a time in a SingleThreadedExecutor, as with ``rclpy.spin``. When
+    one leaves a complete sample pending, the input messages already waiting are taken at
+    once (:meth:`MonitorNode.take_waiting_inputs`, for at most :data:`MAX_DRAIN_SECONDS`),
+    and then the newest pending sample is solved; the samples it replaced are dropped and
+    counted by the core. Under no load nothing is waiting and every sample is solved.
+    """
+    if executor is None:
+        executor = SingleThreadedExecutor(context=node.context)
+        executor.add_node(node)
+    node.coalesce = True
+    # The executor keeps the ready list of its last wait across spin_once calls made with
+    # the same arguments; after taking inputs directly that list is out of date (it would
+    # take a Mach before the density that is now first in line), so the next call uses the
+    # other of two equivalent "wait forever" timeouts, which starts a fresh wait.
+    forever = (None, -1.0)
+    turn = 0
+    try:
+        while node.context.ok():
+            executor.spin_once(timeout_sec=forever[turn])
+            if node.core.pending and node.context.ok():
+                node.take_waiting_inputs(time.monotonic() + MAX_DRAIN_SECONDS)
+                node.solve_pending()
+                turn = 1 - turn
+    finally:
+        node.coalesce = False
+
+
 def main(args=None) -> int:
     """Entry point of ``lib/flutter_ros/monitor``."""
     from flutter_ros.params import ParameterValueError
@@ -255,7 +326,7 @@ def main(args=None) -> int:
     node = None
     try:
         node = MonitorNode()
-        rclpy.spin(node)
+        spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ParameterValueError, InvalidParameterTypeException, ParameterException) as exc:

@@ -337,3 +337,149 @@ def test_only_judged_answers_are_trusted_for_publication():
     good = feed(make(TypicalSection(structural_damping=0.05)), 2.0, 0.3, 9000.0, 0.0)
     assert good.trusted is True
     assert feed(make(), 4.5, 0.3, 9000.0, 0.0).trusted is False      # outside the table
+
+
+# -- dropped-sample counts (deferred solving: receive + solve_pending) --------------------
+
+def counts(core):
+    c = core.counts()
+    assert c["dropped_samples"] == c["dropped_superseded"] + c["dropped_incomplete"]
+    return (c["samples_received"], c["samples_answered"], c["dropped_superseded"],
+            c["dropped_incomplete"])
+
+
+def receive_cycle(core, mach, t, density=0.3, altitude=9000.0):
+    """One air-data cycle, density and altitude then Mach, without solving."""
+    assert core.receive("density", density, t) is None
+    assert core.receive("altitude", altitude, t) is None
+    return core.receive("mach", mach, t)
+
+
+def test_backlog_solves_only_the_newest_sample_and_counts_the_rest():
+    """Cycles arrive in bursts of b before the solver gets a turn: of each burst the last
+    sample is answered and b - 1 are superseded. Bursts 1, 4, 2, 7, 1: 15 samples,
+    5 answered, 0 + 3 + 1 + 6 + 0 = 10 dropped."""
+    ts = TypicalSection()
+    core = make(ts, matched_point=False)
+    bursts, t, answered = (1, 4, 2, 7, 1), 0.0, []
+    for b in bursts:
+        for _ in range(b):
+            t += 0.01
+            assert receive_cycle(core, 2.0 + t, t) is None
+            assert core.pending
+        answered.append(core.solve_pending())
+        assert not core.pending and core.solve_pending() is None
+    assert counts(core) == (15, 5, 10, 0)
+    assert ts.calls == 5                              # superseded samples were never solved
+    # each answer is the newest sample of its burst: its sample number is the running
+    # total of the bursts, its Mach the one of that cycle
+    assert [a.sample for a in answered] == [1, 5, 7, 14, 15]
+    assert [a.inputs["mach"][0] for a in answered] == pytest.approx(
+        [2.0 + 0.01 * n for n in (1, 5, 7, 14, 15)])
+    # the counts on an answer include that answer: received = answered + dropped then
+    last = answered[-1].counts
+    assert last == {"samples_received": 15, "samples_answered": 5, "dropped_samples": 10,
+                    "dropped_superseded": 10, "dropped_incomplete": 0}
+
+
+def test_pending_sample_keeps_the_inputs_it_closed_with():
+    """Values of the next cycle that arrive before the solve do not leak into the pending
+    sample: it is judged, and stamped, with its own."""
+    ts = TypicalSection()
+    core = make(ts, matched_point=False)
+    receive_cycle(core, 2.0, 1.0, density=0.3, altitude=9000.0)
+    core.receive("density", 0.05, 1.01)
+    core.receive("altitude", 15000.0, 1.01)
+    answer = core.solve_pending()
+    assert answer.time == 1.0 and answer.sample == 1
+    assert answer.inputs == {"mach": (2.0, 1.0), "density": (0.3, 1.0), "altitude": (9000.0, 1.0)}
+    assert answer.values["flutter_speed"] == pytest.approx(ts.exact_speed(2.0, 0.3), rel=1e-12)
+    # and the next Mach closes a complete sample with the newer values
+    core.receive("mach", 2.1, 1.02)
+    assert core.solve_pending().inputs["density"] == (0.05, 1.01)
+    assert counts(core) == (2, 2, 0, 0)
+
+
+def test_incomplete_samples_count_as_dropped_unless_answered_stale():
+    """Density at 1/4 of the Mach rate (10 Hz Mach, density every 4th cycle, timeout
+    0.45 s): each density serves one Mach, the 3 Mach values after it close incomplete and
+    are dropped (density at most 0.3 s old, not stale). Then density falls silent: the
+    Mach values up to 0.4 s after the last density are dropped, later ones answered STALE."""
+    core = make(stale_timeout=0.45)
+    answers = []
+    for i in range(12):                          # t = 0.0 .. 1.1 s, density at 0, 0.4, 0.8
+        t = round(0.1 * i, 10)
+        if i % 4 == 0:
+            core.on_input("density", 0.3, t)
+        core.on_input("altitude", 9000.0, t)
+        answers.append(core.on_input("mach", 2.0, t))
+    assert [a is not None for a in answers] == [i % 4 == 0 for i in range(12)]
+    assert counts(core) == (12, 3, 0, 9)
+    # no density after 0.8 s: Mach at 0.9 .. 1.1 were dropped above, at 1.2 (0.4 s old)
+    # dropped too, at 1.3 .. 1.7 (0.5 .. 0.9 s old) STALE
+    levels = []
+    for i in range(12, 18):
+        t = round(0.1 * i, 10)
+        core.on_input("altitude", 9000.0, t)
+        answer = core.on_input("mach", 2.0, t)
+        levels.append(None if answer is None else answer.level)
+    assert levels == [None, STALE, STALE, STALE, STALE, STALE]
+    assert counts(core) == (18, 8, 0, 10)
+    assert answer.counts["dropped_incomplete"] == 10 and answer.counts["samples_answered"] == 8
+
+
+def test_a_stale_answer_supersedes_the_pending_sample():
+    core = make(stale_timeout=0.5)
+    receive_cycle(core, 2.0, 0.0)                  # complete, pending
+    core.receive("altitude", 9000.0, 0.9)
+    stale = core.receive("mach", 2.0, 0.9)         # density 0.9 s old: STALE, newer
+    assert stale.level == STALE and not core.pending
+    assert core.solve_pending() is None
+    assert counts(core) == (2, 1, 1, 0)
+
+
+def test_watchdog_waits_for_a_pending_sample_and_a_clock_reset_drops_it():
+    core = make(stale_timeout=0.5)
+    receive_cycle(core, 2.0, 0.0)
+    assert core.watchdog(2.0) is None              # the pending answer comes first
+    assert core.solve_pending().level != STALE
+    assert core.watchdog(2.1).level == STALE       # watchdog answers are no samples
+    assert counts(core) == (1, 1, 0, 0)
+    receive_cycle(core, 2.0, 5.0)
+    core.receive("density", 0.3, 1.0)              # clock went back: the pending sample
+    assert not core.pending                        # belongs to the other time line
+    assert counts(core) == (2, 1, 1, 0)
+
+
+def test_on_input_solves_every_complete_sample():
+    core = make(matched_point=False)
+    for i in range(20):
+        assert feed(core, 2.0 + 0.01 * i, 0.3, 9000.0, 0.01 * i) is not None
+    assert counts(core) == (20, 20, 0, 0)
+
+
+def test_counts_are_on_the_diagnostic_status():
+    """answer_to_status carries every count as a key-value (stand-in message classes)."""
+    from flutter_ros.diagnostics import answer_to_status, status_values
+
+    @dataclass
+    class KV:
+        key: str
+        value: str
+
+    @dataclass
+    class Status:
+        level: int
+        name: str
+        message: str
+        hardware_id: str
+        values: list
+
+    core = make(matched_point=False)
+    for t in (0.0, 0.01, 0.02):
+        receive_cycle(core, 2.0, t)
+    values = status_values(answer_to_status(core.solve_pending(), Status, KV))
+    assert {k: values[k] for k in ("samples_received", "samples_answered", "dropped_samples",
+                                   "dropped_superseded", "dropped_incomplete")} == \
+        {"samples_received": 3, "samples_answered": 1, "dropped_samples": 2,
+         "dropped_superseded": 2, "dropped_incomplete": 0}
