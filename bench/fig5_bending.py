@@ -1,16 +1,19 @@
 """The paper's Fig. 5 case: rectangular wing oscillating in the bending mode of eq. 35.
 
     .venv/bin/python bench/fig5_bending.py [--out docs/fig5_bending.png] [--n 10 20]
+                                           [--formulation direct mean-plane]
 
 M = 1.3, k = ω l / U = 0.2 with l the semichord (our b_ref); full-span aspect ratio 3
-(the wing of Lessing, Troutman & Menees 1960, NASA TN D-344, as we read the paper's source);
-mode z(η) = 0.18043 η + 1.70255 η² − 1.13688 η³ + 0.25387 η⁴, η = 2y/span, scaled to a tip
-amplitude of one semichord, so ΔC_p is per unit h_tip/b. Plots |ΔC_p| and its phase along the
-chord at η = 0.2, 0.5, 0.8 for BEM meshes n × n (the paper used 10 × 10), with, at each
-station, the 2-D oscillating-airfoil solution (Garrick & Rubinow; Miles' form) for a plunge of
-the local amplitude: exact only where the spanwise variation of the mode inside the
-fore-cone is negligible, so an independent check near the root and a 3-D measure outboard.
-Prints the differences.
+(the wing of Lessing, Troutman & Menees 1960, NASA TN D-344, as we read the paper's source),
+1 % double wedge; mode z(η) = 0.18043 η + 1.70255 η² − 1.13688 η³ + 0.25387 η⁴, η = 2y/span,
+scaled to a tip amplitude of one semichord, so ΔC_p is per unit h_tip/b. Plots |ΔC_p| and its
+phase along the chord at η = 0.2, 0.5, 0.8 for the direct BEM (the paper's method,
+solid) and the mean-plane BEM (the independent check, dashed) on n × n meshes (the paper
+used 10 × 10), with the exact linear-theory solution where the point's fore-cone does not
+reach the tip (test/reference/rectangular_wing_bending.py: the unsteady source integral,
+no solve) and the 2-D strip solution for the local amplitude (Garrick & Rubinow; exact only
+where the mode's spanwise variation inside the fore-cone is negligible). Prints the
+differences from the exact solution.
 """
 from __future__ import annotations
 
@@ -25,6 +28,10 @@ from scipy import integrate, special
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+sys.path.insert(0, str(ROOT / "test"))
+
+from reference.rectangular_wing_bending import delta_cp_exact, outside_tip_cone  # noqa: E402
+from solver_core.aero.bem.direct.model import DirectBemAeroModel  # noqa: E402
 from solver_core.aero.bem.model import BemAeroModel  # noqa: E402
 from solver_core.aero.bem.pressure import row_lifting_pressure  # noqa: E402
 from solver_core.wing import (AeroMeshDensity, Material, Planform, StructuralMeshDensity,  # noqa: E402
@@ -64,41 +71,81 @@ def wing(n):
         reference_chord=c)
 
 
+def lifting_pressure(formulation: str, n: int):
+    """(η of the rows, x_mid (rows, n), ΔC_p (rows, n)) per unit h_tip/b, one BEM solve."""
+    b = 0.5
+    w = wing(n)
+    if formulation == "direct":
+        model = DirectBemAeroModel(w, thickness=False)
+        plan = model.surface.plan
+        z = b * mode(plan.y / w.planform.semispan)
+        phi = model.potential(MACH, K, b, z[:, None], np.zeros((z.size, 1)))[:, 0]
+        # the planform routine takes the upper potential of an antisymmetric solution
+        phi = 0.5 * (phi[:plan.n_nodes] - phi[plan.n_nodes:])
+    else:
+        model = BemAeroModel(w, thickness=False)
+        plan = model.mesh
+        z = b * mode(model.points[:, 1] / w.planform.semispan)
+        phi = model.potential(MACH, K, b, z, np.zeros_like(z))[:, 0]
+    ys, x_mid, dcp = row_lifting_pressure(plan, phi, K / b)
+    return ys / w.planform.semispan, x_mid, dcp
+
+
+def exact_lifting_pressure(x, eta):
+    """Exact linear theory per unit h_tip/b (the reference is per unit h_tip/c, k on c), or
+    NaN where the fore-cone reaches the tip."""
+    out = np.full(len(x), np.nan, complex)
+    for i, xv in enumerate(x):
+        if outside_tip_cone(MACH, float(xv), float(eta), 3.0):
+            out[i] = 0.5 * delta_cp_exact(MACH, 2.0 * K, float(xv), float(eta), 3.0)
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=str(ROOT / "docs" / "fig5_bending.png"))
     parser.add_argument("--n", type=int, nargs="+", default=[10, 20])
+    parser.add_argument("--formulation", nargs="+", choices=("direct", "mean-plane"),
+                        default=["direct", "mean-plane"])
     args = parser.parse_args()
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     b = 0.5
-    fig, axes = plt.subplots(2, len(STATIONS), figsize=(12, 6.5), sharex=True)
-    for n in args.n:
-        w = wing(n)
-        model = BemAeroModel(w, thickness=False)
-        x, y = model.points[:, 0], model.points[:, 1]
-        eta = y / w.planform.semispan
-        z = b * mode(eta)
-        phi = model.potential(MACH, K, b, z, np.zeros_like(z))[:, 0]
-        ys, x_mid, dcp = row_lifting_pressure(model.mesh, phi, K / b)
-        for col, station in enumerate(STATIONS):
-            j = int(np.argmin(np.abs(ys / w.planform.semispan - station)))
-            d = dcp[j] / (b / b)                 # per unit h_tip / b
-            axes[0, col].plot(x_mid[j], np.abs(d), "o-", ms=3, label=f"BEM {n}x{n}")
-            axes[1, col].plot(x_mid[j], np.degrees(np.angle(d)), "o-", ms=3, label=f"BEM {n}x{n}")
-            ref = strip_reference(x_mid[j], b * mode(ys[j] / w.planform.semispan), MACH, K / b)
-            diff = np.abs(d - ref).max() / np.abs(ref).max()
-            print(f"n = {n:3d}  eta = {ys[j] / w.planform.semispan:.3f}: max|dCp - dCp_2D| / "
-                  f"max|dCp_2D| = {diff:.3f}")
-            if n == args.n[-1]:
-                xs = np.linspace(0.01, 0.99, 60)
-                ref = strip_reference(xs, b * mode(ys[j] / w.planform.semispan), MACH, K / b)
-                axes[0, col].plot(xs, np.abs(ref), "k--", lw=1, label="2-D strip (G-R)")
-                axes[1, col].plot(xs, np.degrees(np.angle(ref)), "k--", lw=1,
-                                  label="2-D strip (G-R)")
-            axes[0, col].set_title(f"eta = {ys[j] / w.planform.semispan:.2f}")
+    fig, axes = plt.subplots(2, len(STATIONS), figsize=(13, 7), sharex=True)
+    for formulation in args.formulation:
+        style = "o-" if formulation == "direct" else "s--"
+        for n in args.n:
+            etas, x_mid, dcp = lifting_pressure(formulation, n)
+            for col, station in enumerate(STATIONS):
+                j = int(np.argmin(np.abs(etas - station)))
+                d = dcp[j]
+                label = f"{formulation} BEM {n}x{n}"
+                axes[0, col].plot(x_mid[j], np.abs(d), style, ms=3, lw=1, label=label)
+                axes[1, col].plot(x_mid[j], np.degrees(np.angle(d)), style, ms=3, lw=1,
+                                  label=label)
+                ref = exact_lifting_pressure(x_mid[j], etas[j])
+                ok = np.isfinite(ref)
+                if ok.any():
+                    err = np.abs(d[ok] - ref[ok]) / np.abs(ref[ok])
+                    print(f"{formulation:10s} n = {n:3d}  eta = {etas[j]:.2f}: |dCp - exact| / "
+                          f"|exact| over {ok.sum()} segments outside the tip cone: median "
+                          f"{np.median(err):.4f}, max {err.max():.4f}")
+                else:
+                    print(f"{formulation:10s} n = {n:3d}  eta = {etas[j]:.2f}: inside the tip cone"
+                          " everywhere (no exact reference)")
+    for col, station in enumerate(STATIONS):
+        xs = np.linspace(0.01, 0.99, 50)
+        ref = exact_lifting_pressure(xs, station)
+        axes[0, col].plot(xs, np.abs(ref), "k-", lw=1.5, label="exact linear theory")
+        axes[1, col].plot(xs, np.degrees(np.angle(ref)), "k-", lw=1.5,
+                          label="exact linear theory")
+        strip = strip_reference(xs, b * mode(station), MACH, K / b)
+        axes[0, col].plot(xs, np.abs(strip), ":", color="grey", lw=1, label="2-D strip (G-R)")
+        axes[1, col].plot(xs, np.degrees(np.angle(strip)), ":", color="grey", lw=1,
+                          label="2-D strip (G-R)")
+        axes[0, col].set_title(f"eta = {station:.2f}")
     for ax in axes[1]:
         ax.set_xlabel("x / c")
     axes[0, 0].set_ylabel("|dCp| per unit h_tip/b")

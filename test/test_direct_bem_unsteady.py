@@ -170,3 +170,42 @@ def test_constant_kernel_is_close_at_low_k_and_worse_at_high_k():
     # e^{SMΔX} frozen at the centroid is wrong by O(k h) (docs/DIRECT_BEM.md)
     assert errs["exact", 0.1] < 1e-2
     assert errs["constant", 0.1] > 3.0 * errs["exact", 0.1]
+
+
+@pytest.mark.slow
+def test_fig5_bending_mode_against_exact_linear_theory():
+    """The paper's Fig. 5 case on the direct BEM: rectangular wing, A = 3, 1 % double wedge,
+    eq. 35 bending mode (tip amplitude b), M = 1.3, k = ωb/U = 0.2, against the exact
+    linear-theory ΔC_p where the fore-cone does not reach the tip (the unsteady source
+    integral of test/reference/rectangular_wing_bending.py, no solve; per unit h_tip/c
+    with k on the chord, hence the factors 0.5 and 2). Measured median (max) relative
+    error over the segments at η = 0.2 / 0.5: 10 × 10 (the paper's mesh) 9.2 (17) / 6.0
+    (13) %, 20 × 20 4.5 (14) / 2.5 (8.1) % — a phase lag of ≈ 4° / 2° (the first-order
+    unsteady residual, docs/DIRECT_BEM.md §9) and the trailing-edge segment; the mean-plane
+    method is within 0.85 / 0.25 % (bench/fig5_bending.py, docs/fig5_bending.png).
+    Asserted: medians under 12 % and 7 %, and halving from 10 to 20 within a factor 1.6."""
+    from reference.rectangular_wing_bending import delta_cp_exact, outside_tip_cone
+    from solver_core.aero.bem.pressure import row_lifting_pressure
+
+    mach, k, b = 1.3, 0.2, 0.5
+    coeffs = (0.18043, 1.70255, -1.13688, 0.25387)
+    medians = {}
+    for n in (10, 20):
+        wing = make_wing(1.0, 1.5, tau=0.01, n_chord=n, n_span=n)
+        model = DirectBemAeroModel(wing, thickness=False)
+        plan = model.surface.plan
+        eta_nodes = plan.y / 1.5
+        z = b * sum(a * eta_nodes ** (p + 1) for p, a in enumerate(coeffs))
+        phi = model.potential(mach, k, b, z[:, None], np.zeros((z.size, 1)))[:, 0]
+        jump_half = 0.5 * (phi[:plan.n_nodes] - phi[plan.n_nodes:])
+        ys, x_mid, dcp = row_lifting_pressure(plan, jump_half, k / b)
+        for eta in (0.2, 0.5):
+            j = int(np.argmin(np.abs(ys / 1.5 - eta)))
+            errs = [abs(dcp[j, i] - 0.5 * delta_cp_exact(mach, 2 * k, x, eta, 3.0))
+                    / abs(0.5 * delta_cp_exact(mach, 2 * k, x, eta, 3.0))
+                    for i, x in enumerate(x_mid[j]) if outside_tip_cone(mach, x, eta, 3.0)]
+            medians[n, eta] = float(np.median(errs))
+    print(medians)
+    for eta in (0.2, 0.5):
+        assert medians[10, eta] < 0.12 and medians[20, eta] < 0.07
+        assert medians[20, eta] < medians[10, eta] / 1.6
