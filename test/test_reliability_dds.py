@@ -472,3 +472,35 @@ def test_mach_just_outside_the_table_is_named_with_its_value(mach):
     assert answer.level == ERROR and "outside the table" in answer.message
     named = float(re.search(r"mach = (\S+)", answer.message).group(1))
     assert not MACH_RANGE[0] <= named <= MACH_RANGE[1], answer.message
+
+
+@pytest.mark.ros
+@pytest.mark.xfail(strict=True, reason="B8: after a refused table_path the node keeps the refused "
+                   "path, so a later flutter_method change reloads that file, is refused again "
+                   "and never reaches the table in use")
+def test_method_change_after_a_refused_table_path_applies_to_the_table_in_use(tmp_path, ros_domain):
+    """docs/ROS.md: a refused table leaves the old one in use, and changing flutter_method
+    at run time reloads (the table in use) with the new method. In this process, the real
+    MonitorNode, nothing spun."""
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from flutter_ros.make_flights import DEFAULT_TABLE
+    from flutter_ros.monitor_node import MonitorNode
+
+    context = rclpy.context.Context()
+    rclpy.init(args=[], context=context)
+    try:
+        node = MonitorNode(context=context,
+                           parameter_overrides=[Parameter("table_path", value=str(DEFAULT_TABLE))])
+        try:
+            good = node.core.solver
+            node.set_parameters([Parameter("table_path", value=str(tmp_path / "absent.npz"))])
+            assert node.core.solver is good                 # refused, the good one stays
+            node.set_parameters([Parameter("flutter_method", value="k")])
+            assert node.core.solver.method == "k"
+            assert node.core.solver.content_hash == good.content_hash
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
