@@ -414,3 +414,17 @@ def test_stale_temp_file_is_cleaned_up(tmp_path):
     save_table(small_table(), path)
     assert load_table(path).content_hash == small_table().content_hash
     assert not stale.exists()
+
+
+def test_table_file_is_readable_like_an_ordinary_file(tmp_path):
+    """A table is written with the mode an ordinary new file gets under the umask (0644 for
+    umask 022), not mkstemp's 0600: a monitor running as another user must read it."""
+    import os
+    import stat
+
+    old = os.umask(0o022)
+    try:
+        path = save_table(small_table(), tmp_path / "t.npz")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(os.stat(path).st_mode) == 0o644

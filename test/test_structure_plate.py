@@ -126,3 +126,17 @@ def test_distorted_mesh_still_converges_to_leissa():
                             density=RHO)
     lam = solve_modes(model, 5).omega * A**2 * np.sqrt(RHO * H / D)
     assert np.abs(lam / LEISSA - 1).max() < 0.01, lam          # measured 0.88 %
+
+
+def test_modes_are_bit_reproducible():
+    """Two solves of the same model give identical arrays (ARPACK is started from a fixed
+    vector), so a rebuilt Q table keeps its content hash, the table's identity."""
+    from solver_core.structure import build_plate_model, solve_modes
+    from solver_core.wing import load_wing
+
+    wing = load_wing("config/wings/ha145_aluminium.yaml")
+    first = solve_modes(build_plate_model(wing), 4)
+    second = solve_modes(build_plate_model(wing), 4)
+    assert np.array_equal(first.frequencies_hz, second.frequencies_hz)
+    assert np.array_equal(first.modal_stiffness, second.modal_stiffness)
+    assert np.array_equal(first.displacement, second.displacement)

@@ -122,8 +122,11 @@ def solve_modes(model: PlateModel, n_modes: int = 6, *, guyan: bool = True,
         # factorisation (translations and rotations differ by ~1/t² in scale).
         scale = 1.0 / np.sqrt(np.abs(k_solve.diagonal()) + np.finfo(float).tiny)
         d = csc_matrix((scale, (np.arange(n_solve), np.arange(n_solve))))
+        # a fixed start vector: ARPACK's default is random, which made two builds of the same
+        # table differ at 1e-9 and so changed its content hash (its identity) every time
+        start = np.random.default_rng(20261213).standard_normal(n_solve)
         omega2, vectors = eigsh(d @ k_solve @ d, k=n_modes, M=d @ m_solve @ d,
-                                sigma=_SHIFT, which="LM")
+                                sigma=_SHIFT, which="LM", v0=start)
         vectors = scale[:, None] * vectors
     order = np.argsort(omega2)
     omega2, vectors = omega2[order], vectors[:, order]

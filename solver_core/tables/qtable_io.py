@@ -40,6 +40,9 @@ def save_table(table: QTable, path: str | os.PathLike) -> Path:
             np.savez(fh, **payload)
             fh.flush()
             os.fsync(fh.fileno())
+            # mkstemp makes the file 0600; a table is read by monitors that may run as another
+            # user than the precompute: the mode an ordinary file gets under the umask
+            os.fchmod(fh.fileno(), 0o666 & ~_umask())
             # replaced while still locked: a cleaner never sees this temp unlocked under its name
             os.replace(tmp, path)
     except BaseException:
@@ -50,6 +53,17 @@ def save_table(table: QTable, path: str | os.PathLike) -> Path:
         raise
     remove_stale_temps(path)
     return path
+
+
+def _umask() -> int:
+    """The process umask (read from /proc, which leaves it unchanged; 0o022 if unreadable)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    return 0o022
 
 
 def _temp_pattern(path: Path) -> re.Pattern:
