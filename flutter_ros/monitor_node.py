@@ -202,6 +202,8 @@ class MonitorNode(Node):
         level_byte = {OK: DiagnosticStatus.OK, ERROR: DiagnosticStatus.ERROR}[level]
         values = [KeyValue(key="table_path", value=str(path)), KeyValue(key="source", value=source),
                   KeyValue(key="table_hash_in_use", value=self._table_hash or "none")]
+        # the running sample counts ride on every array the monitor publishes
+        values += [KeyValue(key=k, value=str(v)) for k, v in self.core.counts().items()]
         diag = DiagnosticArray()
         diag.header.stamp = self.get_clock().now().to_msg()
         diag.status = [DiagnosticStatus(level=level_byte, name=TABLE_STATUS_NAME, message=message,

@@ -4,7 +4,7 @@ The node cannot solve every sample at that rate (about 1 ms each in-process on t
 10-mode table, more over DDS); it must stay up, solve only the newest sample when it falls
 behind, and account for every sample: each one is either answered or counted as dropped on
 its diagnostics (docs/ROS.md, "Load"). Speed itself is measured by bench/bench_monitor.py,
-not here.
+not here. The last test checks the node's wiring of the counts in process, without DDS.
 """
 from __future__ import annotations
 
@@ -87,3 +87,56 @@ def test_high_rate_feed_every_sample_answered_or_counted_dropped(ros_node_factor
     print(f"\n{n} samples at {RATE_HZ:g} Hz: answered {len(answers)}, dropped "
           f"{final['dropped_samples']} (superseded {final['dropped_superseded']}, incomplete "
           f"{final['dropped_incomplete']})")
+
+
+def test_node_wiring_of_the_counts_in_process(ros_domain, tmp_path):
+    """The real MonitorNode in this process (own context, nothing spun, no table), its
+    /diagnostics publisher replaced by a recorder: solving at once (coalesce off) every
+    complete sample is answered; with coalesce on (as under spin) the inputs are only
+    paired and solve_pending answers the newest; the counts are on the monitor statuses
+    and on the table status too."""
+    import rclpy
+
+    from flutter_ros.diagnostics import STATUS_NAME, status_values
+    from flutter_ros.monitor_node import TABLE_STATUS_NAME, MonitorNode
+
+    class Recorder:
+        def __init__(self):
+            self.statuses = []
+
+        def publish(self, msg):
+            self.statuses += [(s.name, status_values(s)) for s in msg.status]
+
+    context = rclpy.context.Context()
+    rclpy.init(args=[], context=context)
+    try:
+        node = MonitorNode(context=context)
+        node._pub_diag = recorder = Recorder()
+
+        def cycle(mach, density=0.3):
+            if density is not None:
+                node._on_input("density", density)
+            node._on_input("altitude", 9000.0)
+            node._on_input("mach", mach)
+
+        cycle(2.0)
+        cycle(2.01)
+        cycle(2.02, density=None)         # incomplete, nothing stale yet: dropped
+        assert [v["samples_answered"] for _, v in recorder.statuses] == [1, 2]
+        node.coalesce = True
+        for mach in (2.03, 2.04, 2.05):   # three complete samples before a solve
+            cycle(mach)
+        assert len(recorder.statuses) == 2
+        node.solve_pending()
+        name, last = recorder.statuses[-1]
+        assert name == STATUS_NAME and last["input_mach"] == 2.05 and last["sample"] == 5
+        expected = {"samples_received": 6, "samples_answered": 3, "dropped_samples": 3,
+                    "dropped_superseded": 2, "dropped_incomplete": 1}
+        assert {k: last[k] for k in expected} == expected
+        node._load_table(str(tmp_path / "missing.npz"), None, "test")
+        name, table = recorder.statuses[-1]
+        assert name == TABLE_STATUS_NAME
+        assert {k: table[k] for k in expected} == expected
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
