@@ -335,11 +335,12 @@ class MonitorCore:
         if self._solver is None:
             return self._answer(ERROR, "no flutter table loaded", sample, time)
         if mach <= 1.0:
-            return self._answer(ERROR, f"subsonic: mach = {mach:g} <= 1; the tables are "
+            return self._answer(ERROR, f"subsonic: mach = {mach!r} <= 1; the tables are "
                                        "supersonic only", sample, time)
         lo, hi = self._solver.mach_range
         if not lo <= mach <= hi:
-            return self._answer(ERROR, f"mach = {mach:g} outside the table [{lo:g}, {hi:g}]",
+            # repr: a value just outside the range must not print as its end point
+            return self._answer(ERROR, f"mach = {mach!r} outside the table [{lo:g}, {hi:g}]",
                                 sample, time)
         try:
             speed_of_sound = float(self._atmosphere(altitude)[3])

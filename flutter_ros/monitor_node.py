@@ -218,9 +218,14 @@ class MonitorNode(Node):
         if name == "stale_timeout":
             self.destroy_timer(self._watchdog)
             self._watchdog = self.create_timer(float(value) / 2.0, self._on_watchdog)
-        elif name in ("table_path", "flutter_method", "structural_damping", "speed_min",
-                      "speed_max") and self._p["table_path"]:
-            self._load_table(self._p["table_path"], None, f"parameter {name}")
+        elif name == "table_path" and value:
+            self._load_table(str(value), None, "parameter table_path")
+        elif name in ("flutter_method", "structural_damping", "speed_min", "speed_max"):
+            # rebuild the solver of the table in use (not of the table_path parameter, which
+            # may name a file that was refused and is not in use)
+            in_use = self.core.solver
+            if in_use is not None:
+                self._load_table(str(in_use.path), in_use.content_hash, f"parameter {name}")
 
     def _on_announcement(self, msg: String) -> None:
         try:

@@ -452,8 +452,6 @@ def test_bad_table_offered_to_a_running_monitor_keeps_the_good_one_and_says_so(
           f"the good table kept every time")
 
 
-@pytest.mark.xfail(strict=True, reason="B7: Mach just outside the table is printed with %g, "
-                   "so the message names a value inside the range it says it is outside of")
 @pytest.mark.parametrize("mach", [3.0 + 1e-7, 1.2 - 1e-7])
 def test_mach_just_outside_the_table_is_named_with_its_value(mach):
     """Seen in the DDS stream above: Mach 3.0000001 is answered "mach = 3 outside the
@@ -475,9 +473,6 @@ def test_mach_just_outside_the_table_is_named_with_its_value(mach):
 
 
 @pytest.mark.ros
-@pytest.mark.xfail(strict=True, reason="B8: after a refused table_path the node keeps the refused "
-                   "path, so a later flutter_method change reloads that file, is refused again "
-                   "and never reaches the table in use")
 def test_method_change_after_a_refused_table_path_applies_to_the_table_in_use(tmp_path, ros_domain):
     """docs/ROS.md: a refused table leaves the old one in use, and changing flutter_method
     at run time reloads (the table in use) with the new method. In this process, the real
