@@ -6,11 +6,11 @@ magnesium) and 1163 and 2178 ft/s (Table 4, 45° delta, magnesium, M = 1.3 and 3
 the paper's statement that thickness lowers the flutter speed. Targets: BEM + thickness
 within 10 % (swept) and 15 % (delta).
 
-Meshes: the wing files' structural (16 × 24) and aerodynamic (12 × 16) meshes, 4 modes,
-one Mach number per table (the case's), 7 reduced frequencies over 0 … 2.5 k_f. Against
-the set-up of bench/paper_tables.py (6 modes, 9 k) the BEM + thickness speeds differ by
-0.0 / +0.7 / −3.0 / −1.0 % (swept 1.3, swept 3.0, delta 1.3, delta 3.0), and the default
-12 × 16 mesh is within 1.5 % of 24 × 32 (docs/PAPER_TABLES.md, convergence).
+Models: the BEM rows are the paper's direct BEM (solver_core.aero.bem.direct). Meshes: the
+wing files' structural (16 × 24) and aerodynamic (18 × 24 for the 15° wing, 12 × 16 for the
+delta) meshes, 4 modes, one Mach number per table (the case's), 7 reduced frequencies over
+0 … 2.5 k_f. The full set-up of bench/paper_tables.py (6 modes, 9 k) and the mesh
+convergence are in docs/PAPER_TABLES.md.
 """
 from __future__ import annotations
 

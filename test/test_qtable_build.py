@@ -155,7 +155,7 @@ def test_cli_bad_input_is_one_line_status_2(tmp_path, capsys):
 
 
 def test_spline_and_shape_function_transfer_agree_on_the_swept_wing_modes():
-    """Real plate modes (15° wing, 16 × 24 shell elements, 4 modes) to the 12 × 16 aero grid:
+    """Real plate modes (15° wing, 16 × 24 shell elements, 4 modes) to the wing file's aero grid (18 × 24):
     the deflections of the two routes agree to 1.5 % of each mode's peak, and the piston
     Q tables to 2.5 % (max norm); the slopes differ most at the leading and trailing edges,
     where the spline, fed only with w, has its boundary layer."""

@@ -44,8 +44,8 @@ root_condition:
 structural_mesh:
   n_chord: 16                  # uniform 1/16 chord: bevel ends and patch ends on grid lines
   n_span: 24
-aero_mesh:
-  n_chord: 12
-  n_span: 16
+aero_mesh:                     # direct-BEM flutter speed (Table 5 case) at 12 x 16 / 18 x 24 /
+  n_chord: 18                  # 24 x 32: +5.0 / +2.5 / +1.5 % from the paper's (docs/PAPER_TABLES.md)
+  n_span: 24
   clustering: uniform
 # reference_chord omitted: the root (= streamwise) chord, 2.07055 in.
