@@ -153,6 +153,18 @@ def test_mach_inclined_panels_and_bad_kernel_are_refused():
         model.force_per_dynamic_pressure(2.0, 0.1, 0.5, np.zeros(n + 1), np.zeros(n + 1))
 
 
+def test_too_thin_a_section_is_refused_not_answered():
+    """Below 0.2 % thickness the closed-surface integrals lose accuracy (measured C_Lα of a
+    rectangle +30 % at 0.1 %): the model refuses with the station and the ratio; at 0.2 %
+    it answers (C_Lα within 1 % of (4/β)(1 − 1/(2βA)), measured +0.22 %)."""
+    with pytest.raises(DirectBemInputError, match=r"thickness/chord = 0\.001\b.*mean-plane"):
+        DirectBemAeroModel(make_wing(1.0, 1.0, tau=0.001, n_chord=8, n_span=6))
+    wing = make_wing(1.0, 1.0, tau=0.002, n_chord=8, n_span=6)
+    beta = math.sqrt(3.0)
+    cla = steady_derivatives(DirectBemAeroModel(wing, thickness=False), wing, 2.0)["CL_alpha"]
+    assert cla == pytest.approx((4.0 / beta) * (1.0 - 1.0 / (4.0 * beta)), rel=1e-2)
+
+
 def test_constant_kernel_is_close_at_low_k_and_worse_at_high_k():
     """eq. 12 (K frozen per element) against the exact kernels, 2-D plate in pitch, against
     the exact 2-D theory: the exact kernels do much better (this is where eq. 12 costs)."""

@@ -33,6 +33,11 @@ MAX_MACH = 20.0
 MAX_PG_SLOPE = 0.9
 #: Largest distance of an element corner from the element's plane, relative to its size.
 MAX_WARP = 0.02
+#: Smallest thickness-to-chord ratio (largest of each span row) the closed-surface integrals
+#: are trusted for: measured on a rectangle (M = 2, A = 2) C_Lα +0.2 % at 0.2 %, +5.7 % at
+#: 0.15 %, +16 % at 0.12 %, +30 % at 0.1 % thickness, not mended by finer chordwise meshes
+#: (docs/DIRECT_BEM.md §9); the 0.57 % delta of Table 4 is well clear.
+MIN_THICKNESS_RATIO = 0.002
 _CACHE = 6
 
 
@@ -83,6 +88,7 @@ class DirectBemAeroModel:
         self.thickness = bool(thickness)
         self.gamma = float(gamma)
         self.surface = build_closed_surface(wing, n_chord, n_span, clustering=clustering)
+        self._check_thickness()
         plan = self.surface.plan
         self.points = np.column_stack([plan.x, plan.y])
         self._ops: OrderedDict = OrderedDict()
@@ -90,6 +96,21 @@ class DirectBemAeroModel:
         self._forces: dict = {}
 
     # --- geometry checks ----------------------------------------------------------------
+    def _check_thickness(self) -> None:
+        plan = self.surface.plan
+        t = plan.z_upper - plan.z_lower
+        for row in plan.node_of:
+            chord = float(plan.x[row].max() - plan.x[row].min())
+            if chord <= 1e-9 * float(plan.x.max() - plan.x.min() + 1e-300):
+                continue                         # the point tip of a delta
+            ratio = float(t[row].max()) / chord
+            if ratio < MIN_THICKNESS_RATIO:
+                y = float(plan.y[row[0]])
+                raise DirectBemInputError(
+                    f"direct BEM: span station y = {y:.4g} m: thickness/chord = {ratio:.3g}: "
+                    f"must be >= {MIN_THICKNESS_RATIO} for the closed-surface integrals (use "
+                    f"the mean-plane BEM, formulation 'mean-plane', for so thin a section)")
+
     def _check_geometry(self, mach: float) -> None:
         beta = math.sqrt(mach * mach - 1.0)
         fr = self.surface.pg_frames(beta)
