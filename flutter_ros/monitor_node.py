@@ -39,7 +39,7 @@ from std_msgs.msg import Float64, String
 
 from flutter_ros.diagnostics import HARDWARE_ID, answer_to_status
 from flutter_ros.monitor_core import ERROR, INPUTS, OK, MonitorCore, MonitorSettings
-from flutter_ros.params import ParamSpec, declare
+from flutter_ros.params import FILE, TOPIC, ParamSpec, declare
 
 __all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS", "TABLE_STATUS_NAME",
            "spin", "MAX_DRAIN_SECONDS"]
@@ -54,24 +54,27 @@ MAX_DRAIN_SECONDS = 0.02
 TABLE_STATUS_NAME = "flutter_monitor: table"
 
 PARAMETERS = [
-    ParamSpec("table_path", "", "Q table file (.npz); empty: wait for table_topic"),
+    ParamSpec("table_path", "", "Q table file (.npz); empty: wait for table_topic", kind=FILE,
+              optional=True),
     ParamSpec("table_topic", "/flutter/table", "latched table announcements (std_msgs/String JSON)",
-              read_only=True),
-    ParamSpec("mach_topic", "/air_data/mach", "Mach number input (std_msgs/Float64)", read_only=True),
+              read_only=True, kind=TOPIC),
+    ParamSpec("mach_topic", "/air_data/mach", "Mach number input (std_msgs/Float64)",
+              read_only=True, kind=TOPIC),
     ParamSpec("density_topic", "/air_data/density", "air density input (std_msgs/Float64)",
-              unit="kg/m^3", read_only=True),
+              unit="kg/m^3", read_only=True, kind=TOPIC),
     ParamSpec("altitude_topic", "/air_data/altitude", "geometric altitude input (std_msgs/Float64)",
-              unit="m", read_only=True),
+              unit="m", read_only=True, kind=TOPIC),
     ParamSpec("input_qos", "sensor_data", "QoS of the inputs: sensor_data (best effort, depth 5) "
               "for live telemetry, reliable for replay", choices=("sensor_data", "reliable"),
               read_only=True),
     ParamSpec("input_depth", 100, "queue depth of reliable inputs", unit="messages", low=1,
               high=100000, read_only=True),
-    ParamSpec("margin_topic", "/flutter/margin", "flutter margin V_f/V - 1 output", read_only=True),
+    ParamSpec("margin_topic", "/flutter/margin", "flutter margin V_f/V - 1 output",
+              read_only=True, kind=TOPIC),
     ParamSpec("frequency_topic", "/flutter/frequency", "flutter frequency output", unit="Hz",
-              read_only=True),
+              read_only=True, kind=TOPIC),
     ParamSpec("speed_topic", "/flutter/speed", "flutter speed (true airspeed) output", unit="m/s",
-              read_only=True),
+              read_only=True, kind=TOPIC),
     ParamSpec("warn_margin", 0.15, "WARN below this flutter margin (CS 25.629: 0.15)",
               unit="1", low=0.0, high=10.0),
     ParamSpec("min_damping", 0.03, "WARN when the lowest modal damping g is below this "
@@ -325,19 +328,23 @@ def spin(node: MonitorNode, executor=None) -> None:
 
 
 def main(args=None) -> int:
-    """Entry point of ``lib/flutter_ros/monitor``."""
-    from flutter_ros.params import ParameterValueError
-    from rclpy.exceptions import InvalidParameterTypeException, ParameterException
+    """Entry point of ``lib/flutter_ros/monitor``.
 
-    rclpy.init(args=args if args is not None else sys.argv)
+    A bad parameter (value, type, a topic name rclpy would refuse, a ``table_path`` that is
+    not there) or a params file rcl cannot read: one line ``monitor: error: …`` on stderr,
+    exit status 2, before any subscription is made."""
+    from flutter_ros.params import config_errors, init_rclpy, one_line
+
+    if not init_rclpy("monitor", args if args is not None else sys.argv):
+        return 2
     node = None
     try:
         node = MonitorNode()
         spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except (ParameterValueError, InvalidParameterTypeException, ParameterException) as exc:
-        print(f"monitor: error: {exc}", file=sys.stderr)
+    except config_errors() as exc:
+        print(f"monitor: error: {one_line(exc)}", file=sys.stderr)
         return 2
     finally:
         if node is not None:

@@ -22,35 +22,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import String
 
 from flutter_ros.monitor_node import TABLE_QOS
-from flutter_ros.params import ParamSpec, declare
+from flutter_ros.params import FILE, OUTPUT, TOPIC, ParamSpec, declare
 
 __all__ = ["PrecomputeNode", "PARAMETERS", "main", "resolve_wing"]
 
 STATUS_NAME = "flutter_precompute: table build"
-
-PARAMETERS = [
-    ParamSpec("wing", "config/wings/ha145_aluminium.yaml", "wing definition YAML (relative "
-              "paths: working directory, then share/flutter_ros)", read_only=True),
-    ParamSpec("machs", [1.2, 1.3, 1.4, 1.5, 1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.0],
-              "Mach numbers of the table", unit="1", low=1.0001, high=20.0, read_only=True),
-    ParamSpec("ks", [0.0, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.45,
-                     0.7, 1.0, 1.5],
-              "reduced frequencies k = omega b_ref / V of the table", unit="1", low=0.0,
-              high=10.0, read_only=True),
-    ParamSpec("method", "bem", "aerodynamic method", choices=("bem", "piston"), read_only=True),
-    ParamSpec("bem_formulation", "direct", "with method bem: the paper's direct BEM on the "
-              "real surfaces, or the mean-plane source BEM", choices=("direct", "mean-plane"),
-              read_only=True),
-    ParamSpec("thickness", True, "thickness correction on", read_only=True),
-    ParamSpec("n_modes", 10, "number of structural modes", unit="modes", low=1, high=60,
-              read_only=True),
-    ParamSpec("output", "flutter_table.npz", "table file to write (atomically)", read_only=True),
-    ParamSpec("reuse", True, "reuse an existing output made from the same wing and grid",
-              read_only=True),
-    ParamSpec("announce_topic", "/flutter/table", "latched announcement topic", read_only=True),
-    ParamSpec("exit_when_done", False, "exit after announcing instead of staying up",
-              read_only=True),
-]
 
 
 def resolve_wing(path: str) -> Path:
@@ -64,11 +40,39 @@ def resolve_wing(path: str) -> Path:
         shared = Path(get_package_share_directory("flutter_ros")) / p
         if shared.exists():
             return shared
-    except (ImportError, LookupError, ValueError):
-        pass
+    except (ImportError, LookupError, ValueError, OSError):
+        pass        # not installed (no ament index: EnvironmentError), or not in it
     from flutter_ros.processes import PACKAGE_ROOT
 
     return PACKAGE_ROOT / p if (PACKAGE_ROOT / p).exists() else p
+
+
+PARAMETERS = [
+    ParamSpec("wing", "config/wings/ha145_aluminium.yaml", "wing definition YAML (relative "
+              "paths: working directory, then share/flutter_ros)", read_only=True, kind=FILE,
+              resolve=resolve_wing, lookup="the working directory, then share/flutter_ros"),
+    ParamSpec("machs", [1.2, 1.3, 1.4, 1.5, 1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.0],
+              "Mach numbers of the table", unit="1", low=1.0001, high=20.0, read_only=True),
+    ParamSpec("ks", [0.0, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.45,
+                     0.7, 1.0, 1.5],
+              "reduced frequencies k = omega b_ref / V of the table", unit="1", low=0.0,
+              high=10.0, read_only=True),
+    ParamSpec("method", "bem", "aerodynamic method", choices=("bem", "piston"), read_only=True),
+    ParamSpec("bem_formulation", "direct", "with method bem: the paper's direct BEM on the "
+              "real surfaces, or the mean-plane source BEM", choices=("direct", "mean-plane"),
+              read_only=True),
+    ParamSpec("thickness", True, "thickness correction on", read_only=True),
+    ParamSpec("n_modes", 10, "number of structural modes", unit="modes", low=1, high=60,
+              read_only=True),
+    ParamSpec("output", "flutter_table.npz", "table file to write (atomically)", read_only=True,
+              kind=OUTPUT),
+    ParamSpec("reuse", True, "reuse an existing output made from the same wing and grid",
+              read_only=True),
+    ParamSpec("announce_topic", "/flutter/table", "latched announcement topic", read_only=True,
+              kind=TOPIC),
+    ParamSpec("exit_when_done", False, "exit after announcing instead of staying up",
+              read_only=True),
+]
 
 
 class PrecomputeNode(Node):
@@ -125,11 +129,15 @@ class PrecomputeNode(Node):
 
 
 def main(args=None) -> int:
-    """Entry point of ``lib/flutter_ros/precompute``."""
-    from flutter_ros.params import ParameterValueError
-    from rclpy.exceptions import InvalidParameterTypeException, ParameterException
+    """Entry point of ``lib/flutter_ros/precompute``.
 
-    rclpy.init(args=args if args is not None else sys.argv)
+    A bad parameter (value, type, topic name, a ``wing`` that is not there, an ``output``
+    outside the allowed places) or a params file rcl cannot read: one line
+    ``precompute: error: …`` on stderr, exit status 2, before anything is built."""
+    from flutter_ros.params import config_errors, init_rclpy, one_line
+
+    if not init_rclpy("precompute", args if args is not None else sys.argv):
+        return 2
     node = None
     status = 0
     try:
@@ -145,8 +153,8 @@ def main(args=None) -> int:
                 rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except (ParameterValueError, InvalidParameterTypeException, ParameterException) as exc:
-        print(f"precompute: error: {exc}", file=sys.stderr)
+    except config_errors() as exc:
+        print(f"precompute: error: {one_line(exc)}", file=sys.stderr)
         status = 2
     finally:
         if node is not None:

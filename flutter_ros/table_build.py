@@ -91,7 +91,14 @@ def matches_request(path: str | os.PathLike, request: TableRequest):
 
 
 class OutputPathError(InputError):
-    """The precompute ``output`` path is not an allowed place (:func:`check_output`)."""
+    """The precompute ``output`` path is not an allowed place (:func:`check_output`).
+
+    ``reason`` is the message without the leading ``precompute: output = '…': `` (for
+    callers that name the parameter their own way)."""
+
+    def __init__(self, message: str, reason: str = ""):
+        super().__init__(message)
+        self.reason = reason or message
 
 
 def check_output(output: str | os.PathLike, *, workdir: str | os.PathLike | None = None) -> Path:
@@ -104,18 +111,30 @@ def check_output(output: str | os.PathLike, *, workdir: str | os.PathLike | None
     and missing directories outside ``workdir``.
     """
     def bad(why: str) -> OutputPathError:
-        return OutputPathError(f"precompute: output = {str(output)!r}: {why}")
+        return OutputPathError(f"precompute: output = {str(output)!r}: {why}", why)
 
-    given = Path(output).expanduser()
+    if "\x00" in str(output):
+        raise bad("must not contain a NUL character")
+    try:
+        given = Path(output).expanduser()
+    except RuntimeError as exc:         # ~user of an unknown user
+        raise bad(f"cannot expand '~': {exc}") from None
     if not str(output).strip() or given.name in ("", ".", ".."):
         raise bad("not a file name")
     # the directory is resolved, not the file: an existing symlink is replaced, never followed
-    target = given.parent.resolve() / given.name
-    if target.is_dir():
+    try:
+        target = given.parent.resolve() / given.name
+    except (RuntimeError, OSError) as exc:     # a symlink loop in the directory part
+        raise bad(f"directory cannot be resolved: {exc}") from None
+    try:
+        target_is_dir, parent = target.is_dir(), target.parent
+        parent_exists, parent_is_dir = parent.exists(), parent.is_dir()
+    except OSError as exc:              # e.g. a file name longer than the OS allows
+        raise bad(f"cannot be used: {exc.strerror or exc}") from None
+    if target_is_dir:
         raise bad("is a directory (give a file name, e.g. flutter_table.npz)")
-    parent = target.parent
-    if parent.exists():
-        if not parent.is_dir():
+    if parent_exists:
+        if not parent_is_dir:
             raise bad(f"{parent} is not a directory")
         return target
     root = Path(workdir if workdir is not None else os.getcwd()).resolve()

@@ -6,7 +6,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from flutter_ros.params import ParameterValueError, ParamSpec, check_value
+from flutter_ros.params import (FILE, OUTPUT, TOPIC, ParameterValueError, ParamSpec,
+                                check_value)
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -42,6 +43,16 @@ def test_descriptors_state_unit_and_range():
     assert d.floating_point_range[0].from_value == 0.001
     assert "range" in d.additional_constraints
     assert "one of" in by_name["input_qos"].descriptor().additional_constraints
+    assert "topic name" in by_name["mach_topic"].descriptor().additional_constraints
+    assert "existing readable file or empty" in \
+        by_name["table_path"].descriptor().additional_constraints
+
+
+def test_a_kind_needs_a_string_default_and_a_known_name():
+    with pytest.raises(ValueError, match="kind = 'socket'"):
+        ParamSpec("x", "", "", kind="socket")
+    with pytest.raises(ValueError, match="needs a str default"):
+        ParamSpec("x", 1.0, "", kind=TOPIC)
 
 
 @pytest.mark.parametrize("spec,value,needle", [
@@ -49,6 +60,11 @@ def test_descriptors_state_unit_and_range():
     (ParamSpec("stale_timeout", 0.5, "", unit="s", low=0.001, high=3600.0), float("nan"), "finite"),
     (ParamSpec("input_qos", "sensor_data", "", choices=("sensor_data", "reliable")), "fast", "one of"),
     (ParamSpec("machs", [1.2], "", low=1.0001, high=20.0), [1.2, 0.9], ">= 1.0001"),
+    (ParamSpec("mach_topic", "/m", "", kind=TOPIC), "/air data", "topic name"),
+    (ParamSpec("mach_topic", "/m", "", kind=TOPIC), 3, "must be a string"),
+    (ParamSpec("wing", "w.yaml", "", kind=FILE), str(REPO / "nowhere.yaml"), "not found"),
+    (ParamSpec("table_path", "", "", kind=FILE, optional=True), "t\x00.npz", "NUL"),
+    (ParamSpec("output", "t.npz", "", kind=OUTPUT), str(REPO), "is a directory"),
 ])
 def test_bad_values_are_refused_naming_parameter_and_value(spec, value, needle):
     with pytest.raises(ParameterValueError, match=needle) as err:
