@@ -50,8 +50,8 @@ def downstream_order(surface) -> np.ndarray:
 TIP_EDGE_NO_JUMP = True
 
 
-def tip_edge_rows(surface) -> np.ndarray | None:
-    """Row map T (n, n) of the tip-edge closure, or None (no streamwise tip, or off).
+def tip_edge_rows(surface) -> tuple[np.ndarray, np.ndarray] | None:
+    """(upper, lower) node indices of the tip-edge closure, or None (no streamwise tip, or off).
 
     The tip face is one element high: its bilinear potential cannot resolve the flow
     around the edge, which in the thin limit makes the potential jump there vanish like
@@ -63,22 +63,26 @@ def tip_edge_rows(surface) -> np.ndarray | None:
     which carries the thickness flow) and row l becomes Φ_u − Φ_l = 0, right-hand side 0.
     Zero-thickness tip corners (a sharp trailing or leading edge) keep their equations:
     the trailing-edge pair carries the circulation's jump (measured: imposing no jump there
-    too moves the same C_Lα to −2.7 %). ``T`` maps the original rows (and right-hand
-    sides) to the new ones; the no-jump rows are the zero rows of ``T``.
+    too moves the same C_Lα to −2.7 %).
     """
     if not TIP_EDGE_NO_JUMP or not surface.plan.tip_edge.any():
         return None
-    n = surface.n_nodes
     n_plan = surface.plan.n_nodes
-    T = np.eye(n)
     thick = surface.nodes[:n_plan, 2] - surface.nodes[n_plan:, 2]
-    for p in np.flatnonzero(surface.plan.tip_edge):
-        if thick[p] <= 0.0:
-            continue
-        upper, lower = p, n_plan + p
-        T[upper, lower] = 1.0
-        T[lower] = 0.0
-    return T
+    upper = np.flatnonzero(surface.plan.tip_edge & (thick > 0.0))
+    if upper.size == 0:
+        return None
+    return upper, upper + n_plan
+
+
+def _combine_tip_rows(rows: np.ndarray, pairs) -> np.ndarray:
+    """Rows (n, m) of equations or right-hand sides with the tip-edge closure applied (a copy):
+    row u += row l, row l = 0 (its condition is set separately on the matrix)."""
+    out = np.array(rows, copy=True)
+    upper, lower = pairs
+    out[upper] += out[lower]
+    out[lower] = 0.0
+    return out
 
 
 class DirectSystem:
@@ -90,13 +94,12 @@ class DirectSystem:
         if four_pi_e is None:
             four_pi_e = np.full(surface.n_nodes, 2.0 * math.pi)
         A = four_pi_e[:, None] * weights - P2
-        self.row_map = tip_edge_rows(surface)
-        if self.row_map is not None:
-            A = self.row_map @ A
-            n_plan = surface.plan.n_nodes
-            for lower in np.flatnonzero(~self.row_map.any(axis=1)):
-                A[lower] = 0.0
-                A[lower, lower - n_plan], A[lower, lower] = 1.0, -1.0
+        self.tip_pairs = tip_edge_rows(surface)
+        if self.tip_pairs is not None:
+            A = _combine_tip_rows(A, self.tip_pairs)
+            upper, lower = self.tip_pairs
+            A[lower, upper] = 1.0
+            A[lower, lower] = -1.0
         Ao = np.ascontiguousarray(A[np.ix_(self.order, self.order)])
         self.op = BlockTriangularOperator(Ao)
         self.n = surface.n_nodes
@@ -109,8 +112,8 @@ class DirectSystem:
         r = np.asarray(rhs)
         vec = r.ndim == 1
         r2 = r.reshape(self.n, -1)
-        if self.row_map is not None:
-            r2 = self.row_map @ r2
+        if self.tip_pairs is not None:
+            r2 = _combine_tip_rows(r2, self.tip_pairs)
         x = self.op.solve(r2[self.order])
         out = np.empty_like(x)
         out[self.order] = x
