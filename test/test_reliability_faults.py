@@ -387,3 +387,97 @@ def test_free_running_best_effort_stream_judged_per_answer(ros_node_factory, rcl
     assert stop_node(proc) == 0, ros_node_factory.logs()
     print("\nfree-running best-effort stream at "
           f"{STREAM_RATE:g} Hz: " + "; ".join(figures))
+
+
+RESTARTS = 5
+FEED_RATE = 20.0            # Hz
+RESTART_BOUND = 30.0        # s from the new process' start to its first answer (measured 3-5 s)
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_monitor_sigkilled_and_restarted_during_a_feed(ros_node_factory, probe):
+    """A 20 Hz feed of an OK flight point (Mach 1.8, 16 km, standard density) runs all the
+    time; the monitor process (config/monitor.yaml, sensor_data inputs) is SIGKILLed at a
+    seeded random moment 0.5-1.5 s after answering again and a new one is started at once,
+    RESTARTS times. Each new process must answer within RESTART_BOUND s of its start, its
+    first answer OK with a margin (a complete valid sample; a first Mach that finds density
+    or altitude not yet matched is dropped, not STALE: inputs never heard are judged from the
+    first input). The margins on /flutter/margin are exactly those of the trusted answers.
+    Figures printed: time to the first answer after each restart, median and max."""
+    from flutter_ros.make_flights import DEFAULT_TABLE
+    from flutter_ros.processes import PACKAGE_ROOT
+    from solver_core.flutter import standard_atmosphere
+
+    flight = (1.8, standard_atmosphere(16000.0)[2], 16000.0)
+    params = dict(params_files=[PACKAGE_ROOT / "config/monitor.yaml"],
+                  overrides={"table_path": str(DEFAULT_TABLE), "stale_timeout": STALE_TIMEOUT})
+    proc = ros_node_factory("monitor", **params)
+    probe.wait_for_monitor()
+    rng = random.Random(5)
+    next_send = [time.monotonic()]
+
+    def feed_until(condition, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            if time.monotonic() >= next_send[0]:
+                probe.send(*flight)
+                next_send[0] += 1.0 / FEED_RATE
+            probe.executor.spin_once(timeout_sec=0.005)
+            if condition():
+                return True
+        return False
+
+    def new_process_statuses(mark, old_received):
+        # the new process counts from 0; the killed one had received old_received Mach
+        # values (anything of it still on the way comes before the new process' first)
+        later = probe.statuses()[mark:]
+        for k, (lv, v, msg) in enumerate(later):
+            if v["samples_received"] < min(old_received, 10):
+                return later[k:]
+        return []
+
+    def first_ok(mark, old_received):
+        return next((k for k, (lv, _, _) in enumerate(new_process_statuses(mark, old_received))
+                     if lv == "OK"), None)
+
+    assert feed_until(lambda: any(v.get("trusted") for _, v, _ in probe.statuses()), 300.0), \
+        ros_node_factory.logs()
+    first_status, delays, kill_after, stale_first = [], [], [], 0
+    for restart in range(RESTARTS):
+        wait = rng.uniform(0.5, 1.5)
+        feed_until(lambda: False, wait)
+        kill_after.append(wait)
+        old_received = probe.statuses()[-1][1]["samples_received"]
+        assert old_received >= 10, probe.statuses()[-1]
+        sigkill(proc)
+        mark = len(probe.statuses())
+        proc = ros_node_factory("monitor", **params)
+        started = time.monotonic()
+        assert feed_until(lambda: new_process_statuses(mark, old_received), RESTART_BOUND), \
+            (restart, ros_node_factory.logs())
+        first_status.append(time.monotonic() - started)
+        assert feed_until(lambda: first_ok(mark, old_received) is not None,
+                          started + RESTART_BOUND - time.monotonic()), \
+            (restart, new_process_statuses(mark, old_received), ros_node_factory.logs())
+        delays.append(time.monotonic() - started)
+        new = new_process_statuses(mark, old_received)
+        k = first_ok(mark, old_received)
+        assert new[k][1]["trusted"] is True and "margin" in new[k][1], (restart, new[k])
+        # before it: only the watchdog's STALE of a monitor that has heard nothing for longer
+        # than the timeout since its start (table load and warm-up included), no margin
+        assert all(lv == "STALE" and "margin" not in v and v["samples_answered"] == 0
+                   for lv, v, _ in new[:k]), (restart, new[:k + 1])
+        stale_first += k > 0
+    feed_until(lambda: False, 0.5)
+    probe.spin(0.3)
+    assert proc.poll() is None, ros_node_factory.logs()
+    trusted = [v["margin"] for _, v, _ in probe.statuses() if v.get("trusted")]
+    assert probe.floats["/flutter/margin"] == trusted
+    print(f"\nmonitor SIGKILLed and restarted {RESTARTS} times during a {FEED_RATE:g} Hz feed "
+          f"(killed {', '.join(f'{w:.2f}' for w in kill_after)} s after answering again): "
+          f"first status {', '.join(f'{d:.2f}' for d in first_status)} s after the new "
+          f"process' start (median {statistics.median(first_status):.2f}, max "
+          f"{max(first_status):.2f}), first OK {', '.join(f'{d:.2f}' for d in delays)} s "
+          f"(median {statistics.median(delays):.2f} s, max {max(delays):.2f} s, bound "
+          f"{RESTART_BOUND:g} s); {stale_first} of {RESTARTS} said STALE (never received) first")
