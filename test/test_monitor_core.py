@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 from flutter_ros.monitor_core import ERROR, OK, STALE, WARN, MonitorCore, MonitorSettings
+from solver_core.flutter.result import FlutterResult
 
 
 def isa(h):
@@ -37,18 +38,6 @@ def isa(h):
         T = 216.65
         p = 22632.06 * math.exp(-g0 * (h - 11000.0) / (R * T))
     return T, p, p / (R * T), math.sqrt(gamma * R * T)
-
-
-@dataclass
-class Result:
-    flutter_speed: float | None
-    flutter_frequency: float
-    critical_mode: int
-    reduced_frequency: float
-    divergence_speed: float | None
-    converged: bool
-    message: str
-    speed_range: tuple
 
 
 class TypicalSection:
@@ -87,10 +76,11 @@ class TypicalSection:
         Q, omega2 = self.flutter_Q()
         vf = self.exact_speed(mach, density)
         if vf > self.speed_max:
-            return Result(None, math.nan, -1, math.nan, None, True, "none", (1.0, self.speed_max))
+            return FlutterResult(None, math.nan, -1, math.nan, None, True, 0, 0.0,
+                                 (1.0, self.speed_max), "none")
         w = math.sqrt(omega2)
-        return Result(vf, w / (2 * math.pi), 1, w * self.chord / 2 / vf, None, True, "ok",
-                      (1.0, self.speed_max))
+        return FlutterResult(vf, w / (2 * math.pi), 1, w * self.chord / 2 / vf, None, True, 0,
+                             0.0, (1.0, self.speed_max), "ok")
 
     def matrices(self, mach, density, speed):
         q = 0.5 * density * speed ** 2

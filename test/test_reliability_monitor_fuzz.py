@@ -32,7 +32,6 @@ A last test runs a few of the same invalid samples through the real
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +42,7 @@ from flutter_ros.monitor_core import (ERROR, INPUTS, LEVEL_NAMES, OK, STALE, WAR
                                       MonitorCore, MonitorSettings)
 from solver_core.flutter import standard_atmosphere
 from solver_core.flutter.atmosphere import ALTITUDE_RANGE
+from solver_core.flutter.result import FlutterResult
 
 TABLE = Path(__file__).parent / "data" / "tables" / "ha145_aluminium_bem.npz"
 MACH_RANGE = (1.2, 3.0)
@@ -53,18 +53,6 @@ FLUTTER_HZ = 24.0
 
 #: inputs tried, by test (reported in docs/RELIABILITY.md; printed by the last test)
 TRIED = {"values": 0, "streams": 0, "answers": 0, "invalid_answers": 0, "margins": 0}
-
-
-@dataclass
-class Result:
-    flutter_speed: float | None
-    flutter_frequency: float
-    critical_mode: int
-    reduced_frequency: float
-    divergence_speed: float | None
-    converged: bool
-    message: str
-    speed_range: tuple
 
 
 def closed_form_flutter_speed(mach, density):
@@ -82,8 +70,8 @@ class PistonSection:
         vf = closed_form_flutter_speed(mach, density)
         found = vf <= SPEED_TOP
         k = 2 * math.pi * FLUTTER_HZ * 0.5 * CHORD / vf
-        return Result(vf if found else None, FLUTTER_HZ, 1, k, None, True,
-                      "closed form", (1.0, SPEED_TOP))
+        return FlutterResult(vf if found else None, FLUTTER_HZ, 1, k, None, True, 0, 0.0,
+                             (1.0, SPEED_TOP), "closed form")
 
     def modal_damping(self, mach, density, speed):
         vf = closed_form_flutter_speed(mach, density)

@@ -16,8 +16,8 @@ import numpy as np
 
 from solver_core.errors import InputError
 
-__all__ = ["thickness_factor", "thickness_coefficient", "normal_mach", "ThicknessInputError",
-           "MIN_NORMAL_MACH", "GAMMA_AIR"]
+__all__ = ["thickness_factor", "thickness_coefficient", "normal_mach", "wing_pressure_factor",
+           "ThicknessInputError", "MIN_NORMAL_MACH", "GAMMA_AIR"]
 
 GAMMA_AIR = 1.4
 #: Lowest normal Mach number for the bracket: at M_n = 1.05 its coefficient is already 69,
@@ -51,3 +51,11 @@ def thickness_factor(mach: float, half_thickness_slope, *, sweep: float = 0.0,
     """The bracket of eq. 23 at each point: 1 + coefficient · dz_t/dx; shape of the slope array."""
     slope = np.asarray(half_thickness_slope, dtype=float)
     return 1.0 + thickness_coefficient(mach, sweep=sweep, gamma=gamma) * slope
+
+
+def wing_pressure_factor(wing, mach: float, *, gamma: float = GAMMA_AIR):
+    """The eq. 23 bracket of ``wing`` at ``mach`` as a callable F(x, y) (x, y in m; arrays),
+    with the normal Mach number M cos Λ_LE and the streamwise half-thickness slope."""
+    coef = thickness_coefficient(mach, sweep=wing.planform.leading_edge_sweep, gamma=gamma)
+    slope = wing.half_thickness_slope_x
+    return lambda x, y: 1.0 + coef * slope(x, y)

@@ -27,7 +27,7 @@ from solver_core.aero.bem.solver import BlockTriangularOperator
 from solver_core.aero.bem.assembly import ColumnPanelSet
 from solver_core.aero.bem.surface_mesh import (build_leading_edge_diaphragm, build_surface_mesh,
                                                build_tip_diaphragm)
-from solver_core.aero.thickness import GAMMA_AIR, thickness_coefficient
+from solver_core.aero.thickness import GAMMA_AIR, wing_pressure_factor
 from solver_core.errors import InputError
 
 __all__ = ["BemAeroModel", "BemInputError", "MIN_MACH", "MAX_MACH", "KERNELS"]
@@ -190,10 +190,7 @@ class BemAeroModel:
         """Callable F(x, y) of eq. 23 (normal Mach number), or None without thickness."""
         if not self.thickness:
             return None
-        coef = thickness_coefficient(mach, sweep=self.wing.planform.leading_edge_sweep,
-                                     gamma=self.gamma)
-        slope = self.wing.half_thickness_slope_x
-        return lambda x, y: 1.0 + coef * slope(x, y)
+        return wing_pressure_factor(self.wing, mach, gamma=self.gamma)
 
     def force_matrices(self, mach: float):
         key = round(float(mach), 12) if self.thickness else None

@@ -24,17 +24,9 @@ from __future__ import annotations
 import numpy as np
 
 from solver_core.aero.bem.pressure import force_matrices
-from solver_core.aero.thickness import GAMMA_AIR, thickness_coefficient
 
-__all__ = ["pressure_factor", "planform_forces", "split_surfaces", "thickness_drag_from_potential",
+__all__ = ["planform_forces", "split_surfaces", "thickness_drag_from_potential",
            "force_matrices"]
-
-
-def pressure_factor(wing, mach: float, *, gamma: float = GAMMA_AIR):
-    """The eq. 23 bracket as a callable F(x, y) (normal Mach number M cos Λ_LE)."""
-    coef = thickness_coefficient(mach, sweep=wing.planform.leading_edge_sweep, gamma=gamma)
-    slope = wing.half_thickness_slope_x
-    return lambda x, y: 1.0 + coef * slope(x, y)
 
 
 def split_surfaces(surface, phi: np.ndarray):

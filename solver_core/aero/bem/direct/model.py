@@ -15,11 +15,11 @@ from collections import OrderedDict
 import numpy as np
 
 from solver_core.aero.bem.direct.influence import assemble
-from solver_core.aero.bem.direct.loads import (force_matrices, planform_forces, pressure_factor,
+from solver_core.aero.bem.direct.loads import (force_matrices, planform_forces,
                                                thickness_drag_from_potential)
 from solver_core.aero.bem.direct.surface import build_closed_surface
 from solver_core.aero.bem.direct.system import DirectSystem
-from solver_core.aero.thickness import GAMMA_AIR
+from solver_core.aero.thickness import GAMMA_AIR, wing_pressure_factor
 from solver_core.errors import InputError
 
 __all__ = ["DirectBemAeroModel", "DirectBemInputError", "MIN_MACH", "MAX_MACH",
@@ -164,7 +164,7 @@ class DirectBemAeroModel:
         """Callable F(x, y) of eq. 23 (normal Mach number), or None without thickness."""
         if not self.thickness:
             return None
-        return pressure_factor(self.wing, mach, gamma=self.gamma)
+        return wing_pressure_factor(self.wing, mach, gamma=self.gamma)
 
     def force_matrices(self, mach: float):
         key = round(mach, 12) if self.thickness else None
