@@ -95,10 +95,11 @@ def test_input_publisher_process_sigkilled_gives_stale_in_time_and_recovers(
     (config/monitor.yaml, reliable inputs, stale_timeout 0.5 s). Input ``killed`` comes from
     a separate publisher process, the others from this test. The process is SIGKILLed:
     STALE naming that input must come no earlier than the timeout after its last value and
-    no later than the bound above; after the kill at most one non-STALE answer (the sample
-    its last value closed), from the first STALE on only STALE, no margin, until a new
-    publisher process brings OK answers with a margin back. The margins on /flutter/margin
-    are exactly those of the trusted answers. The dead participant stays in the DDS graph
+    no later than the bound above; from the first STALE on only STALE, no margin, until a
+    new publisher process brings OK answers with a margin back. The margins on
+    /flutter/margin are exactly those of the trusted answers, and no input message served
+    two judged answers (so after the kill only the sample its last value closed is judged,
+    pairing rule 3). The dead participant stays in the DDS graph
     until its lease runs out (LEASE_CASE waits for that, up to 30 s; figure printed)."""
     from flutter_ros.make_flights import DEFAULT_TABLE
     from flutter_ros.processes import PACKAGE_ROOT
@@ -147,7 +148,6 @@ def test_input_publisher_process_sigkilled_gives_stale_in_time_and_recovers(
     delay = stale[0][0] - last_value
     assert STALE_TIMEOUT <= delay <= bound, (killed, delay, bound)
     first_stale = after_kill.index(stale[0])
-    assert len([a for a in after_kill[:first_stale] if a[1] != "STALE"]) <= 1, after_kill
     assert all(a[1] == "STALE" and "margin" not in a[2] for a in after_kill[first_stale:]), after_kill
     # SIGKILL: no goodbye, the dead participant is still in the graph
     still_in_graph = probe.node.count_publishers(topic) == 1
@@ -181,6 +181,12 @@ def test_input_publisher_process_sigkilled_gives_stale_in_time_and_recovers(
     assert proc.poll() is None, ros_node_factory.logs()
     trusted = [v["margin"] for _, v, _ in probe.statuses() if v.get("trusted")]
     assert probe.floats["/flutter/margin"] == trusted
+    # pairing rule 3: a value never serves two samples (the values are all equal, their
+    # receipt times tell the messages apart), also around the kill
+    judged = [v for lv, v, _ in probe.statuses() if lv != "STALE"]
+    for name in flight:
+        times = [v[f"input_{name}_time"] for v in judged]
+        assert len(set(times)) == len(times), name
     lease = ("left the graph at once" if not still_in_graph else
              f"left the graph {gone:.1f} s after the kill" if gone is not None else
              "still in the graph at the end" if killed != LEASE_CASE else
