@@ -270,6 +270,14 @@ class MonitorCore:
         self._answered += 1
         return self._evaluate(sample)
 
+    def begin_watch(self, time: Optional[float]) -> None:
+        """Start the clock of "never received" at ``time`` (s; None: at the next call), e.g.
+        once the node's subscriptions exist — a start time taken before a table load and
+        warm-up would count seconds in which nothing was listening. No effect once an input
+        has arrived."""
+        if not self._latest:
+            self._start_time = None if time is None else float(time)
+
     def watchdog(self, time: float) -> Optional[Answer]:
         """STALE answer if Mach has been silent for ``stale_timeout`` and nothing was
         reported for as long; None otherwise (also while a sample is pending: its answer

@@ -146,6 +146,10 @@ class MonitorNode(Node):
                 Float64, self._p[f"{name}_topic"], lambda msg, n=name: self._on_input(n, msg.data),
                 qos)))
         self._watchdog = self.create_timer(self._p["stale_timeout"] / 2.0, self._on_watchdog)
+        # inputs never heard from are judged from now, when the subscriptions exist (the
+        # table load and warm-up above take seconds)
+        now = self._now()
+        self.core.begin_watch(None if now == 0.0 else now)
         import flutter_ros
         self.get_logger().info(f"monitoring {', '.join(self._p[n + '_topic'] for n in INPUTS)} "
                                f"({self._p['input_qos']}); flutter_ros from "

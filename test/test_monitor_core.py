@@ -262,6 +262,18 @@ def test_silent_density_gives_stale():
     assert feed(core, 2.0, 0.3, 9000.0, 1.1).level in (OK, WARN, ERROR)
 
 
+def test_never_received_counts_from_begin_watch():
+    """A node starts the "never received" clock once it listens (begin_watch), not when its
+    core was made: made at 0, listening from 3.0, stale_timeout 0.5 → quiet until 3.5."""
+    core = make(stale_timeout=0.5)
+    core.begin_watch(3.0)
+    assert core.watchdog(3.4) is None
+    assert core.watchdog(3.6).level == STALE
+    feed(core, 2.0, 0.3, 9000.0, 4.0)
+    core.begin_watch(10.0)                      # inputs have arrived: no effect
+    assert core.watchdog(4.6).level == STALE
+
+
 def test_watchdog_reports_silence_and_never_received():
     core = make(stale_timeout=0.5)
     assert core.watchdog(0.4) is None
