@@ -1,4 +1,6 @@
-"""The supersonic BEM as an :class:`solver_core.aero.model.AeroModel` (eqs. 7–19, 23–28, 31).
+"""The mean-plane supersonic BEM as an :class:`solver_core.aero.model.AeroModel` (eqs. 7–19,
+23–28, 31): the independent check of the product's closed-surface direct BEM
+(:mod:`solver_core.aero.bem.direct`, which ``method="bem"`` uses).
 
 Formulation (docs/BEM.md). On the mean plane of the thin wing, eq. 9 with E = ½ reads
 2π Φ(P) = −Σ ∫ K1 Ψ' H/R' dΣ (the doublet kernel vanishes on the plane), for the half space
