@@ -428,3 +428,68 @@ def test_table_file_is_readable_like_an_ordinary_file(tmp_path):
     finally:
         os.umask(old)
     assert stat.S_IMODE(os.stat(path).st_mode) == 0o644
+
+
+WRITER = r'''
+import sys, time
+import numpy as np
+from solver_core.tables import QTable, save_table
+
+n, n_m, n_k = 20, 6, 40                 # ~3 MB of Q: a write takes long enough to be hit
+rng = np.random.default_rng(7)
+Q = rng.normal(size=(n_m, n_k, n, n)) + 1j * rng.normal(size=(n_m, n_k, n, n))
+table = QTable(mach=np.linspace(1.2, 3.0, n_m), reduced_frequency=np.linspace(0, 2, n_k), Q=Q,
+               modal_mass=np.eye(n), modal_stiffness=np.diag(np.arange(1.0, n + 1)),
+               modal_damping=np.zeros((n, n)), semichord_ref=0.5,
+               natural_frequencies_hz=np.sqrt(np.arange(1.0, n + 1)), method="piston",
+               thickness=False, description="kill target")
+print(table.content_hash, flush=True)
+while True:
+    save_table(table, sys.argv[1])
+'''
+
+
+@pytest.mark.slow
+def test_save_table_sigkilled_many_times_never_leaves_a_partial_table(tmp_path):
+    """save_table in a loop in a child process, SIGKILLed 25 times at random moments (seeded):
+    after every kill the output is absent or a complete table with the writer's content
+    hash — never a partial file; the next save in this process removes every temp file the
+    kills left. (Unlike the precompute test, most kills land inside the write: the loop
+    does nothing else.)"""
+    import os
+    import random
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "t.npz"
+    script = tmp_path / "writer.py"
+    script.write_text(WRITER)
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]),
+               OPENBLAS_NUM_THREADS="1")
+    rng = random.Random(20261213)
+    outcomes = {"absent": 0, "complete": 0, "temps_left": 0}
+    expected_hash = None
+    for _ in range(25):
+        proc = subprocess.Popen([sys.executable, str(script), str(out)], env=env,
+                                stdout=subprocess.PIPE, text=True)
+        digest = proc.stdout.readline().strip()
+        assert expected_hash in (None, digest)
+        expected_hash = digest
+        time.sleep(rng.uniform(0.0, 0.4))
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(30)
+        proc.stdout.close()
+        if out.exists():
+            assert load_table(out).content_hash == expected_hash
+            outcomes["complete"] += 1
+        else:
+            outcomes["absent"] += 1
+        if any(p.name.endswith(".tmp") for p in tmp_path.iterdir()):
+            outcomes["temps_left"] += 1
+    print(outcomes)
+    assert outcomes["temps_left"] > 0          # the kills did land inside writes
+    save_table(small_table(), out)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.npz", "writer.py"]
+    assert load_table(out).content_hash == small_table().content_hash
