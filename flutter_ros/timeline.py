@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any, Optional
 
 from flutter_ros.bags import DIAGNOSTIC_ARRAY, decode, read_bag
+from solver_core.fileio import atomic_write
 from flutter_ros.diagnostics import STATUS_NAME, level_name, status_values
 
 __all__ = ["Row", "read_timeline", "format_timeline", "plot_timeline"]
@@ -91,8 +92,8 @@ def plot_timeline(rows: list[Row], path: str | os.PathLike, title: str = "") -> 
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=100)
-    plt.close(fig)
-    os.replace(tmp, path)
+    try:
+        atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
+    finally:
+        plt.close(fig)
     return path

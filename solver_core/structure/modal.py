@@ -7,13 +7,13 @@ from __future__ import annotations
 import hashlib
 import io
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
+from solver_core.fileio import atomic_write
 from solver_core.structure.errors import StructureInputError
 from solver_core.structure.sampling import interpolate, locate_points
 
@@ -105,15 +105,7 @@ def save_modes(modes: ModalModel, path: str | os.PathLike) -> None:
     buffer = io.BytesIO()
     arrays = {name: np.asarray(getattr(modes, name)) for name in _ARRAY_FIELDS}
     np.savez(buffer, source=np.array(modes.source), **arrays)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent or ".")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(buffer.getvalue())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write(path, lambda tmp: Path(tmp).write_bytes(buffer.getvalue()))
 
 
 def load_modes(path: str | os.PathLike) -> ModalModel:

@@ -50,21 +50,15 @@ def add_arguments(parser) -> None:
 
 def _write_json(path: str, payload) -> None:
     import json
-    import os
-    import tempfile
 
     from solver_core.cli import to_jsonable
+    from solver_core.fileio import atomic_write
 
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".paper_tables.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
+    def write(tmp):
+        with open(tmp, "w") as fh:
             json.dump(to_jsonable(payload), fh, indent=1, allow_nan=False)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+
+    atomic_write(path, write)
 
 
 def run(args) -> int:

@@ -27,25 +27,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--n-speeds", type=int, default=80, metavar="N", help="speeds (default 80)")
 
 
-def _atomic_write(path, write):
-    import os
-    import tempfile
-    from pathlib import Path
-
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def run(args) -> int:
     import numpy as np
+
+    from solver_core.fileio import atomic_write
 
     from solver_core.errors import InputError
     from solver_core.flutter import PkSolver, find_flutter
@@ -70,7 +55,7 @@ def run(args) -> int:
     if args.csv:
         header = "speed_m_s," + ",".join(f"g_mode{i},f_hz_mode{i}" for i in range(n))
         data = np.column_stack([speeds] + [c for i in range(n) for c in (g[:, i], f[:, i])])
-        _atomic_write(args.csv, lambda p: np.savetxt(p, data, delimiter=",", header=header, comments=""))
+        atomic_write(args.csv, lambda p: np.savetxt(p, data, delimiter=",", header=header, comments=""))
     if args.plot:
         import matplotlib
         matplotlib.use("Agg")
@@ -93,7 +78,7 @@ def run(args) -> int:
         ax_f.set_xlabel("true airspeed V (m/s)")
         ax_g.legend(fontsize=8, loc="best")
         fig.tight_layout()
-        _atomic_write(args.plot, lambda p: fig.savefig(p, format="png", dpi=110))
+        atomic_write(args.plot, lambda p: fig.savefig(p, format="png", dpi=110))
         plt.close(fig)
     print(f"vg: {n} modes, {len(speeds)} speeds {lo:.1f}..{hi:.1f} m/s; "
           + ("no flutter" if res.flutter_speed is None else f"flutter {res.flutter_speed:.2f} m/s"))
