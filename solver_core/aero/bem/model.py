@@ -19,17 +19,17 @@ The assembled operator is cached per (Mach, k, b_ref).
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 
 import numpy as np
 
 from solver_core.aero.bem.assembly import column_source_influence_matrix, source_influence_matrix
-from solver_core.aero.bem.pressure import force_matrices, thickness_drag
+from solver_core.aero.bem.cache import LruCache, PlanformForces
+from solver_core.aero.bem.pressure import thickness_drag
 from solver_core.aero.bem.solver import BlockTriangularOperator
 from solver_core.aero.bem.assembly import ColumnPanelSet
 from solver_core.aero.bem.surface_mesh import (build_leading_edge_diaphragm, build_surface_mesh,
                                                build_tip_diaphragm)
-from solver_core.aero.thickness import GAMMA_AIR, wing_pressure_factor
+from solver_core.aero.thickness import GAMMA_AIR
 from solver_core.errors import InputError
 
 __all__ = ["BemAeroModel", "BemInputError", "MIN_MACH", "MAX_MACH", "KERNELS"]
@@ -149,7 +149,7 @@ class _Operator:
         return phi
 
 
-class BemAeroModel:
+class BemAeroModel(PlanformForces):
     """Supersonic BEM on the wing's aerodynamic mesh (AeroModel interface).
 
     ``thickness`` applies the eq. 23 factor (normal Mach number M cos Λ_LE) to the lifting
@@ -172,33 +172,16 @@ class BemAeroModel:
         self.gamma = float(gamma)
         self.mesh = build_surface_mesh(wing, n_chord, n_span, clustering=clustering)
         self.points = np.column_stack([self.mesh.x, self.mesh.y])
-        self._ops: OrderedDict = OrderedDict()
-        self._forces: dict = {}
+        self._ops = LruCache(_CACHE_SIZE)
+
+    @property
+    def force_mesh(self):
+        return self.mesh
 
     # --- cached pieces -----------------------------------------------------------------
     def operator(self, mach: float, k_over_b: float) -> _Operator:
         key = (round(float(mach), 12), round(float(k_over_b), 12))
-        op = self._ops.get(key)
-        if op is None:
-            op = _Operator(self, mach, k_over_b)
-            self._ops[key] = op
-            while len(self._ops) > _CACHE_SIZE:
-                self._ops.popitem(last=False)
-        else:
-            self._ops.move_to_end(key)
-        return op
-
-    def pressure_factor(self, mach: float):
-        """Callable F(x, y) of eq. 23 (normal Mach number), or None without thickness."""
-        if not self.thickness:
-            return None
-        return wing_pressure_factor(self.wing, mach, gamma=self.gamma)
-
-    def force_matrices(self, mach: float):
-        key = round(float(mach), 12) if self.thickness else None
-        if key not in self._forces:
-            self._forces[key] = force_matrices(self.mesh, self.pressure_factor(mach))
-        return self._forces[key]
+        return self._ops.get(key, lambda: _Operator(self, mach, k_over_b))
 
     # --- solutions ----------------------------------------------------------------------
     def potential(self, mach: float, reduced_frequency: float, semichord_ref: float,

@@ -10,16 +10,15 @@ PG length unit ℓ = 1 m, so S = i (k/b) M/β (b in m) and Φ = φ/U in m.
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 
 import numpy as np
 
 from solver_core.aero.bem.direct.influence import assemble
-from solver_core.aero.bem.direct.loads import (force_matrices, planform_forces,
-                                               thickness_drag_from_potential)
+from solver_core.aero.bem.cache import LruCache, PlanformForces
+from solver_core.aero.bem.direct.loads import planform_forces, thickness_drag_from_potential
 from solver_core.aero.bem.direct.surface import build_closed_surface
 from solver_core.aero.bem.direct.system import DirectSystem
-from solver_core.aero.thickness import GAMMA_AIR, wing_pressure_factor
+from solver_core.aero.thickness import GAMMA_AIR
 from solver_core.errors import InputError
 
 __all__ = ["DirectBemAeroModel", "DirectBemInputError", "MIN_MACH", "MAX_MACH",
@@ -64,7 +63,7 @@ def check_mach(mach) -> float:
     return m
 
 
-class DirectBemAeroModel:
+class DirectBemAeroModel(PlanformForces):
     """Direct BEM on the upper, lower and tip surfaces of the real wing (AeroModel).
 
     ``thickness`` applies the eq. 23 factor to the motion pressure (the thickness geometry
@@ -91,9 +90,8 @@ class DirectBemAeroModel:
         self._check_thickness()
         plan = self.surface.plan
         self.points = np.column_stack([plan.x, plan.y])
-        self._ops: OrderedDict = OrderedDict()
+        self._ops = LruCache(_CACHE)
         self._steady: dict = {}
-        self._forces: dict = {}
 
     # --- geometry checks ----------------------------------------------------------------
     def _check_thickness(self) -> None:
@@ -146,31 +144,19 @@ class DirectBemAeroModel:
             system, B, _ = self.steady(mach)
             return system, B
         key = (round(mach, 12), round(k_over_b, 12))
-        op = self._ops.get(key)
-        if op is None:
+
+        def build():
             self._check_geometry(mach)
             beta = math.sqrt(mach * mach - 1.0)
             S = 1j * k_over_b * mach / beta
             P2, B, _, _ = assemble(self.surface, mach, S, kernel=self.kernel)
-            op = (DirectSystem(self.surface, P2), B)
-            self._ops[key] = op
-            while len(self._ops) > _CACHE:
-                self._ops.popitem(last=False)
-        else:
-            self._ops.move_to_end(key)
-        return op
+            return DirectSystem(self.surface, P2), B
 
-    def pressure_factor(self, mach: float):
-        """Callable F(x, y) of eq. 23 (normal Mach number), or None without thickness."""
-        if not self.thickness:
-            return None
-        return wing_pressure_factor(self.wing, mach, gamma=self.gamma)
+        return self._ops.get(key, build)
 
-    def force_matrices(self, mach: float):
-        key = round(mach, 12) if self.thickness else None
-        if key not in self._forces:
-            self._forces[key] = force_matrices(self.surface.plan, self.pressure_factor(mach))
-        return self._forces[key]
+    @property
+    def force_mesh(self):
+        return self.surface.plan
 
     # --- solutions ----------------------------------------------------------------------
     def potential(self, mach, reduced_frequency, semichord_ref, deflection, slope_x):
