@@ -82,20 +82,18 @@ class ClosedSurface:
         W = corners[idx[:, None], np.arange(4)[None, :], wax[:, None]]
         H = corners[idx[:, None], np.arange(4)[None, :], hax[:, None]]
         xw = np.ascontiguousarray(np.stack([corners[:, :, 0], W], axis=-1))
-        plane = np.empty((self.n_elements, 3))
-        warp = np.empty(self.n_elements)
-        for e in range(self.n_elements):
-            A = np.column_stack([np.ones(4), xw[e, :, 0], xw[e, :, 1]])
-            coef, *_ = np.linalg.lstsq(A, H[e], rcond=None)
-            plane[e] = coef
-            warp[e] = float(np.max(np.abs(A @ coef - H[e])))
+        # least squares per element, all at once: (n_el, 4, 3) design matrices
+        A = np.stack([np.ones_like(xw[:, :, 0]), xw[:, :, 0], xw[:, :, 1]], axis=-1)
+        plane = np.einsum("eij,ej->ei", np.linalg.pinv(A), H)
+        warp = np.max(np.abs(np.einsum("eij,ej->ei", A, plane) - H), axis=1)
         sigma = np.where(self.element_side == LOWER, -1.0, 1.0)
         fam = np.where(tip, 1, 0)
         return dict(xw=xw, plane=plane, hax=hax.astype(np.int64), fam=fam.astype(np.int64),
                     sigma=sigma, warp=warp, X=X)
 
     def collocation(self):
-        """Collocation points (n, 3) physical (m) and interpolation weights (n, n).
+        """Collocation points (n, 3) physical (m) and interpolation weights (n, n), worked
+        out once per surface (the assembly and the system both need them, at every (M, k)).
 
         Row i of the system is the integral equation at point ``pts[i]``, where the
         potential is ``weights[i] @ Φ`` (the bilinear interpolation in the element holding
@@ -113,6 +111,13 @@ class ClosedSurface:
           row stays on the mirror plane (the mirrored Φ is even in y there).
         Degenerate (triangular) elements at a pointed tip hold no collocation point.
         """
+        cached = self.__dict__.get("_collocation_cache")
+        if cached is None:
+            cached = self._collocation_points()
+            object.__setattr__(self, "_collocation_cache", cached)       # frozen dataclass
+        return cached
+
+    def _collocation_points(self):
         n = self.n_nodes
         pts = self.nodes.copy()
         weights = np.eye(n)
