@@ -84,6 +84,22 @@ def _qroots(A, B, C, out):
 
 
 @njit(cache=True)
+def _unit_interval_cuts(points, n):
+    """(cuts, count): −1, the first ``n`` of ``points`` that lie strictly inside (−1, 1) in
+    their given order, then +1 — the ends of the pieces an integral over [−1, 1] is split
+    into."""
+    cuts = np.empty(n + 2)
+    count = 1
+    cuts[0] = -1.0
+    for i in range(n):
+        if -1.0 < points[i] < 1.0:
+            cuts[count] = points[i]
+            count += 1
+    cuts[count] = 1.0
+    return cuts, count + 1
+
+
+@njit(cache=True)
 def _node(t, v, w1, w3, P, D, c2, c12, S, mach, exact, acc):
     """Add one line node (weights w1 of Q^-1/2, w3 of Q^-3/2) to acc[0:4] (P1), acc[4:8] (P2)."""
     R0 = P[0] + D[0] * t
@@ -164,16 +180,7 @@ def _line(v, wv, p0, c1, c2, c12, xg, wg, S, mach, exact, acc):
     C = _sd(P[0], P[1], P[2], P[0], P[1], P[2])
     roots = np.empty(2)
     nr = _qroots(A, B, C, roots)
-    cuts = np.empty(4)
-    nc = 0
-    cuts[nc] = -1.0
-    nc += 1
-    for i in range(nr):
-        if -1.0 < roots[i] < 1.0:
-            cuts[nc] = roots[i]
-            nc += 1
-    cuts[nc] = 1.0
-    nc += 1
+    cuts, nc = _unit_interval_cuts(roots, nr)
     for j in range(nc - 1):
         a = cuts[j]
         b = cuts[j + 1]
@@ -297,16 +304,7 @@ def _element(C, X, S, mach, exact, xg, wg, xo, wo, acc):
                 return 2
     bps_sorted = np.sort(bps[:nb])
     # outer pieces
-    cuts = np.empty(nb + 2)
-    ncut = 0
-    cuts[ncut] = -1.0
-    ncut += 1
-    for i in range(nb):
-        if -1.0 < bps_sorted[i] < 1.0:
-            cuts[ncut] = bps_sorted[i]
-            ncut += 1
-    cuts[ncut] = 1.0
-    ncut += 1
+    cuts, ncut = _unit_interval_cuts(bps_sorted, nb)
     for j in range(ncut - 1):
         a = cuts[j]
         b = cuts[j + 1]
