@@ -24,6 +24,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import numpy as np
 from scipy.optimize import brentq
@@ -35,29 +37,19 @@ from solver_core.flutter.tracking import match_modes
 from solver_core.tables import QTable, QTableInterpolator
 from timing import median_seconds
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
+from reference import dowell_panel  # noqa: E402
+
 SIDE, THICK, YOUNG, POISSON, RHO_PLATE = 1.0, 0.002, 70e9, 0.3, 2700.0
 MACH, DENSITY = 5.1, 0.3
 SPEEDS = (100.0, 2000.0)   # searched range, m/s
 
 
 def panel_table(n: int) -> QTable:
-    D = YOUNG * THICK**3 / (12 * (1 - POISSON**2))
-    m = np.arange(1, n + 1)
-    mass = np.eye(n) * RHO_PLATE * THICK * SIDE**2 / 4
-    stiff = np.diag(D * (np.pi / SIDE) ** 4 * (m**2 + 1) ** 2 * SIDE**2 / 4)
-    shape = np.zeros((n, n))
-    for i in m:
-        for j in m:
-            if (i + j) % 2:
-                shape[i - 1, j - 1] = -(SIDE / 2) * i * j * 2 / (i * i - j * j)
-    machs, ks = np.array([4.0, 5.0, 6.0]), np.linspace(0.0, 12.0, 13)
-    b = SIDE / 2
-    Q = []
-    for mach in machs:
-        beta = np.sqrt(mach**2 - 1)
-        Q.append([(2 / beta) * shape + 1j * k * (-(2 / (beta * b)) * np.eye(n) * SIDE**2 / 4) for k in ks])
-    fn = np.sqrt(np.diag(stiff) / np.diag(mass)) / (2 * np.pi)
-    return QTable(machs, ks, np.array(Q), mass, stiff, np.zeros((n, n)), b, fn, "piston", False)
+    """Dowell's panel (test/reference/dowell_panel.py) over 3 Mach × 13 k, ``n`` modes."""
+    return dowell_panel.panel_table(n, [4.0, 5.0, 6.0], np.linspace(0.0, 12.0, 13), side=SIDE,
+                                    thick=THICK, young=YOUNG, poisson=POISSON,
+                                    rho_plate=RHO_PLATE)
 
 
 def median_ms(fn, repeat):

@@ -11,33 +11,19 @@ Generalized forces from the closed-form integrals (docs/FLUTTER.md, "panel"):
 import numpy as np
 import pytest
 
+from reference import dowell_panel
 from solver_core.flutter import find_flutter
-from solver_core.tables import QTable
 
 SIDE, THICK, YOUNG, POISSON, RHO_PLATE, MACH = 1.0, 0.002, 70e9, 0.3, 2700.0, 5.0
 BETA = np.sqrt(MACH**2 - 1)
-D = YOUNG * THICK**3 / (12 * (1 - POISSON**2))
+D = dowell_panel.bending_stiffness(THICK, YOUNG, POISSON)
 N_MODES = 6
-B = SIDE / 2
 
 
 def panel_table():
-    m = np.arange(1, N_MODES + 1)
-    mass = np.eye(N_MODES) * RHO_PLATE * THICK * SIDE**2 / 4
-    stiff = np.diag(D * (np.pi / SIDE) ** 4 * (m**2 + 1) ** 2 * SIDE**2 / 4)
-    Q0 = np.zeros((N_MODES, N_MODES))
-    for i in m:
-        for j in m:
-            if (i + j) % 2:
-                # −(2/β) ∫∫ φ_i ∂φ_j/∂x dA with ∫ sin²(πy/a) dy = a/2
-                x_integral = (j * np.pi / SIDE) * (SIDE / np.pi) * i * 2 / (i * i - j * j)
-                Q0[i - 1, j - 1] = -(2 / BETA) * (SIDE / 2) * x_integral
-    Q1 = -(2 / (BETA * B)) * np.eye(N_MODES) * SIDE**2 / 4   # w_t/V = i(k/b) w
-    ks = np.array([0.0, 1.0, 2.0])
-    Q = np.array([[Q0 + 1j * k * Q1 for k in ks]])
-    fn = np.sqrt(np.diag(stiff) / np.diag(mass)) / (2 * np.pi)
-    return QTable([MACH], ks, Q, mass, stiff, np.zeros((N_MODES, N_MODES)), B, fn, "piston", False,
-                  metadata={"case": "Dowell panel"})
+    return dowell_panel.panel_table(N_MODES, [MACH], [0.0, 1.0, 2.0], side=SIDE, thick=THICK,
+                                    young=YOUNG, poisson=POISSON, rho_plate=RHO_PLATE,
+                                    metadata={"case": "Dowell panel"})
 
 
 @pytest.mark.parametrize("method", ["pk", "k"])
