@@ -7,10 +7,12 @@ from setuptools import find_packages, setup
 PACKAGE = "flutter_ros"
 
 
-def _config_files():
-    """data_files entries installing config/ into share/flutter_ros/config, keeping sub-folders."""
+def _shipped_files():
+    """data_files entries installing config/ (wings, params files) and data/ (the bundled table,
+    Nastran reference data) into share/flutter_ros/, keeping sub-folders
+    (solver_core.resources finds them there)."""
     entries = {}
-    for path in glob.glob("config/**/*", recursive=True):
+    for path in sorted(glob.glob("config/**/*", recursive=True) + glob.glob("data/**/*", recursive=True)):
         if os.path.isfile(path):
             target = os.path.join("share", PACKAGE, os.path.dirname(path))
             entries.setdefault(target, []).append(path)
@@ -25,7 +27,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
-    ] + _config_files(),
+    ] + _shipped_files(),
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="flutter_ros maintainers",

@@ -24,8 +24,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
-import sys  # noqa: E402
-from pathlib import Path  # noqa: E402
 
 import numpy as np
 from scipy.optimize import brentq
@@ -35,10 +33,8 @@ from solver_core.flutter.pk import PkState, _damping
 from solver_core.flutter.pk_reference import pk_roots_reference
 from solver_core.flutter.tracking import match_modes
 from solver_core.tables import QTable, QTableInterpolator
+from solver_core.validation.exact import dowell_panel
 from timing import median_seconds
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
-from reference import dowell_panel  # noqa: E402
 
 SIDE, THICK, YOUNG, POISSON, RHO_PLATE = 1.0, 0.002, 70e9, 0.3, 2700.0
 MACH, DENSITY = 5.1, 0.3
@@ -46,7 +42,7 @@ SPEEDS = (100.0, 2000.0)   # searched range, m/s
 
 
 def panel_table(n: int) -> QTable:
-    """Dowell's panel (test/reference/dowell_panel.py) over 3 Mach × 13 k, ``n`` modes."""
+    """Dowell's panel (solver_core/validation/exact/dowell_panel.py) over 3 Mach × 13 k, ``n`` modes."""
     return dowell_panel.panel_table(n, [4.0, 5.0, 6.0], np.linspace(0.0, 12.0, 13), side=SIDE,
                                     thick=THICK, young=YOUNG, poisson=POISSON,
                                     rho_plate=RHO_PLATE)

@@ -94,10 +94,12 @@ def baseline(table, samples, params):
 
 
 def main(argv=None) -> int:
+    from flutter_ros.make_flights import DEFAULT_TABLE
+
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--duration", type=float, default=60.0, help="s of feeding (default 60)")
     parser.add_argument("--rate", type=float, default=100.0, help="samples per s (default 100)")
-    parser.add_argument("--table", default=str(REPO / "test/data/tables/ha145_aluminium_bem.npz"))
+    parser.add_argument("--table", default=str(DEFAULT_TABLE))
     parser.add_argument("--no-matched-point", dest="matched_point", action="store_false")
     parser.add_argument("--qos", choices=("reliable", "sensor_data"), default="reliable")
     # Measured (reliable, load ~0.8): back to back lost 0 of 8000 samples; with flutter-replay's

@@ -10,7 +10,7 @@ scaled to a tip amplitude of one semichord, so ΔC_p is per unit h_tip/b. Plots 
 phase along the chord at η = 0.2, 0.5, 0.8 for the direct BEM (the paper's method,
 solid) and the mean-plane BEM (the independent check, dashed) on n × n meshes (the paper
 used 10 × 10), with the exact linear-theory solution where the point's fore-cone does not
-reach the tip (test/reference/rectangular_wing_bending.py: the unsteady source integral,
+reach the tip (solver_core/validation/exact/rectangular_wing_bending.py: the unsteady source integral,
 no solve) and the 2-D strip solution for the local amplitude (Garrick & Rubinow; exact only
 where the mode's spanwise variation inside the fore-cone is negligible). Prints the
 differences from the exact solution.
@@ -28,12 +28,11 @@ from scipy import integrate, special
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-sys.path.insert(0, str(ROOT / "test"))
-
-from reference.rectangular_wing_bending import delta_cp_exact, outside_tip_cone  # noqa: E402
 from solver_core.aero.bem.direct.model import DirectBemAeroModel  # noqa: E402
 from solver_core.aero.bem.model import BemAeroModel  # noqa: E402
 from solver_core.aero.bem.pressure import row_lifting_pressure  # noqa: E402
+from solver_core.validation.exact.rectangular_wing_bending import (  # noqa: E402
+    delta_cp_exact, outside_tip_cone)
 from solver_core.wing import (AeroMeshDensity, Material, Planform, StructuralMeshDensity,  # noqa: E402
                               ThicknessDistribution, WingDefinition)
 

@@ -1,6 +1,6 @@
 """``make demo``: the main job end to end on the bundled default wing and flight.
 
-1. Reuse by content hash — the bundled test/data/tables/ha145_aluminium_bem.npz, or a
+1. Reuse by content hash — the bundled data/tables/ha145_aluminium_bem.npz, or a
    table built earlier in out/tables/ — or build the Q table of the 15° swept aluminium
    wing (config/wings/ha145_aluminium.yaml; BEM + thickness, 10 modes, about 2 min).
 2. Start the monitor (config/monitor.yaml + config/flights/monitor_replay.yaml) as a

@@ -15,7 +15,6 @@ and say so in the commit.
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,30 +23,35 @@ from typing import Callable
 import numpy as np
 
 from flutter_ros.processes import PACKAGE_ROOT
+from solver_core.resources import resolve_user_path, share_root
 
-__all__ = ["FLIGHTS", "Flight", "DEFAULT_TABLE", "DEFAULT_TABLE_REQUEST", "FLIGHT_DIR",
+__all__ = ["FLIGHTS", "Flight", "DEFAULT_TABLE", "DEFAULT_TABLE_NAME", "DEFAULT_TABLE_REQUEST", "FLIGHT_DIR",
            "GOLDEN_DIR", "flight_messages", "write_flight", "main", "REPLAY_PARAMS"]
 
+#: The bundled flights and their golden replays are test data of the source tree.
 DATA = PACKAGE_ROOT / "test" / "data"
 FLIGHT_DIR = DATA / "flights"
 GOLDEN_DIR = DATA / "golden"
-DEFAULT_TABLE = DATA / "tables" / "ha145_aluminium_bem.npz"
-REPLAY_PARAMS = [PACKAGE_ROOT / "config" / "monitor.yaml",
-                 PACKAGE_ROOT / "config" / "flights" / "monitor_replay.yaml"]
+#: The bundled default table as config/monitor.yaml names it (relative: looked up in
+#: share/flutter_ros, where an install puts data/), and the file itself.
+DEFAULT_TABLE_NAME = "data/tables/ha145_aluminium_bem.npz"
+DEFAULT_TABLE = share_root() / DEFAULT_TABLE_NAME
+REPLAY_PARAMS = [share_root() / "config" / "monitor.yaml",
+                 share_root() / "config" / "flights" / "monitor_replay.yaml"]
 RATE_HZ = 10
 START_NS = 1_000_000_000
 
 
 def _default_request():
+    """The bundled table's request: the precompute node's defaults (config/precompute.yaml
+    gives the same values) on the bundled default wing."""
+    from flutter_ros.precompute_node import PARAMETERS
     from flutter_ros.table_build import TableRequest
 
-    return TableRequest(
-        wing=str(PACKAGE_ROOT / "config" / "wings" / "ha145_aluminium.yaml"),
-        machs=[1.2, 1.3, 1.4, 1.5, 1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.0],
-        # k down to 0.002 puts flutter near 700 m/s inside the table (k = b ω / V,
-        # b = 26 mm); up to 1.5 keeps all ten modes' roots inside it at 300 m/s and up
-        ks=[0.0, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5],
-        method="bem", thickness=True, n_modes=10)
+    p = {s.name: s.default for s in PARAMETERS}
+    return TableRequest(wing=str(resolve_user_path(p["wing"])), machs=list(p["machs"]),
+                        ks=list(p["ks"]), method=p["method"], thickness=p["thickness"],
+                        n_modes=p["n_modes"], bem_formulation=p["bem_formulation"])
 
 
 DEFAULT_TABLE_REQUEST = _default_request
@@ -114,7 +118,7 @@ def write_flight(flight: Flight, directory: Path = FLIGHT_DIR) -> Path:
                      overwrite=True)
 
 
-def make_golden(names, table: Path = DEFAULT_TABLE, log=print) -> None:
+def make_golden(names, table: str = DEFAULT_TABLE_NAME, log=print) -> None:
     """Replay each flight through a fresh monitor on ``table``; write the golden bags."""
     import os
 

@@ -40,6 +40,8 @@ from std_msgs.msg import Float64, String
 from flutter_ros.diagnostics import HARDWARE_ID, answer_to_status
 from flutter_ros.monitor_core import ERROR, INPUTS, OK, MonitorCore, MonitorSettings
 from flutter_ros.params import FILE, TOPIC, ParamSpec, declare
+from solver_core.flutter import defaults
+from solver_core.resources import resolve_user_path
 
 __all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS", "TABLE_STATUS_NAME",
            "spin", "MAX_DRAIN_SECONDS"]
@@ -54,8 +56,9 @@ MAX_DRAIN_SECONDS = 0.02
 TABLE_STATUS_NAME = "flutter_monitor: table"
 
 PARAMETERS = [
-    ParamSpec("table_path", "", "Q table file (.npz); empty: wait for table_topic", kind=FILE,
-              optional=True),
+    ParamSpec("table_path", "", "Q table file (.npz; relative paths: working directory, then "
+              "share/flutter_ros); empty: wait for table_topic", kind=FILE, optional=True,
+              resolve=resolve_user_path, lookup="the working directory, then share/flutter_ros"),
     ParamSpec("table_topic", "/flutter/table", "latched table announcements (std_msgs/String JSON)",
               read_only=True, kind=TOPIC),
     ParamSpec("mach_topic", "/air_data/mach", "Mach number input (std_msgs/Float64)",
@@ -82,13 +85,15 @@ PARAMETERS = [
     ParamSpec("stale_timeout", 0.5, "an input older than this is STALE", unit="s", low=0.001,
               high=3600.0),
     ParamSpec("matched_point", True, "compute the matched-point margin at constant altitude"),
-    ParamSpec("flutter_method", "pk", "flutter solution method", choices=("pk", "k")),
-    ParamSpec("speed_min", 0.0, "lowest true airspeed searched for flutter (0: the solver's "
-              "default from the table's k range)", unit="m/s", low=0.0, high=1.0e4),
-    ParamSpec("speed_max", 0.0, "highest true airspeed searched for flutter (0: the solver's "
-              "default)", unit="m/s", low=0.0, high=1.0e4),
-    ParamSpec("structural_damping", 0.0, "structural damping g added to every mode", unit="1",
-              low=0.0, high=0.5),
+    ParamSpec("flutter_method", defaults.FLUTTER_METHOD, "flutter solution method",
+              choices=("pk", "k")),
+    ParamSpec("speed_min", defaults.SPEED_MIN, "lowest true airspeed searched for flutter (0 "
+              "and speed_max 0: the solver's range from the table's k range)", unit="m/s",
+              low=0.0, high=1.0e4),
+    ParamSpec("speed_max", defaults.SPEED_MAX, "highest true airspeed searched for flutter; "
+              "above it the margin is a lower bound", unit="m/s", low=0.0, high=1.0e4),
+    ParamSpec("structural_damping", defaults.STRUCTURAL_DAMPING, "structural damping g added "
+              "to every mode", unit="1", low=0.0, high=0.5),
 ]
 
 #: Latched announcements: a monitor started after the precompute still gets the table.

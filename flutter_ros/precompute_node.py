@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import sys
 import time
-from pathlib import Path
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -23,34 +22,18 @@ from std_msgs.msg import String
 
 from flutter_ros.monitor_node import TABLE_QOS
 from flutter_ros.params import FILE, OUTPUT, TOPIC, ParamSpec, declare
+from solver_core.flutter import defaults
+from solver_core.resources import resolve_user_path
 
-__all__ = ["PrecomputeNode", "PARAMETERS", "main", "resolve_wing"]
+__all__ = ["PrecomputeNode", "PARAMETERS", "main"]
 
 STATUS_NAME = "flutter_precompute: table build"
-
-
-def resolve_wing(path: str) -> Path:
-    """``path`` as given if it exists, else under this package's share directory."""
-    p = Path(path)
-    if p.is_absolute() or p.exists():
-        return p
-    try:
-        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-
-        shared = Path(get_package_share_directory("flutter_ros")) / p
-        if shared.exists():
-            return shared
-    except (ImportError, LookupError, ValueError, OSError):
-        pass        # not installed (no ament index: EnvironmentError), or not in it
-    from flutter_ros.processes import PACKAGE_ROOT
-
-    return PACKAGE_ROOT / p if (PACKAGE_ROOT / p).exists() else p
 
 
 PARAMETERS = [
     ParamSpec("wing", "config/wings/ha145_aluminium.yaml", "wing definition YAML (relative "
               "paths: working directory, then share/flutter_ros)", read_only=True, kind=FILE,
-              resolve=resolve_wing, lookup="the working directory, then share/flutter_ros"),
+              resolve=resolve_user_path, lookup="the working directory, then share/flutter_ros"),
     ParamSpec("machs", [1.2, 1.3, 1.4, 1.5, 1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.0],
               "Mach numbers of the table", unit="1", low=1.0001, high=20.0, read_only=True),
     ParamSpec("ks", [0.0, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.45,
@@ -62,7 +45,7 @@ PARAMETERS = [
               "real surfaces, or the mean-plane source BEM", choices=("direct", "mean-plane"),
               read_only=True),
     ParamSpec("thickness", True, "thickness correction on", read_only=True),
-    ParamSpec("n_modes", 10, "number of structural modes", unit="modes", low=1, high=60,
+    ParamSpec("n_modes", defaults.N_MODES, "number of structural modes", unit="modes", low=1, high=60,
               read_only=True),
     ParamSpec("output", "flutter_table.npz", "table file to write (atomically)", read_only=True,
               kind=OUTPUT),
@@ -108,7 +91,7 @@ class PrecomputeNode(Node):
         from solver_core.errors import FlutterCoreError
 
         p = self._p
-        request = TableRequest(wing=str(resolve_wing(p["wing"])), machs=list(p["machs"]),
+        request = TableRequest(wing=str(resolve_user_path(p["wing"])), machs=list(p["machs"]),
                                ks=list(p["ks"]), method=p["method"], thickness=p["thickness"],
                                n_modes=p["n_modes"], bem_formulation=p["bem_formulation"])
         self._status(DiagnosticStatus.OK, f"starting: {request.method} table for {request.wing}")

@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import hashlib
 import os
-from pathlib import Path
 from typing import Any, Optional
 
 import numpy as np
+
+from solver_core.flutter import defaults
 
 __all__ = ["TableSolver", "file_sha256"]
 
@@ -36,18 +37,24 @@ class TableSolver:
 
     ``method`` is the flutter method of :func:`solver_core.flutter.find_flutter` ("pk" or
     "k"), ``structural_damping`` the structural damping g, ``speed_range`` the searched
-    true-airspeed range (m/s) or None for the solver's default. ``expected_hash``, when
+    true-airspeed range (m/s) or None for the solver's range from the table's k range
+    (defaults: :mod:`solver_core.flutter.defaults`, as the monitor's parameters). ``expected_hash``, when
     given, must equal the table's content hash (the one announced on /flutter/table).
+    A relative ``path`` is looked up in the working directory, then in share/flutter_ros
+    (:func:`solver_core.resources.resolve_user_path`).
     Raises :class:`solver_core.tables.TableError` for a bad file or hash mismatch.
     """
 
-    def __init__(self, path: str | os.PathLike, *, method: str = "pk",
-                 structural_damping: float = 0.0,
-                 speed_range: Optional[tuple[float, float]] = None,
+    def __init__(self, path: str | os.PathLike, *, method: str = defaults.FLUTTER_METHOD,
+                 structural_damping: float = defaults.STRUCTURAL_DAMPING,
+                 speed_range: Optional[tuple[float, float]] = (defaults.SPEED_MIN,
+                                                               defaults.SPEED_MAX),
                  expected_hash: Optional[str] = None):
         from solver_core.tables import QTableInterpolator, TableError, load_table
 
-        self.path = Path(path).resolve()
+        from solver_core.resources import resolve_user_path
+
+        self.path = resolve_user_path(path).resolve()
         self.table = load_table(self.path)
         if expected_hash and self.table.content_hash != expected_hash:
             raise TableError(f"Q table file {self.path}: content hash "
@@ -64,7 +71,9 @@ class TableSolver:
         from flutter_ros.table_build import table_formulation
 
         self.identity = {
-            "table_path": str(self.path),
+            # as given (a params file's relative name, an announced path): a replay's bag
+            # records it, and the machine's own folders do not belong there
+            "table_path": str(path),
             "table_hash": self.content_hash,
             "table_aero_method": self.table.method,
             "table_bem_formulation": table_formulation(self.table) or "",

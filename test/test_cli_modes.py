@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shared_data import HA145_DECKS, require
+from reference_data import HA145_DECKS, require
 
 from solver_core.cli import main
 from solver_core.structure import load_modes

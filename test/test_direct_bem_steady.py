@@ -5,7 +5,7 @@ with the doublet (eq. 14) terms: no mean-plane shortcut. References, all from ou
 code: Ackeret's 2-D plate, ΔC_p = 4α/β, and double wedge, C_p = ±2θ/β, C_d = 4(t/c)²/β;
 the rectangular wing C_Lα = (4/β)(1 − 1/(2βA)) (βA ≥ 1, A the full-span aspect ratio);
 the delta wing with supersonic leading edges, C_Lα = 4/β; the double-wedge delta of the
-paper's Fig. 4 (test/reference/thickness_wave_drag.py, independent conical-flow evaluation).
+paper's Fig. 4 (solver_core/validation/exact/thickness_wave_drag.py, independent conical-flow evaluation).
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from reference.thickness_wave_drag import double_wedge_delta_wave_drag
+from solver_core.validation.exact.thickness_wave_drag import double_wedge_delta_wave_drag
 from solver_core.aero.bem.direct.model import DirectBemAeroModel
 from solver_core.aero.coefficients import steady_derivatives, thickness_drag_coefficient
 from solver_core.wing import (AeroMeshDensity, Material, Planform, StructuralMeshDensity,

@@ -1,7 +1,7 @@
 """Direct BEM, oscillatory flow (eqs. 7–11, 31) and the AeroModel contract.
 
 References from outside the code: the exact 2-D oscillating flat plate in supersonic flow
-(test/reference/oscillating_airfoil_2d.py, Garrick & Rubinow / Miles, evaluated
+(solver_core/validation/exact/oscillating_airfoil_2d.py, Garrick & Rubinow / Miles, evaluated
 independently); the steady derivatives (low-k limit); first-order piston theory at high
 Mach number, ΔC_p = −(4/M) w_a/U (the M → ∞ limit of linear theory); and, as the
 independent check the project rules keep it for, the mean-plane source BEM of
@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from reference.oscillating_airfoil_2d import flat_plate_coefficients
+from solver_core.validation.exact.oscillating_airfoil_2d import flat_plate_coefficients
 from solver_core.aero.bem.direct.model import DirectBemAeroModel, DirectBemInputError
 from solver_core.aero.bem.model import BemAeroModel
 from solver_core.aero.coefficients import oscillatory_coefficients, steady_derivatives
@@ -189,14 +189,14 @@ def test_fig5_bending_mode_against_exact_linear_theory():
     """The paper's Fig. 5 case on the direct BEM: rectangular wing, A = 3, 1 % double wedge,
     eq. 35 bending mode (tip amplitude b), M = 1.3, k = ωb/U = 0.2, against the exact
     linear-theory ΔC_p where the fore-cone does not reach the tip (the unsteady source
-    integral of test/reference/rectangular_wing_bending.py, no solve; per unit h_tip/c
+    integral of solver_core/validation/exact/rectangular_wing_bending.py, no solve; per unit h_tip/c
     with k on the chord, hence the factors 0.5 and 2). Measured median (max) relative
     error over the segments at η = 0.2 / 0.5: 10 × 10 (the paper's mesh) 9.2 (17) / 6.0
     (13) %, 20 × 20 4.5 (14) / 2.5 (8.1) % — a phase lag of ≈ 4° / 2° (the first-order
     unsteady residual, docs/DIRECT_BEM.md §9) and the trailing-edge segment; the mean-plane
     method is within 0.85 / 0.25 % (bench/fig5_bending.py, docs/fig5_bending.png).
     Asserted: medians under 12 % and 7 %, and halving from 10 to 20 within a factor 1.6."""
-    from reference.rectangular_wing_bending import delta_cp_exact, outside_tip_cone
+    from solver_core.validation.exact.rectangular_wing_bending import delta_cp_exact, outside_tip_cone
     from solver_core.aero.bem.pressure import row_lifting_pressure
 
     mach, k, b = 1.3, 0.2, 0.5

@@ -11,7 +11,7 @@ Generalized forces from the closed-form integrals (docs/FLUTTER.md, "panel"):
 import numpy as np
 import pytest
 
-from reference import dowell_panel
+from solver_core.validation.exact import dowell_panel
 from solver_core.flutter import find_flutter
 
 SIDE, THICK, YOUNG, POISSON, RHO_PLATE, MACH = 1.0, 0.002, 70e9, 0.3, 2700.0, 5.0

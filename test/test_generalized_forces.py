@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from reference.piston_sine_modes import piston_q_sine_modes
-from reference.piston_sine_modes import sin_modes as reference_sin_modes
+from solver_core.validation.exact.piston_sine_modes import piston_q_sine_modes
+from solver_core.validation.exact.piston_sine_modes import sin_modes as reference_sin_modes
 from solver_core.aero.piston import PistonAeroModel, structured_quads
 from solver_core.coupling.generalized_forces import generalized_forces
 from solver_core.coupling.shape_transfer import (CouplingInputError, ModesAtPoints,

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from shared_data import HA145B_OP4, require
+from reference_data import HA145B_OP4, require
 
 from solver_core.flutter import find_flutter
 from solver_core.tables import QTable, QTableInterpolator, TableError, load_table, save_table

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from reference.piston_sine_modes import piston_q_sine_modes, sin_modes
+from solver_core.validation.exact.piston_sine_modes import piston_q_sine_modes, sin_modes
 from solver_core.aero.piston import PistonAeroModel, piston_Q0_Q1, structured_quads
-from solver_core.coupling.shape_transfer import CouplingInputError, modes_at_points
+from solver_core.coupling.shape_transfer import modes_at_points
 from solver_core.coupling.table_builder import build_qtable
 from solver_core.errors import InputError
 from solver_core.wing import load_wing_dict
@@ -46,7 +46,7 @@ def sin_modal_model(n_x=16, n_y=12):
 
 
 def closed_form(mach, k, b_ref):
-    """Q_ij of first-order piston theory on the sin modes (test/reference/piston_sine_modes)."""
+    """Q_ij of first-order piston theory on the sin modes (solver_core/validation/exact/piston_sine_modes)."""
     return piston_q_sine_modes(mach, k, b_ref, MODES, A, B)
 
 

@@ -1,4 +1,4 @@
-"""Self-tests of the independent reference solutions in test/reference/.
+"""Self-tests of the independent reference solutions in solver_core/validation/exact/.
 
 Each reference is checked against classical closed forms, limits, or a second
 evaluation written along a different route (never against its own output).
@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 from scipy import integrate, special
 
-from reference.oscillating_airfoil_2d import (delta_cp, delta_cp_for_downwash, flat_plate_coefficients,
+from solver_core.validation.exact.oscillating_airfoil_2d import (delta_cp, delta_cp_for_downwash, flat_plate_coefficients,
                                               kernel, kernel_constants, motion_downwash,
                                               quasi_steady_coefficients)
-from reference.rectangular_wing_bending import (bending_mode, delta_cp_exact, delta_cp_strip, fig5_table,
+from solver_core.validation.exact.rectangular_wing_bending import (bending_mode, delta_cp_exact, delta_cp_strip, fig5_table,
                                                 outside_tip_cone)
-from reference.source_sheet import (delta_halfplanes, delta_sheet_J, edge_integral,
+from solver_core.validation.exact.source_sheet import (delta_halfplanes, delta_sheet_J, edge_integral,
                                     polygon_sheet_J, potential_by_rays)
-from reference.thickness_wave_drag import (conical_facet_integral, double_wedge_delta_cp,
+from solver_core.validation.exact.thickness_wave_drag import (conical_facet_integral, double_wedge_delta_cp,
                                            double_wedge_delta_wave_drag, wave_drag_table,
                                            wave_drag_vs_ridge)
 

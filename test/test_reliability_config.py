@@ -15,8 +15,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
-import shutil
 from pathlib import Path
 
 import pytest
@@ -148,11 +146,12 @@ def test_wing_lookup_without_an_ament_index(monkeypatch, tmp_path):
     """Outside an install (no AMENT_PREFIX_PATH) a wing that is nowhere is 'not found',
     not ament_index's EnvironmentError escaping as a traceback."""
     from flutter_ros.params import ParameterValueError, check_value
-    from flutter_ros.precompute_node import PARAMETERS, resolve_wing
+    from flutter_ros.precompute_node import PARAMETERS
+    from solver_core.resources import resolve_user_path
 
     monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
     monkeypatch.chdir(tmp_path)
-    assert resolve_wing("nowhere.yaml") == Path("nowhere.yaml")
+    assert resolve_user_path("nowhere.yaml") == Path("nowhere.yaml")
     with pytest.raises(ParameterValueError, match=r"wing = 'nowhere.yaml': file not found"):
         check_value({s.name: s for s in PARAMETERS}["wing"], "nowhere.yaml")
 

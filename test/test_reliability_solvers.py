@@ -36,7 +36,7 @@ import numpy as np
 import pytest
 
 from solver_core.flutter import find_flutter
-from solver_core.tables import QTable, QTableInterpolator
+from solver_core.tables import QTable
 
 B_REF = 0.5
 RHO = 0.5
@@ -180,10 +180,9 @@ def test_no_root_evaluated_anywhere_is_not_a_converged_no_flutter(method):
     evaluated and "no flutter" cannot be stood behind (the monitor turns it into a
     lower-bound margin, see test_reliability_monitor_fuzz). On the small closed-form pair
     the same density is reported unconverged, as it should be."""
-    from pathlib import Path
-
+    from flutter_ros.make_flights import DEFAULT_TABLE
     from solver_core.tables import load_table
 
-    table = load_table(Path(__file__).parent / "data" / "tables" / "ha145_aluminium_bem.npz")
+    table = load_table(DEFAULT_TABLE)
     result = find_flutter(table, 1.5, 1e300, method=method)
     assert not (result.converged and result.flutter_speed is None), result.message

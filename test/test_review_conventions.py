@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from shared_data import HA145B_OP4, require
+from reference_data import HA145B_OP4, require
 from scipy.optimize import brentq
 
 from solver_core.aero.piston import (PistonAeroModel, piston_coefficients, pressure_bracket,
@@ -23,7 +23,7 @@ from solver_core.aero.piston import (PistonAeroModel, piston_coefficients, press
 from solver_core.aero.thickness import thickness_coefficient
 from solver_core.coupling.generalized_forces import generalized_forces
 from solver_core.coupling.shape_transfer import ModesAtPoints
-from solver_core.flutter import PkSolver, find_flutter, modal_damping_at
+from solver_core.flutter import find_flutter, modal_damping_at
 from solver_core.tables import QTable
 
 GAMMA = 1.4

@@ -8,12 +8,16 @@ tree's setup.bash, and checks that a params file changes what the node does.
 """
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
+
+from solver_core.tables import load_table
 
 REPO = Path(__file__).resolve().parent.parent
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -89,3 +93,47 @@ def test_ros2_run_style_start_and_params_file(install_tree, ros_node_factory, pr
     assert proc.poll() is None
     # it is the install tree's code that runs, not the source tree's
     assert str(prefix / "lib") in ros_node_factory.logs()
+
+
+def test_install_tree_carries_the_shipped_files(install_tree):
+    """Wings, params files, the bundled table and the Nastran reference data are installed
+    under share/flutter_ros, and the installed code finds them there (not in the source tree)."""
+    install, env = install_tree
+    share = install / "flutter_ros" / "share" / "flutter_ros"
+    tracked = subprocess.run(["git", "ls-files", "config", "data"], cwd=REPO, capture_output=True,
+                             text=True, check=True).stdout.split()
+    assert tracked and "data/tables/ha145_aluminium_bem.npz" in tracked
+    for name in tracked:
+        assert (share / name).is_file(), name
+    code = "from solver_core.resources import share_root; print(share_root())"
+    root = subprocess.run([sys.executable, "-c", code], env=env, cwd=install, capture_output=True,
+                          text=True, timeout=60, check=True).stdout.strip()
+    assert Path(root) == share
+
+
+def test_installed_monitor_answers_with_only_its_installed_params_file(install_tree,
+                                                                       ros_node_factory, probe):
+    """What `ros2 run flutter_ros monitor --ros-args --params-file
+    install/flutter_ros/share/flutter_ros/config/monitor.yaml` runs answers a supersonic sample
+    with a margin out of the box: the params file names the bundled table, found in share/."""
+    install, env = install_tree
+    prefix, monitor = resolve_executable(env, "flutter_ros", "monitor")
+    proc = ros_node_factory("monitor", params_files=[prefix / "share/flutter_ros/config/monitor.yaml"],
+                            executable=str(monitor), env=env)
+    probe.wait_for_monitor(120.0)
+
+    def answered():
+        return [s for s in probe.statuses() if "margin" in s[1]]
+
+    # best-effort inputs (the installed default): send until one sample is answered
+    deadline = time.monotonic() + 60.0
+    while not answered() and time.monotonic() < deadline and proc.poll() is None:
+        probe.send(2.0, 0.25, 12000.0)
+        probe.spin(0.5)
+    assert answered(), ros_node_factory.logs()
+    level, values, message = answered()[0]
+    assert level in ("OK", "WARN"), message
+    assert values["input_mach"] == 2.0 and math.isfinite(values["margin"])
+    assert values["table_hash"] == load_table(prefix / "share/flutter_ros/data/tables/"
+                                              "ha145_aluminium_bem.npz").content_hash
+    assert probe.floats["/flutter/margin"] and probe.floats["/flutter/margin"][0] == values["margin"]

@@ -1,5 +1,5 @@
 """Nastran deck import: the HA145 decks against their recorded Nastran frequencies, and
-bad input. Reference frequencies: /work/shared/benchmarks/ha145_15deg_swept_wing/README.md
+bad input. Reference frequencies: data/nastran/ha145_15deg_swept_wing/README.md
 (MSC Nastran SOL 103, modified Givens, on the decks' own 4 x 7 CQUAD4 mesh)."""
 import re
 from pathlib import Path
@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shared_data import HA145_DECKS, require
+from reference_data import HA145_DECKS, require
 
 from solver_core import units
 from solver_core.structure import BdfImportError, load_bdf, solve_modes

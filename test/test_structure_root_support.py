@@ -1,7 +1,7 @@
 """Root support by clamped patches (wing schema root_condition: clamped_patches).
 
 References from outside the code: the recorded Nastran frequencies of the HA145 decks
-(/work/shared/benchmarks/ha145_15deg_swept_wing/README.md), the patch geometry stated
+(data/nastran/ha145_15deg_swept_wing/README.md), the patch geometry stated
 by the rule in docs/WING_SCHEMA.md (each deck grid at 1/8 and 7/8 chord, +- 1/16), and
 the Courant-Fischer min-max theorem: on one mesh, fixing more degrees of freedom can
 only raise every natural frequency (the constrained spaces are nested).

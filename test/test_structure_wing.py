@@ -1,7 +1,7 @@
 """Plate models of the bundled wing definitions.
 
 The HA145 YAML wings meshed finely against the recorded Nastran frequencies of the
-decks (README in /work/shared/benchmarks/ha145_15deg_swept_wing). The decks fix only two
+decks (README in data/nastran/ha145_15deg_swept_wing). The decks fix only two
 root grids (1/8 and 7/8 chord, SPC1 12345) and leave the leading-edge, mid-chord and
 trailing-edge root grids free. The wing files state that support as two clamped root
 patches centred on those grids, 1/8 chord wide (docs/WING_SCHEMA.md, root_condition);
@@ -22,7 +22,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from shared_data import HA145_DECKS, require
+from reference_data import HA145_DECKS, require
 
 from solver_core.structure import build_plate_model, load_bdf, solve_modes
 from solver_core.wing import load_wing

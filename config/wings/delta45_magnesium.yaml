@@ -8,7 +8,7 @@
 #    bevel is (1/8 of its 2 in normal chord) -> 0.17678 in streamwise; trailing edge square
 #    (the paper mentions only the leading-edge bevel);
 #  - material: the magnesium of the 15 deg wing's deck
-#    (/work/shared/benchmarks/ha145_15deg_swept_wing/ha145_structure_magnesium.bdf, MAT1):
+#    (data/nastran/ha145_15deg_swept_wing/ha145_structure_magnesium.bdf, MAT1):
 #    E = 6.3604e6 psi, G = 2.5442e6 psi, RHO = 0.0626202 lb/in^3 weight density
 #    * PARAM WTMASS 0.0025901 = 1.6219258002e-4 lbf-s^2/in^4 mass density;
 #  - reference chord: the root chord, 6 in (the default, stated here explicitly).

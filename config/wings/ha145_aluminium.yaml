@@ -1,7 +1,7 @@
 # 15 deg swept untapered plate wing, aluminium: the wing of the paper's Table 5
 # (M = 1.3 case), Tuovila & McCarty 1955 (NASA TN D-1824, model A).
 # Geometry: paper section 5.2 and Fig. 6, and the Nastran deck
-#   /work/shared/benchmarks/ha145_15deg_swept_wing/ha145_structure_aluminium.bdf (README there):
+#   data/nastran/ha145_15deg_swept_wing/ha145_structure_aluminium.bdf (README there):
 #   2.0 in chord measured normal to the leading edge = 2.0 / cos 15 deg = 2.07055 in
 #   streamwise (deck GRID 9 at x = 0.258819 = 2.07055 / 8), semispan 5.5251 in (deck GRID 8),
 #   0.041 in plate (deck PSHELL), edges bevelled to zero thickness over the first and last

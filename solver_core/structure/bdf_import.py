@@ -214,7 +214,7 @@ def load_bdf(path: str | os.PathLike, *, units_system: str = "lbf-in-s",
         point_masses=tuple(_point_masses(model, index, label, wtmass, mass_unit, length)),
         consistent_mass=consistent, analysis_set=_analysis_set(model, index, label),
         bending_thickness=bending_thickness,
-        source=f"{path} (sha256 {file_digest(path)})",
+        source=f"{Path(path).name} (sha256 {file_digest(path)})",
     )
 
 

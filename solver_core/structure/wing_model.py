@@ -25,6 +25,7 @@ test/test_structure_root_support.py.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 
@@ -129,7 +130,8 @@ def build_plate_model(wing, *, n_chord: int | None = None, n_span: int | None = 
     model = plate_from_grid(
         x, y, _nodal_thickness(wing, x, y), youngs_modulus=material.youngs_modulus,
         poisson_ratio=material.poisson_ratio, density=material.density, clamped_rows=(0,),
-        source=f"{wing.source_path} (wing {wing.name}, content {wing.content_hash[:16]}, "
+        # the file's name and content hash, never the build machine's path (tables record it)
+        source=f"{Path(wing.source_path).name} (wing {wing.name}, content {wing.content_hash[:16]}, "
                f"mesh {n_chord}x{n_span}, root {wing.root_support})")
     if wing.root_condition != "clamped":
         constrained = model.constrained.copy()

@@ -12,7 +12,6 @@ here are the plate model of the wing file, as they are (docs/PAPER_TABLES.md).
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,15 +19,24 @@ from solver_core.errors import InputError
 from solver_core.units import FOOT, SLUG_PER_FT3
 
 __all__ = ["PaperCase", "AeroVariant", "PAPER_CASES", "VARIANTS", "SOLVERS", "DEFAULT_VARIANTS",
-           "WINGS_DIR", "DECKS_DIR", "STRUCTURES", "case_k_list", "case_mach_list",
+           "wings_dir", "decks_dir", "STRUCTURES", "case_k_list", "case_mach_list",
            "case_speed_range", "PaperTablesInputError"]
 
-#: Bundled wing files (config/wings/ of the source tree).
-WINGS_DIR = Path(__file__).resolve().parents[2] / "config" / "wings"
-#: The 15° swept wing's Nastran decks (HA145, lbf-in-s; README there).
-#: Found in the ``shared/`` folder beside the source tree, or below ``$FLUTTER_ROS_SHARED``.
-DECKS_DIR = (Path(os.environ.get("FLUTTER_ROS_SHARED", Path(__file__).resolve().parents[3] / "shared"))
-             / "benchmarks" / "ha145_15deg_swept_wing")
+def wings_dir() -> Path:
+    """The bundled wing files (``config/wings/``, shipped with the package)."""
+    from solver_core.resources import config_path
+
+    return config_path("wings")
+
+
+def decks_dir() -> Path:
+    """The 15° swept wing's Nastran decks (HA145, lbf-in-s; README there), shipped with the
+    package in ``data/nastran/ha145_15deg_swept_wing/``."""
+    from solver_core.resources import data_path
+
+    return data_path("nastran", "ha145_15deg_swept_wing")
+
+
 SOLVERS = ("k", "pk")
 #: "plate": modes of the wing file's plate model; "deck": modes of the case's Nastran deck.
 STRUCTURES = ("plate", "deck")

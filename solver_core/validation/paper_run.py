@@ -13,10 +13,12 @@ from typing import Callable, Sequence
 
 from solver_core.errors import InputError
 from solver_core.units import FOOT
-from solver_core.validation.paper_cases import (DECKS_DIR, DEFAULT_VARIANTS, PAPER_CASES,
-                                                SOLVERS, STRUCTURES, VARIANTS, WINGS_DIR,
-                                                AeroVariant, PaperTablesInputError,
+from solver_core.validation.paper_cases import (DEFAULT_VARIANTS, PAPER_CASES, SOLVERS,
+                                                STRUCTURES, VARIANTS, AeroVariant,
+                                                PaperTablesInputError,
                                                 case_k_list, case_mach_list, case_speed_range)
+from solver_core.validation.paper_cases import decks_dir as default_decks_dir
+from solver_core.validation.paper_cases import wings_dir as default_wings_dir
 
 __all__ = ["CaseResult", "run_paper_tables", "free_stream_thickness_bem"]
 
@@ -105,8 +107,8 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
                      solvers: Sequence[str] = SOLVERS, *, n_modes: int = 6,
                      structural_mesh: tuple[int, int] | None = None,
                      aero_mesh: tuple[int, int] | None = None, n_k: int = 9, n_mach: int = 3,
-                     structure: str = "plate", wings_dir: Path = WINGS_DIR,
-                     decks_dir: Path = DECKS_DIR,
+                     structure: str = "plate", wings_dir: Path | None = None,
+                     decks_dir: Path | None = None,
                      log: Callable[[str], None] | None = None) -> list[CaseResult]:
     """Flutter of every selected (case, variant) by every selected solver ("k", "pk").
 
@@ -117,6 +119,7 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
     ``n_k`` reduced frequencies over 0 … 2.5 k_f, ``n_mach`` 1 or 3 Mach numbers per table;
     ``structure`` "plate" (the wing file's plate model) or "deck" (the case's Nastran deck,
     splined to the aerodynamic points; cases without a deck give ``error`` results).
+    ``wings_dir``/``decks_dir``: where the wing files and decks are (default: the shipped ones).
     A model that refuses the case (an InputError, e.g. the eq. 23 bracket on a subsonic
     leading edge) gives results with ``error`` set instead of numbers.
     """
@@ -126,6 +129,8 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
     from solver_core.tables import QTableInterpolator
     from solver_core.wing import load_wing
 
+    wings_dir = default_wings_dir() if wings_dir is None else wings_dir
+    decks_dir = default_decks_dir() if decks_dir is None and structure == "deck" else decks_dir
     chosen_cases = _select(PAPER_CASES, cases, "case")
     chosen_variants = _select(VARIANTS, DEFAULT_VARIANTS if variants is None else variants,
                               "variant")

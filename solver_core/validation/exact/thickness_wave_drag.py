@@ -49,7 +49,7 @@ import math
 import numpy as np
 from scipy import integrate
 
-from reference.source_sheet import delta_sheet_J
+from solver_core.validation.exact.source_sheet import delta_sheet_J
 
 
 def _clip_upstream(poly: np.ndarray, apex_x: float) -> np.ndarray:

@@ -34,7 +34,7 @@ import math
 import numpy as np
 from scipy import integrate, special
 
-from reference.oscillating_airfoil_2d import delta_cp as delta_cp_2d
+from solver_core.validation.exact.oscillating_airfoil_2d import delta_cp as delta_cp_2d
 
 EQ35 = (0.18043, 1.70255, -1.13688, 0.25387)
 
