@@ -1,8 +1,14 @@
 # Parameters of the flutter monitor (ros2 run flutter_ros monitor --ros-args --params-file
 # share/flutter_ros/config/monitor.yaml). Units in brackets; ranges are checked at start.
+# Every value but table_path is the node's built-in default (solver_core.flutter.defaults for
+# the flutter settings; `flutter-core flutter` uses the same), so a node started without this
+# file answers as one started with it; a test holds this file to the node's defaults.
 /**/monitor:
   ros__parameters:
-    table_path: ""                 # Q table (.npz); empty: wait for an announcement on table_topic
+    # Q table (.npz). Relative: the working directory, then share/flutter_ros. The bundled
+    # table is the demo wing (15° swept aluminium plate wing of the paper, Mach 1.2-3.0): give
+    # your own wing's table here. Empty: wait for an announcement on table_topic.
+    table_path: data/tables/ha145_aluminium_bem.npz
     table_topic: /flutter/table    # latched std_msgs/String JSON from the precompute node
     mach_topic: /air_data/mach
     density_topic: /air_data/density     # [kg/m^3]
@@ -19,5 +25,6 @@
     flutter_method: pk             # pk | k
     structural_damping: 0.03       # [1] structural damping g assumed on every mode (typical
                                    #     of metal wings; replace with ground-test values)
-    speed_min: 100.0               # [m/s] flutter search range (0 and 0: the solver's default
-    speed_max: 2000.0              # [m/s]   from the table's k range, which may stop short)
+    speed_min: 100.0               # [m/s] flutter search range (0 and 0: the solver's range
+    speed_max: 2000.0              # [m/s]   from the table's k range, which may stop short);
+                                   #     no flutter below speed_max: the margin is a lower bound

@@ -21,6 +21,7 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from solver_core.errors import InputError
+from solver_core.flutter import defaults
 
 __all__ = ["TableRequest", "build_or_reuse", "matches_request", "announcement", "check_output",
            "OutputPathError"]
@@ -35,7 +36,7 @@ class TableRequest:
     ks: Sequence[float]
     method: str = "bem"
     thickness: bool = True
-    n_modes: int = 10
+    n_modes: int = defaults.N_MODES
     aero_mesh: Optional[tuple[int, int]] = None
     #: with method "bem": "direct" (the paper's closed-surface BEM) or "mean-plane"
     bem_formulation: str = "direct"

@@ -5,10 +5,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from shared_data import HA145B_OP4, require
+from reference_data import HA145B_OP4, require
 
 from solver_core.cli import main
-from solver_core.flutter import find_flutter
+from solver_core.flutter import defaults, find_flutter
 from solver_core.tables import QTable, save_table
 
 
@@ -33,12 +33,21 @@ def table_path(tmp_path_factory):
 def test_flutter_json_contract(table_path, capsys):
     assert main(["flutter", table_path, "--mach", "3", "--density", "0.4", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    ref = find_flutter(two_mode_table(), 3.0, 0.4)
+    # the command's defaults are the monitor's (solver_core.flutter.defaults)
+    ref = find_flutter(two_mode_table(), 3.0, 0.4, structural_damping=defaults.STRUCTURAL_DAMPING,
+                       speed_range=(defaults.SPEED_MIN, defaults.SPEED_MAX))
     for key in ("flutter_speed", "flutter_frequency", "critical_mode", "reduced_frequency",
-                "divergence_speed", "speed_range"):
+                "divergence_speed", "speed_range", "n_modes", "truncation_change"):
         assert key in out
     assert out["flutter_speed"] == pytest.approx(ref.flutter_speed, rel=1e-9)
-    assert out["critical_mode"] == 1 and out["divergence_speed"] is None
+    assert out["critical_mode"] == ref.critical_mode
+    assert out["divergence_speed"] == pytest.approx(ref.divergence_speed, rel=1e-9)
+    assert out["n_modes"] == 2 and out["truncation_change"] is None   # nothing to drop
+    assert main(["flutter", table_path, "--mach", "3", "--density", "0.4", "--damping", "0",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["flutter_speed"] < ref.flutter_speed     # less damping, lower flutter speed
+    assert out["critical_mode"] == 1
     assert main(["flutter", table_path, "--mach", "3", "--density", "0.4", "--method", "k",
                  "--damping", "0.02", "--json"]) == 0
     k_out = json.loads(capsys.readouterr().out)
@@ -117,6 +126,7 @@ def test_flutter_from_a_wing_file_builds_the_table_first(capsys):
     wing = load_wing(WING)
     table = build_qtable(wing, solve_modes(build_plate_model(wing), 3), [3.0], list(DEFAULT_WING_K),
                          method="piston", n_modes=3)
-    ref = find_flutter(table, 3.0, 0.2525)
+    ref = find_flutter(table, 3.0, 0.2525, structural_damping=defaults.STRUCTURAL_DAMPING,
+                       speed_range=(defaults.SPEED_MIN, defaults.SPEED_MAX))
     assert out["flutter_speed"] == pytest.approx(ref.flutter_speed, rel=1e-9)
     assert out["flutter_speed"] is not None

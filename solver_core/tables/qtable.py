@@ -146,6 +146,23 @@ class QTable:
         """Number of modes n."""
         return int(self.Q.shape[2])
 
+    def lowest_modes(self, n: int) -> "QTable":
+        """The same table restricted to its ``n`` lowest-frequency modes: Q, the modal matrices
+        and the frequencies of those modes (generalized forces of a mode subset are exactly the
+        sub-blocks, the modes being fixed). Used to check mode truncation."""
+        if not 1 <= n <= self.n_modes:
+            raise TableError(f"Q table: lowest_modes n = {n}: must be 1 .. {self.n_modes}")
+        keep = np.sort(np.argsort(self.natural_frequencies_hz, kind="stable")[:n])
+        block = np.ix_(keep, keep)
+        return QTable(mach=self.mach, reduced_frequency=self.reduced_frequency,
+                      Q=self.Q[:, :, keep][:, :, :, keep], modal_mass=self.modal_mass[block],
+                      modal_stiffness=self.modal_stiffness[block],
+                      modal_damping=self.modal_damping[block], semichord_ref=self.semichord_ref,
+                      natural_frequencies_hz=self.natural_frequencies_hz[keep],
+                      method=self.method, thickness=self.thickness, wing_hash=self.wing_hash,
+                      code_version=self.code_version, units=self.units,
+                      description=self.description, metadata=self.metadata)
+
     @property
     def content_hash(self) -> str:
         """sha256 (hex) over every array and every metadata field, as stored on disk."""

@@ -7,11 +7,17 @@ SI in and out: density kg/m³, speeds m/s true airspeed, frequency Hz. With a wi
 Q table is built first at this one Mach (:func:`solver_core.coupling.table_builder.build_qtable`,
 ``--modes``, ``--aero``, ``--k``). ``--json`` prints flutter_speed, flutter_frequency,
 critical_mode, reduced_frequency, divergence_speed (null where none in the searched
-speed_range) and the rest of the result. Exit status 0, or 3 when the solution could not be
+speed_range) and the rest of the result, plus ``n_modes`` (modes of the table) and
+``truncation_change``: the relative change of the flutter speed when the table's two highest
+modes are dropped (null where either solution has no flutter point), the check of the mode
+count. The defaults (method, structural damping, speed range, modes) are the monitor's
+(:mod:`solver_core.flutter.defaults`). Exit status 0, or 3 when the solution could not be
 trusted (``converged`` false: e.g. a root already unstable at the lowest speed; the message
 says why), 2 for bad input.
 """
 from __future__ import annotations
+
+from solver_core.flutter import defaults
 
 COMMAND = "flutter"
 HELP = "flutter speed, frequency and divergence speed at one Mach number and density"
@@ -24,8 +30,8 @@ def add_source_arguments(parser) -> None:
     """The TABLE|WING.yaml argument and the options of building a table from a wing."""
     parser.add_argument("source", metavar="TABLE|WING.yaml",
                         help="Q table (.npz, from `qtable` or `import-nastran`) or wing definition")
-    parser.add_argument("--modes", type=int, default=6, metavar="N",
-                        help="wing files: modes retained (default 6)")
+    parser.add_argument("--modes", type=int, default=defaults.N_MODES, metavar="N",
+                        help=f"wing files: modes retained (default {defaults.N_MODES})")
     parser.add_argument("--aero", choices=("bem", "piston"), default="bem",
                         help="wing files: aerodynamic model of the table (default bem)")
     parser.add_argument("--no-thickness", action="store_true",
@@ -41,13 +47,21 @@ def add_arguments(parser) -> None:
     parser.add_argument("--mach", type=float, required=True, metavar="M", help="Mach number")
     parser.add_argument("--density", type=float, required=True, metavar="RHO",
                         help="air density, kg/m³ (> 0)")
-    parser.add_argument("--method", choices=("pk", "k"), default="pk",
-                        help="p-k (default) or K method (eq. 33)")
-    parser.add_argument("--damping", type=float, default=0.0, metavar="G",
-                        help="structural damping g = 2ζ on every mode (default 0)")
+    add_solution_arguments(parser)
     parser.add_argument("--speed-range", type=float, nargs=2, metavar=("LO", "HI"),
-                        help="searched true airspeeds, m/s (default from the table's k range)")
+                        default=[defaults.SPEED_MIN, defaults.SPEED_MAX],
+                        help=f"searched true airspeeds, m/s (default {defaults.SPEED_MIN:g} "
+                             f"{defaults.SPEED_MAX:g}, the monitor's)")
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+
+
+def add_solution_arguments(parser) -> None:
+    """--method and --damping, with the defaults the monitor uses."""
+    parser.add_argument("--method", choices=("pk", "k"), default=defaults.FLUTTER_METHOD,
+                        help=f"p-k or K method (eq. 33); default {defaults.FLUTTER_METHOD}")
+    parser.add_argument("--damping", type=float, default=defaults.STRUCTURAL_DAMPING,
+                        metavar="G", help="structural damping g = 2ζ on every mode (default "
+                                          f"{defaults.STRUCTURAL_DAMPING:g})")
 
 
 def load_source(args, machs):
@@ -87,8 +101,10 @@ def run(args) -> int:
     interp = load_source(args, [args.mach])
     res = find_flutter(interp, args.mach, args.density, method=args.method,
                        structural_damping=args.damping, speed_range=args.speed_range)
+    n_modes = interp.table.n_modes
+    change = truncation_change(interp.table, res, args)
     if args.json:
-        emit_json(res.to_dict())
+        emit_json({**res.to_dict(), "n_modes": n_modes, "truncation_change": change})
     else:
         lo, hi = res.speed_range
         if res.flutter_speed is None:
@@ -98,4 +114,27 @@ def run(args) -> int:
                   f"mode {res.critical_mode}, k = {res.reduced_frequency:.5f} ({res.method})")
         div = "none in range" if res.divergence_speed is None else f"{res.divergence_speed:.3f} m/s"
         print(f"divergence speed {div}; searched {lo:.3f}..{hi:.3f} m/s")
+        check = ("" if change is None else
+                 f"; without the top two modes the flutter speed changes by {100 * change:+.2f} %")
+        print(f"{n_modes} modes{check}")
     return 0 if res.converged else 3
+
+
+def truncation_change(table, result, args):
+    """(V_f with the table's n − 2 lowest modes) / V_f − 1, or None (fewer than 3 modes, or no
+    flutter point in either solution): how much the answer still depends on the mode count."""
+    from solver_core.errors import FlutterCoreError
+    from solver_core.flutter import find_flutter
+    from solver_core.tables import QTableInterpolator
+
+    if result.flutter_speed is None or table.n_modes < 3:
+        return None
+    try:
+        fewer = find_flutter(QTableInterpolator(table.lowest_modes(table.n_modes - 2)),
+                             args.mach, args.density, method=args.method,
+                             structural_damping=args.damping, speed_range=args.speed_range)
+    except FlutterCoreError:
+        return None
+    if fewer.flutter_speed is None:
+        return None
+    return float(fewer.flutter_speed / result.flutter_speed - 1.0)

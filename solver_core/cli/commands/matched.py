@@ -8,6 +8,8 @@ speed at (M, ρ(H)) equals it. Prints Mach, speed (m/s true and equivalent), fre
 """
 from __future__ import annotations
 
+from solver_core.cli.commands.flutter import add_solution_arguments
+
 COMMAND = "matched"
 HELP = "matched-point flutter Mach and speed at a standard-atmosphere altitude"
 
@@ -15,8 +17,7 @@ HELP = "matched-point flutter Mach and speed at a standard-atmosphere altitude"
 def add_arguments(parser) -> None:
     parser.add_argument("table", metavar="TABLE", help="Q table (.npz)")
     parser.add_argument("--altitude", type=float, required=True, metavar="H", help="altitude, m")
-    parser.add_argument("--method", choices=("pk", "k"), default="pk", help="p-k (default) or K")
-    parser.add_argument("--damping", type=float, default=0.0, metavar="G", help="structural damping g")
+    add_solution_arguments(parser)
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 COMMAND = "modes"
 HELP = "natural frequencies and modal masses of a wing (YAML) or a Nastran deck (BDF)"
 
-DEFAULT_MODES = 6
+from solver_core.flutter.defaults import N_MODES as DEFAULT_MODES
 
 
 def add_arguments(parser) -> None:

@@ -16,7 +16,7 @@ import time
 COMMAND = "qtable"
 HELP = "build the generalized aerodynamic force table Q(Mach, k) of a wing"
 
-DEFAULT_MODES = 6
+from solver_core.flutter.defaults import N_MODES as DEFAULT_MODES
 
 
 def add_formulation_argument(parser) -> None:

@@ -1,0 +1,34 @@
+"""The flutter settings every entry point starts from, in one place.
+
+``flutter-core flutter``/``matched``/``qtable``, the ``monitor`` and ``precompute`` nodes'
+built-in parameter defaults and the shipped params files (``config/monitor.yaml``,
+``config/precompute.yaml``) all take these values, so the same table, Mach number and density
+give the same answer whichever way a user asks (a test holds the params files to them).
+"""
+from __future__ import annotations
+
+__all__ = ["FLUTTER_METHOD", "STRUCTURAL_DAMPING", "SPEED_MIN", "SPEED_MAX", "N_MODES",
+           "N_MODES_RULE"]
+
+#: Flutter solution method: "pk" (the p-k method) or "k" (the K method, eq. 33).
+FLUTTER_METHOD = "pk"
+
+#: Structural damping g (= 2ζ) assumed on every mode, viscous form (docs/FLUTTER.md). 0.03 is
+#: typical of built-up metal wings and the MIL-A-8870C threshold; replace it with ground
+#: vibration test values for a real aircraft.
+STRUCTURAL_DAMPING = 0.03
+
+#: Searched true airspeeds, m/s: from a slow approach speed to Mach 6 at altitude. A range the
+#: table's reduced frequencies do not cover at one end leaves those roots unevaluated (the
+#: answer says which); a flutter speed above SPEED_MAX is reported as "none in the range"
+#: (the margin is then a lower bound, and every answer says so).
+SPEED_MIN = 100.0
+SPEED_MAX = 2000.0
+
+#: Natural modes retained in a table, and the rule they come from.
+N_MODES = 10
+N_MODES_RULE = ("10 modes: on the bundled 15° swept wings the flutter speed changes by 1.4 % "
+                "from 9 to 10 modes (mode 10, near 2.7 kHz, couples) and by under 0.2 % from 10 "
+                "to 14 (piston theory and the direct BEM alike, docs/FLUTTER.md 'Modes "
+                "retained'); `flutter` reports the change from dropping the top two modes of the "
+                "table (truncation_change) so the rule can be checked on any wing")
