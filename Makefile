@@ -9,7 +9,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: all demo test test-fast bench venv clean
+.PHONY: all demo test test-fast lint bench venv clean
 
 all: test
 
@@ -30,11 +30,15 @@ $(STAMP): requirements.txt setup.py setup.cfg
 demo: $(STAMP)
 	$(PY) -m flutter_ros.demo
 
-test: $(STAMP)
+# The linter first (ruff.toml: a small set of real defects), then every test.
+test: lint
 	$(PY) -m pytest -q
 
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+
 # Everything but the tests marked slow, for iterating.
-test-fast: $(STAMP)
+test-fast: lint
 	$(PY) -m pytest -q -m "not slow"
 
 bench: $(STAMP)

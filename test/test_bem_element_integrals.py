@@ -47,7 +47,6 @@ def reference_inside(corners, X, S=0j, M=0.0):
         n = np.cross(a1, a2)
         area = np.linalg.norm(n, axis=1)
         N = n / area[:, None]
-        Np = N * np.array([-1.0, 1.0, 1.0])
         R = P - X
 
         # eq. 4 form: ∂/∂N'[e^{−SΘ±}/R'] = e^{−SΘ±}[(N·R)/R'³ − S (∂Θ±/∂N')/R'],

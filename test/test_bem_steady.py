@@ -7,7 +7,6 @@ element integrals against adaptive quadrature (scipy) written separately here.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -17,8 +16,7 @@ from scipy import integrate
 from solver_core.aero.bem.assembly import (_element_source, element_source_reference,
                                            gauss_rule, source_influence_matrix, PanelSet)
 from solver_core.aero.bem.model import BemAeroModel
-from solver_core.aero.bem.solver import BlockTriangularOperator
-from solver_core.aero.coefficients import oscillatory_coefficients, steady_derivatives
+from solver_core.aero.coefficients import steady_derivatives
 from solver_core.wing import (AeroMeshDensity, Material, Planform, StructuralMeshDensity,
                               ThicknessDistribution, WingDefinition)
 

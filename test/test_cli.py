@@ -1,7 +1,5 @@
 """The flutter-core dispatcher: every subcommand has --help, user errors never give a traceback,
 and the library imports without ROS."""
-import importlib
-import pkgutil
 import subprocess
 import sys
 

@@ -32,19 +32,19 @@ A last test runs a few of the same invalid samples through the real
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
+from flutter_ros.make_flights import DEFAULT_TABLE
 from flutter_ros.monitor_core import (ERROR, INPUTS, LEVEL_NAMES, OK, STALE, WARN,
                                       MonitorCore, MonitorSettings)
 from solver_core.flutter import standard_atmosphere
 from solver_core.flutter.atmosphere import ALTITUDE_RANGE
 from solver_core.flutter.result import FlutterResult
 
-TABLE = Path(__file__).parent / "data" / "tables" / "ha145_aluminium_bem.npz"
+TABLE = DEFAULT_TABLE
 MACH_RANGE = (1.2, 3.0)
 SPEED_TOP = 5000.0          # m/s: top of the "searched" range of the closed-form solver
 Q_FLUTTER = 2.0e5           # N/m: coalescence value of the aerodynamic stiffness
@@ -323,7 +323,7 @@ def test_publisher_that_disappears_gives_stale_in_time_and_recovers(silent, gap,
     tick, period = timeout / 4.0, 0.05
     values_ = {"mach": 2.0, "density": 0.3, "altitude": 10000.0}
     t, next_tick = 0.0, tick
-    last_heard, stop = None, 1.0
+    stop = 1.0
     stale_at = None
     answers_after = []
     while t < stop + gap + 0.5:
@@ -334,8 +334,6 @@ def test_publisher_that_disappears_gives_stale_in_time_and_recovers(silent, gap,
                 continue
             TRIED["values"] += 1
             answer = core.on_input(name, values_[name], t)
-            if name == silent:
-                last_heard = t
             if answer is not None:
                 check_answer(answer, core.settings)
                 if missing and answer.level == STALE and silent in answer.message and stale_at is None:

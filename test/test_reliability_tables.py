@@ -11,7 +11,6 @@ from __future__ import annotations
 import json
 import math
 import re
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -249,7 +248,7 @@ def bad_tables(good, tmp_path):
 def test_table_solver_refuses_bad_tables_and_the_core_keeps_the_good_one(good, bad_tables):
     """The node's swap is "build a TableSolver, swap only if that succeeded"
     (MonitorNode._load_table); the same sequence on MonitorCore keeps the old solver."""
-    from flutter_ros.monitor_core import ERROR, MonitorCore, MonitorSettings
+    from flutter_ros.monitor_core import MonitorCore, MonitorSettings
     from flutter_ros.table_solver import TableSolver
     from solver_core.flutter import standard_atmosphere
 

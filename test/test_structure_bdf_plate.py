@@ -3,7 +3,6 @@ read through the BDF path: CTRIA3 and CQUAD4 meshes against Leissa's converged
 λ = ω a² √(ρh/D) = 3.471, 8.507, 21.29, 27.20, 30.96 (ν = 0.3); SPC vs SPC1; bulk
 data without executive/case control."""
 import numpy as np
-import pytest
 
 from solver_core import units
 from solver_core.structure import load_bdf, solve_modes

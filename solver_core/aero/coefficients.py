@@ -57,7 +57,7 @@ def oscillatory_coefficients(model, wing, mach: float, k: float, motion: str,
     f = np.asarray(model.force_per_dynamic_pressure(mach, k, b, w[:, None], wx[:, None]))[:, 0]
     plan = wing.planform
     area, c_ref = plan.area, wing.reference_chord
-    x, y = pts[:, 0], pts[:, 1]
+    x = pts[:, 0]
     x_root = float(plan.leading_edge_x(0.0) + pivot * plan.chord(0.0))
     out = {"CL": complex(f.sum() / area),
            "CM": complex(-(f * (x - x_root)).sum() / (area * c_ref))}

@@ -100,7 +100,6 @@ def pk_newton_reference(mass, damping, stiffness, structural_damping, mach_slice
     roots outside ``which`` keep their start values with status NOT_CONVERGED."""
     M, B, K = (np.asarray(a, dtype=float) for a in (mass, damping, stiffness))
     n = M.shape[0]
-    k_lo, k_hi = mach_slice.k_grid[0], mach_slice.k_grid[-1]
     out_s, out_k = np.array(s_start, dtype=complex), np.full(n, np.nan)
     out_it, out_status = np.zeros(n, int), np.full(n, NOT_CONVERGED, int)
     out_vec = np.array(vec_start, dtype=complex)

@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from solver_core.aero.bem.element_integrals import (
-    bilinear_coefficients, integrate_element, _sdot,
+    bilinear_coefficients, integrate_element,
 )
 from solver_core.aero.bem.finite_part import steady_doublet_moments
 

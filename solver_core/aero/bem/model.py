@@ -22,11 +22,11 @@ import math
 
 import numpy as np
 
-from solver_core.aero.bem.assembly import column_source_influence_matrix, source_influence_matrix
+from solver_core.aero.bem.assembly import (ColumnPanelSet, column_source_influence_matrix,
+                                           source_influence_matrix)
 from solver_core.aero.bem.cache import LruCache, PlanformForces
 from solver_core.aero.bem.pressure import thickness_drag
 from solver_core.aero.bem.solver import BlockTriangularOperator
-from solver_core.aero.bem.assembly import ColumnPanelSet
 from solver_core.aero.bem.surface_mesh import (build_leading_edge_diaphragm, build_surface_mesh,
                                                build_tip_diaphragm)
 from solver_core.aero.thickness import GAMMA_AIR

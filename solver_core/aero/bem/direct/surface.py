@@ -21,7 +21,6 @@ Outward normals: +z upper, −z lower, +y tip face (``sigma`` = ±1 in each elem
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
