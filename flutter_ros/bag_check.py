@@ -1,7 +1,8 @@
 """Comparing an output bag with a golden bag by decoded values (``flutter-replay --check``).
 
 Per topic, the messages are compared in order: the counts must match; std_msgs/Float64
-values within ``rtol``/``atol``; DiagnosticArray header stamps within ``stamp_tol`` s,
+values within ``rtol``/``atol`` (NaN equals NaN, an infinity the same infinity);
+DiagnosticArray header stamps within ``stamp_tol`` s,
 and per status the level, name and hardware id exactly, the message with its numbers
 masked (its numbers and every numeric key-value within ``rtol``/``atol``), the set of
 keys exactly, and text values exactly, except ``table_path`` (machine-dependent: only
@@ -32,8 +33,15 @@ class Tolerances:
     stamp_tol: float = 1e-6
 
     def close(self, a: float, b: float) -> bool:
+        """True when ``a`` matches golden ``b``: NaN only NaN, an infinity only the same
+        infinity (inf − inf is NaN, which no tolerance admits), finite values within
+        tolerance."""
+        if a == b:
+            return True
         if math.isnan(a) or math.isnan(b):
             return math.isnan(a) and math.isnan(b)
+        if math.isinf(a) or math.isinf(b):
+            return False
         return abs(a - b) <= self.atol + self.rtol * abs(b)
 
 

@@ -114,3 +114,30 @@ def test_check_command_exit_codes(tmp_path, capsys):
     assert replay_main(["--check", str(a), str(tmp_path / "missing")]) == 2
     assert "does not exist" in capsys.readouterr().err
     assert replay_main(["--check", "--rtol", "-1", str(a), str(b)]) == 2
+
+
+def test_check_equal_infinities_are_equal_and_signs_and_finite_values_differ(tmp_path, capsys):
+    """IEEE 754: inf == inf, -inf == -inf; inf != -inf and inf != any finite number. A
+    replay whose Float64 values and key-values hold infinities checks clean against
+    itself; against a golden with the other sign or a finite value each differs."""
+    inf = float("inf")
+
+    def bag(name, value, text):
+        return write_bag(tmp_path / name, [
+            float_msg("/flutter/margin", 10, value),
+            diag_msg(10, 0, "flutter margin", {"divergence_margin": text, "level": "OK"})])
+
+    plus = bag("plus", inf, "inf")
+    minus = bag("minus", -inf, "-inf")
+    finite = bag("finite", 1e308, "1e308")
+    assert compare_bags(plus, bag("plus2", inf, "inf")) == []
+    assert compare_bags(minus, bag("minus2", -inf, "-inf")) == []
+    assert replay_main(["--check", str(plus), str(plus)]) == 0
+    assert "0 difference(s)" in capsys.readouterr().out
+    for golden in (minus, finite):
+        diffs = compare_bags(plus, golden)
+        assert len(diffs) == 2, diffs                 # the Float64 and the key-value
+        assert any("/flutter/margin" in d for d in diffs)
+        assert any("[divergence_margin]" in d for d in diffs)
+        assert len(compare_bags(golden, plus)) == 2
+    assert replay_main(["--check", str(plus), str(minus)]) == 1
