@@ -13,8 +13,8 @@ sample (a sensor missing) waits at most ``--partial-wait`` s for a STALE answer.
 message on the output topics is recorded with the bag time of the step it answers, in a
 fixed topic order, together with the input messages, into OUT_BAG (written to a temp
 directory and renamed). The monitor must run with ``use_sim_time:=true`` and
-``input_qos:=reliable`` (config/monitor_replay.yaml). Exit status: 0 done / no
-difference, 1 a step went unanswered / differences, 2 bad input.
+``input_qos:=reliable`` (--params-file config/flights/monitor_replay.yaml). Exit
+status: 0 done / no difference, 1 a step went unanswered / differences, 2 bad input.
 """
 from __future__ import annotations
 

@@ -141,3 +141,18 @@ def test_check_equal_infinities_are_equal_and_signs_and_finite_values_differ(tmp
         assert any("[divergence_margin]" in d for d in diffs)
         assert len(compare_bags(golden, plus)) == 2
     assert replay_main(["--check", str(plus), str(minus)]) == 1
+
+
+def test_every_config_file_the_help_names_exists():
+    """`flutter-replay --help` tells the user which params file to start the monitor
+    with; each config/... path it names must be a file of the repository."""
+    import re
+
+    from flutter_ros.processes import PACKAGE_ROOT
+    from flutter_ros.replay import build_parser
+
+    text = build_parser().format_help()
+    named = set(re.findall(r"config/[\w./-]*\w", text))
+    assert named, text                                   # the help does name one
+    missing = sorted(p for p in named if not (PACKAGE_ROOT / p).is_file())
+    assert not missing, f"named in flutter-replay --help but not in the repository: {missing}"
