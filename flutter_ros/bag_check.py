@@ -1,12 +1,12 @@
 """Comparing an output bag with a golden bag by decoded values (``flutter-replay --check``).
 
-Per topic, the messages are compared in order: the counts must match; std_msgs/Float64
-values within ``rtol``/``atol`` (NaN equals NaN, an infinity the same infinity);
-DiagnosticArray header stamps within ``stamp_tol`` s,
-and per status the level, name and hardware id exactly, the message with its numbers
-masked (its numbers and every numeric key-value within ``rtol``/``atol``), the set of
-keys exactly, and text values exactly, except ``table_path`` (machine-dependent: only
-its file name is compared). Every difference is reported, not only the first.
+Per topic, the messages are compared in order: the counts must match; bag times and
+DiagnosticArray header stamps in integer ns, within ``stamp_tol`` (default 0: exactly);
+std_msgs/Float64 values within ``rtol``/``atol`` (NaN equals NaN, an infinity the same
+infinity); and per status the level, name and hardware id exactly, the message with its
+numbers masked (its numbers and every numeric key-value within ``rtol``/``atol``), the
+set of keys exactly, and text values exactly, except ``table_path`` (machine-dependent:
+only its file name is compared). Every difference is reported, not only the first.
 """
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from flutter_ros.bags import DIAGNOSTIC_ARRAY, FLOAT64, STRING, BagMessage, decode, read_bag
+from flutter_ros.stamps import seconds_to_ns, stamp_ns
 
 __all__ = ["Tolerances", "compare_bags"]
 
@@ -26,11 +27,16 @@ _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 @dataclass(frozen=True)
 class Tolerances:
-    """|a − b| <= atol + rtol·|b| for floats; ``stamp_tol`` s for header stamps."""
+    """|a − b| <= atol + rtol·|b| for floats; ``stamp_tol`` s for bag times and header
+    stamps (compared in integer ns; 0: exactly)."""
 
     rtol: float = 1e-6
     atol: float = 1e-9
-    stamp_tol: float = 1e-6
+    stamp_tol: float = 0.0
+
+    @property
+    def stamp_tol_ns(self) -> int:
+        return seconds_to_ns(self.stamp_tol, "stamp_tol")
 
     def close(self, a: float, b: float) -> bool:
         """True when ``a`` matches golden ``b``: NaN only NaN, an infinity only the same
@@ -96,17 +102,17 @@ def _compare_message(where: str, m: BagMessage, g: BagMessage, tol: Tolerances,
     if m.msgtype != g.msgtype:
         diffs.append(f"{where}: type {m.msgtype} != golden {g.msgtype}")
         return
-    if abs(m.timestamp - g.timestamp) > tol.stamp_tol * 1e9:
+    if abs(m.timestamp - g.timestamp) > tol.stamp_tol_ns:
         diffs.append(f"{where}: bag time {m.timestamp} ns != golden {g.timestamp} ns")
     a, b = decode(m), decode(g)
     if m.msgtype == FLOAT64:
         if not tol.close(float(a.data), float(b.data)):
             diffs.append(f"{where}: {a.data!r} != golden {b.data!r} (diff {a.data - b.data:.3g})")
     elif m.msgtype == DIAGNOSTIC_ARRAY:
-        ta = a.header.stamp.sec + 1e-9 * a.header.stamp.nanosec
-        tb = b.header.stamp.sec + 1e-9 * b.header.stamp.nanosec
-        if abs(ta - tb) > tol.stamp_tol:
-            diffs.append(f"{where}.header.stamp: {ta:.9f} s != golden {tb:.9f} s")
+        ta, tb = stamp_ns(a.header.stamp), stamp_ns(b.header.stamp)
+        if abs(ta - tb) > tol.stamp_tol_ns:
+            diffs.append(f"{where}.header.stamp: {ta} ns != golden {tb} ns "
+                         f"(diff {ta - tb} ns)")
         if len(a.status) != len(b.status):
             diffs.append(f"{where}: {len(a.status)} statuses != golden {len(b.status)}")
         for i, (s, gs) in enumerate(zip(a.status, b.status)):

@@ -9,6 +9,8 @@ One status per answer, named :data:`STATUS_NAME`, hardware_id ``flutter_ros``. K
     dropped_incomplete    running sample counts of the monitor (MonitorCore.counts)
     input_mach, input_density (kg/m^3), input_altitude (m)      the values answered
     input_mach_time, input_density_time, input_altitude_time    their receipt times, s
+                          (display only: the exact time of the Mach value, in int ns,
+                          is the header stamp of the DiagnosticArray)
     true_airspeed, speed_of_sound, flutter_speed, divergence_speed (m/s),
     flutter_frequency (Hz), critical_mode, reduced_frequency, margin,
     margin_is_lower_bound, divergence_margin, matched_mach, matched_margin,
@@ -22,6 +24,7 @@ from __future__ import annotations
 from typing import Any
 
 from flutter_ros.monitor_core import COUNT_KEYS, INPUTS, LEVEL_NAMES, Answer
+from flutter_ros.stamps import NS_PER_S
 
 __all__ = ["STATUS_NAME", "HARDWARE_ID", "answer_to_status", "status_values", "level_name"]
 
@@ -57,8 +60,9 @@ def answer_to_status(answer: Answer, status_cls=None, key_value_cls=None):
     pairs += [(k, answer.counts[k]) for k in COUNT_KEYS if k in answer.counts]
     for name in INPUTS:
         if name in answer.inputs:
-            value, time = answer.inputs[name]
-            pairs += [(f"input_{name}", float(value)), (f"input_{name}_time", float(time))]
+            value, time_ns = answer.inputs[name]
+            pairs += [(f"input_{name}", float(value)),
+                      (f"input_{name}_time", time_ns / NS_PER_S)]
     pairs += sorted(answer.values.items())
     pairs += sorted(answer.table.items())
     values = [key_value_cls(key=k, value=_text(v)) for k, v in pairs]

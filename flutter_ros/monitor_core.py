@@ -1,7 +1,7 @@
 """The flutter monitor's logic without ROS: pairing of air-data samples, margins, levels.
 
 :class:`MonitorCore` receives the three air-data inputs one value at a time (Mach number,
-density in kg/m³, geometric altitude in m, each with its receipt time in s on the node's
+density in kg/m³, geometric altitude in m, each with its receipt time on the node's
 clock) and returns an :class:`Answer` whenever there is something to report. It owns no
 numerics: the flutter speed, frequency and modal damping come from an injected *solver*
 (in the product :class:`flutter_ros.table_solver.TableSolver` over a Q table, in tests
@@ -23,6 +23,16 @@ solved. This is how the node keeps up when samples come faster than it can solve
 it drains the inputs that are waiting and solves only the newest sample.
 :meth:`MonitorCore.on_input` does both steps at once (nothing is ever superseded).
 
+Times are integer nanoseconds inside (:mod:`flutter_ros.stamps`): the node gives its
+clock's ``Time.nanoseconds`` to the ``*_ns`` methods (:meth:`MonitorCore.receive_ns`,
+:meth:`~MonitorCore.on_input_ns`, :meth:`~MonitorCore.watchdog_ns`,
+:meth:`~MonitorCore.begin_watch_ns`), and every answer carries the exact receipt time of
+its Mach value (:attr:`Answer.time_ns`), so the stamp of a replayed answer equals the bag
+time of its Mach sample to the nanosecond. The methods without ``_ns`` take seconds (a
+float, for plain Python and the tests) and round them to the nearest ns once, on the way
+in. Ages are compared in integer ns: an input is stale when its age is *more* than
+``stale_timeout``; an age of exactly the timeout is not stale yet.
+
 Every sample (= every Mach value received) ends either answered or dropped, and the running
 counts go with every answer (:attr:`Answer.counts`, :meth:`MonitorCore.counts`):
 ``samples_received`` = ``samples_answered`` + ``dropped_samples`` whenever no sample is
@@ -38,6 +48,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Optional, Protocol
 
 from flutter_ros.margins import matched_mach, lowest_damping
+from flutter_ros.stamps import NS_PER_S, seconds_to_ns, whole_ns
 
 __all__ = [
     "OK", "WARN", "ERROR", "STALE", "LEVEL_NAMES", "INPUTS", "COUNT_KEYS",
@@ -79,7 +90,7 @@ class MonitorSettings:
 
     warn_margin: WARN below this margin V_f/V − 1 (0.15 = 15 %, CS 25.629).
     min_damping: WARN when the lowest modal damping g is below this (MIL-A-8870C: 0.03).
-    stale_timeout: s; an input older than this is STALE.
+    stale_timeout: s; an input older than this is STALE (exactly this old: not yet).
     matched_point: compute the matched-point margin at constant altitude.
     """
 
@@ -97,19 +108,21 @@ class Answer:
     speed_of_sound m/s, flutter_speed m/s, flutter_frequency Hz, critical_mode,
     reduced_frequency, margin, margin_is_lower_bound, divergence_speed m/s,
     matched_mach, matched_margin, lowest_damping, lowest_damping_mode); a key is absent
-    when that number cannot be stood behind. ``inputs`` is the sample answered:
-    value and receipt time (s) of each input. ``trusted`` is True only for an answer the
-    monitor stands behind (judged OK, WARN or ERROR on its margin or damping); only such
-    answers go out on /flutter/margin, /flutter/speed and /flutter/frequency. The values of
-    an untrusted answer are there for diagnosis only. ``counts`` are the monitor's running
+    when that number cannot be stood behind. ``time_ns`` is the receipt time of the Mach
+    value answered (int ns, node clock; for a watchdog answer the time it was made).
+    ``inputs`` is the sample answered: value and receipt time (int ns) of each input.
+    ``trusted`` is True only for an answer the monitor stands behind (judged OK, WARN or
+    ERROR on its margin or damping); only such answers go out on /flutter/margin,
+    /flutter/speed and /flutter/frequency. The values of an untrusted answer are there for
+    diagnosis only. ``counts`` are the monitor's running
     sample counts (:data:`COUNT_KEYS`) when the answer was made, this answer included.
     """
 
     level: int
     message: str
     sample: int
-    time: float
-    inputs: dict[str, tuple[float, float]] = field(default_factory=dict)
+    time_ns: int
+    inputs: dict[str, tuple[float, int]] = field(default_factory=dict)
     values: dict[str, Any] = field(default_factory=dict)
     table: dict[str, str] = field(default_factory=dict)
     trusted: bool = False
@@ -118,6 +131,11 @@ class Answer:
     @property
     def level_name(self) -> str:
         return LEVEL_NAMES[self.level]
+
+    @property
+    def time(self) -> float:
+        """:attr:`time_ns` in s (a float: for display, not for joining on stamps)."""
+        return self.time_ns / NS_PER_S
 
     @property
     def margin(self) -> Optional[float]:
@@ -146,11 +164,11 @@ def _is_physical(name: str, value: float) -> Optional[str]:
 
 @dataclass(frozen=True)
 class _Sample:
-    """A complete sample closed by its Mach value: number, Mach receipt time, the inputs."""
+    """A complete sample closed by its Mach value: number, Mach receipt time (ns), inputs."""
 
     number: int
-    time: float
-    inputs: dict[str, tuple[float, float]]
+    time_ns: int
+    inputs: dict[str, tuple[float, int]]
 
 
 class MonitorCore:
@@ -160,7 +178,8 @@ class MonitorCore:
     table"). ``atmosphere(h)`` returns (T K, p Pa, rho kg/m³, a m/s) at altitude h (m)
     and raises ValueError outside its range. ``start_time`` (s) is when watching
     began: an input never heard from is stale ``stale_timeout`` after it; None (e.g. sim
-    time before the first /clock) starts the watch at the first call.
+    time before the first /clock) starts the watch at the first call
+    (:meth:`begin_watch_ns` sets it in ns).
     """
 
     def __init__(self, solver: Optional[FlutterSolver], settings: MonitorSettings,
@@ -168,14 +187,14 @@ class MonitorCore:
         self.settings = settings
         self._atmosphere = atmosphere
         self._solver = solver
-        self._start_time = None if start_time is None else float(start_time)
-        self._latest: dict[str, tuple[float, float]] = {}
+        self._start_ns = None if start_time is None else seconds_to_ns(start_time, "start_time")
+        self._latest: dict[str, tuple[float, int]] = {}
         self._fresh: set[str] = set()
         self._sample = 0
         self._previous = None          # last converged flutter result (warm start)
         self._previous_matched = None  # last matched Mach (bracket hint)
-        self._last_answer_time: Optional[float] = None
-        self._last_watch: Optional[float] = None
+        self._last_answer_ns: Optional[int] = None
+        self._last_watch_ns: Optional[int] = None
         self._pending: Optional[_Sample] = None
         self._received = 0     # Mach values = samples closed
         self._answered = 0     # samples answered (judged, ERROR or STALE)
@@ -211,21 +230,32 @@ class MonitorCore:
             self._superseded += 1
 
     # -- inputs -------------------------------------------------------------------------
+    def _timeout_ns(self) -> int:
+        return seconds_to_ns(self.settings.stale_timeout, "stale_timeout")
+
     def on_input(self, name: str, value: float, time: float) -> Optional[Answer]:
-        """Record input ``name`` (one of :data:`INPUTS`) received at ``time`` (s) and solve
-        at once.
+        """:meth:`on_input_ns` with the receipt time ``time`` in s."""
+        return self.on_input_ns(name, value, seconds_to_ns(time))
+
+    def on_input_ns(self, name: str, value: float, time_ns: int) -> Optional[Answer]:
+        """Record input ``name`` (one of :data:`INPUTS`) received at ``time_ns`` (int ns)
+        and solve at once.
 
         Returns, for a Mach value, the answer of the sample it closes (complete: judged;
         incomplete with a stale input: STALE), else None.
         """
-        answer = self.receive(name, value, time)
+        answer = self.receive_ns(name, value, time_ns)
         if answer is not None:
             return answer
         return self.solve_pending()
 
     def receive(self, name: str, value: float, time: float) -> Optional[Answer]:
-        """Record input ``name`` (one of :data:`INPUTS`) received at ``time`` (s), deferring
-        the solve.
+        """:meth:`receive_ns` with the receipt time ``time`` in s."""
+        return self.receive_ns(name, value, seconds_to_ns(time))
+
+    def receive_ns(self, name: str, value: float, time_ns: int) -> Optional[Answer]:
+        """Record input ``name`` (one of :data:`INPUTS`) received at ``time_ns`` (int ns),
+        deferring the solve.
 
         A Mach value closing a complete sample makes it the pending sample, for
         :meth:`solve_pending`; a sample still pending is superseded (dropped). A Mach value
@@ -235,13 +265,14 @@ class MonitorCore:
         """
         if name not in INPUTS:
             raise KeyError(f"unknown input {name!r}; expected one of {INPUTS}")
-        if self._start_time is None:
-            self._start_time = float(time)
-        if self._latest and time < max(t for _, t in self._latest.values()):
+        time_ns = whole_ns(time_ns)
+        if self._start_ns is None:
+            self._start_ns = time_ns
+        if self._latest and time_ns < max(t for _, t in self._latest.values()):
             # The clock went back (a replay restarted, sim time reset): forget the past
             # rather than compare ages across two time lines.
-            self._reset(time)
-        self._latest[name] = (float(value), float(time))
+            self._reset(time_ns)
+        self._latest[name] = (float(value), time_ns)
         if name != "mach":
             self._fresh.add(name)
             return None
@@ -251,13 +282,13 @@ class MonitorCore:
         if complete:
             self._sample += 1
             self._drop_pending()
-            self._pending = _Sample(self._sample, float(time), dict(self._latest))
+            self._pending = _Sample(self._sample, time_ns, dict(self._latest))
             return None
-        stale = self._stale_inputs(time)
+        stale = self._stale_inputs(time_ns)
         if stale:
             self._drop_pending()
             self._answered += 1
-            return self._stale_answer(time, stale)
+            return self._stale_answer(time_ns, stale)
         self._incomplete += 1
         return None
 
@@ -271,70 +302,82 @@ class MonitorCore:
         return self._evaluate(sample)
 
     def begin_watch(self, time: Optional[float]) -> None:
-        """Start the clock of "never received" at ``time`` (s; None: at the next call), e.g.
-        once the node's subscriptions exist — a start time taken before a table load and
-        warm-up would count seconds in which nothing was listening. No effect once an input
-        has arrived."""
+        """:meth:`begin_watch_ns` with ``time`` in s (None: at the next call)."""
+        self.begin_watch_ns(None if time is None else seconds_to_ns(time))
+
+    def begin_watch_ns(self, time_ns: Optional[int]) -> None:
+        """Start the clock of "never received" at ``time_ns`` (int ns; None: at the next
+        call), e.g. once the node's subscriptions exist — a start time taken before a table
+        load and warm-up would count seconds in which nothing was listening. No effect once
+        an input has arrived."""
         if not self._latest:
-            self._start_time = None if time is None else float(time)
+            self._start_ns = None if time_ns is None else whole_ns(time_ns)
 
     def watchdog(self, time: float) -> Optional[Answer]:
-        """STALE answer if Mach has been silent for ``stale_timeout`` and nothing was
-        reported for as long; None otherwise (also while a sample is pending: its answer
-        comes first). Call it periodically (period well under ``stale_timeout``); a gap of
-        more than two timeouts between calls is taken as a jump of the clock."""
-        timeout = self.settings.stale_timeout
-        if self._start_time is None:
-            self._start_time = float(time)
-        if self._last_watch is not None and time - self._last_watch > 2.0 * timeout:
+        """:meth:`watchdog_ns` at ``time`` in s."""
+        return self.watchdog_ns(seconds_to_ns(time))
+
+    def watchdog_ns(self, time_ns: int) -> Optional[Answer]:
+        """STALE answer if Mach has been silent for more than ``stale_timeout`` and nothing
+        was reported for at least as long; None otherwise (also while a sample is pending:
+        its answer comes first). ``time_ns``: now, int ns. Call it periodically (period well
+        under ``stale_timeout``); a gap of more than two timeouts between calls is taken as
+        a jump of the clock."""
+        time_ns = whole_ns(time_ns)
+        timeout = self._timeout_ns()
+        if self._start_ns is None:
+            self._start_ns = time_ns
+        if self._last_watch_ns is not None and time_ns - self._last_watch_ns > 2 * timeout:
             # The clock jumped (sim time starting or skipping ahead: a periodic watchdog
             # cannot otherwise miss two timeouts): inputs never heard from are judged
             # from now on, not from a start time on the other side of the jump.
-            self._start_time = time
-        self._last_watch = time
+            self._start_ns = time_ns
+        self._last_watch_ns = time_ns
         if self._pending is not None:
             return None
-        mach_time = self._latest.get("mach", (None, self._start_time))[1]
-        if time - mach_time <= timeout:
+        mach_ns = self._latest.get("mach", (None, self._start_ns))[1]
+        if time_ns - mach_ns <= timeout:
             return None
-        if self._last_answer_time is not None and time - self._last_answer_time < timeout:
+        if self._last_answer_ns is not None and time_ns - self._last_answer_ns < timeout:
             return None
-        return self._stale_answer(time, self._stale_inputs(time))
+        return self._stale_answer(time_ns, self._stale_inputs(time_ns))
 
-    def _reset(self, time: float) -> None:
+    def _reset(self, time_ns: int) -> None:
         self._drop_pending()      # from the other time line
         self._latest.clear()
         self._fresh.clear()
-        self._start_time = time
-        self._last_answer_time = None
+        self._start_ns = time_ns
+        self._last_answer_ns = None
         self._previous = None
         self._previous_matched = None
 
-    def _stale_inputs(self, time: float) -> list[str]:
-        timeout = self.settings.stale_timeout
+    def _stale_inputs(self, time_ns: int) -> list[str]:
+        # strictly more than the timeout: an age of exactly stale_timeout is not stale
+        timeout = self._timeout_ns()
         return [n for n in INPUTS
-                if time - self._latest.get(n, (None, self._start_time))[1] > timeout]
+                if time_ns - self._latest.get(n, (None, self._start_ns))[1] > timeout]
 
-    def _answer(self, level: int, message: str, sample: Optional[_Sample], time: float,
+    def _answer(self, level: int, message: str, sample: Optional[_Sample], time_ns: int,
                 **values) -> Answer:
-        """An answer for ``sample`` (None: for the inputs as they are now, e.g. STALE)."""
-        self._last_answer_time = time
+        """An answer for ``sample`` (None: for the inputs as they are now, e.g. STALE),
+        made at ``time_ns``."""
+        self._last_answer_ns = time_ns
         table = dict(self._solver.identity) if self._solver is not None else {}
         number, inputs = ((self._sample, dict(self._latest)) if sample is None
                           else (sample.number, dict(sample.inputs)))
-        return Answer(level=level, message=message, sample=number, time=time,
+        return Answer(level=level, message=message, sample=number, time_ns=time_ns,
                       inputs=inputs, values=values, table=table, counts=self.counts())
 
-    def _stale_answer(self, time: float, stale: list[str]) -> Answer:
+    def _stale_answer(self, time_ns: int, stale: list[str]) -> Answer:
         ages = ", ".join(
-            f"{n} {'never received' if n not in self._latest else f'{time - self._latest[n][1]:.3f} s old'}"
-            for n in stale)
+            f"{n} never received" if n not in self._latest
+            else f"{n} {(time_ns - self._latest[n][1]) / NS_PER_S:.3f} s old" for n in stale)
         return self._answer(STALE, f"stale input: {ages} (timeout {self.settings.stale_timeout:g} s)",
-                            None, time)
+                            None, time_ns)
 
     # -- evaluation ---------------------------------------------------------------------
     def _evaluate(self, sample: _Sample) -> Answer:
-        time = sample.time
+        time = sample.time_ns
         mach, density, altitude = (sample.inputs[n][0] for n in INPUTS)
         for name, value in zip(INPUTS, (mach, density, altitude)):
             reason = _is_physical(name, value)
@@ -395,7 +438,7 @@ class MonitorCore:
         return matched, why
 
     def _judge(self, mach, density, altitude, speed_of_sound, true_airspeed, result, sample):
-        s, time = self.settings, sample.time
+        s, time = self.settings, sample.time_ns
         values: dict[str, Any] = {"true_airspeed": true_airspeed,
                                   "speed_of_sound": speed_of_sound}
         notes = []

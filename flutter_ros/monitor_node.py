@@ -148,8 +148,8 @@ class MonitorNode(Node):
         self._watchdog = self.create_timer(self._p["stale_timeout"] / 2.0, self._on_watchdog)
         # inputs never heard from are judged from now, when the subscriptions exist (the
         # table load and warm-up above take seconds)
-        now = self._now()
-        self.core.begin_watch(None if now == 0.0 else now)
+        now = self._now_ns()
+        self.core.begin_watch_ns(None if now == 0 else now)
         import flutter_ros
         self.get_logger().info(f"monitoring {', '.join(self._p[n + '_topic'] for n in INPUTS)} "
                                f"({self._p['input_qos']}); flutter_ros from "
@@ -158,6 +158,10 @@ class MonitorNode(Node):
     # -- helpers ------------------------------------------------------------------------
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
+
+    def _now_ns(self) -> int:
+        """Node clock now, int ns (sim time: the last /clock exactly; 0 before the first)."""
+        return self.get_clock().now().nanoseconds
 
     @staticmethod
     def _settings(p) -> MonitorSettings:
@@ -246,8 +250,8 @@ class MonitorNode(Node):
         self._load_table(path, digest, "announcement")
 
     def _on_input(self, name: str, value: float) -> None:
-        receive = self.core.receive if self.coalesce else self.core.on_input
-        answer = receive(name, value, self._now())
+        receive = self.core.receive_ns if self.coalesce else self.core.on_input_ns
+        answer = receive(name, value, self._now_ns())
         if answer is not None:
             self._publish(answer)
 
@@ -274,10 +278,10 @@ class MonitorNode(Node):
         return taken
 
     def _on_watchdog(self) -> None:
-        now = self._now()
-        if now == 0.0:
+        now = self._now_ns()
+        if now == 0:
             return      # sim time and no /clock yet: there is no time to judge ages by
-        answer = self.core.watchdog(now)
+        answer = self.core.watchdog_ns(now)
         if answer is not None:
             self._publish(answer)
 
@@ -292,8 +296,9 @@ class MonitorNode(Node):
             self._pub_frequency.publish(Float64(data=float(values["flutter_frequency"])))
         diag = DiagnosticArray()
         # Stamped with the receipt time of the input that completed the sample: in a
-        # replay on sim time this is the bag time of that input, so outputs match inputs.
-        diag.header.stamp = Time(nanoseconds=round(answer.time * 1e9)).to_msg()
+        # replay on sim time this is the bag time of that input, so outputs match inputs
+        # (in int ns all the way: a float in s is hundreds of ns off at epoch times).
+        diag.header.stamp = Time(nanoseconds=answer.time_ns).to_msg()
         diag.status = [answer_to_status(answer)]
         self._pub_diag.publish(diag)
         if answer.level == ERROR and answer.level != self._last_level:

@@ -19,6 +19,7 @@ status: 0 done / no difference, 1 a step went unanswered / differences, 2 bad in
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -27,6 +28,7 @@ from typing import Optional, Sequence
 
 from flutter_ros.bags import (CLOCK, DIAGNOSTIC_ARRAY, FLOAT64, BagError, BagMessage,
                               air_data_steps, read_bag, write_bag)
+from flutter_ros.stamps import split_ns, stamp_ns
 
 __all__ = ["main", "replay", "OUTPUT_TOPICS", "INPUT_TOPICS", "ReplayError"]
 
@@ -40,10 +42,6 @@ _PUBLISH_ORDER = ("density", "altitude", "mach")
 
 class ReplayError(RuntimeError):
     """The replay could not be carried out as asked (no monitor, unanswered step)."""
-
-
-def _stamp_ns(diag) -> int:
-    return int(diag.header.stamp.sec) * 1_000_000_000 + int(diag.header.stamp.nanosec)
 
 
 class _Player:
@@ -97,7 +95,7 @@ class _Player:
     def publish_step(self, step, clock: bool, clock_lead: float) -> None:
         if clock:
             msg = self._Clock()
-            msg.clock.sec, msg.clock.nanosec = divmod(step.timestamp, 1_000_000_000)
+            msg.clock.sec, msg.clock.nanosec = split_ns(step.timestamp)
             self.clock_pub.publish(msg)
             # Give the clock a head start over the data so the monitor stamps the data
             # with this step's time (topics are not ordered against each other).
@@ -112,21 +110,21 @@ class _Player:
                 self.spin_for(self.mach_lag)
             self.input_pubs[name].publish(self._Float64(data=float(step.values[name])))
 
-    def answer_for(self, start: dict[str, int], stamp_ns: Optional[int], after_sample: Optional[int]):
+    def answer_for(self, start: dict[str, int], step_ns: Optional[int], after_sample: Optional[int]):
         """Key-values of the monitor status received since ``start`` that answers the step.
 
         A complete step (``after_sample`` = the last answered sample number, -1 at first)
         is answered by a status with a higher sample number (and, on sim time, stamped
-        with the step's time); a partial step by any status so stamped.
+        with the step's time, exactly in int ns); a partial step by any status so stamped.
         """
         for raw in self.received["/diagnostics"][start["/diagnostics"]:]:
             diag = self._deserialize(raw, self._DiagnosticArray)
             for status in diag.status:
                 values = {kv.key: kv.value for kv in status.values}
-                if stamp_ns is not None and abs(_stamp_ns(diag) - stamp_ns) > 1000:
+                if step_ns is not None and stamp_ns(diag.header.stamp) != step_ns:
                     continue
                 if after_sample is None:
-                    if stamp_ns is not None:
+                    if step_ns is not None:
                         return values
                     continue
                 # a complete sample is never answered STALE; a STALE status carries the
@@ -233,7 +231,7 @@ def _clock_message(timestamp: int) -> BagMessage:
 
     types = typestore().types
     Time = types["builtin_interfaces/msg/Time"]
-    sec, nsec = divmod(timestamp, 1_000_000_000)
+    sec, nsec = split_ns(timestamp)
     return BagMessage("/clock", CLOCK, timestamp, encode(types[CLOCK](clock=Time(sec=sec, nanosec=nsec)), CLOCK))
 
 
@@ -244,7 +242,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--check", action="store_true", help="compare OUT_BAG with GOLDEN_BAG instead of replaying")
     p.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of --check (default 1e-6)")
     p.add_argument("--atol", type=float, default=1e-9, help="absolute tolerance of --check (default 1e-9)")
-    p.add_argument("--stamp-tol", type=float, default=1e-6, help="stamp tolerance of --check, s")
+    p.add_argument("--stamp-tol", type=float, default=0.0,
+                   help="tolerance of --check on bag times and header stamps, s (default 0: "
+                        "equal in integer ns)")
     p.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap", help="OUT_BAG storage")
     p.add_argument("--overwrite", action="store_true", help="replace an existing OUT_BAG (atomically)")
     p.add_argument("--mode", choices=("lockstep", "rate"), default="lockstep",
@@ -269,6 +269,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             for name, value in (("--rtol", args.rtol), ("--atol", args.atol), ("--stamp-tol", args.stamp_tol)):
                 if not value >= 0:
                     raise BagError(f"{name} = {value}: must be >= 0")
+            if not math.isfinite(args.stamp_tol):     # it is taken in whole ns
+                raise BagError(f"--stamp-tol = {args.stamp_tol}: must be a finite number of s")
             diffs = compare_bags(*args.bags, Tolerances(args.rtol, args.atol, args.stamp_tol))
             for line in diffs:
                 print(line)

@@ -125,15 +125,15 @@ def test_pairing_mach_closes_the_sample_latest_values_win():
     assert core.on_input("altitude", 8000.0, 0.02) is None
     answer = core.on_input("mach", 2.0, 0.03)
     assert answer is not None and answer.sample == 1
-    assert answer.inputs["density"] == (0.4, 0.01)
+    assert answer.inputs["density"] == (0.4, 10_000_000)     # receipt times in ns
     # Mach again with nothing new since: incomplete, not stale yet -> no answer
     assert core.on_input("mach", 2.1, 0.04) is None
     # values arriving after a Mach wait for the next Mach: they never complete the last one
     assert core.on_input("altitude", 8000.0, 0.05) is None
     assert core.on_input("density", 0.41, 0.06) is None
     answer = core.on_input("mach", 2.2, 0.07)
-    assert answer.sample == 2 and answer.inputs["mach"] == (2.2, 0.07)
-    assert answer.inputs["density"] == (0.41, 0.06)
+    assert answer.sample == 2 and answer.inputs["mach"] == (2.2, 70_000_000)
+    assert answer.inputs["density"] == (0.41, 60_000_000)
     # only altitude new before this Mach: incomplete
     assert core.on_input("altitude", 8000.0, 0.08) is None
     assert core.on_input("mach", 2.3, 0.09) is None
@@ -393,12 +393,14 @@ def test_pending_sample_keeps_the_inputs_it_closed_with():
     core.receive("density", 0.05, 1.01)
     core.receive("altitude", 15000.0, 1.01)
     answer = core.solve_pending()
-    assert answer.time == 1.0 and answer.sample == 1
-    assert answer.inputs == {"mach": (2.0, 1.0), "density": (0.3, 1.0), "altitude": (9000.0, 1.0)}
+    assert answer.time_ns == 1_000_000_000 and answer.sample == 1
+    second = 1_000_000_000
+    assert answer.inputs == {"mach": (2.0, second), "density": (0.3, second),
+                             "altitude": (9000.0, second)}
     assert answer.values["flutter_speed"] == pytest.approx(ts.exact_speed(2.0, 0.3), rel=1e-12)
     # and the next Mach closes a complete sample with the newer values
     core.receive("mach", 2.1, 1.02)
-    assert core.solve_pending().inputs["density"] == (0.05, 1.01)
+    assert core.solve_pending().inputs["density"] == (0.05, 1_010_000_000)
     assert counts(core) == (2, 2, 0, 0)
 
 
@@ -485,3 +487,49 @@ def test_counts_are_on_the_diagnostic_status():
                                    "dropped_superseded", "dropped_incomplete")} == \
         {"samples_received": 3, "samples_answered": 1, "dropped_samples": 2,
          "dropped_superseded": 2, "dropped_incomplete": 0}
+
+
+# -- times in integer nanoseconds ---------------------------------------------------------
+
+def test_answers_carry_the_exact_receipt_time_in_ns_at_epoch_times():
+    """At an epoch time (1.75e9 s) a double resolves ~240 ns: only integer ns keep the
+    receipt time of every value exactly, so that an answer joins its Mach sample."""
+    t0 = 1_750_000_000_123_456_789
+    core = make(matched_point=False)
+    for i in range(20):
+        t = t0 + i * 100_000_000
+        assert core.on_input_ns("density", 0.3, t - 2) is None
+        assert core.on_input_ns("altitude", 9000.0, t - 1) is None
+        answer = core.on_input_ns("mach", 2.0, t)
+        assert answer.time_ns == t and type(answer.time_ns) is int
+        assert answer.inputs == {"density": (0.3, t - 2), "altitude": (9000.0, t - 1),
+                                 "mach": (2.0, t)}
+        assert answer.level != STALE
+
+
+def test_an_age_of_exactly_the_timeout_is_not_stale_one_ns_more_is():
+    """Staleness is "older than stale_timeout", judged in integer ns. Density at 0.6 s,
+    Mach at 1.1 s: the age is exactly 0.5 s (in float seconds 1.1 - 0.6 = 0.5000000000000001,
+    which would call it stale). One ns later it is stale; the watchdog judges Mach's own
+    silence by the same rule."""
+    core = make(stale_timeout=0.5)
+    assert feed(core, 2.0, 0.3, 9000.0, 0.6).level != STALE
+    assert core.on_input("altitude", 9000.0, 1.1) is None
+    assert core.on_input("mach", 2.0, 1.1) is None          # exactly 0.5 s: not stale
+    assert core.counts()["dropped_incomplete"] == 1
+    assert core.on_input_ns("altitude", 9000.0, 1_100_000_001) is None
+    answer = core.on_input_ns("mach", 2.0, 1_100_000_001)
+    assert answer.level == STALE and "density 0.500 s old" in answer.message
+
+    quiet = make(stale_timeout=0.5)
+    feed(quiet, 2.0, 0.3, 9000.0, 0.6)
+    assert quiet.watchdog(1.1) is None                       # Mach silent exactly 0.5 s
+    assert quiet.watchdog_ns(1_100_000_001).level == STALE
+
+
+def test_times_in_ns_must_be_whole_and_times_in_s_finite():
+    core = make()
+    with pytest.raises(TypeError, match=r"time_ns = 1.5: must be whole nanoseconds"):
+        core.on_input_ns("mach", 2.0, 1.5)
+    with pytest.raises(ValueError, match=r"time = nan s: not a finite number"):
+        core.on_input("mach", 2.0, math.nan)

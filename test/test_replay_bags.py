@@ -156,3 +156,30 @@ def test_every_config_file_the_help_names_exists():
     assert named, text                                   # the help does name one
     missing = sorted(p for p in named if not (PACKAGE_ROOT / p).is_file())
     assert not missing, f"named in flutter-replay --help but not in the repository: {missing}"
+
+
+def test_check_compares_stamps_in_integer_ns(tmp_path):
+    """A header stamp 1 ns off at an epoch time (1.75e9 s, where a double resolves ~240
+    ns) is a difference by default; --stamp-tol admits it; bag times likewise."""
+    t = 1_750_000_000_123_456_789
+    values = {"level": "OK", "margin": "0.25"}
+
+    def bag(name, stamp, bag_time):
+        m = diag_msg(stamp, 0, "flutter margin 0.250", values)
+        return write_bag(tmp_path / name, [BagMessage(m.topic, m.msgtype, bag_time, m.data)])
+
+    golden = bag("g", t, t)
+    assert compare_bags(bag("same", t, t), golden) == []
+    diffs = compare_bags(bag("stamp", t + 1, t), golden)
+    assert diffs == [f"/diagnostics[0] (t={t * 1e-9:.3f} s).header.stamp: {t + 1} ns != "
+                     f"golden {t} ns (diff 1 ns)"]
+    assert compare_bags(tmp_path / "stamp", golden, Tolerances(stamp_tol=1e-9)) == []
+    diffs = compare_bags(bag("time", t, t - 1), golden)
+    assert len(diffs) == 1 and f"bag time {t - 1} ns != golden {t} ns" in diffs[0]
+
+
+def test_check_refuses_a_stamp_tolerance_that_is_not_finite(tmp_path, capsys):
+    a = write_bag(tmp_path / "a", [float_msg("/flutter/margin", 1, 0.5)])
+    assert replay_main(["--check", "--stamp-tol", "inf", str(a), str(a)]) == 2
+    err = capsys.readouterr().err
+    assert "--stamp-tol = inf" in err and "Traceback" not in err

@@ -1,8 +1,8 @@
 # Overrides for replaying recorded flights through the monitor (flutter-replay; the
 # bundled flights and golden bags, python -m flutter_ros.make_flights --golden):
 # bag time on /clock, reliable inputs with a deep queue (lockstep loses nothing), and a
-# staleness timeout that is not a multiple of the flights' 0.1 s sample period, so that
-# "older than the timeout" never hinges on the last bit of a float.
+# staleness timeout that is not a multiple of the flights' 0.1 s sample period, so that no
+# sample's age sits on the boundary (ages are whole ns; exactly the timeout is not stale).
 /**/monitor:
   ros__parameters:
     use_sim_time: true
