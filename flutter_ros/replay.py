@@ -13,8 +13,11 @@ sample (a sensor missing) waits at most ``--partial-wait`` s for a STALE answer.
 message on the output topics is recorded with the bag time of the step it answers, in a
 fixed topic order, together with the input messages, into OUT_BAG (written to a temp
 directory and renamed). The monitor must run with ``use_sim_time:=true`` and
-``input_qos:=reliable`` (--params-file config/flights/monitor_replay.yaml). Exit
-status: 0 done / no difference, 1 a step went unanswered / differences, 2 bad input.
+``input_qos:=reliable`` (--params-file config/flights/monitor_replay.yaml); a monitor
+that is not (answers stamped off the replay's /clock), is silent for --silence-timeout s
+or cannot match the replay's QoS ends the replay at once, saying so. Exit status: 0 done /
+no difference, 1 a step went unanswered or the monitor is set up wrong / differences,
+2 bad input.
 """
 from __future__ import annotations
 
@@ -28,7 +31,8 @@ from typing import Optional, Sequence
 
 from flutter_ros.bags import (CLOCK, DIAGNOSTIC_ARRAY, FLOAT64, BagError, BagMessage,
                               air_data_steps, read_bag, write_bag)
-from flutter_ros.stamps import split_ns, stamp_ns
+from flutter_ros.diagnostics import STATUS_NAME
+from flutter_ros.stamps import format_ns, split_ns, stamp_ns
 
 __all__ = ["main", "replay", "OUTPUT_TOPICS", "INPUT_TOPICS", "ReplayError"]
 
@@ -42,6 +46,38 @@ _PUBLISH_ORDER = ("density", "altitude", "mach")
 
 class ReplayError(RuntimeError):
     """The replay could not be carried out as asked (no monitor, unanswered step)."""
+
+
+#: How the replay tells a monitor to run (named in the errors that say it does not).
+MONITOR_SETUP = ("use_sim_time:=true and input_qos:=reliable "
+                 "(--params-file config/flights/monitor_replay.yaml)")
+
+#: A stamp this close to the replay's own wall clock is taken for the monitor's wall clock.
+_WALL_CLOCK_WINDOW_NS = 24 * 3600 * 1_000_000_000
+
+
+class _ForeignStamp(Exception):
+    """A monitor status answering a sample, stamped with no time this replay published."""
+
+    def __init__(self, stamp: int, sample: str):
+        super().__init__(stamp, sample)
+        self.stamp, self.sample = stamp, sample
+
+
+def clock_mismatch_message(index: int, step_ns: int, stamp: int, sample: str,
+                           bag_range: tuple[int, int], wall_ns: int) -> str:
+    """One line saying that the monitor answered step ``index`` (bag time ``step_ns``)
+    with a stamp off the replay's /clock, and what is probably wrong."""
+    head = (f"step {index} (t = {format_ns(step_ns)} s): the monitor answered sample {sample} "
+            f"stamped {format_ns(stamp)} s")
+    if abs(stamp - wall_ns) < _WALL_CLOCK_WINDOW_NS:
+        return (f"{head}, the wall clock, not the bag time: it is not on this replay's "
+                f"/clock; start it with {MONITOR_SETUP}")
+    domain = os.environ.get("ROS_DOMAIN_ID", "0")
+    return (f"{head}, no time of this bag ({format_ns(bag_range[0])} to "
+            f"{format_ns(bag_range[1])} s): its clock is not this replay's /clock; start it "
+            f"with {MONITOR_SETUP}, and make sure no other node publishes /clock in "
+            f"ROS_DOMAIN_ID={domain}")
 
 
 class _Player:
@@ -68,10 +104,12 @@ class _Player:
         self.clock_pub = node.create_publisher(Clock, "/clock", qos)
         self.input_pubs = {n: node.create_publisher(Float64, t, qos) for n, t in INPUT_TOPICS.items()}
         self.received: dict[str, list[bytes]] = defaultdict(list)
+        self.subscriptions = {}
         for topic, msgtype in outputs:
-            node.create_subscription(
+            self.subscriptions[topic] = node.create_subscription(
                 DiagnosticArray if msgtype == DIAGNOSTIC_ARRAY else Float64, topic,
                 lambda raw, t=topic: self.received[t].append(raw), qos, raw=True)
+        self.diagnostics_sub = self.subscriptions["/diagnostics"]
 
     def spin_for(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -81,16 +119,45 @@ class _Player:
                 break
             self.executor.spin_once(timeout_sec=min(left, 0.01))
 
-    def wait_for_monitor(self, timeout: float) -> None:
+    def unmatched(self) -> list[str]:
+        """Topics on which an endpoint of the monitor is discovered but not matched with
+        this replay's (reliable, volatile) endpoint: a QoS incompatibility."""
+        out = [t for n, t in INPUT_TOPICS.items()
+               if self.node.count_subscribers(t) > 0 and self.input_pubs[n].get_subscription_count() == 0]
+        if self.node.count_publishers("/diagnostics") > 0 and self.diagnostics_sub.get_publisher_count() == 0:
+            out.append("/diagnostics")
+        return out
+
+    def wait_for_monitor(self, timeout: float, qos_grace: float = 5.0) -> None:
+        """Return once a monitor subscribes every input topic and its /diagnostics is
+        matched; ReplayError when not within ``timeout`` s, or at once when its endpoints
+        have been discovered but not matched for ``qos_grace`` s (incompatible QoS)."""
         end = time.monotonic() + timeout
+        unmatched_since = None
         while time.monotonic() < end:
             if all(p.get_subscription_count() > 0 for p in self.input_pubs.values()) and \
-                    self.node.count_publishers("/diagnostics") > 0:
+                    self.diagnostics_sub.get_publisher_count() > 0:
                 self.spin_for(0.2)   # let the monitor's reader match ours as well
                 return
+            unmatched = self.unmatched()
+            if not unmatched:
+                unmatched_since = None
+            elif unmatched_since is None:
+                unmatched_since = time.monotonic()
+            elif time.monotonic() - unmatched_since > qos_grace:
+                raise ReplayError(
+                    f"the monitor's endpoints on {', '.join(unmatched)} are discovered but "
+                    f"do not match this replay's reliable, volatile ones for {qos_grace:g} s: "
+                    f"incompatible QoS (the flutter_ros monitor publishes /diagnostics "
+                    f"reliable and takes its inputs as input_qos says; is this another node?)")
             self.spin_for(0.05)
+        domain = os.environ.get("ROS_DOMAIN_ID", "0")
+        reach = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")
         raise ReplayError(f"no monitor subscribed to {', '.join(INPUT_TOPICS.values())} "
-                          f"and publishing /diagnostics within {timeout:g} s")
+                          f"and publishing /diagnostics within {timeout:g} s in "
+                          f"ROS_DOMAIN_ID={domain} (discovery range {reach}): is it running, "
+                          f"in the same domain and discovery range? (A monitor on a cold "
+                          f"numba cache subscribes only after compiling: --discovery-timeout)")
 
     def publish_step(self, step, clock: bool, clock_lead: float) -> None:
         if clock:
@@ -110,29 +177,57 @@ class _Player:
                 self.spin_for(self.mach_lag)
             self.input_pubs[name].publish(self._Float64(data=float(step.values[name])))
 
-    def answer_for(self, start: dict[str, int], step_ns: Optional[int], after_sample: Optional[int]):
+    def answer_for(self, start: dict[str, int], step_ns: Optional[int],
+                   after_sample: Optional[int], published: Optional[set] = None):
         """Key-values of the monitor status received since ``start`` that answers the step.
 
         A complete step (``after_sample`` = the last answered sample number, -1 at first)
         is answered by a status with a higher sample number (and, on sim time, stamped
         with the step's time, exactly in int ns); a partial step by any status so stamped.
+        Raises :class:`_ForeignStamp` for a status that answers a sample but is stamped
+        with none of the bag times in ``published`` (the times sent on /clock so far): the
+        monitor is on another clock. (A stamp of an earlier step is a late answer, not
+        that.)
         """
         for raw in self.received["/diagnostics"][start["/diagnostics"]:]:
             diag = self._deserialize(raw, self._DiagnosticArray)
+            stamp = stamp_ns(diag.header.stamp)
             for status in diag.status:
+                if status.name != STATUS_NAME:
+                    continue
                 values = {kv.key: kv.value for kv in status.values}
-                if step_ns is not None and stamp_ns(diag.header.stamp) != step_ns:
-                    continue
-                if after_sample is None:
-                    if step_ns is not None:
-                        return values
-                    continue
                 # a complete sample is never answered STALE; a STALE status carries the
                 # number of the last complete sample, which may already exceed -1
-                if values.get("level") != "STALE" and values.get("sample", "").isdigit() \
-                        and int(values["sample"]) > after_sample:
-                    return values
+                answers_sample = after_sample is not None and values.get("level") != "STALE" \
+                    and values.get("sample", "").isdigit() and int(values["sample"]) > after_sample
+                if step_ns is None:
+                    if answers_sample:
+                        return values
+                elif stamp == step_ns:
+                    if after_sample is None or answers_sample:
+                        return values
+                elif answers_sample and published is not None and stamp not in published:
+                    raise _ForeignStamp(stamp, values["sample"])
         return None
+
+    def heard_from_monitor(self, start: dict[str, int]) -> bool:
+        """True if anything came on /diagnostics since ``start`` (a sign of life)."""
+        return len(self.received["/diagnostics"]) > start["/diagnostics"]
+
+    def silence_message(self, index: int, step, silence: float) -> str:
+        """One line saying that nothing came back for ``silence`` s after step ``index``,
+        with what is probably wrong."""
+        head = (f"step {index} (t = {format_ns(step.timestamp)} s): nothing on /diagnostics "
+                f"for {silence:g} s (--silence-timeout)")
+        if self.diagnostics_sub.get_publisher_count() == 0:
+            return (f"{head} and no /diagnostics publisher matched any more: has the monitor "
+                    f"exited, or does it publish with a QoS other than reliable?")
+        gone = [t for n, t in INPUT_TOPICS.items() if self.input_pubs[n].get_subscription_count() == 0]
+        if gone:
+            return f"{head}: nothing subscribes {', '.join(gone)} any more: has the monitor exited?"
+        return (f"{head} although the monitor is matched: is it stuck or busy (a table "
+                f"announced at run time is being loaded: raise --silence-timeout), or are its "
+                f"inputs remapped? It must run with {MONITOR_SETUP}")
 
     def companions_done(self, start, values) -> bool:
         published = values.get("trusted") == "true"
@@ -145,12 +240,15 @@ class _Player:
 def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
            mode: str = "lockstep", rate: float = 1.0, clock: bool = True,
            answer_timeout: float = 300.0, partial_wait: float = 0.3, clock_lead: float = 0.004,
-           discovery_timeout: float = 180.0, log=print) -> dict:
+           discovery_timeout: float = 180.0, silence_timeout: float = 20.0, log=print) -> dict:
     """Replay ``in_bag`` through a running monitor; write the outputs to ``out_bag``.
 
     Returns a summary dict (steps, answered, unanswered partial steps, messages written).
-    Raises :class:`ReplayError` if a complete step goes unanswered in lockstep, and
-    :class:`flutter_ros.bags.BagError` for unreadable or unwritable bags.
+    Raises :class:`ReplayError` if a complete step goes unanswered in lockstep (nothing at
+    all on /diagnostics for ``silence_timeout`` s, or no answer within ``answer_timeout``
+    s), or is answered with a stamp off the replay's /clock (a monitor not on sim time:
+    detected at its first answer), and :class:`flutter_ros.bags.BagError` for unreadable
+    or unwritable bags.
     """
     import rclpy
     from rclpy.node import Node
@@ -180,22 +278,34 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
                     written.append(BagMessage(topic, msgtype, timestamp, bytes(raw)))
                 recorded[topic] = len(player.received[topic])
 
+        published: set[int] = set()       # bag times sent on /clock so far
+        bag_range = (steps[0].timestamp, steps[-1].timestamp)
         for i, step in enumerate(steps):
             start = {t: len(player.received[t]) for t, _ in OUTPUT_TOPICS}
             if mode == "rate" and i > 0:
                 due = t_wall0 + (step.timestamp - steps[0].timestamp) * 1e-9 / rate
                 player.spin_for(max(0.0, due - time.monotonic()))
             player.publish_step(step, clock, clock_lead)
+            published.add(step.timestamp)
             complete = set(step.values) == set(INPUT_TOPICS)
             if mode == "lockstep":
                 wait = answer_timeout if complete else partial_wait
-                end = time.monotonic() + wait
+                sent = time.monotonic()
                 values = None
-                while time.monotonic() < end:
-                    values = player.answer_for(start, step.timestamp if clock else None,
-                                               last_sample if complete else None)
+                while time.monotonic() < sent + wait:
+                    try:
+                        values = player.answer_for(start, step.timestamp if clock else None,
+                                                   last_sample if complete else None,
+                                                   published if clock else None)
+                    except _ForeignStamp as foreign:
+                        raise ReplayError(clock_mismatch_message(
+                            i, step.timestamp, foreign.stamp, foreign.sample, bag_range,
+                            time.time_ns())) from None
                     if values is not None and player.companions_done(start, values):
                         break
+                    if complete and not player.heard_from_monitor(start) \
+                            and time.monotonic() - sent > silence_timeout:
+                        raise ReplayError(player.silence_message(i, step, silence_timeout))
                     player.spin_for(0.002)
                 if values is None and complete:
                     raise ReplayError(f"step {i} (t = {step.timestamp * 1e-9:.3f} s, "
@@ -257,6 +367,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--partial-wait", type=float, default=0.3, help="s to wait after a step with a sensor missing")
     p.add_argument("--discovery-timeout", type=float, default=180.0,
                    help="s to wait for the monitor (its start compiles kernels on a cold numba cache)")
+    p.add_argument("--silence-timeout", type=float, default=20.0,
+                   help="s a complete step may go without anything on /diagnostics before the "
+                        "replay gives up (a warmed-up monitor answers in milliseconds)")
     return p
 
 
@@ -279,9 +392,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return 1 if diffs else 0
         if not args.rate > 0:
             raise BagError(f"--rate = {args.rate}: must be > 0")
+        for name, value in (("--answer-timeout", args.answer_timeout),
+                            ("--partial-wait", args.partial_wait),
+                            ("--discovery-timeout", args.discovery_timeout),
+                            ("--silence-timeout", args.silence_timeout)):
+            if not value > 0:
+                raise BagError(f"{name} = {value}: must be > 0 s")
         replay(args.bags[0], args.bags[1], storage=args.storage, overwrite=args.overwrite,
                mode=args.mode, rate=args.rate, clock=args.clock, answer_timeout=args.answer_timeout,
-               partial_wait=args.partial_wait, discovery_timeout=args.discovery_timeout)
+               partial_wait=args.partial_wait, discovery_timeout=args.discovery_timeout,
+               silence_timeout=args.silence_timeout)
         return 0
     except BagError as exc:
         print(f"flutter-replay: error: {exc}", file=sys.stderr)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import operator
 
-__all__ = ["NS_PER_S", "seconds_to_ns", "whole_ns", "stamp_ns", "split_ns"]
+__all__ = ["NS_PER_S", "seconds_to_ns", "whole_ns", "stamp_ns", "split_ns", "format_ns"]
 
 NS_PER_S = 1_000_000_000
 
@@ -47,3 +47,10 @@ def split_ns(time_ns: int) -> tuple[int, int]:
     """(sec, nanosec) of ``time_ns``, as a ``builtin_interfaces/Time`` holds them
     (nanosec in [0, 1e9), also for negative times)."""
     return divmod(whole_ns(time_ns), NS_PER_S)
+
+
+def format_ns(time_ns: int) -> str:
+    """``time_ns`` as exact decimal seconds, e.g. ``1750000000.123456789``."""
+    sign = "-" if whole_ns(time_ns) < 0 else ""
+    sec, nsec = divmod(abs(time_ns), NS_PER_S)
+    return f"{sign}{sec}.{nsec:09d}"

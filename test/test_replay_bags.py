@@ -183,3 +183,28 @@ def test_check_refuses_a_stamp_tolerance_that_is_not_finite(tmp_path, capsys):
     assert replay_main(["--check", "--stamp-tol", "inf", str(a), str(a)]) == 2
     err = capsys.readouterr().err
     assert "--stamp-tol = inf" in err and "Traceback" not in err
+
+
+def test_a_stamp_off_the_replay_clock_is_explained_by_what_it_is_near():
+    """Wall-clock stamp (within a day of the replay's own clock): the monitor is not on
+    sim time. Time 0 (a sim-time monitor that never got /clock) or any other time: not
+    this replay's clock, with the bag's range to compare."""
+    from flutter_ros.replay import clock_mismatch_message
+
+    wall = 1_797_000_000_000_000_000
+    bag = (1_000_000_000, 2_000_000_000)
+    line = clock_mismatch_message(3, 1_300_000_000, wall - 5_000_000_000, "4", bag, wall)
+    assert line.startswith("step 3 (t = 1.300000000 s): the monitor answered sample 4 stamped "
+                           "1796999995.000000000 s, the wall clock")
+    assert "use_sim_time:=true" in line and "config/flights/monitor_replay.yaml" in line
+    line = clock_mismatch_message(3, 1_300_000_000, 0, "4", bag, wall)
+    assert "stamped 0.000000000 s, no time of this bag (1.000000000 to 2.000000000 s)" in line
+    assert "use_sim_time:=true" in line and "publishes /clock in ROS_DOMAIN_ID=" in line
+
+
+@pytest.mark.parametrize("option", ["--answer-timeout", "--partial-wait", "--discovery-timeout",
+                                    "--silence-timeout"])
+def test_replay_refuses_a_wait_that_is_not_positive(tmp_path, capsys, option):
+    status = replay_main([str(tmp_path / "in"), str(tmp_path / "out"), option, "0"])
+    err = capsys.readouterr().err
+    assert status == 2 and f"{option} = 0.0: must be > 0 s" in err, err

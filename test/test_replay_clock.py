@@ -1,9 +1,13 @@
-"""flutter-replay and the monitor's clock: exact stamps, a monitor not on sim time.
+"""flutter-replay and the monitor's clock: exact stamps, and monitors set up wrong.
 
 A flight recorded with epoch bag times (1.75e9 s, where a double resolves ~240 ns) is
 replayed through a real monitor process. The monitor runs without a table, so every
 complete sample is answered at once (ERROR "no flutter table loaded") and no kernels
-are compiled: these tests are about time, not numerics.
+are compiled: these tests are about time and setup, not numerics. A monitor not on sim
+time, one that is matched but never answers and one whose /diagnostics QoS cannot match
+must each end the replay with exit 1 and a line saying what is wrong, long before the
+answer timeout (which these tests set far above the time the replay has: a replay that
+only times out says "unanswered", which they refuse).
 """
 from __future__ import annotations
 
@@ -66,3 +70,80 @@ def test_every_answer_stamp_equals_its_mach_bag_time_in_ns(ros_node_factory, epo
     assert [stamp for _, stamp, _ in statuses] == mach_times
     assert [bag_time for bag_time, _, _ in statuses] == mach_times
     assert [int(v["sample"]) for _, _, v in statuses] == list(range(1, STEPS + 1))
+
+
+def run_cli(ros_domain, *args):
+    """``flutter-replay ARGS`` as a user runs it, in the test's domain."""
+    return subprocess.run([sys.executable, "-m", "flutter_ros.replay", *map(str, args)],
+                          env=ros_environment(ros_domain), capture_output=True, text=True,
+                          timeout=600)
+
+
+def replay_lines(run):
+    """The lines flutter-replay itself wrote on stderr (not rclpy's log lines)."""
+    return [line for line in run.stderr.splitlines() if line.startswith("flutter-replay:")]
+
+
+def test_a_monitor_not_on_sim_time_is_named_at_its_first_answer(ros_node_factory, ros_domain,
+                                                                epoch_flight, tmp_path):
+    """config/monitor.yaml with reliable inputs but no use_sim_time: the monitor stamps
+    its answers with the wall clock, never with a bag time."""
+    ros_node_factory("monitor", [PACKAGE_ROOT / "config" / "monitor.yaml"],
+                     {"input_qos": "reliable"})
+    out = tmp_path / "out"
+    run = run_cli(ros_domain, epoch_flight, out, "--answer-timeout", 120,
+                  "--silence-timeout", 120)
+    assert run.returncode == 1, run.stdout + run.stderr
+    lines = replay_lines(run)
+    assert len(lines) == 1 and lines[0].startswith("flutter-replay: failed: step 0 "), run.stderr
+    assert "stamped" in lines[0] and "the wall clock" in lines[0], lines[0]
+    assert "use_sim_time:=true" in lines[0] and "config/flights/monitor_replay.yaml" in lines[0]
+    assert "unanswered" not in lines[0]
+    assert not out.exists()
+
+
+def silent_monitor(node, diagnostics_qos):
+    """Endpoints of a monitor on ``node`` (subscribes the inputs reliable, publishes
+    /diagnostics with ``diagnostics_qos``) that never publishes anything."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64
+
+    reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    subs = [node.create_subscription(Float64, t, lambda m: None, reliable)
+            for t in INPUT_TOPICS.values()]
+    return subs, node.create_publisher(DiagnosticArray, "/diagnostics", diagnostics_qos)
+
+
+def test_a_matched_monitor_that_never_answers_is_reported_after_the_silence_timeout(
+        rclpy_node, ros_domain, epoch_flight, tmp_path):
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    endpoints = silent_monitor(rclpy_node, QoSProfile(depth=10,
+                                                      reliability=ReliabilityPolicy.RELIABLE))
+    run = run_cli(ros_domain, epoch_flight, tmp_path / "out", "--answer-timeout", 120,
+                  "--silence-timeout", 2)
+    assert run.returncode == 1, run.stdout + run.stderr
+    [line] = replay_lines(run)
+    assert line.startswith("flutter-replay: failed: step 0 (t = 1750000000.123456789 s): "
+                           "nothing on /diagnostics for 2 s (--silence-timeout) although the "
+                           "monitor is matched"), line
+    assert "use_sim_time:=true" in line
+    assert endpoints
+
+
+def test_a_diagnostics_publisher_of_incompatible_qos_is_named_before_replaying(
+        rclpy_node, ros_domain, epoch_flight, tmp_path):
+    """A best-effort /diagnostics publisher cannot feed the replay's reliable subscription:
+    discovered but never matched."""
+    from rclpy.qos import qos_profile_sensor_data
+
+    endpoints = silent_monitor(rclpy_node, qos_profile_sensor_data)
+    run = run_cli(ros_domain, epoch_flight, tmp_path / "out", "--answer-timeout", 120,
+                  "--discovery-timeout", 120)
+    assert run.returncode == 1, run.stdout + run.stderr
+    [line] = replay_lines(run)
+    assert line.startswith("flutter-replay: failed: the monitor's endpoints on /diagnostics are "
+                           "discovered but do not match"), line
+    assert "incompatible QoS" in line
+    assert endpoints
