@@ -27,11 +27,12 @@ import os
 import sys
 import time
 from collections import defaultdict
-from typing import Optional, Sequence
+from typing import Optional, Sequence, TextIO
 
 from flutter_ros.bags import (CLOCK, DIAGNOSTIC_ARRAY, FLOAT64, BagError, BagMessage,
                               air_data_steps, read_bag, write_bag)
 from flutter_ros.diagnostics import STATUS_NAME
+from flutter_ros.progress import ProgressLine
 from flutter_ros.stamps import format_ns, split_ns, stamp_ns
 
 __all__ = ["main", "replay", "OUTPUT_TOPICS", "INPUT_TOPICS", "ReplayError"]
@@ -240,10 +241,13 @@ class _Player:
 def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
            mode: str = "lockstep", rate: float = 1.0, clock: bool = True,
            answer_timeout: float = 300.0, partial_wait: float = 0.3, clock_lead: float = 0.004,
-           discovery_timeout: float = 180.0, silence_timeout: float = 20.0, log=print) -> dict:
+           discovery_timeout: float = 180.0, silence_timeout: float = 20.0, log=print,
+           progress: Optional[TextIO] = None) -> dict:
     """Replay ``in_bag`` through a running monitor; write the outputs to ``out_bag``.
 
     Returns a summary dict (steps, answered, unanswered partial steps, messages written).
+    With a ``progress`` stream (a terminal) one line on it shows the steps sent and the
+    samples answered as the replay goes (:class:`flutter_ros.progress.ProgressLine`).
     Raises :class:`ReplayError` if a complete step goes unanswered in lockstep (nothing at
     all on /diagnostics for ``silence_timeout`` s, or no answer within ``answer_timeout``
     s), or is answered with a stamp off the replay's /clock (a monitor not on sim time:
@@ -263,6 +267,7 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
     rclpy.init(args=[], context=context)
     node = Node("flutter_replay", context=context)
     player = None
+    line = ProgressLine(progress) if progress is not None else None
     try:
         player = _Player(node, OUTPUT_TOPICS)
         player.wait_for_monitor(discovery_timeout)
@@ -319,9 +324,16 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
             else:
                 player.spin_for(0.0)
             flush(step.timestamp)
+            if line is not None:
+                line.update(_progress_text(i + 1, len(steps), step.timestamp, answered
+                                           if mode == "lockstep" else None, player))
         if mode == "rate":
             player.spin_for(0.5)     # answers still in flight
             flush(steps[-1].timestamp)
+        if line is not None:
+            line.update(_progress_text(len(steps), len(steps), steps[-1].timestamp, answered
+                                       if mode == "lockstep" else None, player), force=True)
+            line.close()
         if clock:
             written += [_clock_message(s.timestamp) for s in steps]
         write_bag(out_bag, written, storage=storage, overwrite=overwrite)
@@ -330,10 +342,20 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
         log(f"flutter-replay: {in_bag} -> {out_bag}: {summary}")
         return summary
     finally:
+        if line is not None:
+            line.close()       # an error message then starts on a line of its own
         if player is not None:
             player.executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+def _progress_text(sent: int, total: int, step_ns: int, answered: Optional[int], player) -> str:
+    """The progress line: steps sent, samples answered (lockstep) or monitor statuses
+    received (rate: nothing is matched to a step), bag time of the last step."""
+    got = (f"{answered} answered" if answered is not None
+           else f"{len(player.received['/diagnostics'])} statuses received")
+    return f"flutter-replay: {sent}/{total} steps sent, {got}, bag time {format_ns(step_ns)} s"
 
 
 def _clock_message(timestamp: int) -> BagMessage:
@@ -367,10 +389,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--partial-wait", type=float, default=0.3, help="s to wait after a step with a sensor missing")
     p.add_argument("--discovery-timeout", type=float, default=180.0,
                    help="s to wait for the monitor (its start compiles kernels on a cold numba cache)")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="one updating line of steps sent / samples answered on stderr "
+                        "(default: when stderr is a terminal)")
     p.add_argument("--silence-timeout", type=float, default=20.0,
                    help="s a complete step may go without anything on /diagnostics before the "
                         "replay gives up (a warmed-up monitor answers in milliseconds)")
     return p
+
+
+def _progress_stream(wanted: Optional[bool]) -> Optional[TextIO]:
+    """stderr when progress is wanted (--progress), or not refused (--no-progress) and
+    stderr is a terminal; else None."""
+    show = sys.stderr.isatty() if wanted is None else wanted
+    return sys.stderr if show else None
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -401,7 +433,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         replay(args.bags[0], args.bags[1], storage=args.storage, overwrite=args.overwrite,
                mode=args.mode, rate=args.rate, clock=args.clock, answer_timeout=args.answer_timeout,
                partial_wait=args.partial_wait, discovery_timeout=args.discovery_timeout,
-               silence_timeout=args.silence_timeout)
+               silence_timeout=args.silence_timeout, progress=_progress_stream(args.progress))
         return 0
     except BagError as exc:
         print(f"flutter-replay: error: {exc}", file=sys.stderr)

@@ -208,3 +208,26 @@ def test_replay_refuses_a_wait_that_is_not_positive(tmp_path, capsys, option):
     status = replay_main([str(tmp_path / "in"), str(tmp_path / "out"), option, "0"])
     err = capsys.readouterr().err
     assert status == 2 and f"{option} = 0.0: must be > 0 s" in err, err
+
+
+def test_progress_line_rewrites_one_line_and_blanks_what_a_longer_text_left():
+    import io
+
+    from flutter_ros.progress import ProgressLine
+
+    out = io.StringIO()
+    line = ProgressLine(out, interval=3600.0)    # nothing is redrawn unless forced
+    line.update("step 1/3")
+    line.update("step 2/3")                      # within the interval: not drawn
+    assert out.getvalue() == "\rstep 1/3"
+    line.update("3/3", force=True)
+    assert out.getvalue() == "\rstep 1/3\r3/3     "
+    line.update("done")
+    line.update("3/3", force=True)               # on screen already: not drawn again
+    line.update("done")
+    line.close()                                 # the last text, then the end of the line
+    assert out.getvalue() == "\rstep 1/3\r3/3     \rdone\n"
+    line.close()                                 # ended already: nothing more
+    quiet = io.StringIO()
+    ProgressLine(quiet).close()                  # never given a text: writes nothing
+    assert out.getvalue().endswith("done\n") and quiet.getvalue() == ""

@@ -147,3 +147,69 @@ def test_a_diagnostics_publisher_of_incompatible_qos_is_named_before_replaying(
                            "discovered but do not match"), line
     assert "incompatible QoS" in line
     assert endpoints
+
+
+def run_on_terminal(ros_domain, *args):
+    """``flutter-replay ARGS`` with stderr on a pseudo-terminal: (exit status, what it
+    wrote there). The terminal is read while the replay runs, so it never blocks."""
+    import os
+    import pty
+    import select
+
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "flutter_ros.replay", *map(str, args)],
+                            env=ros_environment(ros_domain), stdout=subprocess.DEVNULL,
+                            stderr=slave)
+    os.close(slave)
+    chunks = []
+    try:
+        while True:
+            ready, _, _ = select.select([master], [], [], 1.0)
+            if ready:
+                try:
+                    data = os.read(master, 4096)
+                except OSError:          # EIO: every writer has closed the terminal
+                    break
+                if not data:
+                    break
+                chunks.append(data)
+            elif proc.poll() is not None:
+                break
+        status = proc.wait(timeout=600)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+    return status, b"".join(chunks).decode(errors="replace")
+
+
+def progress_lines(text):
+    """The texts the progress line showed, in order (pads stripped)."""
+    return [part.rstrip() for part in text.replace("\n", "\r").split("\r")
+            if part.startswith("flutter-replay: ") and "steps sent" in part]
+
+
+def test_progress_is_one_updating_line_on_a_terminal_or_when_asked(ros_node_factory, ros_domain,
+                                                                   epoch_flight, tmp_path):
+    import re
+
+    ros_node_factory("monitor", REPLAY_PARAMS)
+    final = "flutter-replay: 40/40 steps sent, 40 answered, bag time 1750000004.023456789 s"
+    status, text = run_on_terminal(ros_domain, epoch_flight, tmp_path / "tty")
+    assert status == 0, text
+    shown = progress_lines(text)
+    assert shown and shown[-1] == final, text
+    sent = [int(re.match(r"flutter-replay: (\d+)/40 steps sent, (\d+) answered", s).group(1))
+            for s in shown]
+    assert sent == sorted(sent)
+    # one line: rewritten with carriage returns, ended once, after the last update
+    assert re.search(r"steps sent[^\n]*\n[^\n]*steps sent", text) is None, text
+    assert text.rstrip(" ").endswith(final + "\r\n") or text.rstrip(" ").endswith(final + "\n")
+
+    status, text = run_on_terminal(ros_domain, epoch_flight, tmp_path / "tty-quiet",
+                                   "--no-progress")
+    assert status == 0 and not progress_lines(text), text
+    run = run_cli(ros_domain, epoch_flight, tmp_path / "pipe")          # not a terminal
+    assert run.returncode == 0 and not progress_lines(run.stderr), run.stderr
+    run = run_cli(ros_domain, epoch_flight, tmp_path / "pipe-asked", "--progress")
+    assert run.returncode == 0 and progress_lines(run.stderr)[-1] == final, run.stderr
