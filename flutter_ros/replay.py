@@ -313,8 +313,10 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
                         raise ReplayError(player.silence_message(i, step, silence_timeout))
                     player.spin_for(0.002)
                 if values is None and complete:
-                    raise ReplayError(f"step {i} (t = {step.timestamp * 1e-9:.3f} s, "
-                                      f"{step.values}) unanswered after {wait:g} s")
+                    raise ReplayError(f"step {i} (t = {format_ns(step.timestamp)} s, "
+                                      f"{step.values}) unanswered after {wait:g} s although "
+                                      f"the monitor publishes: is it on this replay's clock "
+                                      f"({MONITOR_SETUP})?")
                 if values is None:
                     partial_silent += 1
                 else:
