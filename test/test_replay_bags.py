@@ -114,3 +114,120 @@ def test_check_command_exit_codes(tmp_path, capsys):
     assert replay_main(["--check", str(a), str(tmp_path / "missing")]) == 2
     assert "does not exist" in capsys.readouterr().err
     assert replay_main(["--check", "--rtol", "-1", str(a), str(b)]) == 2
+
+
+def test_check_equal_infinities_are_equal_and_signs_and_finite_values_differ(tmp_path, capsys):
+    """IEEE 754: inf == inf, -inf == -inf; inf != -inf and inf != any finite number. A
+    replay whose Float64 values and key-values hold infinities checks clean against
+    itself; against a golden with the other sign or a finite value each differs."""
+    inf = float("inf")
+
+    def bag(name, value, text):
+        return write_bag(tmp_path / name, [
+            float_msg("/flutter/margin", 10, value),
+            diag_msg(10, 0, "flutter margin", {"divergence_margin": text, "level": "OK"})])
+
+    plus = bag("plus", inf, "inf")
+    minus = bag("minus", -inf, "-inf")
+    finite = bag("finite", 1e308, "1e308")
+    assert compare_bags(plus, bag("plus2", inf, "inf")) == []
+    assert compare_bags(minus, bag("minus2", -inf, "-inf")) == []
+    assert replay_main(["--check", str(plus), str(plus)]) == 0
+    assert "0 difference(s)" in capsys.readouterr().out
+    for golden in (minus, finite):
+        diffs = compare_bags(plus, golden)
+        assert len(diffs) == 2, diffs                 # the Float64 and the key-value
+        assert any("/flutter/margin" in d for d in diffs)
+        assert any("[divergence_margin]" in d for d in diffs)
+        assert len(compare_bags(golden, plus)) == 2
+    assert replay_main(["--check", str(plus), str(minus)]) == 1
+
+
+def test_every_config_file_the_help_names_exists():
+    """`flutter-replay --help` tells the user which params file to start the monitor
+    with; each config/... path it names must be a file of the repository."""
+    import re
+
+    from flutter_ros.processes import PACKAGE_ROOT
+    from flutter_ros.replay import build_parser
+
+    text = build_parser().format_help()
+    named = set(re.findall(r"config/[\w./-]*\w", text))
+    assert named, text                                   # the help does name one
+    missing = sorted(p for p in named if not (PACKAGE_ROOT / p).is_file())
+    assert not missing, f"named in flutter-replay --help but not in the repository: {missing}"
+
+
+def test_check_compares_stamps_in_integer_ns(tmp_path):
+    """A header stamp 1 ns off at an epoch time (1.75e9 s, where a double resolves ~240
+    ns) is a difference by default; --stamp-tol admits it; bag times likewise."""
+    t = 1_750_000_000_123_456_789
+    values = {"level": "OK", "margin": "0.25"}
+
+    def bag(name, stamp, bag_time):
+        m = diag_msg(stamp, 0, "flutter margin 0.250", values)
+        return write_bag(tmp_path / name, [BagMessage(m.topic, m.msgtype, bag_time, m.data)])
+
+    golden = bag("g", t, t)
+    assert compare_bags(bag("same", t, t), golden) == []
+    diffs = compare_bags(bag("stamp", t + 1, t), golden)
+    assert diffs == [f"/diagnostics[0] (t={t * 1e-9:.3f} s).header.stamp: {t + 1} ns != "
+                     f"golden {t} ns (diff 1 ns)"]
+    assert compare_bags(tmp_path / "stamp", golden, Tolerances(stamp_tol=1e-9)) == []
+    diffs = compare_bags(bag("time", t, t - 1), golden)
+    assert len(diffs) == 1 and f"bag time {t - 1} ns != golden {t} ns" in diffs[0]
+
+
+def test_check_refuses_a_stamp_tolerance_that_is_not_finite(tmp_path, capsys):
+    a = write_bag(tmp_path / "a", [float_msg("/flutter/margin", 1, 0.5)])
+    assert replay_main(["--check", "--stamp-tol", "inf", str(a), str(a)]) == 2
+    err = capsys.readouterr().err
+    assert "--stamp-tol = inf" in err and "Traceback" not in err
+
+
+def test_a_stamp_off_the_replay_clock_is_explained_by_what_it_is_near():
+    """Wall-clock stamp (within a day of the replay's own clock): the monitor is not on
+    sim time. Time 0 (a sim-time monitor that never got /clock) or any other time: not
+    this replay's clock, with the bag's range to compare."""
+    from flutter_ros.replay import clock_mismatch_message
+
+    wall = 1_797_000_000_000_000_000
+    bag = (1_000_000_000, 2_000_000_000)
+    line = clock_mismatch_message(3, 1_300_000_000, wall - 5_000_000_000, "4", bag, wall)
+    assert line.startswith("step 3 (t = 1.300000000 s): the monitor answered sample 4 stamped "
+                           "1796999995.000000000 s, the wall clock")
+    assert "use_sim_time:=true" in line and "config/flights/monitor_replay.yaml" in line
+    line = clock_mismatch_message(3, 1_300_000_000, 0, "4", bag, wall)
+    assert "stamped 0.000000000 s, no time of this bag (1.000000000 to 2.000000000 s)" in line
+    assert "use_sim_time:=true" in line and "publishes /clock in ROS_DOMAIN_ID=" in line
+
+
+@pytest.mark.parametrize("option", ["--answer-timeout", "--partial-wait", "--discovery-timeout",
+                                    "--silence-timeout"])
+def test_replay_refuses_a_wait_that_is_not_positive(tmp_path, capsys, option):
+    status = replay_main([str(tmp_path / "in"), str(tmp_path / "out"), option, "0"])
+    err = capsys.readouterr().err
+    assert status == 2 and f"{option} = 0.0: must be > 0 s" in err, err
+
+
+def test_progress_line_rewrites_one_line_and_blanks_what_a_longer_text_left():
+    import io
+
+    from flutter_ros.progress import ProgressLine
+
+    out = io.StringIO()
+    line = ProgressLine(out, interval=3600.0)    # nothing is redrawn unless forced
+    line.update("step 1/3")
+    line.update("step 2/3")                      # within the interval: not drawn
+    assert out.getvalue() == "\rstep 1/3"
+    line.update("3/3", force=True)
+    assert out.getvalue() == "\rstep 1/3\r3/3     "
+    line.update("done")
+    line.update("3/3", force=True)               # on screen already: not drawn again
+    line.update("done")
+    line.close()                                 # the last text, then the end of the line
+    assert out.getvalue() == "\rstep 1/3\r3/3     \rdone\n"
+    line.close()                                 # ended already: nothing more
+    quiet = io.StringIO()
+    ProgressLine(quiet).close()                  # never given a text: writes nothing
+    assert out.getvalue().endswith("done\n") and quiet.getvalue() == ""
