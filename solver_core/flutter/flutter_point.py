@@ -16,7 +16,7 @@ from solver_core.errors import InputError
 from solver_core.flutter.divergence import divergence_speeds
 from solver_core.flutter.pk import PkSolver, PkState, as_interpolator, check_flight
 from solver_core.flutter.result import FlutterResult
-from solver_core.flutter.tracking import match_modes
+from solver_core.flutter.tracking import coalescence_partners, match_modes
 
 __all__ = ["find_flutter", "default_speed_range", "pk_sweep", "SPEED_RANGE_SPAN", "N_SPEEDS"]
 
@@ -194,9 +194,7 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
     # pair are interchangeable), and < 0 at a, >= 0 at b.
     # Only the roots that cross and their coalescence partners (frequency within 15 % at b)
     # can change sign inside the bracket: the others stay stable there (checked at both ends).
-    f_b = b.frequency_hz
-    involved = np.flatnonzero(np.isfinite(f_b) & np.any(
-        np.abs(f_b[:, None] - f_b[None, crossing]) <= 0.15 * f_b[None, crossing], axis=1))
+    involved = coalescence_partners(b.frequency_hz, crossing)
     counter = [0]
     evaluated = [a, b]
 

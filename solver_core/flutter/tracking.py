@@ -10,7 +10,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-__all__ = ["mac_matrix", "match_modes"]
+__all__ = ["mac_matrix", "match_modes", "coalescence_partners", "PARTNER_FREQUENCY_BAND"]
+
+#: Roots within this fraction of a crossing root's frequency can be its coalescence partner.
+PARTNER_FREQUENCY_BAND = 0.15
 
 
 def mac_matrix(previous: np.ndarray, current: np.ndarray) -> np.ndarray:
@@ -33,3 +36,15 @@ def match_modes(previous: np.ndarray, current: np.ndarray) -> tuple[np.ndarray, 
     order = np.empty(previous.shape[1], dtype=int)
     order[rows] = cols
     return order, mac[rows, cols][np.argsort(rows)]
+
+
+def coalescence_partners(frequency: np.ndarray, roots) -> np.ndarray:
+    """Sorted indices of the roots whose frequency (n,) lies within PARTNER_FREQUENCY_BAND
+    (relative) of the frequency of one of ``roots`` (these included); a NaN frequency
+    is nobody's partner. Near a coalescence the two roots of the pair swap labels freely, so
+    a crossing is followed on the pair, not on one label."""
+    f = np.asarray(frequency, dtype=float)
+    roots = np.atleast_1d(np.asarray(roots, dtype=int))
+    with np.errstate(invalid="ignore"):
+        near = np.abs(f[:, None] - f[None, roots]) <= PARTNER_FREQUENCY_BAND * f[None, roots]
+    return np.flatnonzero(np.isfinite(f) & np.any(near, axis=1))
