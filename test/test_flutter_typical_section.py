@@ -3,9 +3,14 @@
 Q(k) = Q0 + ik Q1 exactly, so at g = 0 (s = iω) the flutter determinant
 det[K − ω²M − qQ0 − iω(ρVb/2)Q1] = 0 splits (docs/FLUTTER.md, "typical section"):
 imaginary part → ω² = N(q)/D (linear in q), real part → a quadratic in q.
+
+The binary section further down (a = −0.2, x_α = 0.3, r_α² = 0.25, ω_h/ω_α = 0.5) is solved
+with aerodynamic stiffness only (Q = Q0, no aerodynamic damping): undamped, its roots are
+exactly neutral up to the coalescence (the classical binary flutter determinant).
 """
 import numpy as np
 import pytest
+import scipy.linalg
 
 from solver_core.errors import InputError
 from solver_core.flutter import find_flutter, modal_damping_at, update_flutter
@@ -15,18 +20,35 @@ CHORD, X_EA, X_CG, MASS, F_PLUNGE, F_PITCH = 1.0, 0.55, 0.6, 30.0, 5.0, 8.0
 B = CHORD / 2
 
 
+def piston_forces(mach, e):
+    """(Q0, Q1) of first-order piston theory on the chord [0, c] for w = h − (x − e)θ,
+    e the elastic axis (m from the leading edge); Q(k) = Q0 + ik Q1 (docs/FLUTTER.md)."""
+    i1 = CHORD**2 / 2 - e * CHORD          # ∫(x − e) dx
+    i2 = (CHORD - e) ** 3 / 3 + e**3 / 3   # ∫(x − e)² dx
+    Q0 = -(4 / mach) * np.array([[0.0, -CHORD], [0.0, i1]])
+    Q1 = -(4 / (mach * B)) * np.array([[CHORD, -i1], [-i1, i2]])
+    return Q0, Q1
+
+
 def section(mach):
     """(M, K, Q0, Q1): modal matrices of w = h − (x − x_e)θ and its piston-theory forces."""
     i_ea = MASS * (0.25 * B * B + (X_CG - X_EA) ** 2 * CHORD**2)
     s_ea = -MASS * (X_CG - X_EA) * CHORD
     M = np.array([[MASS, s_ea], [s_ea, i_ea]])
     K = np.diag([MASS * (2 * np.pi * F_PLUNGE) ** 2, i_ea * (2 * np.pi * F_PITCH) ** 2])
-    e = X_EA * CHORD
-    i1 = CHORD**2 / 2 - e * CHORD          # ∫(x − e) dx
-    i2 = (CHORD - e) ** 3 / 3 + e**3 / 3   # ∫(x − e)² dx
-    Q0 = -(4 / mach) * np.array([[0.0, -CHORD], [0.0, i1]])
-    Q1 = -(4 / (mach * B)) * np.array([[CHORD, -i1], [-i1, i2]])
-    return M, K, Q0, Q1
+    return (M, K) + piston_forces(mach, X_EA * CHORD)
+
+
+def section_table(section_of, aerodynamic_damping=True):
+    """QTable of a section builder on Mach 2..4 and k 0..2 (exact for piston theory); without
+    ``aerodynamic_damping`` Q = Q0 (aerodynamic stiffness only)."""
+    machs = np.array([2.0, 2.5, 3.0, 3.5, 4.0])
+    ks = np.linspace(0.0, 2.0, 11)
+    M, K, _, _ = section_of(3.0)
+    scale = 1.0 if aerodynamic_damping else 0.0
+    Q = np.array([[section_of(m)[2] + 1j * k * scale * section_of(m)[3] for k in ks] for m in machs])
+    fn = np.sqrt(scipy.linalg.eigh(K, M, eigvals_only=True)) / (2 * np.pi)
+    return QTable(machs, ks, Q, M, K, np.zeros((2, 2)), B, fn, "piston", False)
 
 
 def closed_form_flutter(mach, rho):
@@ -171,3 +193,80 @@ def test_matched_point_against_the_closed_form(table):
     assert res.density == pytest.approx(rho) and res.speed_of_sound == pytest.approx(a)
     low = matched_flutter(table, 0.0)
     assert low.mach is None and "already flutters at the lowest table Mach" in low.message
+
+
+# Binary section in Bisplinghoff, Ashley & Halfman's notation: elastic axis a·b aft of mid-chord,
+# centre of gravity x_α·b aft of it, radius of gyration r_α·b about it, ω_h/ω_α.
+A_EA, X_ALPHA, R2_ALPHA, OMEGA_RATIO, F_ALPHA = -0.2, 0.3, 0.25, 0.5, 8.0
+SPEEDS = (20.0, 600.0)
+
+
+def binary_section(mach):
+    """(M, K, Q0, Q1) of the binary section (SI, per unit span), forces as :func:`section`."""
+    i_ea = MASS * R2_ALPHA * B**2
+    s_ea = -MASS * X_ALPHA * B          # h up, θ nose up: the centre of gravity aft of x_e
+    M = np.array([[MASS, s_ea], [s_ea, i_ea]])
+    w_alpha = 2 * np.pi * F_ALPHA
+    K = np.diag([MASS * (OMEGA_RATIO * w_alpha) ** 2, i_ea * w_alpha**2])
+    return (M, K) + piston_forces(mach, B * (1 + A_EA))
+
+
+@pytest.fixture(scope="module")
+def stiffness_only():
+    return section_table(binary_section, aerodynamic_damping=False)
+
+
+def undamped_binary_flutter():
+    """(Λ_F, Ω_F²): flutter of the binary section with quasi-steady first-order piston-theory
+    aerodynamic stiffness only and no damping, from the classical binary flutter determinant.
+
+    Plunge h (down) and pitch α (nose up), mass m per unit span:
+        m ḧ + m x_α b α̈ + m ω_h² h = −L,   m x_α b ḧ + m r_α² b² α̈ + m r_α² b² ω_α² α = M_ea.
+    Piston theory without its w_t term: the pitch angle gives a uniform Δp = (4q/M)α over the
+    chord 2b, so L = (8qb/M)α acting at mid-chord, which lies −ab aft of the elastic axis:
+    M_ea = L·a·b. With Λ = (8qb/M)/(m b ω_α²) = 8q/(M m ω_α²) (piston lift per radian over
+    m b ω_α²), ξ = h/b, σ = ω_h/ω_α and X = (ω/ω_α)², harmonic motion gives
+        det [[σ² − X, Λ − x_α X], [−x_α X, r_α²(1 − X) − aΛ]] = 0
+        ⇔ (r_α² − x_α²) X² − [r_α²(1 + σ²) − (a + x_α)Λ] X + σ²(r_α² − aΛ) = 0.
+    Both X stay real (neutral roots) until the discriminant vanishes; its zero is a quadratic
+    in Λ, and the flutter point is its smallest positive root, X_F = [..]/(2(r_α² − x_α²)).
+    For a = −0.2, x_α = 0.3, r_α² = 0.25, σ = 0.5: 0.01Λ² − 0.0945Λ + 0.05765625 = 0, so
+    Λ_F = (0.0945 − √0.006624)/0.02 = 0.65560 and X_F = 0.77169."""
+    a, x, r2, s2 = A_EA, X_ALPHA, R2_ALPHA, OMEGA_RATIO**2
+    quad = r2 - x * x
+    coefficients = [(a + x) ** 2, -2 * r2 * (1 + s2) * (a + x) + 4 * quad * s2 * a,
+                    r2 * r2 * (1 + s2) ** 2 - 4 * quad * s2 * r2]
+    lam = min(r.real for r in np.roots(coefficients) if abs(r.imag) < 1e-12 and r.real > 0)
+    return lam, (r2 * (1 + s2) - (a + x) * lam) / (2 * quad)
+
+
+def test_undamped_binary_flutter_closed_form():
+    """The closed form itself, against the classical figure: Λ_F = 0.65560."""
+    lam, x_f = undamped_binary_flutter()
+    assert lam == pytest.approx(0.65560, abs=5e-6)
+    assert x_f == pytest.approx(0.77169, abs=5e-6)
+
+
+@pytest.mark.parametrize("mach, rho", [(3.0, 0.4), (2.0, 0.3)])
+def test_pk_reproduces_the_undamped_binary_flutter_point(stiffness_only, mach, rho):
+    """Exactly neutral roots (g = 0, no aerodynamic or structural damping) are not unstable:
+    p-k follows them up to the coalescence at Λ_F, q_F = Λ_F M m ω_α²/8."""
+    lam, x_f = undamped_binary_flutter()
+    w_alpha = 2 * np.pi * F_ALPHA
+    v_ref = np.sqrt(2 * lam * mach * MASS * w_alpha**2 / 8 / rho)
+    res = find_flutter(stiffness_only, mach, rho, speed_range=SPEEDS)
+    assert res.converged and res.flutter_speed is not None, res.message
+    assert res.flutter_speed == pytest.approx(v_ref, rel=1e-6)
+    # a speed ε (relative) below V_F splits the two frequencies by ≈ 0.66·√ε (from the
+    # discriminant, dD/dΛ = −0.0814 at Λ_F): brentq's 1e-8 in speed leaves 7e-5 in frequency
+    assert res.flutter_frequency == pytest.approx(np.sqrt(x_f) * F_ALPHA, rel=1e-4)
+    assert 8 * (0.5 * rho * res.flutter_speed**2) / (mach * MASS * w_alpha**2) == pytest.approx(0.65560, abs=5e-6)
+
+
+def test_k_method_names_an_undamped_coalescence_instead_of_calling_it_unstable(stiffness_only):
+    """The K method cannot place the flutter point of a neutral branch (any damping moves it):
+    it must say so, neither "unstable at the lowest speed" nor a number."""
+    res = find_flutter(stiffness_only, 3.0, 0.4, method="k", speed_range=SPEEDS)
+    assert not res.converged and res.flutter_speed is None
+    assert "enters the searched range" not in res.message
+    assert "neutral" in res.message and "use p-k" in res.message

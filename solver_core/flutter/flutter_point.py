@@ -3,9 +3,10 @@
 The sweep starts at the lowest speed of the range from the in-vacuo roots, continues every
 root speed by speed (:meth:`PkSolver.roots`), re-pairs roots with their predecessors by
 eigenvector correlation (:func:`match_modes`), and stops at the first speed interval where a
-tracked root's damping g goes from < 0 to >= 0; brentq on g(V) of that root (continued from
-the interval's lower end) then gives the flutter speed. Divergence is reported separately
-(:mod:`.divergence`). The K method lives in :mod:`.kmethod`.
+tracked root's damping g goes from stable or neutral to unstable (:mod:`.neutral`: g >=
+NEUTRAL_DAMPING); brentq on g(V) of that root (continued from the interval's lower end) then
+gives the flutter speed. Divergence is reported separately (:mod:`.divergence`). The K method
+lives in :mod:`.kmethod`.
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from scipy.optimize import brentq
 
 from solver_core.errors import InputError
 from solver_core.flutter.divergence import divergence_speeds
+from solver_core.flutter.neutral import NEUTRAL_DAMPING, is_neutral, is_unstable
 from solver_core.flutter.pk import PkSolver, PkState, as_interpolator, check_flight
 from solver_core.flutter.result import FlutterResult
 from solver_core.flutter.tracking import coalescence_partners, match_modes
@@ -74,7 +76,7 @@ def _entering_unstable(a: PkState, b: PkState) -> np.ndarray:
     evaluated and unstable at b: an instability that began where it could not be seen."""
     seen_a = (a.status == 0) & np.isfinite(a.damping)
     seen_b = (b.status == 0) & np.isfinite(b.damping)
-    return ~seen_a & seen_b & (np.where(seen_b, b.damping, -1.0) >= 0)
+    return ~seen_a & seen_b & is_unstable(np.where(seen_b, b.damping, -1.0))
 
 
 def _unevaluated(states: list[PkState], upto: float) -> dict[int, list[float]]:
@@ -109,7 +111,7 @@ def _unevaluated_note(unevaluated: dict[int, list[float]]) -> str:
 
 def _crossing(a: PkState, b: PkState) -> np.ndarray:
     ok = (a.status == 0) & (b.status == 0) & np.isfinite(a.damping) & np.isfinite(b.damping)
-    return ok & (a.damping < 0) & (b.damping >= 0)
+    return ok & ~is_unstable(a.damping) & is_unstable(b.damping)
 
 
 def find_flutter(source, mach: float, density: float, *, method: str = "pk",
@@ -140,7 +142,7 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
                 speed_range=(lo, hi), divergence_speed=float(divergence[0]) if divergence else None)
     states = pk_sweep(solver, np.geomspace(lo, hi, n_speeds), stop_at_flutter=True)
     first = states[0]
-    unstable = np.flatnonzero((first.status == 0) & (first.damping >= 0))
+    unstable = np.flatnonzero((first.status == 0) & is_unstable(first.damping))
     if unstable.size:
         r = int(unstable[0])
         return FlutterResult(None, None, r, None, converged=False, iterations=0, residual=float("nan"),
@@ -195,6 +197,12 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
     # Only the roots that cross and their coalescence partners (frequency within 15 % at b)
     # can change sign inside the bracket: the others stay stable there (checked at both ends).
     involved = coalescence_partners(b.frequency_hz, crossing)
+    # exactly neutral roots at a (no damping at all: g = 0 up to round-off) give no sign
+    # change at g = 0, so there the crossing is taken at g = NEUTRAL_DAMPING, which on the
+    # √(V − V_f) onset past an undamped coalescence lies (NEUTRAL_DAMPING/c)² above V_f;
+    # from a stable root the crossing is g = 0 itself
+    g_a = a.damping[involved]
+    offset = NEUTRAL_DAMPING if np.any(is_neutral(g_a[np.isfinite(g_a)])) else 0.0
     counter = [0]
     evaluated = [a, b]
 
@@ -209,7 +217,7 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
         g = state.damping[involved]
         if not np.any(np.isfinite(g)):
             raise FloatingPointError(f"every root lost at {speed:.6g} m/s")
-        return float(np.nanmax(g))
+        return float(np.nanmax(g)) - offset
     try:
         v_f = brentq(largest_damping, a.speed, b.speed, rtol=SPEED_RTOL, xtol=SPEED_RTOL * b.speed)
     except (ValueError, FloatingPointError) as exc:
@@ -235,7 +243,7 @@ def _probe_humps(solver: PkSolver, states: list[PkState]):
     Wherever a root's damping has an interior local maximum above −HUMP_PROBE on the swept
     speeds, maximise g(V) of that root over the two neighbouring intervals (golden section,
     the root continued from the maximum's state). Returns (state below, state at a speed
-    where g >= 0, root) for the lowest such hump, or None."""
+    where g is unstable, root) for the lowest such hump, or None."""
     if len(states) < 3:
         return None
     g = np.array([st.damping for st in states])
@@ -244,7 +252,8 @@ def _probe_humps(solver: PkSolver, states: list[PkState]):
             g0, g1, g2 = g[i - 1, r], g[i, r], g[i + 1, r]
             if not (np.isfinite(g0) and np.isfinite(g1) and np.isfinite(g2)):
                 continue
-            if not (g1 > g0 and g1 >= g2 and -HUMP_PROBE < g1 < 0):
+            # a rise within NEUTRAL_DAMPING is round-off on neutral roots, not a hump
+            if not (g1 > g0 + NEUTRAL_DAMPING and g1 >= g2 and -HUMP_PROBE < g1 < NEUTRAL_DAMPING):
                 continue
             top = _golden_max(lambda v: solver.roots(v, previous=states[i], which=[r]).damping[r],
                               states[i - 1].speed, states[i + 1].speed, states[i].speed, g1)
@@ -254,15 +263,15 @@ def _probe_humps(solver: PkSolver, states: list[PkState]):
 
 
 def _golden_max(f, lo, hi, x_start, f_start, n_eval=12):
-    """Golden-section search for a speed in [lo, hi] where f >= 0 (None when the maximum
-    found stays below zero); stops at the first non-negative value."""
+    """Golden-section search for a speed in [lo, hi] where f is unstable (f >= NEUTRAL_DAMPING;
+    None when the maximum found stays below); stops at the first such value."""
     inv_phi = (np.sqrt(5.0) - 1.0) / 2.0
     a, b = lo, hi
     c, d = b - inv_phi * (b - a), a + inv_phi * (b - a)
     fc, fd = f(c), f(d)
     for _ in range(n_eval):
         for x, fx in ((c, fc), (d, fd)):
-            if np.isfinite(fx) and fx >= 0:
+            if is_unstable(fx):
                 return x
         if not (np.isfinite(fc) and np.isfinite(fd)):
             return None

@@ -7,9 +7,12 @@ becomes the eigenproblem
     [M + (ρ b² / (2 k²)) Q(k)] ξ = λ K ξ,    λ = (1 + i g) / ω²,
 
 so each eigenvalue at a chosen k gives ω = 1/sqrt(Re λ), g = Im λ / Re λ, V = ω b / k.
-The system flutters where a branch's g rises through the structural damping g_s as k falls;
-the flutter speed is the lowest such crossing speed over the whole k sweep.
+The system flutters where a branch's g rises through the structural damping g_s as k falls
+(g − g_s from below −NEUTRAL_DAMPING to at least +NEUTRAL_DAMPING, :mod:`.neutral`); the
+flutter speed is the lowest such crossing speed over the whole k sweep.
 Branches are followed in k by eigenvector correlation; the crossing is found by brentq in k.
+A branch that leaves g_s from exactly neutral (no aerodynamic and no structural damping,
+g_s = 0) is a coalescence of undamped branches, not a crossing: reported as not converged.
 
 Rigid-body (zero-stiffness) modes: K is singular and the pencil has λ = ∞ (ω = 0) there. The
 finite eigenvalues are still the exact harmonic solutions of the coupled system, so the
@@ -26,6 +29,7 @@ from scipy.optimize import brentq
 
 from solver_core.errors import InputError
 from solver_core.flutter.divergence import divergence_speeds
+from solver_core.flutter.neutral import NEUTRAL_DAMPING, is_neutral, is_unstable
 from solver_core.flutter.pk import PkSolver, as_interpolator, check_flight
 from solver_core.flutter.result import FlutterResult
 from solver_core.flutter.tracking import match_modes
@@ -89,7 +93,8 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
     prev = k_method_eigen(*args, ks[0])
     best = None
     entry = _unstable_entries(prev, None, lo, hi, g_s)   # [(V, branch, g)] entering unstable
-    for k in ks[1:]:
+    neutral = []    # [(V, message, branch)]: a crossing above them cannot be claimed
+    for k_prev, k in zip(ks[:-1], ks[1:]):
         cur = k_method_eigen(*args, k)
         order, _ = match_modes(prev[4], cur[4])
         cur = tuple(a[order] if a.ndim == 1 else a[:, order] for a in cur)
@@ -97,7 +102,17 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
         for r in range(solver.n):
             g0, g1 = prev[2][r], cur[2][r]
             # along a branch V need not grow as k falls (V-g loops): the crossing counts anyway
-            if not (np.isfinite(g0) and np.isfinite(g1)) or not (g0 < g_s <= g1):
+            if not (np.isfinite(g0) and np.isfinite(g1)) or is_unstable(g0, g_s) or not is_unstable(g1, g_s):
+                continue
+            v_seen = _speed_in_range(prev[0][r], cur[0][r], lo, hi)
+            if is_neutral(g0, g_s):
+                if v_seen is not None:
+                    neutral.append((v_seen, f"K method: branch {r} is neutral (|g − g_s| < "
+                                    f"{NEUTRAL_DAMPING:g}) at k = {k_prev:.4g} (V = {prev[0][r]:.6g} m/s) "
+                                    f"and has g = {g1:.4g} > g_s at k = {k:.4g}: a coalescence of undamped "
+                                    "branches (no aerodynamic and no structural damping), not a crossing of "
+                                    "g_s, so the K method cannot place this flutter point (any damping "
+                                    "moves it); use p-k", r))
                 continue
             ref_vec = prev[4][:, r]
 
@@ -105,19 +120,25 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
                 sol = k_method_eigen(*args, kk)
                 j = int(np.argmax(np.nan_to_num(np.abs(ref_vec.conj() @ sol[4]) ** 2)))
                 return sol[2][j] - g_s, sol, j
-            k_f = brentq(lambda kk: excess(kk)[0], k, ks[ks > k][-1] if np.any(ks > k) else ks[0],
-                         xtol=1e-14, rtol=1e-12)
+            k_f = brentq(lambda kk: excess(kk)[0], k, k_prev, xtol=1e-14, rtol=1e-12)
             _, sol, j = excess(k_f)
             v_f = float(sol[0][j])
             if lo <= v_f <= hi and (best is None or v_f < best[0]):
                 best = (v_f, float(sol[1][j]), r, k_f, abs(sol[2][j] - g_s))
         prev = cur
-    if entry and (best is None or min(entry)[0] < best[0]):
+    # whatever keeps the K method from seeing a crossing, below the lowest root found, stops
+    # the claim: (V, message, branch)
+    stops = list(neutral)
+    if entry:
         v_e, r_e, g_e = min(entry)
-        return FlutterResult(None, None, r_e, None, converged=False, iterations=len(ks), residual=float("nan"),
-                             message=f"K method: branch {r_e} has g = {g_e:.4g} >= g_s where it enters the "
-                             f"searched range (V = {v_e:.6g} m/s): flutter at or below that speed, not "
-                             "resolved" + note, **base)
+        stops.append((v_e, f"K method: branch {r_e} has g = {g_e:.4g} >= g_s where it enters the "
+                      f"searched range (V = {v_e:.6g} m/s): flutter at or below that speed, not "
+                      "resolved", r_e))
+    first_stop = min(stops, key=lambda stop: stop[0]) if stops else None
+    if first_stop is not None and (best is None or first_stop[0] <= best[0]):
+        _, message, branch = first_stop
+        return FlutterResult(None, None, branch, None, converged=False, iterations=len(ks),
+                             residual=float("nan"), message=message + note, **base)
     if best is None:
         # NaN speed counts as not reaching, except a zero-frequency (λ = ∞) branch: never harmonic
         short = np.flatnonzero(~(prev[0] >= hi) & np.isfinite(prev[3]))
@@ -138,6 +159,15 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
                          **base)
 
 
+def _speed_in_range(v_a, v_b, lo, hi):
+    """Lowest speed (m/s) of the interval between a branch's speeds at two k that lies inside
+    [lo, hi], or None when the interval misses the range."""
+    v_lo, v_hi = (min(v_a, v_b), max(v_a, v_b))
+    if not (np.isfinite(v_lo) and np.isfinite(v_hi)) or v_hi < lo or v_lo > hi:
+        return None
+    return float(max(v_lo, lo))
+
+
 def _unstable_entries(cur, prev, lo, hi, g_s):
     """[(V, branch, g)] for branches inside [lo, hi] with g >= g_s at this k that were not
     inside the range (or had no real frequency) at the previous k (prev None: the first k)."""
@@ -146,4 +176,4 @@ def _unstable_entries(cur, prev, lo, hi, g_s):
     if prev is not None:
         was = np.isfinite(prev[2]) & np.isfinite(prev[0]) & (prev[0] >= lo) & (prev[0] <= hi)
         inside &= ~was
-    return [(float(speed[r]), int(r), float(g[r])) for r in np.flatnonzero(inside & (g >= g_s))]
+    return [(float(speed[r]), int(r), float(g[r])) for r in np.flatnonzero(inside & is_unstable(g, g_s))]
