@@ -100,3 +100,18 @@ def test_hump_between_sweep_speeds_is_found_by_the_probe():
     res = find_flutter(table, 0.0, 1.0, speed_range=(15.0, 500.0))
     assert res.converged and res.flutter_speed is not None
     assert res.flutter_speed == pytest.approx(_exact_neutral(h, damping, 0.9 * v_peak, v_peak), rel=1e-4)
+
+
+def test_k_method_does_not_report_a_jump_of_g_as_a_root():
+    """Q^I/k = +0.5 up to k = 0.3 and −0.5 two floating-point steps above it (linear in k):
+    the K method's g = ρb²·(Q^I/k)/(2kM) flips from −0.83 to +0.83 with no k in between where
+    |g − g_s| could be small, so there is no root of g = g_s to report, only a jump."""
+    kc = 0.3
+    ks = np.array([0.0, 0.1, kc, np.nextafter(np.nextafter(kc, 1.0), 1.0), 0.6, 1.0])
+    slope = np.where(ks <= kc, 0.5, -0.5)
+    Q = np.array([[1j * k * c * np.ones((1, 1)) for k, c in zip(ks, slope)]])
+    table = QTable([0.0], ks, Q, np.eye(1), np.array([[OMEGA**2]]), np.zeros((1, 1)), 1.0, [10.0],
+                   "nastran", False, metadata={"k_interpolation": "linear"})
+    res = find_flutter(table, 0.0, 1.0, method="k", speed_range=(80.0, 1500.0))
+    assert not res.converged and res.flutter_speed is None
+    assert "jumps across g_s" in res.message and "not resolved" in res.message

@@ -6,7 +6,9 @@ imaginary part → ω² = N(q)/D (linear in q), real part → a quadratic in q.
 
 The binary section further down (a = −0.2, x_α = 0.3, r_α² = 0.25, ω_h/ω_α = 0.5) is solved
 with aerodynamic stiffness only (Q = Q0, no aerodynamic damping): undamped, its roots are
-exactly neutral up to the coalescence (the classical binary flutter determinant).
+exactly neutral up to the coalescence (the classical binary flutter determinant); with a
+small hysteretic structural damping its K-method branches form a complex-conjugate pair
+right after the coalescence.
 """
 import numpy as np
 import pytest
@@ -240,6 +242,32 @@ def undamped_binary_flutter():
     return lam, (r2 * (1 + s2) - (a + x) * lam) / (2 * quad)
 
 
+def hysteretic_flutter(mach, rho, g_s):
+    """(V_f m/s, f_f Hz) of the binary section with Q = Q0 and hysteretic damping g_s > 0.
+
+    det[(1 + ig_s)K − qQ0 − ω²M] = det R + ig_s·T − g_s² det K with R = K − qQ0 − ω²M and
+    T = K₁₁R₂₂ + K₂₂R₁₁ − K₁₂R₂₁ − K₂₁R₁₂: the imaginary part T = 0 is linear in q and ω²
+    (ω² as a linear function of q), the real part det R − g_s² det K = 0 is then a quadratic
+    in q; flutter is its lowest positive root with ω² > 0. At this neutral point the p-k's
+    viscous g_s K/ω is the same hysteretic term, so p-k must match it too."""
+    M, K, Q0, _ = binary_section(mach)
+
+    def trace_term(q, w2):
+        R = K - q * Q0 - w2 * M
+        return K[0, 0] * R[1, 1] + K[1, 1] * R[0, 0] - K[0, 1] * R[1, 0] - K[1, 0] * R[0, 1]
+
+    def omega2(q):
+        t0 = trace_term(q, 0.0)
+        return -t0 / (trace_term(q, 1.0) - t0)
+
+    def real_part(q):
+        return np.linalg.det(K - q * Q0 - omega2(q) * M) - g_s**2 * np.linalg.det(K)
+    qs = np.array([0.0, 1.0, 2.0]) * 1e4
+    roots = np.roots(np.polyfit(qs, [real_part(q) for q in qs], 2))
+    q_f = min(r.real for r in roots if abs(r.imag) < 1e-9 * abs(r) and r.real > 0 and omega2(r.real) > 0)
+    return np.sqrt(2 * q_f / rho), np.sqrt(omega2(q_f)) / (2 * np.pi)
+
+
 def test_undamped_binary_flutter_closed_form():
     """The closed form itself, against the classical figure: Λ_F = 0.65560."""
     lam, x_f = undamped_binary_flutter()
@@ -270,3 +298,18 @@ def test_k_method_names_an_undamped_coalescence_instead_of_calling_it_unstable(s
     assert not res.converged and res.flutter_speed is None
     assert "enters the searched range" not in res.message
     assert "neutral" in res.message and "use p-k" in res.message
+
+
+@pytest.mark.parametrize("g_s", [0.001, 0.005, 0.02])
+def test_k_method_crossing_after_an_undamped_coalescence_is_resolved(stiffness_only, g_s):
+    """Small structural damping, no aerodynamic damping: right after the coalescence the K
+    branches are a complex-conjugate pair (g = ±…), which eigenvector correlation cannot tell
+    apart; the root must still be the real crossing g = g_s (closed form, and p-k), with a
+    residual |g − g_s| that says so, not the jump between the pair."""
+    v_ref, f_ref = hysteretic_flutter(3.0, 0.4, g_s)
+    k = find_flutter(stiffness_only, 3.0, 0.4, method="k", structural_damping=g_s, speed_range=SPEEDS)
+    assert k.converged and k.residual < 1e-6, k.message
+    assert k.flutter_speed == pytest.approx(v_ref, rel=1e-6)
+    assert k.flutter_frequency == pytest.approx(f_ref, rel=1e-6)
+    pk = find_flutter(stiffness_only, 3.0, 0.4, method="pk", structural_damping=g_s, speed_range=SPEEDS)
+    assert pk.flutter_speed == pytest.approx(v_ref, rel=1e-6)

@@ -9,10 +9,14 @@ becomes the eigenproblem
 so each eigenvalue at a chosen k gives ω = 1/sqrt(Re λ), g = Im λ / Re λ, V = ω b / k.
 The system flutters where a branch's g rises through the structural damping g_s as k falls
 (g − g_s from below −NEUTRAL_DAMPING to at least +NEUTRAL_DAMPING, :mod:`.neutral`); the
-flutter speed is the lowest such crossing speed over the whole k sweep.
-Branches are followed in k by eigenvector correlation; the crossing is found by brentq in k.
-A branch that leaves g_s from exactly neutral (no aerodynamic and no structural damping,
-g_s = 0) is a coalescence of undamped branches, not a crossing: reported as not converged.
+flutter speed is the lowest such crossing speed over the whole k sweep. Branches are followed
+in k by eigenvector correlation. The crossing is found by brentq in k on the largest g of the
+branch and its coalescence partners: right after a coalescence of undamped branches the two
+are a complex-conjugate pair (g = ±γ, conjugate vectors), which correlation cannot tell
+apart, while their largest g is continuous. A root is accepted only with |g − g_s| <=
+ROOT_RESIDUAL; a sign change that brentq cannot close (a jump of g(k)) is reported as not
+converged. A branch that leaves g_s from exactly neutral (no aerodynamic and no structural
+damping, g_s = 0) is a coalescence of undamped branches, not a crossing: not converged either.
 
 Rigid-body (zero-stiffness) modes: K is singular and the pencil has λ = ∞ (ω = 0) there. The
 finite eigenvalues are still the exact harmonic solutions of the coupled system, so the
@@ -32,12 +36,17 @@ from solver_core.flutter.divergence import divergence_speeds
 from solver_core.flutter.neutral import NEUTRAL_DAMPING, is_neutral, is_unstable
 from solver_core.flutter.pk import PkSolver, as_interpolator, check_flight
 from solver_core.flutter.result import FlutterResult
-from solver_core.flutter.tracking import match_modes
+from solver_core.flutter.tracking import coalescence_partners, match_modes
 
-__all__ = ["k_method_eigen", "find_flutter_k", "N_K"]
+__all__ = ["k_method_eigen", "find_flutter_k", "N_K", "ROOT_RESIDUAL"]
 
 #: Number of reduced frequencies of the K-method sweep.
 N_K = 120
+
+#: Largest |g − g_s| accepted at a K-method root: brentq (xtol 1e-14 in k) closes a true
+#: crossing to far less, even on the √ onset of g just after a coalescence; more means it
+#: closed in on a jump of g(k).
+ROOT_RESIDUAL = 1e-6
 
 #: |β| below this times ‖K‖ (QZ pair (α, β), λ = α/β) is an infinite λ: a zero-frequency branch.
 _RIGID_TOL = 1e-10
@@ -93,7 +102,7 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
     prev = k_method_eigen(*args, ks[0])
     best = None
     entry = _unstable_entries(prev, None, lo, hi, g_s)   # [(V, branch, g)] entering unstable
-    neutral = []    # [(V, message, branch)]: a crossing above them cannot be claimed
+    neutral, jumps = [], []    # [(V, message, branch)]: a crossing above them cannot be claimed
     for k_prev, k in zip(ks[:-1], ks[1:]):
         cur = k_method_eigen(*args, k)
         order, _ = match_modes(prev[4], cur[4])
@@ -114,21 +123,20 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
                                     "g_s, so the K method cannot place this flutter point (any damping "
                                     "moves it); use p-k", r))
                 continue
-            ref_vec = prev[4][:, r]
-
-            def excess(kk, ref_vec=ref_vec):
-                sol = k_method_eigen(*args, kk)
-                j = int(np.argmax(np.nan_to_num(np.abs(ref_vec.conj() @ sol[4]) ** 2)))
-                return sol[2][j] - g_s, sol, j
-            k_f = brentq(lambda kk: excess(kk)[0], k, k_prev, xtol=1e-14, rtol=1e-12)
-            _, sol, j = excess(k_f)
-            v_f = float(sol[0][j])
+            found = _crossing(args, prev, r, g_s, k, k_prev)
+            if isinstance(found, str):
+                if v_seen is not None:
+                    jumps.append((v_seen, f"K method: branch {r} between k = {k:.4g} and {k_prev:.4g} "
+                                  f"(V = {min(prev[0][r], cur[0][r]):.6g}..{max(prev[0][r], cur[0][r]):.6g} "
+                                  f"m/s): {found}; flutter at or below that speed is not resolved", r))
+                continue
+            k_f, v_f, f_f, branch, res = found
             if lo <= v_f <= hi and (best is None or v_f < best[0]):
-                best = (v_f, float(sol[1][j]), r, k_f, abs(sol[2][j] - g_s))
+                best = (v_f, f_f, branch, k_f, res)
         prev = cur
     # whatever keeps the K method from seeing a crossing, below the lowest root found, stops
     # the claim: (V, message, branch)
-    stops = list(neutral)
+    stops = neutral + jumps
     if entry:
         v_e, r_e, g_e = min(entry)
         stops.append((v_e, f"K method: branch {r_e} has g = {g_e:.4g} >= g_s where it enters the "
@@ -155,8 +163,8 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
                              message="no flutter in the speed range (K method)" + note, **base)
     v_f, f_f, r, k_f, res = best
     return FlutterResult(v_f, f_f, r, float(k_f), converged=True, iterations=len(ks), residual=float(res),
-                         message="flutter found (K method, brentq on g(k) of the tracked branch)" + note,
-                         **base)
+                         message="flutter found (K method, brentq on g(k) of the crossing branch and its "
+                         "coalescence partners)" + note, **base)
 
 
 def _speed_in_range(v_a, v_b, lo, hi):
@@ -166,6 +174,35 @@ def _speed_in_range(v_a, v_b, lo, hi):
     if not (np.isfinite(v_lo) and np.isfinite(v_hi)) or v_hi < lo or v_lo > hi:
         return None
     return float(max(v_lo, lo))
+
+
+def _crossing(args, prev, r, g_s, k_lo, k_hi):
+    """Root of g = g_s of branch r between k_hi (``prev``, g < g_s) and k_lo (g >= g_s).
+
+    brentq runs on the largest g − g_s of the branches that can carry the crossing: r and its
+    coalescence partners (:func:`coalescence_partners` at k_hi) that are below g_s at k_hi,
+    each found at the trial k by correlation (MAC) with ``prev``. Returns (k, speed m/s,
+    frequency Hz, branch label, |g − g_s|), or a string saying why there is no root."""
+    below = np.isfinite(prev[2]) & (prev[2] - g_s <= -NEUTRAL_DAMPING)
+    involved = np.array([j for j in coalescence_partners(prev[1], r) if below[j]] or [r])
+
+    def solve(kk):
+        sol = k_method_eigen(*args, kk)
+        order, _ = match_modes(prev[4], sol[4])
+        g = sol[2][order[involved]]
+        if not np.any(np.isfinite(g)):
+            raise FloatingPointError(f"the branch has no real frequency at k = {kk:.6g}")
+        i = int(np.nanargmax(g))
+        return float(g[i]) - g_s, sol, int(order[involved[i]]), int(involved[i])
+    try:
+        k_f = brentq(lambda kk: solve(kk)[0], k_lo, k_hi, xtol=1e-14, rtol=1e-12)
+        excess, sol, j, branch = solve(k_f)
+    except (ValueError, FloatingPointError) as exc:
+        return f"no root of g = g_s found ({exc})"
+    if not abs(excess) <= ROOT_RESIDUAL:
+        return (f"g(k) jumps across g_s: brentq closed in on k = {k_f:.8g}, where |g − g_s| = "
+                f"{abs(excess):.3g} > {ROOT_RESIDUAL:g}, which is no root")
+    return k_f, float(sol[0][j]), float(sol[1][j]), branch, abs(excess)
 
 
 def _unstable_entries(cur, prev, lo, hi, g_s):
