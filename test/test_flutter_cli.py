@@ -120,3 +120,74 @@ def test_flutter_from_a_wing_file_builds_the_table_first(capsys):
     ref = find_flutter(table, 3.0, 0.2525)
     assert out["flutter_speed"] == pytest.approx(ref.flutter_speed, rel=1e-9)
     assert out["flutter_speed"] is not None
+
+
+def _vg_speeds(argv, tmp_path, capsys):
+    csv = tmp_path / "vg.csv"
+    assert main(["vg", *argv, "--csv", str(csv)]) == 0
+    capsys.readouterr()
+    return np.loadtxt(csv, delimiter=",", skiprows=1)[:, 0]
+
+
+def test_vg_default_speeds_come_from_the_table_and_the_axes_show_the_crossing(tmp_path, capsys):
+    """HA145B: the default speeds run from b·ω_min/k_max to b·ω_max/k_max (the lowest and the
+    highest in-vacuo mode at the table's highest k), the flutter crossing lies inside, and the
+    damping axis is a band around zero, not the g ≈ −48 of a root whose frequency falls to 0."""
+    OP4 = require(HA145B_OP4)
+    npz = tmp_path / "ha145b.npz"
+    assert main(["import-nastran", str(OP4), "--k", "0.000001", "0.001", "0.05", "0.1", "0.2", "0.5", "1.0",
+                 "--refc", "131.232", "-o", str(npz)]) == 0
+    from solver_core.tables import load_table
+    table = load_table(npz)
+    omega = 2 * np.pi * table.natural_frequencies_hz       # KHH, MHH diagonal: the in-vacuo modes
+    b, k_max = table.semichord_ref, table.reduced_frequency.max()
+    speeds = _vg_speeds([str(npz), "--mach", "0", "--density", "1.2256"], tmp_path, capsys)
+    assert speeds[0] == pytest.approx(b * omega.min() / k_max, rel=1e-9)
+    assert speeds[-1] == pytest.approx(b * omega.max() / k_max, rel=1e-9)
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from solver_core.cli.commands.vg import draw_vg
+    from solver_core.flutter.vg_diagram import DAMPING_BAND, vg_diagram
+    diagram = vg_diagram(table, 0.0, 1.2256)
+    fig = draw_vg(diagram, table.natural_frequencies_hz, 0.0, 1.2256)
+    ax_g, ax_f = fig.axes[:2]
+    (v_lo, v_hi), (g_lo, g_hi), (f_lo, f_hi) = ax_g.get_xlim(), ax_g.get_ylim(), ax_f.get_ylim()
+    plt.close(fig)
+    res = diagram.flutter
+    assert res.converged and v_lo < res.flutter_speed < v_hi
+    assert g_lo < 0 < g_hi and g_hi - g_lo <= 1.1 * (DAMPING_BAND[1] - DAMPING_BAND[0])
+    assert f_lo <= res.flutter_frequency <= f_hi
+    # the crossing root itself is drawn inside the axes on both sides of V_f
+    step = diagram.speeds[1] - diagram.speeds[0]
+    near = np.abs(diagram.speeds - res.flutter_speed) <= 2 * step
+    g_root = diagram.damping[near, res.critical_mode]
+    assert np.any(g_root < 0) and np.any(g_root > 0)
+    assert np.all((g_lo < g_root) & (g_root < g_hi))
+
+
+def test_vg_default_speeds_reach_past_a_flutter_point_above_the_table_span(table_path, tmp_path, capsys):
+    """Two-mode piston section: b·ω_max/k_max (k_max = 2) is far below its flutter speed,
+    211.07 m/s in closed form (test_flutter_typical_section.py), so the speeds run from
+    b·ω_min/k_max to 1.2 × V_f."""
+    import scipy.linalg
+    from test_flutter_typical_section import closed_form_flutter
+    table = two_mode_table()
+    omega = np.sqrt(scipy.linalg.eigh(table.modal_stiffness, table.modal_mass, eigvals_only=True))
+    k_max = table.reduced_frequency.max()
+    assert table.semichord_ref * omega.max() / k_max < closed_form_flutter(3.0, 0.4)[0]
+    speeds = _vg_speeds([table_path, "--mach", "3", "--density", "0.4"], tmp_path, capsys)
+    assert speeds[0] == pytest.approx(table.semichord_ref * omega.min() / k_max, rel=1e-9)
+    assert speeds[-1] == pytest.approx(1.2 * closed_form_flutter(3.0, 0.4)[0], rel=1e-6)
+
+
+def test_vg_damping_axis_is_clipped_to_its_band():
+    """g down to −47 (HA145B's root 3 near 1900 m/s) and up to 0.02: the axis is the band's
+    floor to the data's top, padded by 5 % of that span; all-neutral roots show the band."""
+    from solver_core.flutter.vg_diagram import damping_limits
+    lo, hi = damping_limits(np.array([[-47.0, 0.02], [np.nan, -0.01]]))
+    span = 0.02 + 0.5
+    assert (lo, hi) == (pytest.approx(-0.5 - 0.05 * span), pytest.approx(0.02 + 0.05 * span))
+    assert damping_limits(np.zeros((4, 2))) == (pytest.approx(-0.5 - 0.04), pytest.approx(0.3 + 0.04))
