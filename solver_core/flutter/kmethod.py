@@ -116,19 +116,20 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
             v_seen = _speed_in_range(prev[0][r], cur[0][r], lo, hi)
             if is_neutral(g0, g_s):
                 if v_seen is not None:
-                    neutral.append((v_seen, f"K method: branch {r} is neutral (|g − g_s| < "
-                                    f"{NEUTRAL_DAMPING:g}) at k = {k_prev:.4g} (V = {prev[0][r]:.6g} m/s) "
-                                    f"and has g = {g1:.4g} > g_s at k = {k:.4g}: a coalescence of undamped "
-                                    "branches (no aerodynamic and no structural damping), not a crossing of "
-                                    "g_s, so the K method cannot place this flutter point (any damping "
-                                    "moves it); use p-k", r))
+                    message = (f"K method: branch {r} is neutral (|g − g_s| < {NEUTRAL_DAMPING:g}) at "
+                               f"k = {k_prev:.4g} (V = {prev[0][r]:.6g} m/s) and has g = {g1:.4g} > g_s at "
+                               f"k = {k:.4g}: a coalescence of undamped branches (no aerodynamic and no "
+                               "structural damping), not a crossing of g_s, so the K method cannot place "
+                               "this flutter point (any damping moves it); use p-k")
+                    neutral.append((v_seen, message, r))
                 continue
             found = _crossing(args, prev, r, g_s, k, k_prev)
             if isinstance(found, str):
                 if v_seen is not None:
-                    jumps.append((v_seen, f"K method: branch {r} between k = {k:.4g} and {k_prev:.4g} "
-                                  f"(V = {min(prev[0][r], cur[0][r]):.6g}..{max(prev[0][r], cur[0][r]):.6g} "
-                                  f"m/s): {found}; flutter at or below that speed is not resolved", r))
+                    message = (f"K method: branch {r} between k = {k:.4g} and {k_prev:.4g} (V = "
+                               f"{min(prev[0][r], cur[0][r]):.6g}..{max(prev[0][r], cur[0][r]):.6g} m/s): "
+                               f"{found}; flutter at or below that speed is not resolved")
+                    jumps.append((v_seen, message, r))
                 continue
             k_f, v_f, f_f, branch, res = found
             if lo <= v_f <= hi and (best is None or v_f < best[0]):
@@ -139,9 +140,9 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
     stops = neutral + jumps
     if entry:
         v_e, r_e, g_e = min(entry)
-        stops.append((v_e, f"K method: branch {r_e} has g = {g_e:.4g} >= g_s where it enters the "
-                      f"searched range (V = {v_e:.6g} m/s): flutter at or below that speed, not "
-                      "resolved", r_e))
+        message = (f"K method: branch {r_e} has g = {g_e:.4g} >= g_s where it enters the searched "
+                   f"range (V = {v_e:.6g} m/s): flutter at or below that speed, not resolved")
+        stops.append((v_e, message, r_e))
     first_stop = min(stops, key=lambda stop: stop[0]) if stops else None
     if first_stop is not None and (best is None or first_stop[0] <= best[0]):
         _, message, branch = first_stop

@@ -21,7 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from solver_core.errors import InputError
-from solver_core.flutter.flutter_point import _check_range, default_speed_range, find_flutter, pk_sweep
+from solver_core.flutter.flutter_point import (
+    _check_range,
+    default_speed_range,
+    find_flutter,
+    pk_sweep,
+)
 from solver_core.flutter.pk import PkSolver, as_interpolator
 from solver_core.flutter.result import FlutterResult
 
