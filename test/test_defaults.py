@@ -62,10 +62,12 @@ def test_flutter_settings_come_from_one_place():
     parser = build_parser()
     for argv in (["flutter", "t.npz", "--mach", "2", "--density", "1"],
                  ["matched", "t.npz", "--altitude", "1000"],
-                 ["qtable", "w.yaml", "--mach", "2", "--k", "0", "1", "-o", "t.npz"]):
+                 ["qtable", "w.yaml", "--mach", "2", "--k", "0", "1", "-o", "t.npz"],
+                 ["vg", "t.npz", "--mach", "2", "--density", "1"]):
         args = parser.parse_args(argv)
         if hasattr(args, "damping"):
             assert args.damping == defaults.STRUCTURAL_DAMPING
+        if args.command in ("flutter", "matched"):     # qtable's --method is the aero method
             assert args.method == defaults.FLUTTER_METHOD
         if getattr(args, "speed_range", None) is not None:
             assert list(args.speed_range) == [defaults.SPEED_MIN, defaults.SPEED_MAX]

@@ -188,7 +188,9 @@ def test_vg_default_speeds_reach_past_a_flutter_point_above_the_table_span(table
     omega = np.sqrt(scipy.linalg.eigh(table.modal_stiffness, table.modal_mass, eigvals_only=True))
     k_max = table.reduced_frequency.max()
     assert table.semichord_ref * omega.max() / k_max < closed_form_flutter(3.0, 0.4)[0]
-    speeds = _vg_speeds([table_path, "--mach", "3", "--density", "0.4"], tmp_path, capsys)
+    # the closed form is undamped: g = 0 instead of the default structural damping
+    speeds = _vg_speeds([table_path, "--mach", "3", "--density", "0.4", "--damping", "0"], tmp_path,
+                        capsys)
     assert speeds[0] == pytest.approx(table.semichord_ref * omega.min() / k_max, rel=1e-9)
     assert speeds[-1] == pytest.approx(1.2 * closed_form_flutter(3.0, 0.4)[0], rel=1e-6)
 

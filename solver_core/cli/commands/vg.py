@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from solver_core.cli.commands.flutter import add_source_arguments
 
+from solver_core.flutter import defaults
+
 COMMAND = "vg"
 HELP = "V-g and V-f diagrams (p-k) with every mode tracked and labelled"
 EPILOG = ("Default speeds come from the table: from b·ω_min/k_max (the lowest in-vacuo mode at "
@@ -28,7 +30,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--density", type=float, required=True, metavar="RHO", help="air density, kg/m³")
     parser.add_argument("--plot", metavar="FILE.png", help="write the V-g / V-f figure")
     parser.add_argument("--csv", metavar="FILE.csv", help="write the numbers")
-    parser.add_argument("--damping", type=float, default=0.0, metavar="G", help="structural damping g")
+    parser.add_argument("--damping", type=float, default=defaults.STRUCTURAL_DAMPING, metavar="G",
+                        help=f"structural damping g (default {defaults.STRUCTURAL_DAMPING:g}, the "
+                             "monitor's)")
     parser.add_argument("--speed-range", type=float, nargs=2, metavar=("LO", "HI"),
                         help="true airspeeds, m/s, of the diagram and the flutter search (default "
                         "from the table's k range and mode frequencies, see below)")
