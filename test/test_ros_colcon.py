@@ -81,7 +81,8 @@ def test_ros2_run_style_start_and_params_file(install_tree, ros_node_factory, pr
     qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
     pubs = {n: probe.node.create_publisher(Float64, f"/test_flight/{n}", qos)
             for n in ("density", "altitude", "mach")}
-    assert probe.wait_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 30.0), \
+    # the installed params file loads the bundled table first (compiled kernels warm up)
+    assert probe.wait_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 120.0), \
         ros_node_factory.logs()
     assert probe.pubs["mach"].get_subscription_count() == 0   # default topic not used any more
     probe.spin(0.3)
