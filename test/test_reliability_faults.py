@@ -177,7 +177,11 @@ def test_input_publisher_process_sigkilled_gives_stale_in_time_and_recovers(
             gone = time.monotonic() - killed_at
             run(0.5)
         assert all(a[1] == "OK" for a in arrivals[mark:]), arrivals[mark:]
-    probe.spin(0.3)
+    # the new publisher process still feeds the monitor: stop it, so that no answer is half
+    # delivered (its margin published before its status) when the two are compared
+    source.terminate()
+    source.wait(10)
+    probe.spin(1.0)
     assert proc.poll() is None, ros_node_factory.logs()
     trusted = [v["margin"] for _, v, _ in probe.statuses() if v.get("trusted")]
     assert probe.floats["/flutter/margin"] == trusted
@@ -476,7 +480,11 @@ def test_monitor_sigkilled_and_restarted_during_a_feed(ros_node_factory, probe):
                    for lv, v, _ in new[:k]), (restart, new[:k + 1])
         stale_first += k > 0
     feed_until(lambda: False, 0.5)
-    probe.spin(0.3)
+    # the new publisher process still feeds the monitor: stop it, so that no answer is half
+    # delivered (its margin published before its status) when the two are compared
+    source.terminate()
+    source.wait(10)
+    probe.spin(1.0)
     assert proc.poll() is None, ros_node_factory.logs()
     trusted = [v["margin"] for _, v, _ in probe.statuses() if v.get("trusted")]
     assert probe.floats["/flutter/margin"] == trusted
