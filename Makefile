@@ -40,5 +40,9 @@ test-fast: $(STAMP)
 bench: $(STAMP)
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
+# Also the compiled-kernel caches (solver_core/numba_cache.py): Numba's plain in-tree files,
+# the in-tree fallback directory, and the current sources' entry in the user cache.
 clean:
-	rm -rf build install log .pytest_cache
+	rm -rf build install log .pytest_cache solver_core/__pycache__/numba
+	find solver_core flutter_ros -path '*/__pycache__/*' \( -name '*.nbi' -o -name '*.nbc' \) -delete
+	@if [ -x $(PY) ]; then $(PY) -m solver_core.numba_cache --clean; fi

@@ -10,7 +10,8 @@ k_grid (n_k,), c_re, c_im (4, n_k - 1, n, n) the k-splines of Q^R and Q^I/k at o
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from solver_core.numba_cache import njit
 
 #: Root status codes of the p-k kernels and their numpy twins.
 OK, NOT_CONVERGED, ABOVE_TABLE, BELOW_TABLE = 0, 1, 2, 3

@@ -24,7 +24,8 @@ A numba kernel (:func:`shear_stiffness`) and a plain reference
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from solver_core.numba_cache import njit
 
 __all__ = ["shear_stiffness", "shear_stiffness_reference"]
 

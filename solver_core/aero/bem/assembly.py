@@ -31,7 +31,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from solver_core.numba_cache import njit
 
 __all__ = ["PanelSet", "ColumnPanelSet", "source_influence_matrix", "column_source_influence_matrix", "element_source_reference", "gauss_rule",
            "DEFAULT_N_U", "DEFAULT_N_THETA"]

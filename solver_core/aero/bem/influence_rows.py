@@ -22,8 +22,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from solver_core.numba_cache import njit
 from solver_core.errors import InputError
 from solver_core.aero.bem.element_integrals import check_element, element_influence
 from solver_core.aero.bem.quadrature import gauss_legendre

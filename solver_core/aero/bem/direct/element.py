@@ -40,7 +40,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from solver_core.numba_cache import njit
 
 __all__ = ["element_p1_p2", "gauss_legendre"]
 

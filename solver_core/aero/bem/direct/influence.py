@@ -28,9 +28,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from solver_core.aero.bem.direct.element import element_p1_p2, element_p1_p2_far, gauss_legendre
+from solver_core.numba_cache import njit
 
 __all__ = ["assemble", "assemble_reference", "RULES"]
 
