@@ -53,3 +53,28 @@ def test_newton_kernel_matches_numpy_twin_and_eigen_iteration(n, seed, g_s):
     # both equal the classical eigenvalue iteration at the new speed, continued from v0
     eig = pk_roots_reference(M, B, K, g_s, sl, rho, b, v1, s0, tol_k=1e-10)
     np.testing.assert_allclose(out[0], eig[0], rtol=1e-7)
+
+
+def test_monitor_warm_up_calls_each_kernel_with_one_array_layout(monkeypatch):
+    """Numba compiles a kernel once per argument type, memory layout included: the p-k
+    kernel called with C-ordered eigenvectors by pk.py and F-ordered ones by warmstart.py
+    was compiled (and cached) twice, 4 s of a cold start. The monitor's warm-up on the
+    bundled table must call every kernel with one layout of its array arguments."""
+    from flutter_ros.make_flights import DEFAULT_TABLE
+    from flutter_ros.table_solver import TableSolver
+
+    layouts = {}
+    for name in ("pk_newton_kernel", "flutter_newton_kernel"):
+        kernel = getattr(_kernels, name)
+
+        def spy(*args, _kernel=kernel, _name=name):
+            layouts.setdefault(_name, set()).add(tuple(
+                (a.flags.c_contiguous, a.flags.f_contiguous) for a in args
+                if isinstance(a, np.ndarray)))
+            return _kernel(*args)
+
+        monkeypatch.setattr(_kernels, name, spy)
+    TableSolver(DEFAULT_TABLE, structural_damping=0.03, speed_range=(100.0, 2000.0)).warm_up()
+    assert set(layouts) == {"pk_newton_kernel", "flutter_newton_kernel"}
+    for name, seen in layouts.items():
+        assert len(seen) == 1, (name, seen)

@@ -115,8 +115,11 @@ def _newton(interp, mach, density, g_s, prev, hump_clearance, max_speed_change, 
     it, st = np.zeros(n, np.int64), state.status.copy()
     vec = state.vectors.copy()
     if others.size:
+        # C order as pk.py passes them: another layout is another compiled (and cached)
+        # variant of the kernel, seconds of a cold start
         _kernels.pk_newton_kernel(M, B, K, g_s, sl.k_grid, sl.coef_real, sl.coef_imag_over_k, density,
-                                  b, speed, state.s, state.vectors, others, 1e-4, 2, s, kk, it, st, vec)
+                                  b, speed, state.s, np.ascontiguousarray(state.vectors), others,
+                                  1e-4, 2, s, kk, it, st, vec)
         g_other = _damping(s[others])
         if not np.all(np.isfinite(g_other) | (np.abs(s[others].imag) <= 1e-9 * np.abs(s[others]))):
             return None, "another root could not be continued"
