@@ -16,6 +16,11 @@ One status per answer, named :data:`STATUS_NAME`, hardware_id ``flutter_ros``. K
     table_*, flutter_method                       identity of the table answering
 
 Floats are written with ``repr`` so a reader gets back the exact double.
+
+While the monitor loads and warms up its first table it repeats, under the same name, a
+status with message :data:`WARMING_UP` (level STALE: no margin yet), keys ``level``,
+``table_path``, ``source``, ``warming_up_seconds`` and the sample counts, and no
+``sample`` key (it answers no sample) — :func:`warming_up_status`.
 """
 from __future__ import annotations
 
@@ -23,10 +28,13 @@ from typing import Any
 
 from flutter_ros.monitor_core import COUNT_KEYS, INPUTS, LEVEL_NAMES, Answer
 
-__all__ = ["STATUS_NAME", "HARDWARE_ID", "answer_to_status", "status_values", "level_name"]
+__all__ = ["STATUS_NAME", "HARDWARE_ID", "WARMING_UP", "answer_to_status", "warming_up_status",
+           "status_values", "level_name"]
 
 STATUS_NAME = "flutter_monitor: flutter margin"
 HARDWARE_ID = "flutter_ros"
+#: Message of the monitor's status while its first table is loaded and warmed up.
+WARMING_UP = "warming up"
 
 
 def _text(value: Any) -> str:
@@ -65,6 +73,20 @@ def answer_to_status(answer: Answer, status_cls=None, key_value_cls=None):
     level = _level_bytes()[answer.level]
     return status_cls(level=level, name=STATUS_NAME, message=answer.message,
                       hardware_id=HARDWARE_ID, values=values)
+
+
+def warming_up_status(table_path: str, source: str, seconds: float, counts: dict):
+    """The DiagnosticStatus "warming up" (STALE) for the table at ``table_path`` taken from
+    ``source``, ``seconds`` (s) after the warm-up began, with the monitor's sample
+    ``counts``."""
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+
+    pairs = [("level", "STALE"), ("table_path", table_path), ("source", source),
+             ("warming_up_seconds", round(float(seconds), 3))]
+    pairs += [(k, counts[k]) for k in COUNT_KEYS if k in counts]
+    return DiagnosticStatus(level=DiagnosticStatus.STALE, name=STATUS_NAME, message=WARMING_UP,
+                            hardware_id=HARDWARE_ID,
+                            values=[KeyValue(key=k, value=_text(v)) for k, v in pairs])
 
 
 def status_values(status) -> dict[str, Any]:

@@ -16,6 +16,7 @@ executor (``rclpy.spin``) the node solves every sample as it closes.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
@@ -37,9 +38,10 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityP
 from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Float64, String
 
-from flutter_ros.diagnostics import HARDWARE_ID, answer_to_status
+from flutter_ros.diagnostics import HARDWARE_ID, answer_to_status, warming_up_status
 from flutter_ros.monitor_core import ERROR, INPUTS, OK, MonitorCore, MonitorSettings
 from flutter_ros.params import FILE, TOPIC, ParamSpec, declare
+from flutter_ros.status_beat import StatusBeat
 
 __all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS", "TABLE_STATUS_NAME",
            "spin", "MAX_DRAIN_SECONDS"]
@@ -168,7 +170,8 @@ class MonitorNode(Node):
         """Load, validate and swap to the table at ``path``; keep the old one on failure.
 
         A refusal is also an ERROR ``TABLE_STATUS_NAME`` status on /diagnostics; a table
-        taken at run time (not the one of the start) an OK one."""
+        taken at run time (not the one of the start) an OK one. While no table is in use,
+        a "warming up" status is repeated on /diagnostics during the warm-up."""
         from flutter_ros.table_solver import TableSolver
         from solver_core.errors import FlutterCoreError
 
@@ -187,7 +190,8 @@ class MonitorNode(Node):
             self._publish_table_status(ERROR, f"table {path} from {source} rejected, keeping "
                                        f"{kept}: {exc}", path, source)
             return False
-        solver.warm_up()
+        with self._warming_up(str(solver.path), source):
+            solver.warm_up()
         self.core.set_solver(solver)
         self._table_hash = solver.content_hash
         self._p["table_path"] = str(solver.path)
@@ -198,6 +202,27 @@ class MonitorNode(Node):
         if at_run_time:
             self._publish_table_status(OK, f"table {solver.path} (hash {solver.content_hash[:12]}) "
                                        f"from {source} in use", str(solver.path), source)
+        return True
+
+    def _warming_up(self, path: str, source: str):
+        """Context of a table warm-up: while no table is in use, a StatusBeat repeating the
+        "warming up" status on /diagnostics every second (first at once); else nothing."""
+        # not on sim time: the clock stands at 0 until /clock, and flutter-replay records
+        # every /diagnostics message from its own start, so a replay's output would get as
+        # many start-up statuses as the warm-up took seconds
+        if self.core.solver is not None or self.get_parameter("use_sim_time").value:
+            return contextlib.nullcontext()
+        start = time.monotonic()
+        return StatusBeat(lambda: self._publish_warming_up(path, source, time.monotonic() - start))
+
+    def _publish_warming_up(self, path: str, source: str, seconds: float) -> bool:
+        """One "warming up" status on /diagnostics (stamped now); False once shutting down."""
+        if not self.context.ok():
+            return False
+        diag = DiagnosticArray()
+        diag.header.stamp = self.get_clock().now().to_msg()
+        diag.status = [warming_up_status(path, source, seconds, self.core.counts())]
+        self._pub_diag.publish(diag)
         return True
 
     def _publish_table_status(self, level: int, message: str, path: str, source: str) -> None:

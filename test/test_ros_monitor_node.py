@@ -92,3 +92,43 @@ def test_runtime_parameter_changes_are_validated(ros_node_factory, probe):
     assert good.successful
     # the new timeout is in force: the watchdog's STALE names it
     assert probe.wait_until(lambda: any("timeout 0.2 s" in m for _, _, m in probe.statuses()), 10.0)
+
+
+@pytest.mark.slow
+def test_cold_start_says_warming_up_before_its_first_answer(ros_node_factory, probe, tmp_path):
+    """With an empty kernel cache (a NUMBA_CACHE_DIR of its own) the monitor compiles for
+    tens of seconds before it subscribes. Its first /diagnostics message is the margin
+    status "warming up" (STALE), repeated until the table is warm, with no margin
+    published; the first answer comes after the last of them."""
+    import os
+    from pathlib import Path
+
+    from flutter_ros.diagnostics import STATUS_NAME
+    from flutter_ros.make_flights import DEFAULT_TABLE
+    from flutter_ros.processes import PACKAGE_ROOT
+    from solver_core.flutter import standard_atmosphere
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    started = time.monotonic()
+    ros_node_factory("monitor", params_files=[PACKAGE_ROOT / "config/monitor.yaml"],
+                     overrides={"table_path": str(DEFAULT_TABLE), "input_qos": "reliable",
+                                "stale_timeout": 30.0}, env=env)
+    probe.wait_for_monitor(timeout=600.0)
+    subscribed = time.monotonic() - started
+    probe.send(1.8, standard_atmosphere(16000.0)[2], 16000.0)
+    assert probe.wait_until(lambda: any("sample" in v for _, v, _ in probe.statuses()), 60.0), \
+        ros_node_factory.logs()
+    first = probe.diagnostics[0].status[0]
+    assert (first.name, first.message) == (STATUS_NAME, "warming up")
+    statuses = probe.statuses()
+    warming = [i for i, (_, _, message) in enumerate(statuses) if message == "warming up"]
+    answers = [i for i, (_, values, _) in enumerate(statuses) if "sample" in values]
+    assert warming and max(warming) < min(answers)
+    for i in warming:
+        level, values, _ = statuses[i]
+        assert level == "STALE" and values["table_path"] == str(Path(DEFAULT_TABLE).resolve())
+        assert "margin" not in values
+    assert statuses[answers[0]][0] == "OK"
+    assert len(probe.floats["/flutter/margin"]) == 1     # the answer's, none while warming up
+    print(f"cold start: subscribed after {subscribed:.1f} s, {len(warming)} 'warming up' "
+          "statuses before it")
