@@ -25,6 +25,9 @@ $(STAMP): requirements.txt setup.py setup.cfg
 	@# setup.cfg sends console scripts to lib/flutter_ros (where `ros2 run` looks); link the
 	@# user-facing commands into the venv's bin as well.
 	@for c in flutter-core flutter-replay; do ln -sf ../lib/flutter_ros/$$c $(VENV)/bin/$$c; done
+	@# The monitor's Numba kernels compiled now (~30 s) rather than at its first start; the
+	@# cache is keyed on solver_core's sources, so install trees built from here share it.
+	$(PY) -m flutter_ros.compile_kernels
 	@touch $(STAMP)
 
 demo: $(STAMP)
