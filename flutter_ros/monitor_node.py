@@ -136,6 +136,10 @@ class MonitorNode(Node):
         self._pub_speed = self.create_publisher(Float64, self._p["speed_topic"], _OUTPUT_QOS)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", _OUTPUT_QOS)
         if self._p["table_path"]:
+            if self._says_warming_up():
+                # at once, before the table is even read (the warm-up repeats it)
+                self._publish_warming_up(str(Path(self._p["table_path"]).resolve()),
+                                         "table_path parameter", 0.0)
             self._load_table(self._p["table_path"], None, "table_path parameter", at_run_time=False)
         self.create_subscription(String, self._p["table_topic"], self._on_announcement, TABLE_QOS)
         qos = input_qos(self._p["input_qos"], self._p["input_depth"])
@@ -204,13 +208,17 @@ class MonitorNode(Node):
                                        f"from {source} in use", str(solver.path), source)
         return True
 
-    def _warming_up(self, path: str, source: str):
-        """Context of a table warm-up: while no table is in use, a StatusBeat repeating the
-        "warming up" status on /diagnostics every second (first at once); else nothing."""
+    def _says_warming_up(self) -> bool:
+        """True while no table is in use and the node is not on sim time."""
         # not on sim time: the clock stands at 0 until /clock, and flutter-replay records
         # every /diagnostics message from its own start, so a replay's output would get as
         # many start-up statuses as the warm-up took seconds
-        if self.core.solver is not None or self.get_parameter("use_sim_time").value:
+        return self.core.solver is None and not self.get_parameter("use_sim_time").value
+
+    def _warming_up(self, path: str, source: str):
+        """Context of a table warm-up: when :meth:`_says_warming_up`, a StatusBeat repeating
+        the "warming up" status on /diagnostics every second (first at once); else nothing."""
+        if not self._says_warming_up():
             return contextlib.nullcontext()
         start = time.monotonic()
         return StatusBeat(lambda: self._publish_warming_up(path, source, time.monotonic() - start))

@@ -470,8 +470,8 @@ def test_monitor_sigkilled_and_restarted_during_a_feed(ros_node_factory, probe):
         new = new_process_statuses(mark, old_received)
         k = first_ok(mark, old_received)
         assert new[k][1]["trusted"] is True and "margin" in new[k][1], (restart, new[k])
-        # before it: only the watchdog's STALE of a monitor that has heard nothing for longer
-        # than the timeout since its start (table load and warm-up included), no margin
+        # before it: only STALE statuses, no margin: "warming up" while the table warms up,
+        # and the watchdog's of a monitor that has heard nothing for longer than the timeout
         assert all(lv == "STALE" and "margin" not in v and v["samples_answered"] == 0
                    for lv, v, _ in new[:k]), (restart, new[:k + 1])
         stale_first += k > 0
