@@ -62,7 +62,11 @@ _DIGITS = 16
 def package_root(module_name: str) -> Optional[Path]:
     """Directory of the top-level package of ``module_name`` (its ``__init__.py``'s
     directory), or the module file itself for a module outside any package; None when the
-    module has no file (built-in, namespace package, interactive)."""
+    module has no file (built-in, namespace package, interactive). A module run with
+    ``python -m`` (``__main__``) counts as the module it was found as."""
+    if module_name == "__main__":
+        spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+        module_name = getattr(spec, "name", None) or module_name
     top = sys.modules.get(module_name.partition(".")[0])
     file = getattr(top, "__file__", None)
     if not file:

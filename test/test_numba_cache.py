@@ -68,6 +68,25 @@ def test_editing_the_called_module_recompiles_the_caller(tmp_path):
     assert run_kernel(tmp_path / "tree", NUMBA_CACHE_DIR=cache)[:2] == (21.0, 1)
 
 
+def test_a_kernel_module_run_with_dash_m_is_fingerprinted_with_its_package(tmp_path):
+    package = write_package(tmp_path / "tree", "solver_core.numba_cache")
+    (package / "script.py").write_text(CALLER.format(jit="solver_core.numba_cache") +
+                                       "\n\nif __name__ == '__main__':\n    print(total(1.0))\n")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), PYTHONDONTWRITEBYTECODE="1",
+               PYTHONPATH=os.pathsep.join([str(tmp_path / "tree"), str(REPO)]))
+
+    def run():
+        out = subprocess.run([sys.executable, "-m", "kpkg.script"], env=env, capture_output=True,
+                             text=True, timeout=300)
+        assert out.returncode == 0, out.stderr
+        return float(out.stdout)
+
+    assert run() == 2.0
+    (package / "callee.py").write_text(CALLEE.format(value="20.0"))
+    assert run() == 21.0
+    assert list((tmp_path / "cache" / f"kpkg-{package_fingerprint(package)}").glob("script.*.nbi"))
+
+
 def test_plain_numba_cache_returns_the_old_callee(tmp_path):
     """The failure the fingerprint removes (numba #1833), reproduced with numba.njit: if
     this starts failing, Numba tracks dependencies itself."""
