@@ -25,6 +25,9 @@ $(STAMP): requirements.txt setup.py setup.cfg
 	@# setup.cfg sends console scripts to lib/flutter_ros (where `ros2 run` looks); link the
 	@# user-facing commands into the venv's bin as well.
 	@for c in flutter-core flutter-replay; do ln -sf ../lib/flutter_ros/$$c $(VENV)/bin/$$c; done
+	@# The monitor's Numba kernels compiled now (~30 s) rather than at its first start; the
+	@# cache is keyed on solver_core's sources, so install trees built from here share it.
+	$(PY) -m flutter_ros.compile_kernels
 	@touch $(STAMP)
 
 demo: $(STAMP)
@@ -44,5 +47,9 @@ test-fast: lint
 bench: $(STAMP)
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
+# Also the compiled-kernel caches (solver_core/numba_cache.py): Numba's plain in-tree files,
+# the in-tree fallback directory, and the current sources' entry in the user cache.
 clean:
-	rm -rf build install log .pytest_cache
+	rm -rf build install log .pytest_cache solver_core/__pycache__/numba
+	find solver_core flutter_ros -path '*/__pycache__/*' \( -name '*.nbi' -o -name '*.nbc' \) -delete
+	@if [ -x $(PY) ]; then $(PY) -m solver_core.numba_cache --clean; fi

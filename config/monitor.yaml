@@ -1,6 +1,6 @@
 # Parameters of the flutter monitor (ros2 run flutter_ros monitor --ros-args --params-file
 # share/flutter_ros/config/monitor.yaml). Units in brackets; ranges are checked at start.
-# Every value but table_path is the node's built-in default (solver_core.flutter.defaults for
+# Every value but table_path is the node's built-in default (solver_core.defaults for
 # the flutter settings; `flutter-core flutter` uses the same), so a node started without this
 # file answers as one started with it; a test holds this file to the node's defaults.
 /**/monitor:

@@ -16,6 +16,7 @@ executor (``rclpy.spin``) the node solves every sample as it closes.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
@@ -37,10 +38,11 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityP
 from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Float64, String
 
-from flutter_ros.diagnostics import HARDWARE_ID, answer_to_status
+from flutter_ros.diagnostics import HARDWARE_ID, answer_to_status, warming_up_status
 from flutter_ros.monitor_core import ERROR, INPUTS, OK, MonitorCore, MonitorSettings
 from flutter_ros.params import FILE, TOPIC, ParamSpec, declare
-from solver_core.flutter import defaults
+from flutter_ros.status_beat import StatusBeat
+from solver_core import defaults
 from solver_core.resources import resolve_user_path
 
 __all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS", "TABLE_STATUS_NAME",
@@ -139,6 +141,10 @@ class MonitorNode(Node):
         self._pub_speed = self.create_publisher(Float64, self._p["speed_topic"], _OUTPUT_QOS)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", _OUTPUT_QOS)
         if self._p["table_path"]:
+            if self._says_warming_up():
+                # at once, before the table is even read (the warm-up repeats it)
+                self._publish_warming_up(str(Path(self._p["table_path"]).resolve()),
+                                         "table_path parameter", 0.0)
             self._load_table(self._p["table_path"], None, "table_path parameter", at_run_time=False)
         self.create_subscription(String, self._p["table_topic"], self._on_announcement, TABLE_QOS)
         qos = input_qos(self._p["input_qos"], self._p["input_depth"])
@@ -177,7 +183,8 @@ class MonitorNode(Node):
         """Load, validate and swap to the table at ``path``; keep the old one on failure.
 
         A refusal is also an ERROR ``TABLE_STATUS_NAME`` status on /diagnostics; a table
-        taken at run time (not the one of the start) an OK one."""
+        taken at run time (not the one of the start) an OK one. While no table is in use,
+        a "warming up" status is repeated on /diagnostics during the warm-up."""
         from flutter_ros.table_solver import TableSolver
         from solver_core.errors import FlutterCoreError
 
@@ -196,7 +203,8 @@ class MonitorNode(Node):
             self._publish_table_status(ERROR, f"table {path} from {source} rejected, keeping "
                                        f"{kept}: {exc}", path, source)
             return False
-        solver.warm_up()
+        with self._warming_up(str(solver.path), source):
+            solver.warm_up()
         self.core.set_solver(solver)
         self._table_hash = solver.content_hash
         self._p["table_path"] = str(solver.path)
@@ -207,6 +215,31 @@ class MonitorNode(Node):
         if at_run_time:
             self._publish_table_status(OK, f"table {solver.path} (hash {solver.content_hash[:12]}) "
                                        f"from {source} in use", str(solver.path), source)
+        return True
+
+    def _says_warming_up(self) -> bool:
+        """True while no table is in use and the node is not on sim time."""
+        # not on sim time: the clock stands at 0 until /clock, and flutter-replay records
+        # every /diagnostics message from its own start, so a replay's output would get as
+        # many start-up statuses as the warm-up took seconds
+        return self.core.solver is None and not self.get_parameter("use_sim_time").value
+
+    def _warming_up(self, path: str, source: str):
+        """Context of a table warm-up: when :meth:`_says_warming_up`, a StatusBeat repeating
+        the "warming up" status on /diagnostics every second (first at once); else nothing."""
+        if not self._says_warming_up():
+            return contextlib.nullcontext()
+        start = time.monotonic()
+        return StatusBeat(lambda: self._publish_warming_up(path, source, time.monotonic() - start))
+
+    def _publish_warming_up(self, path: str, source: str, seconds: float) -> bool:
+        """One "warming up" status on /diagnostics (stamped now); False once shutting down."""
+        if not self.context.ok():
+            return False
+        diag = DiagnosticArray()
+        diag.header.stamp = self.get_clock().now().to_msg()
+        diag.status = [warming_up_status(path, source, seconds, self.core.counts())]
+        self._pub_diag.publish(diag)
         return True
 
     def _publish_table_status(self, level: int, message: str, path: str, source: str) -> None:

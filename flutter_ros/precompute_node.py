@@ -22,7 +22,7 @@ from std_msgs.msg import String
 
 from flutter_ros.monitor_node import TABLE_QOS
 from flutter_ros.params import FILE, OUTPUT, TOPIC, ParamSpec, declare
-from solver_core.flutter import defaults
+from solver_core import defaults
 from solver_core.resources import resolve_user_path
 
 __all__ = ["PrecomputeNode", "PARAMETERS", "main"]

@@ -21,7 +21,7 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from solver_core.errors import InputError
-from solver_core.flutter import defaults
+from solver_core import defaults
 
 __all__ = ["TableRequest", "build_or_reuse", "matches_request", "announcement", "check_output",
            "OutputPathError"]

@@ -14,7 +14,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from solver_core.flutter import defaults
+from solver_core import defaults
 
 __all__ = ["TableSolver", "file_sha256"]
 
@@ -38,7 +38,7 @@ class TableSolver:
     ``method`` is the flutter method of :func:`solver_core.flutter.find_flutter` ("pk" or
     "k"), ``structural_damping`` the structural damping g, ``speed_range`` the searched
     true-airspeed range (m/s) or None for the solver's range from the table's k range
-    (defaults: :mod:`solver_core.flutter.defaults`, as the monitor's parameters). ``expected_hash``, when
+    (defaults: :mod:`solver_core.defaults`, as the monitor's parameters). ``expected_hash``, when
     given, must equal the table's content hash (the one announced on /flutter/table).
     A relative ``path`` is looked up in the working directory, then in share/flutter_ros
     (:func:`solver_core.resources.resolve_user_path`).

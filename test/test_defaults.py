@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from solver_core.flutter import defaults
+from solver_core import defaults
 from solver_core.flutter.atmosphere import standard_atmosphere
 
 REPO = Path(__file__).resolve().parents[1]

@@ -8,7 +8,7 @@ import pytest
 from reference_data import HA145B_OP4, require
 
 from solver_core.cli import main
-from solver_core.flutter import defaults, find_flutter
+from solver_core import defaults, find_flutter
 from solver_core.tables import QTable, save_table
 
 
@@ -33,7 +33,7 @@ def table_path(tmp_path_factory):
 def test_flutter_json_contract(table_path, capsys):
     assert main(["flutter", table_path, "--mach", "3", "--density", "0.4", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    # the command's defaults are the monitor's (solver_core.flutter.defaults)
+    # the command's defaults are the monitor's (solver_core.defaults)
     ref = find_flutter(two_mode_table(), 3.0, 0.4, structural_damping=defaults.STRUCTURAL_DAMPING,
                        speed_range=(defaults.SPEED_MIN, defaults.SPEED_MAX))
     for key in ("flutter_speed", "flutter_frequency", "critical_mode", "reduced_frequency",

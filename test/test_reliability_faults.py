@@ -474,17 +474,13 @@ def test_monitor_sigkilled_and_restarted_during_a_feed(ros_node_factory, probe):
         new = new_process_statuses(mark, old_received)
         k = first_ok(mark, old_received)
         assert new[k][1]["trusted"] is True and "margin" in new[k][1], (restart, new[k])
-        # before it: only the watchdog's STALE of a monitor that has heard nothing for longer
-        # than the timeout since its start (table load and warm-up included), no margin
+        # before it: only STALE statuses, no margin: "warming up" while the table warms up,
+        # and the watchdog's of a monitor that has heard nothing for longer than the timeout
         assert all(lv == "STALE" and "margin" not in v and v["samples_answered"] == 0
                    for lv, v, _ in new[:k]), (restart, new[:k + 1])
         stale_first += k > 0
     feed_until(lambda: False, 0.5)
-    # the new publisher process still feeds the monitor: stop it, so that no answer is half
-    # delivered (its margin published before its status) when the two are compared
-    source.terminate()
-    source.wait(10)
-    probe.spin(1.0)
+    probe.spin(0.3)
     assert proc.poll() is None, ros_node_factory.logs()
     trusted = [v["margin"] for _, v, _ in probe.statuses() if v.get("trusted")]
     assert probe.floats["/flutter/margin"] == trusted

@@ -11,13 +11,13 @@ speed_range) and the rest of the result, plus ``n_modes`` (modes of the table) a
 ``truncation_change``: the relative change of the flutter speed when the table's two highest
 modes are dropped (null where either solution has no flutter point), the check of the mode
 count. The defaults (method, structural damping, speed range, modes) are the monitor's
-(:mod:`solver_core.flutter.defaults`). Exit status 0, or 3 when the solution could not be
+(:mod:`solver_core.defaults`). Exit status 0, or 3 when the solution could not be
 trusted (``converged`` false: e.g. a root already unstable at the lowest speed; the message
 says why), 2 for bad input.
 """
 from __future__ import annotations
 
-from solver_core.flutter import defaults
+from solver_core import defaults
 
 COMMAND = "flutter"
 HELP = "flutter speed, frequency and divergence speed at one Mach number and density"

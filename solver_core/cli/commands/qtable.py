@@ -16,7 +16,7 @@ import time
 COMMAND = "qtable"
 HELP = "build the generalized aerodynamic force table Q(Mach, k) of a wing"
 
-from solver_core.flutter.defaults import N_MODES as DEFAULT_MODES
+from solver_core.defaults import N_MODES as DEFAULT_MODES
 
 
 def add_formulation_argument(parser) -> None:

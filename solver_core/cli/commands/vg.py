@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from solver_core.cli.commands.flutter import add_source_arguments
 
-from solver_core.flutter import defaults
+from solver_core import defaults
 
 COMMAND = "vg"
 HELP = "V-g and V-f diagrams (p-k) with every mode tracked and labelled"
