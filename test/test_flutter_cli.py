@@ -8,7 +8,8 @@ import pytest
 from reference_data import HA145B_OP4, require
 
 from solver_core.cli import main
-from solver_core import defaults, find_flutter
+from solver_core import defaults
+from solver_core.flutter import find_flutter
 from solver_core.tables import QTable, save_table
 
 
