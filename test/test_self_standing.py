@@ -1,7 +1,7 @@
 """The repository stands on its own: no tracked file names a folder outside it, and nothing
 the project wrote into it records the machine it was built on.
 
-A user's clone has nothing beside it; a path to a sibling folder (``../shared``), the work
+A user's clone has nothing beside it; a path to a sibling folder of the repository, the work
 tree the code was written in, or a home directory only works on the machine that wrote it.
 Binary files are searched too, in UTF-8 and in the UTF-32 numpy uses for the header string of
 a table file, so a table or a bag that recorded a build path is caught as well.
@@ -71,9 +71,10 @@ def test_the_checker_finds_what_it_looks_for(tmp_path):
         packed = text.encode("utf-32-le").decode("utf-32-le", errors="ignore")
         assert OUTSIDE.search(packed), text
     assert not OUTSIDE.search("config/wings/a.yaml and share/flutter_ros/config")
-    ups = [m.group(1).count("../") for m in CLIMB.finditer("read ../shared/benchmarks/x.bdf")]
+    sibling = "read " + "../" + "sibling/benchmarks/x.bdf"     # spelt so that this file names none
+    ups = [m.group(1).count("../") for m in CLIMB.finditer(sibling)]
     assert ups == [1] and _escapes(REPO / "README.md", 1)
-    # a doc one level down naming ../config stays inside; ../../shared does not
+    # a doc one level down naming ../config stays inside; two levels up does not
     assert not _escapes(REPO / "docs" / "x.md", 1)
     assert _escapes(REPO / "docs" / "x.md", 2)
 
