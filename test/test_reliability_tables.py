@@ -94,15 +94,17 @@ def test_corrupted_bytes_inside_the_archive(good, tmp_path, where):
         load_table(bad)
 
 
-@pytest.mark.parametrize("version", [0, 2, "1", None])
+@pytest.mark.parametrize("version", [0, 2, "1", None, True, 1.0])
 def test_wrong_format_version(good, tmp_path, version):
+    """Any value but the integer 1, named as the file writes it (JSON: "1", null, true):
+    true was taken as version 1 (bool is an int in Python), so was 1.0."""
     data = members(good)
     header = json.loads(str(data["header"][()]))
     header["format_version"] = version
     data["header"] = np.array(json.dumps(header, sort_keys=True))
     bad = tmp_path / "version.npz"
     rewrite(bad, data)
-    expect_error(bad, "format_version", repr(version))
+    expect_error(bad, f"format_version = {json.dumps(version)}:")
 
 
 def test_hash_mismatch(good, tmp_path):
@@ -171,9 +173,16 @@ def test_an_npz_of_other_arrays(tmp_path):
     expect_error(bad, "missing", "mach", "not a Q table")
 
 
-def test_missing_file_and_a_directory(tmp_path):
+def test_missing_file_a_directory_and_a_device(tmp_path):
+    """Each says what it is: a directory or a device is not "does not exist" (it was)."""
+    import os
+
     expect_error(tmp_path / "absent.npz", "does not exist")
-    expect_error(tmp_path, "does not exist")
+    expect_error(tmp_path, "is a directory")
+    expect_error(Path(os.devnull), "is a device")
+    fifo = tmp_path / "pipe.npz"
+    os.mkfifo(fifo)
+    expect_error(fifo, "FIFO")          # refused unopened: opening would block
 
 
 @pytest.mark.parametrize("member", ["header", "Q_real", "content_hash"])

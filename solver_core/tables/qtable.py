@@ -23,21 +23,16 @@ from typing import Any
 
 import numpy as np
 
-from solver_core.errors import InputError
+from solver_core.tables.qtable_schema import (AERO_METHODS, FORMAT_VERSION, MAX_HEADER_CHARS,
+                                              MAX_HEADER_DEPTH, TableError, check_dimensions,
+                                              check_header, check_values, header_depth,
+                                              shown_python)
 
 __all__ = ["QTable", "TableError", "FORMAT_VERSION", "AERO_METHODS", "content_hash_of"]
 
-#: Version of the on-disk layout; loading refuses any other (docs/QTABLE_FORMAT.md, version policy).
-FORMAT_VERSION = 1
-#: The aerodynamic methods a table may come from.
-AERO_METHODS = ("bem", "piston", "nastran")
-
-
-class TableError(InputError):
-    """A Q table (in memory or on disk) is malformed; the message names the field and value."""
-
-
 def _as_real_array(name: str, value: Any, ndim: int) -> np.ndarray:
+    """``value`` as a float64 array of ``ndim`` dimensions, finite, within its range
+    (qtable_schema.check_values)."""
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -47,14 +42,48 @@ def _as_real_array(name: str, value: Any, ndim: int) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
         raise TableError(f"Q table: {name}{list(bad)} = {arr[tuple(bad)]}: not finite")
+    _values_in_range(name, arr)
     return arr
+
+
+def _values_in_range(name: str, arr: np.ndarray) -> None:
+    try:
+        check_values(name, arr)
+    except TableError as exc:
+        raise TableError(f"Q table: {exc}") from None
+
+
+def _plain(value: Any) -> Any:
+    """A numpy scalar or 0-d array as the Python value it holds; anything else unchanged."""
+    if isinstance(value, np.generic) or (isinstance(value, np.ndarray) and value.ndim == 0):
+        return value.item()
+    return value
+
+
+def _check_header_fields(header: dict) -> None:
+    """The header fields by the file schema (qtable_schema), and the header's JSON form
+    within the size and depth a file may hold (so that nothing unloadable is written)."""
+    try:
+        check_header(header, show=shown_python)
+    except TableError as exc:
+        raise TableError(f"Q table: {exc}") from None
+    try:
+        text = json.dumps(header, sort_keys=True, allow_nan=False)
+    except (TypeError, ValueError, RecursionError) as exc:
+        raise TableError(f"Q table: metadata: not JSON-serialisable ({exc})") from None
+    if len(text) > MAX_HEADER_CHARS or header_depth(text) > MAX_HEADER_DEPTH:
+        raise TableError(f"Q table: header: more than {MAX_HEADER_CHARS} characters or "
+                         f"{MAX_HEADER_DEPTH} levels of nesting as JSON (metadata too large)")
 
 
 @dataclass(frozen=True, eq=False)
 class QTable:
     """Generalized aerodynamic forces over a (Mach, k) grid plus the modal matrices (SI).
 
-    Construction validates every field and raises :class:`TableError` naming the field.
+    Construction validates every field and raises :class:`TableError` naming the field:
+    the header fields by the file schema (:mod:`.qtable_schema`: types, choices, b_ref within
+    :data:`~.qtable_schema.SEMICHORD_RANGE_M`), the dimensions within its limits, shapes,
+    finiteness, value ranges, increasing grids, M_hh positive definite.
     ``method`` is "bem", "piston" or "nastran"; ``thickness`` says whether the thickness
     correction was on; ``wing_hash`` identifies the wing definition that produced the table
     (sha256 hex, or "" when unknown); ``metadata`` is any JSON-serialisable dict
@@ -79,6 +108,10 @@ class QTable:
 
     def __post_init__(self) -> None:
         set_ = lambda name, v: object.__setattr__(self, name, v)  # noqa: E731 (frozen dataclass)
+        for name in ("semichord_ref", "method", "thickness", "wing_hash", "code_version", "units",
+                     "description"):
+            set_(name, _plain(getattr(self, name)))
+        _check_header_fields(self.header())
         mach = _as_real_array("mach", self.mach, 1)
         k = _as_real_array("reduced_frequency", self.reduced_frequency, 1)
         if mach.size < 1 or k.size < 2:
@@ -89,10 +122,6 @@ class QTable:
                 i = int(np.argmax(np.diff(arr) <= 0))
                 raise TableError(f"Q table: {name}[{i + 1}] = {arr[i + 1]} after {arr[i]}: "
                                  "must be strictly increasing")
-        if mach[0] < 0:
-            raise TableError(f"Q table: mach[0] = {mach[0]}: must be >= 0")
-        if k[0] < 0:
-            raise TableError(f"Q table: reduced_frequency[0] = {k[0]}: must be >= 0")
         try:
             Q = np.array(self.Q, dtype=complex)
         except (TypeError, ValueError) as exc:
@@ -103,42 +132,32 @@ class QTable:
         n = Q.shape[2]
         if n < 1:
             raise TableError("Q table: Q: no modes (n = 0)")
+        try:
+            check_dimensions({"n_mach": mach.size, "n_k": k.size, "n": n})
+        except TableError as exc:
+            raise TableError(f"Q table: {exc}") from None
         if not np.all(np.isfinite(Q)):
             bad = tuple(np.argwhere(~np.isfinite(Q))[0])
             raise TableError(f"Q table: Q{list(bad)} = {Q[bad]}: not finite")
+        _values_in_range("Q", Q)
         mats = {}
         for name in ("modal_mass", "modal_stiffness", "modal_damping"):
             arr = _as_real_array(name, getattr(self, name), 2)
             if arr.shape != (n, n):
                 raise TableError(f"Q table: {name}: shape {arr.shape}: expected ({n}, {n}) to match Q")
             mats[name] = arr
+        fn = _as_real_array("natural_frequencies_hz", self.natural_frequencies_hz, 1)
+        if fn.shape != (n,):
+            raise TableError(f"Q table: natural_frequencies_hz: shape {fn.shape}: expected ({n},)")
         try:
             np.linalg.cholesky(0.5 * (mats["modal_mass"] + mats["modal_mass"].T))
         except np.linalg.LinAlgError:
             raise TableError("Q table: modal_mass: not positive definite") from None
-        fn = _as_real_array("natural_frequencies_hz", self.natural_frequencies_hz, 1)
-        if fn.shape != (n,):
-            raise TableError(f"Q table: natural_frequencies_hz: shape {fn.shape}: expected ({n},)")
-        b = float(self.semichord_ref)
-        if not (np.isfinite(b) and b > 0):
-            raise TableError(f"Q table: semichord_ref = {self.semichord_ref}: must be a finite length > 0 (m)")
-        if self.method not in AERO_METHODS:
-            raise TableError(f"Q table: method = {self.method!r}: must be one of {AERO_METHODS}")
-        if self.units != "SI":
-            raise TableError(f"Q table: units = {self.units!r}: tables are stored in SI only "
-                             "(convert at import, see docs/QTABLE_FORMAT.md)")
-        try:
-            json.dumps(self.metadata, allow_nan=False)
-        except (TypeError, ValueError) as exc:
-            raise TableError(f"Q table: metadata: not JSON-serialisable ({exc})") from None
         for name, arr in (("mach", mach), ("reduced_frequency", k), ("Q", Q),
                           ("natural_frequencies_hz", fn), *mats.items()):
             arr.setflags(write=False)
             set_(name, arr)
-        set_("semichord_ref", b)
-        set_("thickness", bool(self.thickness))
-        for name in ("wing_hash", "code_version", "description"):
-            set_(name, str(getattr(self, name)))
+        set_("semichord_ref", float(self.semichord_ref))
         set_("metadata", dict(self.metadata))
 
     @property

@@ -2,7 +2,9 @@
 
 Layout: the arrays of :meth:`QTable.arrays` (float64), plus ``header`` — a 0-d unicode
 array holding the JSON of :meth:`QTable.header` — and ``content_hash``, the sha256 of both.
-Loading uses ``allow_pickle=False``, so a file that needs pickle is refused, not executed.
+Loading checks every member's declared dtype and shape and the header against the format
+(:mod:`.qtable_schema`) before reading any data (:mod:`.npz_members`: nothing is inflated beyond
+its declared size, nothing is unpickled).
 """
 from __future__ import annotations
 
@@ -10,13 +12,17 @@ import fcntl
 import json
 import os
 import re
+import stat
 import tempfile
-import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from solver_core.tables.npz_members import NpzArchive
 from solver_core.tables.qtable import FORMAT_VERSION, QTable, TableError, content_hash_of
+from solver_core.tables.qtable_schema import (MEMBERS, check_header, check_member_dtype,
+                                              check_member_shape, max_file_bytes, parse_header,
+                                              table_dimensions)
 
 __all__ = ["save_table", "load_table", "remove_stale_temps"]
 
@@ -129,81 +135,99 @@ def remove_stale_temps(path: str | os.PathLike) -> list[Path]:
     return removed
 
 
+def _check_path(path: Path) -> None:
+    """``path`` names an existing regular file; else say what it is (nothing is opened: a
+    FIFO or a device could block or never end)."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise TableError("does not exist") from None
+    except (OSError, ValueError) as exc:      # ValueError: an embedded NUL
+        raise TableError(f"cannot be read ({exc})") from None
+    if stat.S_ISDIR(mode):
+        raise TableError("is a directory, not a file")
+    if not stat.S_ISREG(mode):
+        kind = ("a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else
+                "a FIFO (named pipe)" if stat.S_ISFIFO(mode) else "a socket" if stat.S_ISSOCK(mode)
+                else "not a regular file")
+        raise TableError(f"is {kind}, not a regular file")
+
+
 def load_table(path: str | os.PathLike, *, expected_wing_hash: str | None = None) -> QTable:
     """Read a Q table written by :func:`save_table`.
 
-    Checks, in order: the file is an npz archive; no member needs pickle; every array is
-    present; the format version; the content hash; shapes and finiteness (through the
+    Checks, in order, each before anything larger is read (docs/QTABLE_FORMAT.md, "What
+    loading checks"): the path is a regular file no larger than a table can be; it is an npz
+    archive; its members are exactly those of the format; each member's .npy header (read
+    without its data) has the format's dtype (no pickle) and the shape the table's dimensions
+    (from ``mach``, ``reduced_frequency``, ``modal_mass``, within the format's limits) imply,
+    and the zip directory's size agrees with it; the header JSON is within its size and depth
+    caps and every field is valid (:mod:`.qtable_schema`); then the data are read and the
+    content hash checked; then the values (finiteness, grids, modal matrices, through the
     :class:`QTable` constructor); and, when given, that ``wing_hash`` equals
-    ``expected_wing_hash``. Raises :class:`TableError` saying exactly what is wrong.
+    ``expected_wing_hash``. Raises :class:`TableError` naming the file and what is wrong.
     """
     path = Path(path)
-    if not path.is_file():
-        raise TableError(f"Q table file {path}: does not exist")
     try:
-        archive = np.load(path, allow_pickle=False)
-    except (ValueError, OSError, zipfile.BadZipFile, EOFError) as exc:
-        raise TableError(f"Q table file {path}: not a Q table (.npz) file ({exc})") from None
-    if not isinstance(archive, np.lib.npyio.NpzFile):
-        raise TableError(f"Q table file {path}: not a Q table (.npz archive) but a single array")
-    with archive:
-        members = set(archive.files)
-        missing = [n for n in (*_ARRAY_NAMES, "header", "content_hash") if n not in members]
-        if missing:
-            raise TableError(f"Q table file {path}: missing {', '.join(missing)}: not a Q table")
-        data = {}
-        for name in (*_ARRAY_NAMES, "header", "content_hash"):
-            try:
-                data[name] = archive[name]
-            except ValueError as exc:  # object arrays need pickle: refused
-                raise TableError(f"Q table file {path}: member {name!r} would need pickle "
-                                 f"to load; refused ({exc})") from None
-            except (zipfile.BadZipFile, OSError, EOFError) as exc:
-                # a damaged archive is only found when the member is read (CRC, header)
-                raise TableError(f"Q table file {path}: member {name!r} is damaged: "
-                                 f"not a readable Q table ({exc})") from None
-    try:
-        header = json.loads(str(data["header"][()]))
-    except (json.JSONDecodeError, TypeError) as exc:
-        raise TableError(f"Q table file {path}: header: not valid JSON ({exc})") from None
-    if not isinstance(header, dict):
-        raise TableError(f"Q table file {path}: header: not a JSON object")
-    version = header.get("format_version")
-    if version != FORMAT_VERSION:
-        raise TableError(f"Q table file {path}: format_version = {version!r}: this code reads "
-                         f"version {FORMAT_VERSION} only (docs/QTABLE_FORMAT.md)")
-    arrays = {}
-    for name in _ARRAY_NAMES:
-        arr = data[name]
-        if arr.dtype.kind not in "fiu":
-            raise TableError(f"Q table file {path}: {name}: dtype {arr.dtype}: expected float64")
-        arrays[name] = arr.astype(float)
-    stored = str(data["content_hash"][()])
-    try:
-        actual = content_hash_of(arrays, header)
-    except (TypeError, ValueError) as exc:
-        raise TableError(f"Q table file {path}: header: cannot be hashed ({exc})") from None
-    if stored != actual:
-        raise TableError(f"Q table file {path}: content_hash mismatch: stored {stored[:16]}..., "
-                         f"contents give {actual[:16]}... (file altered or corrupted)")
-    if arrays["Q_real"].shape != arrays["Q_imag"].shape:
-        raise TableError(f"Q table file {path}: Q_real shape {arrays['Q_real'].shape} != "
-                         f"Q_imag shape {arrays['Q_imag'].shape}")
-    try:
-        table = QTable(
-            mach=arrays["mach"], reduced_frequency=arrays["reduced_frequency"],
-            Q=arrays["Q_real"] + 1j * arrays["Q_imag"], modal_mass=arrays["modal_mass"],
-            modal_stiffness=arrays["modal_stiffness"], modal_damping=arrays["modal_damping"],
-            semichord_ref=header.get("semichord_ref", float("nan")),
-            natural_frequencies_hz=arrays["natural_frequencies_hz"],
-            method=header.get("method", ""), thickness=header.get("thickness", False),
-            wing_hash=header.get("wing_hash", ""), code_version=header.get("code_version", ""),
-            units=header.get("units", ""), description=header.get("description", ""),
-            metadata=header.get("metadata", {}),
-        )
+        return _load(path, expected_wing_hash)
     except TableError as exc:
         raise TableError(f"Q table file {path}: {exc}") from None
+
+
+def _load(path: Path, expected_wing_hash: str | None) -> QTable:
+    _check_path(path)
+    size = path.stat().st_size
+    if size > max_file_bytes():
+        raise TableError(f"{size} bytes: larger than any Q table ({max_file_bytes()} bytes at the "
+                         "format's limits, docs/QTABLE_FORMAT.md)")
+    try:
+        archive = NpzArchive(path)
+    except OSError as exc:
+        raise TableError(f"cannot be read ({exc})") from None
+    with archive:
+        names = archive.names
+        missing = [n for n in MEMBERS if n not in names]
+        if missing:
+            raise TableError(f"missing {', '.join(missing)}: not a Q table")
+        unknown = [n for n in names if n not in MEMBERS]
+        if unknown:
+            raise TableError(f"member {unknown[0]!r}: not a member of a Q table (format version "
+                             f"{FORMAT_VERSION}: {', '.join(MEMBERS)})")
+        declared = {name: archive.declared(name) for name in MEMBERS}
+        for name, dec in declared.items():
+            check_member_dtype(name, dec.dtype)
+        dims = table_dimensions({name: dec.shape for name, dec in declared.items()})
+        for name, dec in declared.items():
+            check_member_shape(name, dec.dtype, dec.shape, dims)
+        header = parse_header(str(archive.read("header")[()]))
+        try:
+            check_header(header)
+        except TableError as exc:
+            raise TableError(f"header: {exc}") from None
+        stored = str(archive.read("content_hash")[()])
+        arrays = {name: archive.read(name) for name in _ARRAY_NAMES}   # small ones first
+    actual = content_hash_of(arrays, header)
+    if stored != actual:
+        raise TableError(f"content_hash mismatch: stored {stored[:16]}..., "
+                         f"contents give {actual[:16]}... (file altered or corrupted)")
+    Q = np.empty(arrays["Q_real"].shape, dtype=complex)
+    Q.real, Q.imag = arrays.pop("Q_real"), arrays.pop("Q_imag")
+    try:
+        table = _construct(arrays, Q, header)
+    except TableError as exc:      # the constructor's own "Q table: " is the file here
+        raise TableError(str(exc).removeprefix("Q table: ")) from None
     if expected_wing_hash is not None and table.wing_hash != expected_wing_hash:
-        raise TableError(f"Q table file {path}: wing_hash = {table.wing_hash!r}: expected "
-                         f"{expected_wing_hash!r} (table built for another wing definition)")
+        raise TableError(f"wing_hash = {table.wing_hash!r}: expected {expected_wing_hash!r} "
+                         "(table built for another wing definition)")
     return table
+
+
+def _construct(arrays: dict, Q: np.ndarray, header: dict) -> QTable:
+    return QTable(
+        mach=arrays["mach"], reduced_frequency=arrays["reduced_frequency"], Q=Q,
+        modal_mass=arrays["modal_mass"], modal_stiffness=arrays["modal_stiffness"],
+        modal_damping=arrays["modal_damping"], semichord_ref=header["semichord_ref"],
+        natural_frequencies_hz=arrays["natural_frequencies_hz"], method=header["method"],
+        thickness=header["thickness"], wing_hash=header["wing_hash"],
+        code_version=header["code_version"], units=header["units"],
+        description=header["description"], metadata=header["metadata"])
