@@ -1,10 +1,11 @@
 """Hostile Q-table files (issue 15): typed header fields, member dtypes and shapes, bounded
-reading, value ranges.
+reading, and statically unstable or stiffness-free structures.
 
 Each bad file is made from the valid 2-mode table of test_reliability_tables.py with one thing
 changed and the content hash recomputed, so that the hash check does not hide the fault. The
 expected text of each message comes from the input itself (the field and the value as the file
-writes it, in JSON) and from docs/QTABLE_FORMAT.md. Every refusal is one line naming the file.
+writes it, in JSON) and from docs/QTABLE_FORMAT.md; the natural frequencies from
+f = sqrt(K/M)/(2π). Every refusal is one line naming the file.
 """
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ from test_reliability_tables import ARRAY_NAMES, members, small_table
 from solver_core.tables import TableError, load_table, save_table
 from solver_core.tables.qtable import content_hash_of
 
+W1, W2 = 2 * math.pi * 10.0, 2 * math.pi * 14.0          # small_table's modes, rad/s
 # docs/QTABLE_FORMAT.md: the header fields and their JSON types, the metadata keys the code
 # reads, the header's caps, the table's limits
 HEADER_TYPES = {"format_version": ("integer",), "semichord_ref": ("number",), "method": ("string",),
@@ -421,3 +423,106 @@ def test_property_one_member_of_another_dtype_or_shape(tmp_path, good_members, d
     path = save_npz(tmp_path / "property.npz", changed if name == "content_hash" else rehashed(changed))
     message = refusal(path)
     assert name in message, (name, message)
+
+
+# -- the structure: stiffness and natural frequencies -------------------------------------------
+
+@pytest.mark.parametrize("frequencies, words", [
+    ([-10.0, 14.0], ["natural_frequencies_hz[0] = -10.0: must be >= 0"]),
+    ([10.0, 14.0 * 2 * math.pi], ["natural_frequencies_hz[1] = 87.96459430051421: inconsistent",
+                                  "= 14 Hz"]),        # rad/s written for Hz
+    ([14.0, 10.0], ["natural_frequencies_hz[0] = 14.0: inconsistent", "= 10 Hz"]),   # swapped
+    ([10.0, 14.001], ["natural_frequencies_hz[1] = 14.001: inconsistent"]),
+])
+def test_natural_frequencies_negative_or_inconsistent(tmp_path, good_members, frequencies, words):
+    """Accepted before; f_i = sqrt(K_ii/M_ii)/(2π) = 10, 14 Hz for small_table's diagonal
+    matrices (M = I, K = diag(ω₁², ω₂²))."""
+    refusal(with_arrays(tmp_path, good_members, natural_frequencies_hz=np.array(frequencies)), *words)
+
+
+def test_natural_frequencies_within_the_tolerance_load(tmp_path, good_members):
+    """1e-7 relative off (the format's tolerance is 1e-6) and a rigid-body mode stored as 0 Hz
+    whose stiffness is round-off (ω² = 1e-10 of the largest: below 1e-8)."""
+    path = with_arrays(tmp_path, good_members, natural_frequencies_hz=np.array([10.0 * (1 + 1e-7), 14.0]))
+    assert load_table(path).natural_frequencies_hz[0] == 10.0 * (1 + 1e-7)
+    n = 3
+    data = dict(good_members)
+    data["modal_mass"] = np.eye(n)
+    data["modal_stiffness"] = np.diag([1e-10 * W2**2, W1**2, W2**2])
+    data["modal_damping"] = np.zeros((n, n))
+    data["natural_frequencies_hz"] = np.array([0.0, 10.0, 14.0])
+    for part in ("Q_real", "Q_imag"):
+        q = np.zeros(good_members[part].shape[:2] + (n, n))
+        q[:, :, 1:, 1:] = good_members[part]
+        data[part] = q
+    assert load_table(save_npz(tmp_path / "rigid.npz", rehashed(data))).n_modes == 3
+
+
+STATICALLY_UNSTABLE = "statically unstable at zero airspeed"
+
+
+@pytest.mark.parametrize("stiffness, frequencies, words", [
+    # before: "flutter 1331.6 m/s, divergence 658.4 m/s, converged" on such a table
+    (np.diag([-W1**2, W2**2]), [10.0, 14.0], [f"modal_stiffness[0, 0] = {-W1**2!r}: negative stiffness",
+                                              STATICALLY_UNSTABLE]),
+    # coupled: positive diagonal, eigenvalues ω² = 3W1², −W1²
+    (W1**2 * np.array([[1.0, 2.0], [2.0, 1.0]]), [10.0, 14.0],
+     [f"eigenvalue ω² = {-W1**2:.6g} rad²/s²", STATICALLY_UNSTABLE]),
+    # below the rigid-body round-off: ω² = −1e-6 of the largest
+    (np.diag([-1e-6 * W2**2, W2**2]), [0.0, 14.0], ["modal_stiffness[0, 0]", STATICALLY_UNSTABLE]),
+    # before: "converged, no flutter"
+    (np.zeros((2, 2)), [0.0, 0.0], ["modal_stiffness: no elastic mode (all 2 modes have zero stiffness)"]),
+    (W1**2 * np.array([[1.0, 0.5], [0.4, 1.0]]), [10.0, 14.0],
+     [f"modal_stiffness[0, 1] = {0.5 * W1**2!r} but modal_stiffness[1, 0] = {0.4 * W1**2!r}: must be symmetric"]),
+])
+def test_statically_unstable_or_stiffness_free_structure_is_refused(tmp_path, good_members, stiffness,
+                                                                    frequencies, words):
+    path = with_arrays(tmp_path, good_members, modal_stiffness=stiffness,
+                       natural_frequencies_hz=np.array(frequencies))
+    refusal(path, *words)
+
+
+def test_modal_matrices_too_small_to_compute_with(tmp_path, good_members):
+    """A denormal M_ii: ω² = K_ii/M_ii overflows (it passed, then the solvers overflowed)."""
+    refusal(with_arrays(tmp_path, good_members, modal_mass=np.diag([5e-324, 1.0])),
+            "too large or too small to compute with")
+
+
+@pytest.fixture
+def unstable(tmp_path, good_members):
+    return with_arrays(tmp_path, good_members, modal_stiffness=np.diag([-W1**2, W2**2]))
+
+
+@pytest.mark.parametrize("argv", [
+    ["flutter", "{path}", "--mach", "2", "--density", "0.5"],
+    ["flutter", "{path}", "--mach", "2", "--density", "0.5", "--method", "k"],
+    ["vg", "{path}", "--mach", "2", "--density", "0.5", "--csv", "{tmp}/vg.csv"],
+    ["matched", "{path}", "--altitude", "10000"],
+])
+def test_every_cli_path_refuses_a_statically_unstable_table(unstable, tmp_path, capsys, argv):
+    from solver_core.cli import main
+
+    argv = [a.format(path=unstable, tmp=tmp_path) for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and STATICALLY_UNSTABLE in err and str(unstable) in err, err
+    assert not (tmp_path / "vg.csv").exists()
+
+
+def test_the_monitor_solver_refuses_a_statically_unstable_table(unstable):
+    from flutter_ros.table_solver import TableSolver
+
+    with pytest.raises(TableError, match=STATICALLY_UNSTABLE):
+        TableSolver(unstable)
+
+
+def test_an_unstable_table_built_in_code_is_refused():
+    """Imports and builds construct QTable in memory: the same check."""
+    from solver_core.tables import QTable
+
+    base = small_table()
+    fields = {name: getattr(base, name) for name in (
+        "mach", "reduced_frequency", "Q", "modal_mass", "modal_damping", "semichord_ref",
+        "natural_frequencies_hz", "method", "thickness", "description", "metadata")}
+    with pytest.raises(TableError, match=STATICALLY_UNSTABLE):
+        QTable(**fields, modal_stiffness=np.diag([-W1**2, W2**2]))

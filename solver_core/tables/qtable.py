@@ -22,13 +22,30 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import scipy.linalg
 
 from solver_core.tables.qtable_schema import (AERO_METHODS, FORMAT_VERSION, MAX_HEADER_CHARS,
                                               MAX_HEADER_DEPTH, TableError, check_dimensions,
                                               check_header, check_values, header_depth,
                                               shown_python)
 
-__all__ = ["QTable", "TableError", "FORMAT_VERSION", "AERO_METHODS", "content_hash_of"]
+__all__ = ["QTable", "TableError", "FORMAT_VERSION", "AERO_METHODS", "content_hash_of",
+           "RIGID_TOL", "FREQUENCY_RTOL", "DIAGONAL_TOL", "SYMMETRY_TOL"]
+
+#: A mode whose ω² (eigenvalue of K_hh ξ = ω² M_hh ξ) lies within RIGID_TOL·max|ω²| of zero is
+#: a rigid-body mode (free-free models: round-off leaves |ω²| ~ 1e-12..1e-9 of the largest);
+#: below −RIGID_TOL·max|ω²| the stiffness is negative: statically unstable. In frequency:
+#: a rigid-body mode is below 1e-4 of the highest frequency.
+RIGID_TOL = 1e-8
+#: natural_frequencies_hz[i] against sqrt(K_ii/M_ii)/(2π) (diagonal modal matrices): relative
+#: tolerance on ω² (1e-6 on the frequency); the bundled table agrees to 2e-9.
+FREQUENCY_RTOL = 2e-6
+#: Modal matrices count as diagonal when every off-diagonal entry is within DIAGONAL_TOL of the
+#: largest diagonal entry (modal coordinates; FE projections leave ~1e-13).
+DIAGONAL_TOL = 1e-6
+#: M_hh and K_hh must be symmetric to this fraction of their largest entry.
+SYMMETRY_TOL = 1e-8
+
 
 def _as_real_array(name: str, value: Any, ndim: int) -> np.ndarray:
     """``value`` as a float64 array of ``ndim`` dimensions, finite, within its range
@@ -60,6 +77,75 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def _is_diagonal(matrix: np.ndarray) -> bool:
+    """Every off-diagonal entry within DIAGONAL_TOL of the largest diagonal one."""
+    off = matrix - np.diag(np.diag(matrix))
+    return bool(np.abs(off).max(initial=0.0) <= DIAGONAL_TOL * np.abs(np.diag(matrix)).max())
+
+
+def _check_symmetric(name: str, matrix: np.ndarray) -> None:
+    with np.errstate(all="ignore"):      # 1e308 − (−1e308) is inf: asymmetric, said below
+        gap = np.abs(matrix - matrix.T)
+    if not gap.max(initial=0.0) <= SYMMETRY_TOL * np.abs(matrix).max():
+        i, j = np.unravel_index(int(np.argmax(gap)), gap.shape)
+        raise TableError(f"Q table: {name}[{i}, {j}] = {float(matrix[i, j])!r} but {name}[{j}, {i}] "
+                         f"= {float(matrix[j, i])!r}: must be symmetric")
+
+
+def _check_structure(mass: np.ndarray, stiffness: np.ndarray, frequencies: np.ndarray) -> None:
+    """M_hh symmetric positive definite; K_hh symmetric positive semi-definite with at least one
+    elastic mode (ω² > RIGID_TOL·max|ω²|) and no negative ω² beyond round-off; the natural
+    frequencies >= 0 and, when M and K are diagonal, f_i = sqrt(K_ii/M_ii)/(2π)."""
+    _check_symmetric("modal_mass", mass)
+    try:
+        np.linalg.cholesky(0.5 * (mass + mass.T))
+    except np.linalg.LinAlgError:
+        raise TableError("Q table: modal_mass: not positive definite") from None
+    _check_symmetric("modal_stiffness", stiffness)
+    n = mass.shape[0]
+    diagonal = _is_diagonal(mass) and _is_diagonal(stiffness)
+    # overflow and underflow (entries near 1e±308) show as non-finite results, refused below
+    with np.errstate(all="ignore"):
+        try:
+            omega2 = (np.diag(stiffness) / np.diag(mass) if diagonal else
+                      scipy.linalg.eigh(0.5 * (stiffness + stiffness.T), 0.5 * (mass + mass.T),
+                                        eigvals_only=True))
+        except (np.linalg.LinAlgError, ValueError):
+            omega2 = np.full(n, np.nan)
+    if not np.all(np.isfinite(omega2)):
+        raise TableError("Q table: modal_stiffness / modal_mass: the in-vacuo eigenvalues "
+                         "K ξ = ω² M ξ overflow (entries too large or too small to compute with)")
+    top = float(np.abs(omega2).max())
+    low = int(np.argmin(omega2))
+    if omega2[low] < -RIGID_TOL * top:
+        where = (f"modal_stiffness[{low}, {low}] = {float(stiffness[low, low])!r}" if diagonal else
+                 f"modal_stiffness: eigenvalue ω² = {omega2[low]:.6g} rad²/s² of K ξ = ω² M ξ")
+        raise TableError(f"Q table: {where}: negative stiffness (ω² < 0; a rigid-body mode has "
+                         f"|ω²| <= {RIGID_TOL:g} of the largest, {top:.6g} rad²/s²): the structure "
+                         "is statically unstable at zero airspeed, it has no flutter speed")
+    if not np.any(omega2 > RIGID_TOL * top):
+        raise TableError(f"Q table: modal_stiffness: no elastic mode (all {n} modes have zero "
+                         "stiffness): a structure without stiffness has no flutter speed")
+    negative = np.flatnonzero(frequencies < 0)
+    if negative.size:
+        i = int(negative[0])
+        raise TableError(f"Q table: natural_frequencies_hz[{i}] = {float(frequencies[i])!r}: "
+                         "must be >= 0 (Hz)")
+    if diagonal:
+        # per mode: the table's frequencies label its modes (lowest_modes, vg); a rigid-body
+        # mode's frequency may be 0 whatever its round-off stiffness
+        expected = np.sqrt(np.clip(omega2, 0.0, None)) / (2 * np.pi)
+        with np.errstate(all="ignore"):
+            given2 = (2 * np.pi * frequencies) ** 2
+            bad = ~(np.abs(given2 - omega2) <= FREQUENCY_RTOL * np.abs(omega2) + RIGID_TOL * top)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise TableError(
+                f"Q table: natural_frequencies_hz[{i}] = {float(frequencies[i])!r}: inconsistent with the "
+                f"modal matrices, sqrt(modal_stiffness[{i}, {i}] / modal_mass[{i}, {i}]) / 2π = "
+                f"{expected[i]:.9g} Hz (tolerance {FREQUENCY_RTOL / 2:g} relative)")
+
+
 def _check_header_fields(header: dict) -> None:
     """The header fields by the file schema (qtable_schema), and the header's JSON form
     within the size and depth a file may hold (so that nothing unloadable is written)."""
@@ -83,7 +169,10 @@ class QTable:
     Construction validates every field and raises :class:`TableError` naming the field:
     the header fields by the file schema (:mod:`.qtable_schema`: types, choices, b_ref within
     :data:`~.qtable_schema.SEMICHORD_RANGE_M`), the dimensions within its limits, shapes,
-    finiteness, value ranges, increasing grids, M_hh positive definite.
+    finiteness, increasing grids, M_hh symmetric positive definite, K_hh symmetric positive
+    semi-definite with at least one elastic mode (rigid-body modes allowed, a negative
+    stiffness is statically unstable and refused), and natural frequencies >= 0, equal to
+    sqrt(K_ii/M_ii)/(2π) for diagonal modal matrices (see :data:`FREQUENCY_RTOL`).
     ``method`` is "bem", "piston" or "nastran"; ``thickness`` says whether the thickness
     correction was on; ``wing_hash`` identifies the wing definition that produced the table
     (sha256 hex, or "" when unknown); ``metadata`` is any JSON-serialisable dict
@@ -149,10 +238,7 @@ class QTable:
         fn = _as_real_array("natural_frequencies_hz", self.natural_frequencies_hz, 1)
         if fn.shape != (n,):
             raise TableError(f"Q table: natural_frequencies_hz: shape {fn.shape}: expected ({n},)")
-        try:
-            np.linalg.cholesky(0.5 * (mats["modal_mass"] + mats["modal_mass"].T))
-        except np.linalg.LinAlgError:
-            raise TableError("Q table: modal_mass: not positive definite") from None
+        _check_structure(mats["modal_mass"], mats["modal_stiffness"], fn)
         for name, arr in (("mach", mach), ("reduced_frequency", k), ("Q", Q),
                           ("natural_frequencies_hz", fn), *mats.items()):
             arr.setflags(write=False)
