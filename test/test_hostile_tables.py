@@ -526,3 +526,31 @@ def test_an_unstable_table_built_in_code_is_refused():
         "natural_frequencies_hz", "method", "thickness", "description", "metadata")}
     with pytest.raises(TableError, match=STATICALLY_UNSTABLE):
         QTable(**fields, modal_stiffness=np.diag([-W1**2, W2**2]))
+
+
+def test_an_op4_import_labels_each_mode_with_its_own_frequency(tmp_path):
+    """HA145B's KHH, MHH, QHHL with the 10 modes written in descending frequency order (the
+    file's own order is ascending): each mode keeps f_i = sqrt(KHH_ii/MHH_ii)/(2π), computed
+    here from the file's matrices, and lowest_modes keeps the lowest ones. Before, the import
+    stored the sorted eigenvalues, so mode 0 (now the highest) was labelled 2.04 Hz and
+    lowest_modes(3) kept the three highest modes."""
+    from pyNastran.op4.op4 import read_op4, write_op4
+    from reference_data import HA145B_OP4, require
+
+    from solver_core.tables.nastran_op4 import import_op4
+
+    raw = {name.strip(): np.asarray(getattr(m, "data", m))
+           for name, m in read_op4(str(require(HA145B_OP4))).items()}
+    order = np.arange(10)[::-1]
+    K, M = raw["KHH"][np.ix_(order, order)], raw["MHH"][np.ix_(order, order)]
+    blocks = raw["QHHL"].reshape(10, 7, 10)[order][:, :, order].reshape(10, 70)
+    path = tmp_path / "reversed.op4"
+    write_op4(str(path), {"KHH": (6, K), "MHH": (6, M), "QHHL": (2, blocks)}, is_binary=False,
+              precision="double")
+    table = import_op4(path, reduced_frequencies=[0.000001, 0.001, 0.05, 0.10, 0.20, 0.50, 1.0],
+                       reference_chord=131.232)
+    expected = np.sqrt(np.diag(K) / np.diag(M)) / (2 * np.pi)
+    assert np.all(np.diff(expected) < 0)
+    np.testing.assert_allclose(table.natural_frequencies_hz, expected, rtol=1e-12)
+    kept = table.lowest_modes(3).natural_frequencies_hz
+    np.testing.assert_allclose(np.sort(kept), np.sort(expected)[:3], rtol=1e-12)

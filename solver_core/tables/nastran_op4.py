@@ -18,10 +18,9 @@ import os
 from pathlib import Path
 
 import numpy as np
-import scipy.linalg
 
 from solver_core import __version__
-from solver_core.tables.qtable import QTable, TableError
+from solver_core.tables.qtable import QTable, TableError, in_vacuo_frequencies_hz
 from solver_core.units import FOOT, INCH, LBF, MILLIMETRE
 
 __all__ = ["import_op4", "UNIT_SYSTEMS"]
@@ -105,7 +104,7 @@ def import_op4(path: str | os.PathLike, *, reduced_frequencies, mach=(0.0,), ref
     energy = force * length
     K_si, M_si, B_si, Q_si = K * energy, M * energy, B * energy, Q * length**3
     try:
-        w2 = scipy.linalg.eigh(K_si, M_si, eigvals_only=True)
+        np.linalg.cholesky(0.5 * (M_si + M_si.T))
     except np.linalg.LinAlgError:
         raise TableError(f"OUTPUT4 file {path}: MHH is not positive definite") from None
     if regime is None:
@@ -113,7 +112,9 @@ def import_op4(path: str | os.PathLike, *, reduced_frequencies, mach=(0.0,), ref
     return QTable(
         mach=machs, reduced_frequency=ks, Q=Q_si, modal_mass=M_si, modal_stiffness=K_si,
         modal_damping=B_si, semichord_ref=b * length,
-        natural_frequencies_hz=np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi), method="nastran",
+        # per mode, in the file's order (sorted eigenvalues would mislabel the modes of a KHH
+        # that is not in ascending order: lowest_modes would keep the wrong ones)
+        natural_frequencies_hz=in_vacuo_frequencies_hz(M_si, K_si), method="nastran",
         thickness=False, wing_hash="", code_version=__version__,
         description=description or f"imported from {path.name}",
         metadata={"regime": regime, "source": str(path.name), "deck_units": units,

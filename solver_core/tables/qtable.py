@@ -30,7 +30,7 @@ from solver_core.tables.qtable_schema import (AERO_METHODS, FORMAT_VERSION, MAX_
                                               shown_python)
 
 __all__ = ["QTable", "TableError", "FORMAT_VERSION", "AERO_METHODS", "content_hash_of",
-           "RIGID_TOL", "FREQUENCY_RTOL", "DIAGONAL_TOL", "SYMMETRY_TOL"]
+           "in_vacuo_frequencies_hz", "RIGID_TOL", "FREQUENCY_RTOL", "DIAGONAL_TOL", "SYMMETRY_TOL"]
 
 #: A mode whose ω² (eigenvalue of K_hh ξ = ω² M_hh ξ) lies within RIGID_TOL·max|ω²| of zero is
 #: a rigid-body mode (free-free models: round-off leaves |ω²| ~ 1e-12..1e-9 of the largest);
@@ -43,8 +43,9 @@ FREQUENCY_RTOL = 2e-6
 #: Modal matrices count as diagonal when every off-diagonal entry is within DIAGONAL_TOL of the
 #: largest diagonal entry (modal coordinates; FE projections leave ~1e-13).
 DIAGONAL_TOL = 1e-6
-#: M_hh and K_hh must be symmetric to this fraction of their largest entry.
-SYMMETRY_TOL = 1e-8
+#: M_hh and K_hh must be symmetric to this fraction of their largest entry (room for matrices
+#: assembled elsewhere and written with 7 significant digits).
+SYMMETRY_TOL = 1e-6
 
 
 def _as_real_array(name: str, value: Any, ndim: int) -> np.ndarray:
@@ -83,6 +84,25 @@ def _is_diagonal(matrix: np.ndarray) -> bool:
     return bool(np.abs(off).max(initial=0.0) <= DIAGONAL_TOL * np.abs(np.diag(matrix)).max())
 
 
+def _omega2(mass: np.ndarray, stiffness: np.ndarray) -> tuple[np.ndarray, bool]:
+    """In-vacuo ω² (rad²/s²) of K ξ = ω² M ξ and whether M, K are diagonal: K_ii/M_ii per
+    mode when they are, else the generalized eigenvalues, ascending."""
+    if _is_diagonal(mass) and _is_diagonal(stiffness):
+        return np.diag(stiffness) / np.diag(mass), True
+    return scipy.linalg.eigh(0.5 * (stiffness + stiffness.T), 0.5 * (mass + mass.T),
+                             eigvals_only=True), False
+
+
+def in_vacuo_frequencies_hz(mass: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
+    """The natural frequencies (Hz, shape (n,)) a table of these modal matrices carries: per
+    mode sqrt(K_ii/M_ii)/(2π) when M_hh and K_hh are diagonal (modal coordinates, in their own
+    order, which need not be ascending); else the in-vacuo frequencies of K ξ = ω² M ξ,
+    ascending. Rigid-body round-off (ω² slightly below 0) gives 0. M_hh symmetric positive
+    definite."""
+    omega2, _ = _omega2(np.asarray(mass, dtype=float), np.asarray(stiffness, dtype=float))
+    return np.sqrt(np.clip(omega2, 0.0, None)) / (2 * np.pi)
+
+
 def _check_symmetric(name: str, matrix: np.ndarray) -> None:
     with np.errstate(all="ignore"):      # 1e308 − (−1e308) is inf: asymmetric, said below
         gap = np.abs(matrix - matrix.T)
@@ -103,15 +123,12 @@ def _check_structure(mass: np.ndarray, stiffness: np.ndarray, frequencies: np.nd
         raise TableError("Q table: modal_mass: not positive definite") from None
     _check_symmetric("modal_stiffness", stiffness)
     n = mass.shape[0]
-    diagonal = _is_diagonal(mass) and _is_diagonal(stiffness)
-    # overflow and underflow (entries near 1e±308) show as non-finite results, refused below
+    # overflow and underflow (a denormal M_ii) show as non-finite results, refused below
     with np.errstate(all="ignore"):
         try:
-            omega2 = (np.diag(stiffness) / np.diag(mass) if diagonal else
-                      scipy.linalg.eigh(0.5 * (stiffness + stiffness.T), 0.5 * (mass + mass.T),
-                                        eigvals_only=True))
+            omega2, diagonal = _omega2(mass, stiffness)
         except (np.linalg.LinAlgError, ValueError):
-            omega2 = np.full(n, np.nan)
+            omega2, diagonal = np.full(n, np.nan), False
     if not np.all(np.isfinite(omega2)):
         raise TableError("Q table: modal_stiffness / modal_mass: the in-vacuo eigenvalues "
                          "K ξ = ω² M ξ overflow (entries too large or too small to compute with)")
