@@ -160,10 +160,11 @@ def test_feet_and_metres_hash_alike():
 
 def test_schema_document_example_is_the_bundled_wing():
     import re as _re
-    import yaml
+
+    from solver_core.strict_yaml import parse_yaml
     doc = (CONFIG.parents[1] / "docs" / "WING_SCHEMA.md").read_text()
     example = _re.search(r"```yaml\n(.*?)```", doc, _re.S).group(1)
-    wing = load_wing_dict(yaml.safe_load(example), source="WING_SCHEMA.md")
+    wing = load_wing_dict(parse_yaml(example, "WING_SCHEMA.md"), source="WING_SCHEMA.md")
     assert wing.content_hash == load_wing(CONFIG / "ha145_aluminium.yaml").content_hash
 
 
@@ -259,7 +260,7 @@ def test_content_hash_follows_the_root_support():
 
 def test_root_patches_read_as_sorted_si_fractions():
     data = copy.deepcopy(SWEPT_IN)
-    data["root_condition"] = {"kind": "clamped_patches", "patches": [["8.125e-1", 0.9375], [0, 0.25]]}
+    data["root_condition"] = {"kind": "clamped_patches", "patches": [[8.125e-1, 0.9375], [0, 0.25]]}
     wing = load_wing_dict(data)
     assert wing.root_patches == ((0.0, 0.25), (0.8125, 0.9375))
     assert wing.root_support.clamped_intervals == ((0.0, 0.25), (0.8125, 0.9375))

@@ -101,7 +101,7 @@ CASES = [
     ("root_condition", {"kind": "clamped_patches", "patches": 0.1}, "root_condition.patches = 0.1: must be a list of [start, end] chord-fraction intervals"),
     ("root_condition", {"kind": "clamped_patches", "patches": [0.1, 0.2]}, "root_condition.patches[0] = 0.1: must be a pair [start, end] of chord fractions"),
     ("root_condition", {"kind": "clamped_patches", "patches": [[0.1, 0.2, 0.3]]}, "root_condition.patches[0] = [0.1, 0.2, 0.3]: must be a pair [start, end]"),
-    ("root_condition", {"kind": "clamped_patches", "patches": [[0.1, "x"]]}, "root_condition.patches[0] = 'x': must be a finite number"),
+    ("root_condition", {"kind": "clamped_patches", "patches": [[0.1, "x"]]}, "root_condition.patches[0] = 'x': must be a number"),
     ("root_condition", {"kind": "clamped_patches", "patches": [[0.1, 1.2]]}, "root_condition.patches[0] = [0.1, 1.2]: both ends must be chord fractions in [0, 1]"),
     ("root_condition", {"kind": "clamped_patches", "patches": [[-0.1, 0.2]]}, "root_condition.patches[0] = [-0.1, 0.2]: both ends must be chord fractions in [0, 1]"),
     ("root_condition", {"kind": "clamped_patches", "patches": [[0.3, 0.3]]}, "root_condition.patches[0] = [0.3, 0.3]: empty interval: start must be < end"),
@@ -245,7 +245,7 @@ def test_duplicate_key(tmp_path):
 
 def test_missing_file(tmp_path):
     path = tmp_path / "nope.yaml"
-    with pytest.raises(WingError, match=re.escape(f"{path}: cannot read the wing file")):
+    with pytest.raises(WingError, match=re.escape(f"{path}: wing file not found")):
         load_wing(path)
 
 

@@ -5,6 +5,7 @@ import math
 from typing import Any
 
 from solver_core.errors import InputError
+from solver_core.strict_yaml import as_written
 
 __all__ = ["WingError", "format_value", "field_message", "require"]
 
@@ -27,7 +28,12 @@ class WingError(InputError):
 
 
 def format_value(value: Any) -> str:
-    """Short, unambiguous rendering of a user value for an error message."""
+    """Short, unambiguous rendering of a user value for an error message: a number or
+    number-like text read from a file as it was written there (``16.0``, ``9.2418e6``,
+    ``1:0``), other numbers and strings by their repr."""
+    text = as_written(value)
+    if text is not None:
+        return text if len(text) <= 60 else text[:57] + "..."
     if isinstance(value, bool) or value is None:
         return repr(value)
     if isinstance(value, int):

@@ -7,14 +7,40 @@ import numbers
 import re
 from typing import Any, Iterable, Mapping
 
+from solver_core.strict_yaml import DECIMAL_FLOAT, NumberLikeText
 from solver_core.wing.errors import WingError, field_message
 
-__all__ = ["Section"]
+__all__ = ["Section", "real_number"]
 
-# PyYAML follows YAML 1.1, where "9.2418e6" and "71e9" (exponent without a sign, or no
-# decimal point) are strings, not floats; such strings are read as the numbers they are
-# in YAML 1.2 and to every reader of the file.
-_YAML12_NUMBER = re.compile(r"^[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$")
+#: "2 in", "70 GPa": a number followed by a unit, which belongs in the units section.
+_NUMBER_WITH_UNIT = re.compile(r"^\s*[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?\s*[^\W\d]")
+
+
+def real_number(value: Any) -> tuple[float | None, str | None]:
+    """(the value as a finite float, None) or (None, why it is not one).
+
+    The one number rule of wing files: an int or float (a plain decimal as the file reader
+    :mod:`solver_core.strict_yaml` reads them, or a number in a mapping built in code),
+    not a bool, not a string — not even one that looks like a number (YAML 1.2 reads a
+    quoted number as text, and YAML 1.1 forms like ``1:0`` or ``020`` are numbers the user
+    did not write) — finite, and within the range of a float (a 400-digit integer is not).
+    """
+    if isinstance(value, NumberLikeText):
+        return None, value.explain()
+    if isinstance(value, str):
+        if DECIMAL_FLOAT.match(value.strip()):
+            return None, "must be a number, not quoted text (write it without quotes)"
+        with_unit = _NUMBER_WITH_UNIT.match(value)
+        return None, "must be a number" + (" (units go in the units section)" if with_unit else "")
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        return None, "must be a number"
+    try:
+        number = float(value)
+    except OverflowError:
+        return None, "must be a number within the range of a double (|x| < 1.8e308)"
+    if not math.isfinite(number):
+        return None, "must be finite"
+    return number, None
 
 
 class Section:
@@ -81,15 +107,10 @@ class Section:
         """A finite real number (int or float in the file)."""
         if not self.has(key) and default is not ...:
             return default
-        value = self.raw(key)
-        if isinstance(value, str) and _YAML12_NUMBER.match(value.strip()):
-            value = float(value)
-        if isinstance(value, bool) or not isinstance(value, numbers.Real):
-            hint = " (units go in the units section)" if isinstance(value, str) else ""
-            self.fail(key, f"must be a number{hint}")
-        if not math.isfinite(value):
-            self.fail(key, "must be finite")
-        return float(value)
+        number, why = real_number(self.raw(key))
+        if why is not None:
+            self.fail(key, why)
+        return number
 
     def check(self, key: str, ok: bool, reason: str) -> None:
         if not ok:
@@ -97,6 +118,8 @@ class Section:
 
     def integer(self, key: str, low: int, high: int) -> int:
         value = self.raw(key)
+        if isinstance(value, NumberLikeText):
+            self.fail(key, value.explain())
         if isinstance(value, bool) or not isinstance(value, numbers.Integral):
             self.fail(key, "must be an integer")
         self.check(key, low <= value <= high, f"must be in [{low}, {high}]")

@@ -1,7 +1,8 @@
 """Load and validate a wing definition from YAML (schema: docs/WING_SCHEMA.md).
 
-Parsing uses ``yaml.safe_load`` only; every problem becomes one :class:`WingError` naming
-the file, the field path and the value as written, e.g.
+Parsing uses :mod:`solver_core.strict_yaml` (safe loading, YAML 1.2 core scalars, plain
+decimal numbers only, bounded size and nesting); every problem becomes one
+:class:`WingError` naming the file, the field path and the value as written, e.g.
 ``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 90)``.
 Values are converted to SI here, at the edge, with the units the file declares.
 """
@@ -11,8 +12,8 @@ import math
 import os
 from typing import Any, Mapping
 
-import yaml
-
+from solver_core import strict_yaml
+from solver_core.input_file import InputFileError, read_input_text
 from solver_core.wing.definition import (CLUSTERINGS, MAX_DIVISIONS, ROOT_CONDITIONS,
                                          AeroMeshDensity, Material, StructuralMeshDensity,
                                          WingDefinition)
@@ -30,64 +31,39 @@ TOP_FIELDS = ("name", "units", "planform", "thickness", "material", "root_condit
 BEVEL_MEASURES = ("normal_to_edge", "streamwise")
 
 
+#: Largest wing file read (bytes): a wing file is a few kB (the bundled ones 1.2-2.6 kB);
+#: anything near this is not a wing file, and parsing it costs seconds and memory.
+MAX_FILE_BYTES = 1 << 20
+#: Deepest nesting of collections in a wing file (it has 3: root_condition.patches[i]).
+MAX_DEPTH = 8
+#: Most YAML nodes in a wing file (a complete one has about 60).
+MAX_NODES = 2000
+
+
 def _file_error(source: str, reason: str) -> WingError:
     return WingError(f"{source}: {reason}", source=source)
 
 
-def _duplicate_keys(root: Any, source: str) -> None:
-    """Reject a mapping that repeats a key (safe_load would silently keep the last).
-
-    Walks the composed node graph once per node, so aliases (even recursive ones or
-    "billion laughs" chains) cost nothing extra.
-    """
-    seen_nodes: set[int] = set()
-    stack = [root]
-    while stack:
-        node = stack.pop()
-        if node is None or id(node) in seen_nodes:
-            continue
-        seen_nodes.add(id(node))
-        if isinstance(node, yaml.MappingNode):
-            keys: set = set()
-            for key_node, value_node in node.value:
-                key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
-                if key is not None and key in keys:
-                    line = key_node.start_mark.line + 1
-                    raise _file_error(source, f"line {line}: field {key!r} appears twice")
-                keys.add(key)
-                stack.append(value_node)
-        elif isinstance(node, yaml.SequenceNode):
-            stack.extend(node.value)
-
-
 def parse_yaml(text: str, source: str) -> Any:
-    """``yaml.safe_load(text)``, with YAML errors and refused tags turned into WingError."""
+    """The wing document in ``text``, read by :func:`solver_core.strict_yaml.parse_yaml`
+    (plain decimal numbers that keep their text, bounded nesting and size); its errors
+    become :class:`WingError`."""
     try:
-        _duplicate_keys(yaml.compose(text, Loader=yaml.SafeLoader), source)
-        return yaml.safe_load(text)
-    except yaml.constructor.ConstructorError as exc:
-        mark = f"line {exc.problem_mark.line + 1}: " if exc.problem_mark else ""
-        raise _file_error(source, f"{mark}YAML tag refused (only plain YAML is read, with "
-                                  f"yaml.safe_load): {exc.problem}") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise _file_error(source, f"not valid YAML{where}: {problem}") from None
+        return strict_yaml.parse_yaml(text, source, max_depth=MAX_DEPTH, max_nodes=MAX_NODES)
+    except strict_yaml.YamlInputError as exc:
+        raise WingError(str(exc), source=source) from None
 
 
 def load_wing(path: str | os.PathLike) -> WingDefinition:
-    """Read, validate and convert to SI the wing definition in the YAML file ``path``."""
+    """Read, validate and convert to SI the wing definition in the YAML file ``path``.
+
+    The file must be a regular file of at most :data:`MAX_FILE_BYTES`, UTF-8, YAML with
+    plain decimal numbers (docs/WING_SCHEMA.md); every problem is one :class:`WingError`."""
     source = os.fspath(path)
     try:
-        with open(source, "rb") as handle:
-            raw = handle.read()
-    except OSError as exc:
-        raise _file_error(source, f"cannot read the wing file: {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise _file_error(source, f"not a UTF-8 text file (byte {exc.start})") from None
+        text = read_input_text(source, max_bytes=MAX_FILE_BYTES, what="wing file")
+    except InputFileError as exc:
+        raise WingError(str(exc), source=source) from None
     data = parse_yaml(text, source)
     if data is None:
         raise _file_error(source, "the file is empty; expected a wing definition mapping "

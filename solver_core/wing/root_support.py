@@ -17,14 +17,12 @@ not matter; they must not overlap or touch (touching patches are one patch).
 """
 from __future__ import annotations
 
-import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
 from solver_core.wing.errors import require
-from solver_core.wing.fields import _YAML12_NUMBER
+from solver_core.wing.fields import real_number
 
 __all__ = ["RootSupport", "ROOT_SUPPORT_KINDS", "validated_patches"]
 
@@ -33,11 +31,9 @@ ROOT_SUPPORT_KINDS = ("clamped", "clamped_patches")
 
 
 def _fraction(field: str, value) -> float:
-    if isinstance(value, str) and _YAML12_NUMBER.match(value.strip()):
-        value = float(value)        # YAML 1.1 reads "6.25e-2" as a string (see fields.py)
-    require(isinstance(value, numbers.Real) and not isinstance(value, bool)
-            and math.isfinite(value), field, value, "must be a finite number")
-    return float(value)
+    number, why = real_number(value)
+    require(why is None, field, value, why or "")
+    return number
 
 
 def validated_patches(patches, field: str = "root_condition.patches"

@@ -69,11 +69,12 @@ def load_source(args, machs):
     from pathlib import Path
 
     from solver_core.errors import InputError
+    from solver_core.input_file import require_regular_file
     from solver_core.tables import QTableInterpolator, load_table
 
     path = Path(args.source)
-    if not path.is_file():
-        raise InputError(f"table or wing file {args.source!r}: not found")
+    # a directory or a device says so, not "not found"
+    require_regular_file(path, what="table or wing file")
     if path.suffix.lower() not in (".yaml", ".yml"):
         return QTableInterpolator(load_table(path))
     try:
