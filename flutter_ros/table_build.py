@@ -177,10 +177,10 @@ def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: b
             log(f"reusing {output} (hash {existing.content_hash[:12]})")
             return existing, output, True
         log(f"rebuilding {output}: {why}")
-    from solver_core.structure import build_plate_model, solve_modes
+    from solver_core.structure.wing_model import wing_modes
 
     start = time.perf_counter()
-    modal = solve_modes(build_plate_model(wing), int(request.n_modes))
+    modal = wing_modes(wing, int(request.n_modes))
     options: dict = {}
     if request.method == "bem":
         options["formulation"] = request.bem_formulation

@@ -167,3 +167,199 @@ def test_a_directory_or_device_given_as_the_wing_says_so(tmp_path, kind, command
     assert status == 2, err
     assert err.strip().startswith(f"flutter-core {command}: error: {path}: {what}, not a "), err
     assert len(err.strip().splitlines()) == 1, err
+
+
+# --- 3. numbers no wing has ----------------------------------------------------------------
+
+ABSURD = [
+    # (old, new, field, start of the reason); the file's units are in, psi, lbf-s^2/in^4
+    ("semispan: 5.5251", "semispan: 1e9", "planform.semispan",
+     "must be in [0.001, 100] m (a wing from 1 mm to 100 m) (here 2.54e+07 m)"),
+    ("semispan: 5.5251", "semispan: 1e-300", "planform.semispan", "must be in [0.001, 100] m"),
+    ("root_chord: 2.07055", "root_chord: 1e-300", "planform.root_chord",
+     "must be in [0.001, 100] m"),
+    ("tip_chord: 2.07055", "tip_chord: 1e-300", "planform.tip_chord",
+     "tip_chord / root_chord = 4.83e-301: must be 0 (a pointed tip) or in [0.001, 10]"),
+    ("leading_edge_sweep_deg: 15.0", "leading_edge_sweep_deg: 89.9999",
+     "planform.leading_edge_sweep_deg", "must be in [0, 80] deg"),
+    ("density: 2.524415064e-4", "density: 1e300", "material.density",
+     "must be in [10, 25000] kg/m^3 (rigid foams to osmium)"),
+    ("density: 2.524415064e-4", "density: 1e-300", "material.density",
+     "must be in [10, 25000] kg/m^3"),
+    ("youngs_modulus: 9.2418e6", "youngs_modulus: 9.2418e300", "material.youngs_modulus",
+     "must be in [1e+06, 1.5e+12] Pa"),
+    ("max_thickness: 0.041", "max_thickness: 1e-300", "thickness.max_thickness",
+     "max_thickness / planform.root_chord = 4.83e-301: must be in [0.0001, 0.5)"),
+    ("leading_edge_bevel: 0.125", "leading_edge_bevel: 1e-11", "thickness",
+     "chord breaks at 0 and 1e-11"),
+    ("patches: [[0.0625, 0.1875]", "patches: [[0.0625, 0.1250000001]", "root_condition.patches",
+     "chord breaks at 0.125 and 0.125 (thickness kinks, root patch ends, the edges) are 1e-10 "
+     "of the chord apart: must be at least 0.001"),
+]
+
+
+@pytest.mark.parametrize("old, new, field, reason", ABSURD, ids=[c[1] for c in ABSURD])
+def test_numbers_no_wing_has_are_refused_naming_field_value_and_range(tmp_path, old, new,
+                                                                      field, reason):
+    """semispan 1e9 gave a LinAlgError traceback, 1e-300 C_Lα = 0 with exit 0, density
+    1e300 every frequency 0.0, sweep 89.9999° three modes at exactly 0 Hz."""
+    path = write(tmp_path, wing_text(old, new))
+    with pytest.raises(WingError) as info:
+        load_wing(path)
+    text = str(info.value)
+    value = new.split(": ", 1)[1].split(", ")[-1].strip("[]")
+    whole = field in ("thickness", "root_condition.patches")     # a rule between fields
+    expected = f"{path}: {field}: " if whole else f"{path}: {field} = {value}: "
+    assert text.startswith(expected) and reason in text, text
+    assert "\n" not in text
+
+
+def test_steady_on_a_one_attometre_wing_is_refused_not_zero(tmp_path, capsys):
+    """``steady`` on semispan 1e-300 answered C_Lα = 0 with exit status 0."""
+    from solver_core import cli
+    path = write(tmp_path, wing_text("semispan: 5.5251", "semispan: 1e-300"))
+    assert cli.main(["steady", str(path), "--mach", "2.0", "--method", "piston"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"flutter-core steady: error: {path}: planform.semispan = 1e-300: "), err
+
+
+def test_zero_hz_modes_of_a_degenerate_clamped_wing_are_refused(tmp_path, capsys, monkeypatch):
+    """The result check behind the ranges: with the sweep limit lifted, the 89.9999° wing's
+    plate model gives 0 Hz modes (the eigensolver clips negative ω² to 0), and a clamped
+    wing has no rigid-body mode, so ``modes`` refuses them instead of printing them."""
+    from solver_core import cli
+    from solver_core.wing import ranges
+
+    wide = ranges.Range(-90.0, 90.0, "deg", "lifted for this test", open_high=True)
+    monkeypatch.setitem(ranges.RANGES, "planform.leading_edge_sweep_deg", wide)
+    monkeypatch.setitem(ranges.RANGES, "planform.trailing_edge_sweep_deg", wide)
+    path = write(tmp_path, wing_text("leading_edge_sweep_deg: 15.0",
+                                     "leading_edge_sweep_deg: 89.9999"))
+    assert cli.main(["modes", str(path), "--n", "6"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"flutter-core modes: error: {path}: natural frequencies 0, "), err
+    assert "mode 1 is not a finite frequency > 0" in err and "\n" not in err
+
+
+def test_the_check_accepts_the_bundled_wings_modes():
+    """The bundled wing's modes (all well above 0 Hz) pass the result check."""
+    from solver_core.structure.wing_model import wing_modes
+    modal = wing_modes(load_wing(REPO / "config" / "wings" / "ha145_aluminium.yaml"), 4)
+    assert modal.frequencies_hz.min() > 30.0        # docs/WING_SCHEMA.md: 34.90 Hz first
+
+
+# --- 4. bounded resources ------------------------------------------------------------------
+
+CAP = 3_000_000_000        # the address-space cap the refusals are shown under (3 GB)
+
+
+@pytest.mark.parametrize("args, mesh, model", [
+    (["modes", "{wing}"], "structural mesh 1000 x 1000", "the plate model of 1002001 nodes"),
+    (["steady", "{wing}", "--mach", "2.0", "--n-chord", "60", "--n-span", "80"],
+     "aerodynamic mesh 60 x 80", "the direct BEM on 4941 planform nodes"),
+    (["steady", "{wing}", "--mach", "2.0", "--n-chord", "100", "--n-span", "100"],
+     "aerodynamic mesh 100 x 100", "the direct BEM on 10201 planform nodes"),
+    (["steady", "{wing}", "--mach", "2.0", "--n-chord", "400", "--n-span", "400"],
+     "aerodynamic mesh 400 x 400", "the direct BEM on 160801 planform nodes"),
+    (["steady", "{wing}", "--mach", "2.0", "--n-chord", "400", "--n-span", "400",
+      "--bem-formulation", "mean-plane"], "aerodynamic mesh 400 x 400",
+     "the mean-plane BEM on 160801 planform nodes"),
+], ids=["structure-1000x1000", "direct-60x80", "direct-100x100", "direct-400x400",
+        "mean-plane-400x400"])
+def test_meshes_inside_the_documented_ranges_that_cannot_fit_are_refused_first(
+        tmp_path, args, mesh, model):
+    """structural_mesh 1000 x 1000 asked for 4.3 GiB, aero_mesh 60 x 80 peaked at 3.2 GB,
+    100 x 100 at 3.4 GB and 400 x 400 asked for 771 GiB, all as tracebacks. Under a 3 GB
+    address-space cap the estimate refuses each before allocating, naming the estimate,
+    the memory available and the largest mesh that fits."""
+    wing = write(tmp_path, wing_text("n_chord: 16 ", "n_chord: 1000 ").replace(
+        "n_span: 24\naero", "n_span: 1000\naero"))
+    status, err = run_cli(*[a.format(wing=wing) for a in args], cap_bytes=CAP, timeout=120)
+    line = err.strip()
+    assert status == 2 and len(line.splitlines()) == 1, err
+    assert f"error: {wing}: {mesh}: {model} needs about " in line, line
+    assert "(the address-space limit (ulimit -v) 2.79 GiB less the" in line, line
+    best = re.search(r"the largest \w+ mesh of these proportions that fits is (\d+) x (\d+)$",
+                     line)
+    assert best, line
+
+
+def test_the_limit_is_settable_by_the_environment(tmp_path):
+    """FLUTTER_CORE_MEMORY_LIMIT is a budget for the process: 1 GiB refuses the direct BEM
+    on 50 x 50 (estimate 320 B × 2601² = 2.2 GB), which a 3 GB cap would leave room for."""
+    env = dict(os.environ, PYTHONPATH=str(REPO), FLUTTER_CORE_MEMORY_LIMIT="1GiB")
+    wing = REPO / "config" / "wings" / "ha145_aluminium.yaml"
+    out = subprocess.run([sys.executable, "-m", "solver_core", "steady", str(wing), "--mach",
+                          "2.0", "--n-chord", "50", "--n-span", "50"], capture_output=True,
+                         text=True, timeout=120, env=env, cwd=REPO)
+    assert out.returncode == 2, out.stderr
+    assert "(FLUTTER_CORE_MEMORY_LIMIT=1GiB less the " in out.stderr, out.stderr
+
+
+@pytest.mark.parametrize("value", ["lots", "-1G", "8 parsecs", "0"])
+def test_a_bad_limit_in_the_environment_is_one_line(monkeypatch, value):
+    from solver_core.errors import InputError
+    from solver_core.resource_estimate import available_memory
+    monkeypatch.setenv("FLUTTER_CORE_MEMORY_LIMIT", value)
+    with pytest.raises(InputError, match=re.escape(
+            f"environment variable FLUTTER_CORE_MEMORY_LIMIT = {value!r}: must be a memory size")):
+        available_memory()
+
+
+@pytest.mark.parametrize("kind", ["structure", "direct", "mean-plane", "piston"])
+@pytest.mark.parametrize("budget", [2.0e8, 3.0e9, 5.0e10])
+def test_the_largest_mesh_named_is_the_largest_that_fits(kind, budget):
+    """Against the estimate itself: the mesh named fits the budget, and one more division
+    in each direction (of the same proportions) would not."""
+    from solver_core import resource_estimate as re_
+    of = {"structure": lambda nc, ns: re_.structure_estimate(re_.grid_nodes(nc, ns)),
+          "direct": lambda nc, ns: re_.direct_bem_estimate(re_.grid_nodes(nc, ns)),
+          "mean-plane": lambda nc, ns: re_.mean_plane_bem_estimate(re_.grid_nodes(nc, ns)),
+          "piston": lambda nc, ns: re_.piston_estimate(re_.grid_nodes(nc, ns))}[kind]
+    nc, ns = re_.largest_fitting_mesh(10_000, 10_000, of, budget)
+    assert nc == ns and of(nc, ns).bytes <= budget < of(nc + 1, ns + 1).bytes
+
+
+_MEASURE = """
+import resource, sys
+from solver_core.wing import load_wing
+wing = load_wing(sys.argv[1])
+kind, nc, ns = sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+def status(key):
+    for line in open("/proc/self/status"):
+        if line.startswith(key + ":"):
+            return int(line.split()[1]) * 1024
+def work(nc, ns):
+    if kind == "structure":
+        from solver_core.structure import build_plate_model, solve_modes
+        solve_modes(build_plate_model(wing, n_chord=nc, n_span=ns), 10)
+    else:
+        from solver_core.coupling.table_builder import make_aero_model
+        model = make_aero_model(wing, "bem", True, n_chord=nc, n_span=ns, formulation=kind)
+        model.operator(2.0, 1.0)
+work(8, 8)                       # imports, compiled kernels and their first-call costs
+rss, size = status("VmRSS"), status("VmSize")
+work(nc, ns)
+# growth of the peak resident and of the peak virtual size, whichever is larger
+print(max(status("VmHWM") - rss, status("VmPeak") - size))
+"""
+
+
+@pytest.mark.parametrize("kind, mesh, estimate", [
+    ("structure", (32, 48), "structure_estimate"),
+    ("direct", (18, 24), "direct_bem_estimate"),
+    ("mean-plane", (30, 40), "mean_plane_bem_estimate"),
+])
+def test_the_estimate_bounds_the_measured_peak(kind, mesh, estimate):
+    """The calibration holds here: the growth of the peak virtual size of a fresh process
+    building the model lies below the estimate, and the estimate is not more than 3 times
+    it (a limit must not refuse meshes that fit by much)."""
+    from solver_core import resource_estimate as re_
+    wing = REPO / "config" / "wings" / "ha145_aluminium.yaml"
+    out = subprocess.run([sys.executable, "-c", _MEASURE, str(wing), kind, *map(str, mesh)],
+                         capture_output=True, text=True, timeout=300,
+                         env=dict(os.environ, PYTHONPATH=str(REPO)), cwd=REPO)
+    assert out.returncode == 0, out.stderr
+    measured = int(out.stdout.split()[-1])
+    predicted = getattr(re_, estimate)(re_.grid_nodes(*mesh)).bytes
+    assert measured <= predicted <= 3.0 * measured, (measured, predicted)

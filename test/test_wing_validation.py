@@ -68,15 +68,15 @@ CASES = [
     ("planform.tip_chord", -0.5, "planform.tip_chord = -0.5: must be >= 0"),
     ("planform.semispan", 0.0, "planform.semispan = 0: must be > 0"),
     ("planform.semispam", 5.5, "planform.semispam: unknown field; did you mean 'semispan'?"),
-    ("planform.leading_edge_sweep_deg", 95, "planform.leading_edge_sweep_deg = 95: must be in [0, 90)"),
-    ("planform.leading_edge_sweep_deg", 90.0, "planform.leading_edge_sweep_deg = 90: must be in [0, 90)"),
-    ("planform.leading_edge_sweep_deg", -5, "planform.leading_edge_sweep_deg = -5: must be in [0, 90)"),
+    ("planform.leading_edge_sweep_deg", 95, "planform.leading_edge_sweep_deg = 95: must be in [0, 80] deg"),
+    ("planform.leading_edge_sweep_deg", 90.0, "planform.leading_edge_sweep_deg = 90: must be in [0, 80] deg"),
+    ("planform.leading_edge_sweep_deg", -5, "planform.leading_edge_sweep_deg = -5: must be in [0, 80] deg"),
     ("thickness", ..., "thickness: required field is missing"),
     ("thickness.kind", ..., "thickness.kind: required field is missing"),
     ("thickness.kind", "wedge", "thickness.kind = 'wedge': must be one of plate, double_wedge, hexagonal, biconvex"),
     ("thickness.max_thickness", -0.001, "thickness.max_thickness = -0.001: must be > 0"),
     ("thickness.max_thickness", 0, "thickness.max_thickness = 0: must be > 0"),
-    ("thickness.max_thickness", 3.0, "thickness.max_thickness = 3: must be < planform.root_chord"),
+    ("thickness.max_thickness", 3.0, "thickness.max_thickness = 3: max_thickness / planform.root_chord = 1.5: must be in [0.0001, 0.5)"),
     ("thickness.leading_edge_bevel", 1.2, "thickness.leading_edge_bevel = 1.2: must be in [0, 1)"),
     ("thickness.trailing_edge_bevel", 0.9, "thickness.trailing_edge_bevel = 0.9: leading_edge_bevel + trailing_edge_bevel must be <= 1"),
     ("thickness.leading_edge_bevel_width", 0.25, "thickness.leading_edge_bevel_width = 0.25: give leading_edge_bevel (chord fraction) or leading_edge_bevel_width (length), not both"),
@@ -135,7 +135,8 @@ def test_bad_field(path, value, message):
 def test_error_attributes_name_field_and_value():
     with pytest.raises(WingError) as info:
         load_wing_dict(edited("planform.leading_edge_sweep_deg", 95), source="wings/x.yaml")
-    assert str(info.value) == "wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 90)"
+    assert str(info.value).startswith("wings/x.yaml: planform.leading_edge_sweep_deg = 95: must "
+                                      "be in [0, 80] deg")
     assert info.value.field == "planform.leading_edge_sweep_deg"
     assert info.value.value == 95
     assert info.value.source == "wings/x.yaml"
@@ -154,8 +155,8 @@ THICKNESS_CASES = [
     ({"kind": "biconvex"}, "thickness.thickness_ratio: give exactly one of thickness_ratio"),
     ({"kind": "biconvex", "thickness_ratio": 0.03, "max_thickness": 0.06},
      "thickness.thickness_ratio = 0.03: give exactly one of thickness_ratio"),
-    ({"kind": "biconvex", "thickness_ratio": 0.6}, "thickness.thickness_ratio = 0.6: must be in (0, 0.5)"),
-    ({"kind": "biconvex", "thickness_ratio": -0.02}, "thickness.thickness_ratio = -0.02: must be in (0, 0.5)"),
+    ({"kind": "biconvex", "thickness_ratio": 0.6}, "thickness.thickness_ratio = 0.6: must be in [0.0001, 0.5)"),
+    ({"kind": "biconvex", "thickness_ratio": -0.02}, "thickness.thickness_ratio = -0.02: must be > 0"),
     ({"kind": "biconvex", "max_thickness": -0.06}, "thickness.max_thickness = -0.06: must be > 0"),
     ({"kind": "double_wedge", "thickness_ratio": 0.03, "max_thickness_position": 1.0},
      "thickness.max_thickness_position = 1: must be in (0, 1)"),

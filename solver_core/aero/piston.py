@@ -162,6 +162,12 @@ class PistonAeroModel:
             raise PistonInputError(
                 f"piston theory: incidence = {incidence!r} rad: must be finite, |α| < 0.5")
         if wing is not None:
+            from solver_core.resource_estimate import check_grid_model
+            nc = n_chord if n_chord is not None else wing.aero_mesh.n_chord
+            ns = n_span if n_span is not None else wing.aero_mesh.n_span
+            if isinstance(nc, int) and isinstance(ns, int) and min(nc, ns) >= 1:
+                # before the mesh and its matrices are allocated
+                check_grid_model("piston", nc, ns, source=getattr(wing, "source_path", ""))
             node_xy, quads = wing_planform_mesh(wing, n_chord, n_span)
             half_thickness_slope_x = wing.half_thickness_slope_x
         elif node_xy is None or quads is None:

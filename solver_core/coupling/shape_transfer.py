@@ -20,6 +20,7 @@ import numpy as np
 
 from solver_core.coupling.spline import infinite_plate_spline
 from solver_core.errors import InputError
+from solver_core.resource_estimate import require, spline_estimate
 
 __all__ = ["ModesAtPoints", "modes_at_points", "downwash_over_speed", "TRANSFERS",
            "CouplingInputError", "merge_coincident_nodes"]
@@ -65,6 +66,8 @@ def modes_at_points(modal_model, points: np.ndarray, *, transfer: str = "spline"
                              np.asarray(sample.slope_x)[:, :n])
     xy, phi = merge_coincident_nodes(np.asarray(modal_model.node_xyz)[:, :2],
                                      np.asarray(modal_model.displacement)[:, :n])
+    # the dense spline system, before it is allocated
+    require(spline_estimate(xy.shape[0], pts.shape[0]))
     spline = infinite_plate_spline(xy, pts)
     return ModesAtPoints(spline.deflection(phi), spline.slope_x(phi))
 

@@ -20,6 +20,7 @@ from scipy.sparse import csc_matrix
 from scipy.sparse.linalg import eigsh, splu
 
 from solver_core.errors import ConvergenceError
+from solver_core.resource_estimate import require, structure_estimate
 from solver_core.structure.assembly import assemble
 from solver_core.structure.errors import StructureInputError
 from solver_core.structure.modal import ModalModel
@@ -84,6 +85,8 @@ def solve_modes(model: PlateModel, n_modes: int = 6, *, guyan: bool = True,
     """
     if not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
         raise StructureInputError(f"n_modes = {n_modes!r}: must be an integer >= 1")
+    # a deck (or a model built in code) is checked here; a wing already at build_plate_model
+    require(structure_estimate(model.n_nodes), source=model.source.split(" (")[0])
     stiffness, mass = assemble(model, quad_shear=quad_shear)
     n_dof = stiffness.shape[0]
     active = ~model.constrained.ravel() & _connected_dof(model)

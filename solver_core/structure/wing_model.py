@@ -29,11 +29,17 @@ from pathlib import Path
 
 import numpy as np
 
+from solver_core.structure.errors import StructureInputError
 from solver_core.structure.mesh import plate_from_grid
 from solver_core.structure.plate_model import PlateModel
 
-__all__ = ["build_plate_model", "merge_coincident_nodes", "structural_chord_breaks",
-           "root_constraints"]
+__all__ = ["build_plate_model", "wing_modes", "check_cantilever_frequencies",
+           "merge_coincident_nodes", "structural_chord_breaks", "root_constraints"]
+
+#: Smallest ratio ω²_i / max ω² a natural mode of a clamped wing may have. A clamped plate
+#: has no rigid-body mode, and its first ten modes span a factor of a few hundred in
+#: frequency (ω² ratio ~1e-5): an ω² this small is a degenerate model, not a mode.
+MIN_OMEGA2_RATIO = 1e-10
 
 
 def _nodal_thickness(wing, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -121,10 +127,14 @@ def build_plate_model(wing, *, n_chord: int | None = None, n_span: int | None = 
     root support ``wing.root_support``: all six DOF fixed at the root-chord nodes of the
     clamped intervals (the whole root chord for "clamped"; see the module docstring).
     """
+    from solver_core.resource_estimate import check_structure
     from solver_core.wing import planform_grid
 
     n_chord = wing.structural_mesh.n_chord if n_chord is None else n_chord
     n_span = wing.structural_mesh.n_span if n_span is None else n_span
+    if isinstance(n_chord, int) and isinstance(n_span, int) and min(n_chord, n_span) >= 1:
+        # refuse a mesh that cannot fit in memory before allocating anything for it
+        check_structure(n_chord, n_span, source=wing.source_path)
     x, y = planform_grid(wing.planform, n_chord, n_span, chord_breaks=structural_chord_breaks(wing))
     material = wing.material
     model = plate_from_grid(
@@ -138,3 +148,37 @@ def build_plate_model(wing, *, n_chord: int | None = None, n_span: int | None = 
         constrained[:n_chord + 1] = root_constraints(wing, x[0])[:, None]   # row 0 = root
         model = dataclasses.replace(model, constrained=constrained)
     return merge_coincident_nodes(model)
+
+
+def check_cantilever_frequencies(modal, source: str) -> None:
+    """Refuse natural modes of a clamped wing that are no result: a frequency that is not
+    finite, or an ω² not > 0 (below :data:`MIN_OMEGA2_RATIO` of the largest). The
+    eigensolver clips round-off negatives to 0 Hz, so a degenerate plate (a sweep of
+    89.9999° gave 0, 0, 0, 0, 147.9, 275.4 Hz) would otherwise pass as modes."""
+    freq = np.asarray(modal.frequencies_hz, dtype=float)
+    omega2 = (2.0 * np.pi * freq) ** 2
+    bad = ~np.isfinite(freq) | ~(omega2 > MIN_OMEGA2_RATIO * np.nanmax(np.append(omega2, 0.0)))
+    if bad.any():
+        i = int(np.argmax(bad))
+        listed = ", ".join(f"{f:.6g}" for f in freq)
+        raise StructureInputError(
+            f"{source}: natural frequencies {listed} Hz: mode {i + 1} is not a finite "
+            "frequency > 0; a clamped wing has no rigid-body mode, so its plate model is "
+            "degenerate (check the planform, thickness and material for values no wing has)")
+
+
+def wing_modes(wing, n_modes: int, *, n_chord: int | None = None, n_span: int | None = None,
+               **solve_options):
+    """The ``n_modes`` lowest natural modes of ``wing``'s plate model, checked.
+
+    Before building: the memory the model needs against the limit (in
+    :func:`build_plate_model`, :mod:`solver_core.resource_estimate`); after solving: every
+    frequency finite and > 0 (:func:`check_cantilever_frequencies`). Mesh divisions
+    default to ``wing.structural_mesh``; ``solve_options`` go to :func:`solve_modes`.
+    """
+    from solver_core.structure.modes import solve_modes
+
+    modal = solve_modes(build_plate_model(wing, n_chord=n_chord, n_span=n_span), n_modes,
+                        **solve_options)
+    check_cantilever_frequencies(modal, wing.source_path)
+    return modal

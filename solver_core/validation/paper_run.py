@@ -126,6 +126,7 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
     from solver_core.coupling.table_builder import build_qtable
     from solver_core.flutter import find_flutter
     from solver_core.structure import build_plate_model, load_bdf, solve_modes
+    from solver_core.structure.wing_model import check_cantilever_frequencies
     from solver_core.tables import QTableInterpolator
     from solver_core.wing import load_wing
 
@@ -162,6 +163,8 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
                     n_chord=structural_mesh[0], n_span=structural_mesh[1])
                 plate = build_plate_model(wing, **mesh)
             modal = solve_modes(plate, n_modes)
+            if structure == "plate":
+                check_cantilever_frequencies(modal, wing.source_path)
             modal_cache[source] = (wing, modal)
             log(f"{source}: modes (Hz) " + " ".join(f"{f:.1f}" for f in modal.frequencies_hz))
         wing, modal = modal_cache[source]

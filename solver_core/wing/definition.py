@@ -15,6 +15,7 @@ import numpy as np
 
 from solver_core.wing.errors import require
 from solver_core.wing.planform import Planform
+from solver_core.wing.ranges import definition_problem
 from solver_core.wing.root_support import ROOT_SUPPORT_KINDS, RootSupport
 from solver_core.wing.thickness import ThicknessDistribution
 
@@ -144,6 +145,11 @@ class WingDefinition:
         ref = _finite("reference_chord", self.reference_chord)
         require(ref > 0.0, "reference_chord", ref, "must be > 0")
         object.__setattr__(self, "reference_chord", ref)
+        # the documented ranges of real wings (solver_core.wing.ranges), in SI
+        problem = definition_problem(self.planform, self.thickness, self.material, ref)
+        if problem is not None:
+            field, value, why = problem
+            require(False, field, value, f"{why} (SI)")
 
     @property
     def root_support(self) -> RootSupport:

@@ -9,6 +9,7 @@ from typing import Any, Iterable, Mapping
 
 from solver_core.strict_yaml import DECIMAL_FLOAT, NumberLikeText
 from solver_core.wing.errors import WingError, field_message
+from solver_core.wing.ranges import RANGES, range_problem
 
 __all__ = ["Section", "real_number"]
 
@@ -115,6 +116,19 @@ class Section:
     def check(self, key: str, ok: bool, reason: str) -> None:
         if not ok:
             self.fail(key, reason)
+
+    def in_range(self, key: str, si_value: float, *, field: str | None = None,
+                 converted: bool = False) -> float:
+        """Check ``si_value`` (the field ``key`` in SI) against the range of ``field``
+        (default: this field's path) in :data:`solver_core.wing.ranges.RANGES`; the message
+        names the value as written and, when units were ``converted``, its SI value."""
+        field = field or self.name(key)
+        why = range_problem(field, si_value)
+        if why is not None:
+            unit = RANGES[field].unit
+            here = f" (here {si_value:.4g} {unit})" if converted and unit else ""
+            self.fail(key, why + here)
+        return si_value
 
     def integer(self, key: str, low: int, high: int) -> int:
         value = self.raw(key)

@@ -17,9 +17,10 @@ from solver_core.input_file import InputFileError, read_input_text
 from solver_core.wing.definition import (CLUSTERINGS, MAX_DIVISIONS, ROOT_CONDITIONS,
                                          AeroMeshDensity, Material, StructuralMeshDensity,
                                          WingDefinition)
-from solver_core.wing.errors import WingError
+from solver_core.wing.errors import WingError, field_message
 from solver_core.wing.fields import Section
 from solver_core.wing.planform import Planform
+from solver_core.wing.ranges import MIN_CHORD_SEGMENT, RANGES
 from solver_core.wing.root_support import RootSupport, validated_patches
 from solver_core.wing.thickness import THICKNESS_PARAMETERS, ThicknessDistribution
 from solver_core.wing.units import DENSITY_UNITS, LENGTH_UNITS, STRESS_UNITS, UNIT_SYSTEMS
@@ -102,9 +103,11 @@ def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
                            amesh.integer("n_span", 1, MAX_DIVISIONS),
                            amesh.choice("clustering", CLUSTERINGS, default="uniform"),
                            amesh.choice("span_clustering", CLUSTERINGS, default="uniform"))
-    segments = len(thickness.chord_breaks(planform.root_chord)) + 1
-    structural_segments = len(set(thickness.chord_breaks(planform.root_chord))
-                              | set(RootSupport(root, patches).patch_ends)) + 1
+    kinks = set(thickness.chord_breaks(planform.root_chord))
+    patch_ends = set(RootSupport(root, patches).patch_ends)
+    _check_chord_segments(top.source, kinks, patch_ends)
+    segments = len(kinks) + 1
+    structural_segments = len(kinks | patch_ends) + 1
     smesh.check("n_chord", structural.n_chord >= structural_segments,
                 f"must be >= {structural_segments}, the number of chord segments between "
                 "the thickness kinks and root patch ends (chord breaks)")
@@ -114,6 +117,7 @@ def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
     if top.has("reference_chord"):
         ref = top.number("reference_chord")
         top.check("reference_chord", ref > 0.0, "must be > 0")
+        top.in_range("reference_chord", ref * length, converted=length != 1.0)
         reference_chord = ref * length
     else:
         reference_chord = planform.root_chord
@@ -121,6 +125,21 @@ def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
                           root_condition=root, structural_mesh=structural, aero_mesh=aero,
                           reference_chord=reference_chord, source_path=source,
                           root_patches=patches)
+
+
+def _check_chord_segments(source: str, kinks: set, patch_ends: set) -> None:
+    """Refuse chord breaks (thickness kinks, root patch ends, the edges) closer together
+    than :data:`~solver_core.wing.ranges.MIN_CHORD_SEGMENT` of the chord: each segment gets
+    at least one element column, so a narrower one is a sliver."""
+    breaks = sorted({0.0, 1.0} | kinks | patch_ends)
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        if b - a < MIN_CHORD_SEGMENT:
+            field = "root_condition.patches" if {a, b} & (patch_ends - kinks) else "thickness"
+            reason = (f"chord breaks at {a:.6g} and {b:.6g} (thickness kinks, root patch ends, "
+                      f"the edges) are {b - a:.3g} of the chord apart: must be at least "
+                      f"{MIN_CHORD_SEGMENT:g} (or coincide), or the elements between are slivers")
+            raise WingError(field_message(source, field, None, reason, missing=True),
+                            source=source, field=field)
 
 
 def _root_condition(top: Section) -> tuple[str, tuple[tuple[float, float], ...]]:
@@ -173,14 +192,32 @@ PLANFORM_FIELDS = ("root_chord", "tip_chord", "semispan", "leading_edge_sweep_de
 
 
 def _planform(sec: Section, length: float) -> Planform:
+    converted = length != 1.0
     root = sec.number("root_chord")
     sec.check("root_chord", root > 0.0, "must be > 0")
+    sec.in_range("root_chord", root * length, converted=converted)
     tip = sec.number("tip_chord")
     sec.check("tip_chord", tip >= 0.0, "must be >= 0 (0 for a pointed delta tip)")
+    sec.in_range("tip_chord", tip * length, converted=converted)
+    if tip > 0.0:
+        taper = RANGES["planform.taper_ratio"]
+        sec.check("tip_chord", taper.contains(tip / root),
+                  f"tip_chord / root_chord = {tip / root:.4g}: must be 0 (a pointed tip) or in "
+                  f"{taper.text()} ({taper.why})")
     semispan = sec.number("semispan")
     sec.check("semispan", semispan > 0.0, "must be > 0")
+    sec.in_range("semispan", semispan * length, converted=converted)
+    slender = RANGES["planform.slenderness"]
+    sec.check("semispan", slender.contains(semispan / root),
+              f"semispan / root_chord = {semispan / root:.4g}: must be in {slender.text()} "
+              f"({slender.why})")
     sweep = sec.number("leading_edge_sweep_deg")
-    sec.check("leading_edge_sweep_deg", 0.0 <= sweep < 90.0, "must be in [0, 90)")
+    sec.in_range("leading_edge_sweep_deg", sweep)
+    te_sweep = math.degrees(math.atan(math.tan(math.radians(sweep)) + (tip - root) / semispan))
+    te_rule = RANGES["planform.trailing_edge_sweep_deg"]
+    sec.check("tip_chord", te_rule.contains(te_sweep),
+              f"gives a trailing-edge sweep of {te_sweep:.4g} deg (from the leading-edge sweep, "
+              f"chords and semispan): must be in {te_rule.text()} ({te_rule.why})")
     return Planform(root * length, tip * length, semispan * length, math.radians(sweep))
 
 
@@ -193,7 +230,8 @@ def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDist
     if kind == "plate":
         t_max = sec.number("max_thickness")
         sec.check("max_thickness", t_max > 0.0, "must be > 0")
-        sec.check("max_thickness", t_max * length < root, "must be < planform.root_chord")
+        _thickness_ratio_in_range(sec, "max_thickness", t_max * length / root,
+                                  "max_thickness / planform.root_chord")
         measure = sec.choice("bevel_width_measured", BEVEL_MEASURES, default="normal_to_edge")
         params = {}
         for edge, sweep in (("leading_edge", planform.leading_edge_sweep),
@@ -226,12 +264,14 @@ def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDist
                                     "max_thickness (at the root chord)")
     if sec.has("thickness_ratio"):
         ratio = sec.number("thickness_ratio")
-        sec.check("thickness_ratio", 0.0 < ratio < 0.5, "must be in (0, 0.5)")
+        sec.check("thickness_ratio", ratio > 0.0, "must be > 0")
+        sec.in_range("thickness_ratio", ratio)
     else:
         t_root = sec.number("max_thickness")
-        sec.check("max_thickness", 0.0 < t_root * length < 0.5 * root,
-                  "must be > 0 and < half of planform.root_chord")
+        sec.check("max_thickness", t_root > 0.0, "must be > 0")
         ratio = t_root * length / root
+        _thickness_ratio_in_range(sec, "max_thickness", ratio,
+                                  "max_thickness / planform.root_chord")
     params = {"thickness_ratio": ratio}
     if kind == "hexagonal":
         start = sec.number("flat_start")
@@ -245,6 +285,12 @@ def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDist
                   "must be in (0, 1) (a chord fraction)")
         params["max_thickness_position"] = position
     return ThicknessDistribution(kind, ratio * root, params)
+
+
+def _thickness_ratio_in_range(sec: Section, key: str, ratio: float, what: str) -> None:
+    rule = RANGES["thickness.thickness_ratio"]
+    sec.check(key, rule.contains(ratio), f"{what} = {ratio:.4g}: must be in {rule.text()} "
+                                         f"({rule.why})")
 
 
 THICKNESS_FIELDS = {
@@ -262,6 +308,7 @@ def _material(top: Section, stress: float, density: float) -> Material:
                                    "density"))
     e = sec.number("youngs_modulus")
     sec.check("youngs_modulus", e > 0.0, "must be > 0")
+    sec.in_range("youngs_modulus", e * stress, converted=stress != 1.0)
     if sec.has("poisson_ratio") == sec.has("shear_modulus"):
         sec.fail("poisson_ratio", "give exactly one of poisson_ratio and shear_modulus "
                                   "(nu = E/(2G) - 1)")
@@ -271,9 +318,11 @@ def _material(top: Section, stress: float, density: float) -> Material:
     else:
         g = sec.number("shear_modulus")
         sec.check("shear_modulus", g > 0.0, "must be > 0")
+        sec.in_range("shear_modulus", g * stress, converted=stress != 1.0)
         nu = e / (2.0 * g) - 1.0
         sec.check("shear_modulus", -1.0 < nu < 0.5,
                   f"gives poisson_ratio = E/(2G) - 1 = {nu:.6g}, outside (-1, 0.5)")
     rho = sec.number("density")
     sec.check("density", rho > 0.0, "must be > 0")
+    sec.in_range("density", rho * density, converted=density != 1.0)
     return Material(e * stress, nu, rho * density)

@@ -9,7 +9,19 @@ from typing import Callable, Hashable
 from solver_core.aero.bem.pressure import force_matrices
 from solver_core.aero.thickness import wing_pressure_factor
 
-__all__ = ["LruCache", "PlanformForces"]
+__all__ = ["LruCache", "PlanformForces", "grid_model_check"]
+
+
+def grid_model_check(model: str, wing, mesh) -> Callable[[], None]:
+    """A call that raises :class:`solver_core.resource_estimate.ResourceLimitError` when the
+    memory of ``model`` ("direct", "mean-plane") on ``mesh`` (its planform grid) exceeds
+    what this process may still use, naming the largest mesh of these proportions that
+    fits (:mod:`solver_core.resource_estimate`)."""
+    from solver_core.resource_estimate import check_grid_model
+
+    n_span, n_chord = (int(n) - 1 for n in mesh.grid_x.shape)
+    source = getattr(wing, "source_path", "")
+    return lambda: check_grid_model(model, n_chord, n_span, source=source)
 
 
 class LruCache:
@@ -33,6 +45,22 @@ class LruCache:
 
     def __len__(self) -> int:
         return len(self._items)
+
+    def make_room(self, check: Callable[[], None]) -> None:
+        """Run ``check`` (a resource check that raises when the next value would not fit in
+        memory); when it fails and values are held, drop them all and check again, so a
+        long table build degrades to rebuilding operators instead of failing."""
+        from solver_core.resource_estimate import ResourceLimitError
+
+        try:
+            check()
+        except ResourceLimitError:
+            if not self._items:
+                raise
+            self._items.clear()
+            import gc
+            gc.collect()
+            check()
 
 
 class PlanformForces:

@@ -24,7 +24,7 @@ import numpy as np
 
 from solver_core.aero.bem.assembly import (ColumnPanelSet, column_source_influence_matrix,
                                            source_influence_matrix)
-from solver_core.aero.bem.cache import LruCache, PlanformForces
+from solver_core.aero.bem.cache import LruCache, PlanformForces, grid_model_check
 from solver_core.aero.bem.pressure import thickness_drag
 from solver_core.aero.bem.solver import BlockTriangularOperator
 from solver_core.aero.bem.surface_mesh import (build_leading_edge_diaphragm, build_surface_mesh,
@@ -171,6 +171,9 @@ class BemAeroModel(PlanformForces):
         self.thickness = bool(thickness)
         self.gamma = float(gamma)
         self.mesh = build_surface_mesh(wing, n_chord, n_span, clustering=clustering)
+        # the dense matrices, before any is allocated (the mesh itself is small)
+        self._resources = grid_model_check("mean-plane", wing, self.mesh)
+        self._resources()
         self.points = np.column_stack([self.mesh.x, self.mesh.y])
         self._ops = LruCache(_CACHE_SIZE)
 
@@ -181,7 +184,10 @@ class BemAeroModel(PlanformForces):
     # --- cached pieces -----------------------------------------------------------------
     def operator(self, mach: float, k_over_b: float) -> _Operator:
         key = (round(float(mach), 12), round(float(k_over_b), 12))
-        return self._ops.get(key, lambda: _Operator(self, mach, k_over_b))
+        def build():
+            self._ops.make_room(self._resources)
+            return _Operator(self, mach, k_over_b)
+        return self._ops.get(key, build)
 
     # --- solutions ----------------------------------------------------------------------
     def potential(self, mach: float, reduced_frequency: float, semichord_ref: float,

@@ -79,14 +79,14 @@ def load_source(args, machs):
         return QTableInterpolator(load_table(path))
     try:
         from solver_core.coupling.table_builder import build_qtable
-        from solver_core.structure import build_plate_model, solve_modes
+        from solver_core.structure.wing_model import wing_modes
         from solver_core.wing import load_wing
     except ImportError as exc:  # pragma: no cover - depends on the rest of the chain
         raise InputError(f"{args.source}: building a table from a wing needs {exc.name}") from None
     if args.modes < 1:
         raise InputError(f"--modes = {args.modes}: must be >= 1")
     wing = load_wing(path)
-    modal = solve_modes(build_plate_model(wing), args.modes)
+    modal = wing_modes(wing, args.modes)
     options = {"formulation": args.bem_formulation} if args.aero == "bem" else {}
     table = build_qtable(wing, modal, list(machs), list(args.k), method=args.aero,
                          thickness=not args.no_thickness, n_modes=args.modes,

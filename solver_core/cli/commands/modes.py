@@ -61,6 +61,9 @@ def run(args) -> int:
         raise InputError(f"--n = {args.n}: must be >= 1")
     model, kind = _load(args)
     modal = solve_modes(model, args.n, guyan=not args.no_guyan)
+    if kind == "wing":        # a clamped wing has no 0 Hz mode: such a "mode" is no result
+        from solver_core.structure.wing_model import check_cantilever_frequencies
+        check_cantilever_frequencies(modal, args.model)
     unit_mass = modal.unit_deflection_mass()
     if args.write_modes:
         save_modes(modal, args.write_modes)

@@ -89,11 +89,11 @@ def run(args) -> int:
     # refuse a bad grid before the structural solve, not after it
     check_grid("mach", args.mach, minimum=1.0, strict_min=True, min_count=1)
     check_grid("reduced_frequency", args.k, minimum=0.0, strict_min=False, min_count=2)
-    from solver_core.structure import build_plate_model, solve_modes
+    from solver_core.structure.wing_model import wing_modes
 
     start = time.perf_counter()
     wing = load_wing(args.wing)
-    modal = solve_modes(build_plate_model(wing), args.modes)
+    modal = wing_modes(wing, args.modes)
     options = ({"order": args.piston_order, "van_dyke": args.van_dyke}
                if args.method == "piston" else {"formulation": args.bem_formulation})
     if args.aero_mesh is not None:

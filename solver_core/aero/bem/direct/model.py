@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from solver_core.aero.bem.direct.influence import assemble
-from solver_core.aero.bem.cache import LruCache, PlanformForces
+from solver_core.aero.bem.cache import LruCache, PlanformForces, grid_model_check
 from solver_core.aero.bem.direct.loads import planform_forces, thickness_drag_from_potential
 from solver_core.aero.bem.direct.surface import build_closed_surface
 from solver_core.aero.bem.direct.system import DirectSystem
@@ -87,6 +87,9 @@ class DirectBemAeroModel(PlanformForces):
         self.thickness = bool(thickness)
         self.gamma = float(gamma)
         self.surface = build_closed_surface(wing, n_chord, n_span, clustering=clustering)
+        # the dense matrices, before any is allocated (the mesh itself is small)
+        self._resources = grid_model_check("direct", wing, self.surface.plan)
+        self._resources()
         self._check_thickness()
         plan = self.surface.plan
         self.points = np.column_stack([plan.x, plan.y])
@@ -134,6 +137,7 @@ class DirectBemAeroModel(PlanformForces):
         key = round(mach, 12)
         if key not in self._steady:
             self._check_geometry(mach)
+            self._ops.make_room(self._resources)
             P2, B, rt, _ = assemble(self.surface, mach, 0j, kernel=self.kernel)
             self._steady[key] = (DirectSystem(self.surface, P2), B, rt)
         return self._steady[key]
@@ -147,6 +151,7 @@ class DirectBemAeroModel(PlanformForces):
 
         def build():
             self._check_geometry(mach)
+            self._ops.make_room(self._resources)
             beta = math.sqrt(mach * mach - 1.0)
             S = 1j * k_over_b * mach / beta
             P2, B, _, _ = assemble(self.surface, mach, S, kernel=self.kernel)

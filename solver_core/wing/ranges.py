@@ -1,0 +1,110 @@
+"""The range of every physical field of a wing definition, in SI: one table, used at load
+(:mod:`.loader`, naming the value as written) and by the records themselves (a definition
+built in code), and documented in docs/WING_SCHEMA.md ("Ranges").
+
+Why ranges at all: numbers that are valid floats but no wing were computed with and gave
+answers that look like results — semispan 1e-300 m gave C_Lα = 0 (exit 0), a density of
+1e300 kg/m³ every natural frequency 0.0, a sweep of 89.9999° three modes at exactly 0 Hz,
+semispan 1e9 a LinAlgError traceback. The bounds are those of real wings and real
+materials, wide enough for wind-tunnel models and full-size aircraft alike.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+__all__ = ["Range", "RANGES", "range_problem", "MIN_CHORD_SEGMENT", "MAX_SWEEP_DEG"]
+
+#: Largest leading- and trailing-edge sweep (deg): the mesh's grid lines follow the edges,
+#: so the plate and aerodynamic elements are sheared by the sweep; at 89.9999° the plate
+#: model had three modes at exactly 0 Hz. No wing is swept further than about 80°.
+MAX_SWEEP_DEG = 80.0
+#: Smallest chord segment between two chord breaks (bevel ends, ridge, flat-top ends, root
+#: patch ends, the edges), as a fraction of the chord: every segment gets at least one
+#: element column, so a narrower one makes sliver elements.
+MIN_CHORD_SEGMENT = 1.0e-3
+
+
+@dataclass(frozen=True)
+class Range:
+    """Closed interval [low, high] in SI ``unit``; ``open_high`` makes it [low, high)."""
+
+    low: float
+    high: float
+    unit: str
+    why: str
+    open_high: bool = False
+
+    def contains(self, value: float) -> bool:
+        return self.low <= value < self.high if self.open_high else self.low <= value <= self.high
+
+    def text(self) -> str:
+        close = ")" if self.open_high else "]"
+        unit = f" {self.unit}" if self.unit else ""
+        return f"[{self.low:g}, {self.high:g}{close}{unit}"
+
+
+_LENGTH_WHY = "a wing from 1 mm to 100 m"
+RANGES: Mapping[str, Range] = {
+    "planform.root_chord": Range(1e-3, 100.0, "m", _LENGTH_WHY),
+    # 0 (a pointed tip) or at least 1/1000 of the root chord: see range_problem
+    "planform.tip_chord": Range(0.0, 100.0, "m", _LENGTH_WHY),
+    "planform.semispan": Range(1e-3, 100.0, "m", _LENGTH_WHY),
+    "planform.leading_edge_sweep_deg": Range(0.0, MAX_SWEEP_DEG, "deg",
+                                             "sheared elements degenerate beyond it"),
+    "planform.trailing_edge_sweep_deg": Range(-MAX_SWEEP_DEG, MAX_SWEEP_DEG, "deg",
+                                              "sheared elements degenerate beyond it"),
+    #: tip chord / root chord (taper ratio) when the tip is not pointed
+    "planform.taper_ratio": Range(1e-3, 10.0, "", "chords a thousand times apart make "
+                                                  "sliver elements at one end"),
+    #: semispan / root chord
+    "planform.slenderness": Range(1e-2, 1e3, "", "elements of any mesh in range would be "
+                                                 "slivers"),
+    "reference_chord": Range(1e-3, 100.0, "m", _LENGTH_WHY),
+    #: thickness / root chord (plate) or thickness / local chord (the ratio kinds)
+    "thickness.thickness_ratio": Range(1e-4, 0.5, "", "a foil of 1/10000 of the chord up "
+                                       "to a thick section", open_high=True),
+    "material.youngs_modulus": Range(1e6, 1.5e12, "Pa", "soft elastomers to diamond"),
+    "material.shear_modulus": Range(3e5, 1.5e12, "Pa", "soft elastomers to diamond"),
+    "material.density": Range(10.0, 25000.0, "kg/m^3", "rigid foams to osmium"),
+}
+
+
+def range_problem(field: str, si_value: float) -> str | None:
+    """Why ``si_value`` (SI) is outside the range of ``field``, or None when it is inside:
+    "must be in [0.001, 100] m (a wing from 1 mm to 100 m)"."""
+    rule = RANGES[field]
+    if math.isfinite(si_value) and rule.contains(si_value):
+        return None
+    return f"must be in {rule.text()} ({rule.why})"
+
+
+def definition_problem(planform, thickness, material, reference_chord: float
+                       ) -> tuple[str, float, str] | None:
+    """The first field of a definition (SI records, built in code or loaded) outside its
+    range, as (field, SI value, why); None when every field is in range. The loader checks
+    the same ranges first, naming the values as written in the file."""
+    tan_le = math.tan(planform.leading_edge_sweep)
+    te_deg = math.degrees(math.atan(tan_le + (planform.tip_chord - planform.root_chord)
+                                    / planform.semispan))
+    ratio = (thickness.max_thickness / planform.root_chord if thickness.kind == "plate"
+             else thickness.parameters["thickness_ratio"])
+    checks = [("planform.root_chord", planform.root_chord),
+              ("planform.tip_chord", planform.tip_chord),
+              ("planform.semispan", planform.semispan),
+              ("planform.leading_edge_sweep_deg", math.degrees(planform.leading_edge_sweep)),
+              ("planform.trailing_edge_sweep_deg", te_deg),
+              ("planform.slenderness", planform.semispan / planform.root_chord),
+              ("thickness.thickness_ratio", ratio),
+              ("material.youngs_modulus", material.youngs_modulus),
+              ("material.shear_modulus", material.shear_modulus),
+              ("material.density", material.density),
+              ("reference_chord", reference_chord)]
+    if planform.tip_chord > 0.0:
+        checks.append(("planform.taper_ratio", planform.tip_chord / planform.root_chord))
+    for field, value in checks:
+        why = range_problem(field, value)
+        if why is not None:
+            return field, value, why
+    return None
