@@ -214,7 +214,10 @@ def _check_shape(text: str, source: str, max_depth: int, max_nodes: int) -> None
     event stream (libyaml's parser when present: PyYAML's own scanner is quadratic in the
     depth of flow collections). A syntax error ends the check; the parse reports it."""
     parser = getattr(yaml, "CParser", None) if yaml.__with_libyaml__ else None
-    events = parser(text) if parser is not None else yaml.SafeLoader(text)
+    try:
+        events = parser(text) if parser is not None else yaml.SafeLoader(text)
+    except yaml.YAMLError:
+        return
     starts = (yaml.SequenceStartEvent, yaml.MappingStartEvent)
     ends = (yaml.SequenceEndEvent, yaml.MappingEndEvent)
     nodes = (yaml.ScalarEvent, yaml.AliasEvent) + starts
@@ -273,8 +276,9 @@ def parse_yaml(text: str, source: str, *, max_depth: int = MAX_DEPTH,
     text that is not YAML, nesting or size beyond the bounds, a refused tag or a repeated
     key; None for an empty document."""
     _check_shape(text, source, max_depth, max_nodes)
-    loader = StrictLoader(text)
+    loader = None
     try:
+        loader = StrictLoader(text)
         node = loader.get_single_node()
         if node is None:
             return None
@@ -284,13 +288,19 @@ def parse_yaml(text: str, source: str, *, max_depth: int = MAX_DEPTH,
         mark = f"line {exc.problem_mark.line + 1}: " if exc.problem_mark else ""
         raise YamlInputError(f"{source}: {mark}YAML tag refused (only plain YAML is read, no "
                              f"application tags): {exc.problem}", source=source) from None
+    except yaml.reader.ReaderError as exc:
+        line = text.count("\n", 0, exc.position) + 1
+        raise YamlInputError(f"{source}: not valid YAML at line {line}: character "
+                             f"#x{exc.character:04x} is not allowed (a control character)",
+                             source=source) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise YamlInputError(f"{source}: not valid YAML{where}: {problem}", source=source) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def load_yaml_file(path, *, max_bytes: int, what: str, max_depth: int = MAX_DEPTH,

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 import pytest
-import yaml
+from solver_core.strict_yaml import parse_yaml
 
 from solver_core.flutter import defaults
 from solver_core.flutter.atmosphere import standard_atmosphere
@@ -25,7 +25,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def params_file(name: str, node: str) -> dict:
-    data = yaml.safe_load((REPO / "config" / name).read_text())
+    data = parse_yaml((REPO / "config" / name).read_text(), name)   # the strict reader
     return data[f"/**/{node}"]["ros__parameters"]
 
 

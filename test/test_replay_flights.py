@@ -109,14 +109,13 @@ def _margin_reference(mach, density, altitude):
     import io
     import json
 
-    import yaml
-
     from solver_core.cli import main as flutter_core
+    from solver_core.strict_yaml import parse_yaml
     from solver_core.flutter import standard_atmosphere
 
     params = {}
     for f in REPLAY_PARAMS:
-        params.update(yaml.safe_load(f.read_text())["/**/monitor"]["ros__parameters"])
+        params.update(parse_yaml(f.read_text(), str(f))["/**/monitor"]["ros__parameters"])
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         status = flutter_core(["flutter", str(DEFAULT_TABLE), "--mach", repr(mach), "--density",

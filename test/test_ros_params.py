@@ -4,12 +4,21 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-import yaml
+from solver_core.strict_yaml import parse_yaml
 
 from flutter_ros.params import (FILE, OUTPUT, TOPIC, ParameterValueError, ParamSpec,
                                 check_value)
 
 REPO = Path(__file__).resolve().parent.parent
+
+
+def _kind(value):
+    """The YAML type of a value: bool, int, float (the strict reader's numbers are int and
+    float subclasses that keep their text), else its type."""
+    for kind in (bool, int, float):
+        if isinstance(value, kind):
+            return kind
+    return type(value)
 
 
 @pytest.mark.parametrize("path,node", [("config/monitor.yaml", "monitor"),
@@ -20,7 +29,7 @@ def test_params_files_name_only_declared_parameters_with_valid_values(path, node
 
     specs = {s.name: s for s in (monitor_node.PARAMETERS if node == "monitor"
                                  else precompute_node.PARAMETERS)}
-    data = yaml.safe_load((REPO / path).read_text())
+    data = parse_yaml((REPO / path).read_text(), path)   # the strict reader of user files
     params = data[f"/**/{node}"]["ros__parameters"]
     for name, value in params.items():
         if name == "use_sim_time":
@@ -28,7 +37,7 @@ def test_params_files_name_only_declared_parameters_with_valid_values(path, node
         assert name in specs, f"{path}: {name} is not a parameter of {node}"
         spec = specs[name]
         # YAML int for a double parameter raises at declare time in rclpy (ROS_NOTES.md)
-        assert type(value) is type(spec.default) or (
+        assert _kind(value) is _kind(spec.default) or (
             isinstance(spec.default, list) and all(isinstance(v, float) for v in value)), \
             f"{path}: {name} = {value!r}: type {type(value).__name__}, declared {type(spec.default).__name__}"
         check_value(spec, value)

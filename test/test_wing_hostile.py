@@ -14,7 +14,6 @@ from pathlib import Path
 
 import pytest
 
-from solver_core.strict_yaml import parse_yaml
 from solver_core.wing import WingError, load_wing
 
 REPO = Path(__file__).resolve().parents[1]
@@ -107,6 +106,8 @@ def test_params_files_read_the_same_by_the_strict_reader():
     """The node params files (read by rcl for the nodes, by PyYAML in tests and tools) have
     no YAML 1.1 number forms: the strict reader reads them to the same values."""
     import yaml
+
+    from solver_core.strict_yaml import parse_yaml
     for path in sorted((REPO / "config").glob("*.yaml")):
         text = path.read_text()
         assert parse_yaml(text, str(path)) == yaml.safe_load(text), path

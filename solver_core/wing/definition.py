@@ -20,7 +20,7 @@ from solver_core.wing.root_support import ROOT_SUPPORT_KINDS, RootSupport
 from solver_core.wing.thickness import ThicknessDistribution
 
 __all__ = ["Material", "StructuralMeshDensity", "AeroMeshDensity", "WingDefinition",
-           "ROOT_CONDITIONS", "CLUSTERINGS"]
+           "ROOT_CONDITIONS", "CLUSTERINGS", "MAX_DIVISIONS", "MAX_AERO_DIVISIONS"]
 
 #: Root boundary conditions a definition may state (:mod:`solver_core.wing.root_support`).
 #: "clamped": every degree of freedom on the root chord (y = 0) fixed — the cantilever of
@@ -62,15 +62,18 @@ class Material:
         return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
 
 
-def _count(name: str, value) -> int:
+def _count(name: str, value, high: int) -> int:
     require(isinstance(value, numbers.Integral) and not isinstance(value, bool)
-            and 1 <= value <= MAX_DIVISIONS, name, value,
-            f"must be an integer in [1, {MAX_DIVISIONS}]")
+            and 1 <= value <= high, name, value, f"must be an integer in [1, {high}]")
     return int(value)
 
 
-#: Upper bound on mesh divisions per direction (guards against a typo like 4000).
+#: Upper bound on structural mesh divisions per direction (guards against a typo like 4000);
+#: what a mesh costs is checked against the memory by solver_core.resource_estimate.
 MAX_DIVISIONS = 1000
+#: Upper bound on aerodynamic mesh divisions per direction: the BEM's (its dense matrices
+#: grow as the square of the node count; solver_core.resource_estimate checks the memory).
+MAX_AERO_DIVISIONS = 400
 
 
 @dataclass(frozen=True)
@@ -81,8 +84,10 @@ class StructuralMeshDensity:
     n_span: int
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "n_chord", _count("structural_mesh.n_chord", self.n_chord))
-        object.__setattr__(self, "n_span", _count("structural_mesh.n_span", self.n_span))
+        object.__setattr__(self, "n_chord", _count("structural_mesh.n_chord", self.n_chord,
+                                                   MAX_DIVISIONS))
+        object.__setattr__(self, "n_span", _count("structural_mesh.n_span", self.n_span,
+                                                  MAX_DIVISIONS))
 
 
 @dataclass(frozen=True)
@@ -99,8 +104,10 @@ class AeroMeshDensity:
     span_clustering: str = "uniform"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "n_chord", _count("aero_mesh.n_chord", self.n_chord))
-        object.__setattr__(self, "n_span", _count("aero_mesh.n_span", self.n_span))
+        object.__setattr__(self, "n_chord", _count("aero_mesh.n_chord", self.n_chord,
+                                                   MAX_AERO_DIVISIONS))
+        object.__setattr__(self, "n_span", _count("aero_mesh.n_span", self.n_span,
+                                                  MAX_AERO_DIVISIONS))
         for name in ("clustering", "span_clustering"):
             require(getattr(self, name) in CLUSTERINGS, f"aero_mesh.{name}",
                     getattr(self, name), f"must be one of {', '.join(CLUSTERINGS)}")

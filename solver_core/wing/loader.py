@@ -14,7 +14,8 @@ from typing import Any, Mapping
 
 from solver_core import strict_yaml
 from solver_core.input_file import InputFileError, read_input_text
-from solver_core.wing.definition import (CLUSTERINGS, MAX_DIVISIONS, ROOT_CONDITIONS,
+from solver_core.wing.definition import (CLUSTERINGS, MAX_AERO_DIVISIONS, MAX_DIVISIONS,
+                                         ROOT_CONDITIONS,
                                          AeroMeshDensity, Material, StructuralMeshDensity,
                                          WingDefinition)
 from solver_core.wing.errors import WingError, field_message
@@ -99,8 +100,8 @@ def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
     structural = StructuralMeshDensity(smesh.integer("n_chord", 1, MAX_DIVISIONS),
                                        smesh.integer("n_span", 1, MAX_DIVISIONS))
     amesh = top.section("aero_mesh", ("n_chord", "n_span", "clustering", "span_clustering"))
-    aero = AeroMeshDensity(amesh.integer("n_chord", 1, MAX_DIVISIONS),
-                           amesh.integer("n_span", 1, MAX_DIVISIONS),
+    aero = AeroMeshDensity(amesh.integer("n_chord", 1, MAX_AERO_DIVISIONS),
+                           amesh.integer("n_span", 1, MAX_AERO_DIVISIONS),
                            amesh.choice("clustering", CLUSTERINGS, default="uniform"),
                            amesh.choice("span_clustering", CLUSTERINGS, default="uniform"))
     kinks = set(thickness.chord_breaks(planform.root_chord))
