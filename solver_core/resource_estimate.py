@@ -11,14 +11,16 @@ grid (an upper bound: a pointed tip merges nodes):
 model                  memory (bytes)              measured (peak growth / N)      time (s)
 =====================  ==========================  ==============================  =========
 plate structure        1.0e5 · N                   87-92 kB/node, 117-6305 nodes    1e-3·N
-direct BEM operator    320 · N²                    293-295 B/N², 475-825 nodes      1.1e-5·N²
+direct BEM operator    320 · N²                    293-295 B/N², 475-4941 nodes     2.2e-5·N²
 mean-plane BEM         110 · N²  (thickness drag)  103 B/N² (1271); operator 41     2.5e-6·N²
 piston theory          3.3e3 · N                   2.3-3.1 kB/node, to 160801       1.7e-5·N
 plate spline           42·n_s² + 48·n_s·n_a        41-44 B/n_s², 425-6305 nodes     1e-10·n_s³
 =====================  ==========================  ==============================  =========
 
 (BEM: at Mach 2, one (M, k) operator; the direct BEM's dense matrices are of the closed
-surface's 2N nodes.) Before allocating, :func:`require` compares an estimate with the
+surface's 2N nodes. Check of the fit well beyond the meshes it came from: ``steady`` on the
+HA145 wing with a 60 × 80 direct-BEM mesh, N = 4941, estimated 7.27 GiB, peaked at 6.91 GiB
+resident and took 534 s on 2 busy cores, hence the time constant of twice the bench's.) Before allocating, :func:`require` compares an estimate with the
 memory this process may still use (:func:`available_memory`): the machine's
 ``MemAvailable`` (/proc/meminfo), or the environment variable
 ``FLUTTER_CORE_MEMORY_LIMIT`` (bytes, or with a suffix k, M, G, T, KiB, MiB, GiB, TiB) as a
@@ -49,7 +51,7 @@ ENV_VAR = "FLUTTER_CORE_MEMORY_LIMIT"
 STRUCTURE_BYTES_PER_NODE = 1.0e5
 STRUCTURE_SECONDS_PER_NODE = 1.0e-3
 DIRECT_BEM_BYTES_PER_NODE2 = 320.0
-DIRECT_BEM_SECONDS_PER_NODE2 = 1.1e-5
+DIRECT_BEM_SECONDS_PER_NODE2 = 2.2e-5
 MEAN_PLANE_BYTES_PER_NODE2 = 110.0
 MEAN_PLANE_SECONDS_PER_NODE2 = 2.5e-6
 PISTON_BYTES_PER_NODE = 3.3e3

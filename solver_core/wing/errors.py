@@ -14,7 +14,7 @@ class WingError(InputError):
     """A wing definition (file, mapping or constructor argument) is invalid.
 
     The message is one line naming the source, the field path and the value, e.g.
-    ``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 90)``.
+    ``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 80] deg (...)``.
     ``source``, ``field`` and ``value`` are kept as attributes for tools; ``field`` is
     ``None`` for errors that concern the whole file (not YAML, empty, unreadable).
     """

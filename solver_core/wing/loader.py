@@ -3,7 +3,7 @@
 Parsing uses :mod:`solver_core.strict_yaml` (safe loading, YAML 1.2 core scalars, plain
 decimal numbers only, bounded size and nesting); every problem becomes one
 :class:`WingError` naming the file, the field path and the value as written, e.g.
-``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 90)``.
+``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 80] deg (...)``.
 Values are converted to SI here, at the edge, with the units the file declares.
 """
 from __future__ import annotations
