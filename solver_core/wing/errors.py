@@ -5,6 +5,7 @@ import math
 from typing import Any
 
 from solver_core.errors import InputError
+from solver_core.strict_yaml import as_written
 
 __all__ = ["WingError", "format_value", "field_message", "require"]
 
@@ -13,7 +14,7 @@ class WingError(InputError):
     """A wing definition (file, mapping or constructor argument) is invalid.
 
     The message is one line naming the source, the field path and the value, e.g.
-    ``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 90)``.
+    ``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 80] deg (...)``.
     ``source``, ``field`` and ``value`` are kept as attributes for tools; ``field`` is
     ``None`` for errors that concern the whole file (not YAML, empty, unreadable).
     """
@@ -27,7 +28,12 @@ class WingError(InputError):
 
 
 def format_value(value: Any) -> str:
-    """Short, unambiguous rendering of a user value for an error message."""
+    """Short, unambiguous rendering of a user value for an error message: a number or
+    number-like text read from a file as it was written there (``16.0``, ``9.2418e6``,
+    ``1:0``), other numbers and strings by their repr."""
+    text = as_written(value)
+    if text is not None:
+        return text if len(text) <= 60 else text[:57] + "..."
     if isinstance(value, bool) or value is None:
         return repr(value)
     if isinstance(value, int):

@@ -69,23 +69,24 @@ def load_source(args, machs):
     from pathlib import Path
 
     from solver_core.errors import InputError
+    from solver_core.input_file import require_regular_file
     from solver_core.tables import QTableInterpolator, load_table
 
     path = Path(args.source)
-    if not path.is_file():
-        raise InputError(f"table or wing file {args.source!r}: not found")
+    # a directory or a device says so, not "not found"
+    require_regular_file(path, what="table or wing file")
     if path.suffix.lower() not in (".yaml", ".yml"):
         return QTableInterpolator(load_table(path))
     try:
         from solver_core.coupling.table_builder import build_qtable
-        from solver_core.structure import build_plate_model, solve_modes
+        from solver_core.structure.wing_model import wing_modes
         from solver_core.wing import load_wing
     except ImportError as exc:  # pragma: no cover - depends on the rest of the chain
         raise InputError(f"{args.source}: building a table from a wing needs {exc.name}") from None
     if args.modes < 1:
         raise InputError(f"--modes = {args.modes}: must be >= 1")
     wing = load_wing(path)
-    modal = solve_modes(build_plate_model(wing), args.modes)
+    modal = wing_modes(wing, args.modes)
     options = {"formulation": args.bem_formulation} if args.aero == "bem" else {}
     table = build_qtable(wing, modal, list(machs), list(args.k), method=args.aero,
                          thickness=not args.no_thickness, n_modes=args.modes,

@@ -34,11 +34,13 @@ def _load(args):
     from pathlib import Path
 
     from solver_core.errors import InputError
+    from solver_core.input_file import require_regular_file
     from solver_core.structure import build_plate_model, load_bdf
 
     path = Path(args.model)
-    if not path.is_file():
-        raise InputError(f"model file {args.model!r}: not found")
+    # a directory or a device says so, not "not found"
+    require_regular_file(path, what="wing file or deck" if path.suffix.lower() not in
+                         (".yaml", ".yml") else "wing file")
     if path.suffix.lower() in (".yaml", ".yml"):
         from solver_core.wing import load_wing
 
@@ -59,6 +61,9 @@ def run(args) -> int:
         raise InputError(f"--n = {args.n}: must be >= 1")
     model, kind = _load(args)
     modal = solve_modes(model, args.n, guyan=not args.no_guyan)
+    if kind == "wing":        # a clamped wing has no 0 Hz mode: such a "mode" is no result
+        from solver_core.structure.wing_model import check_cantilever_frequencies
+        check_cantilever_frequencies(modal, args.model)
     unit_mass = modal.unit_deflection_mass()
     if args.write_modes:
         save_modes(modal, args.write_modes)
