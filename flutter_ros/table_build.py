@@ -6,9 +6,11 @@ A table on disk is reused when it loads and validates and was made from the same
 k list and number of modes; otherwise it is rebuilt and written atomically
 (:func:`solver_core.tables.save_table`).
 
-Where the table may be written (:func:`check_output`): into a directory that already exists,
-or into missing directories that are created only inside the working directory. A params
-file therefore cannot make the node create directory trees elsewhere.
+Where the table may be written (:func:`check_output`, the project's one output guard
+:mod:`solver_core.output_paths` with the precompute's rule): a regular file or a new name,
+never the wing file, in a directory that already exists or in missing directories that are
+created only inside the working directory. A params file therefore cannot make the node
+create directory trees elsewhere.
 """
 from __future__ import annotations
 
@@ -20,8 +22,8 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from solver_core.errors import InputError
 from solver_core import defaults
+from solver_core.output_paths import OutputPathError, check_output as check_output_path
 
 __all__ = ["TableRequest", "build_or_reuse", "matches_request", "announcement", "check_output",
            "OutputPathError"]
@@ -91,59 +93,16 @@ def matches_request(path: str | os.PathLike, request: TableRequest):
         return None
 
 
-class OutputPathError(InputError):
-    """The precompute ``output`` path is not an allowed place (:func:`check_output`).
-
-    ``reason`` is the message without the leading ``precompute: output = '…': `` (for
-    callers that name the parameter their own way)."""
-
-    def __init__(self, message: str, reason: str = ""):
-        super().__init__(message)
-        self.reason = reason or message
-
-
-def check_output(output: str | os.PathLike, *, workdir: str | os.PathLike | None = None) -> Path:
-    """The table path ``output`` (absolute, ``..`` and symlinks resolved) if it may be written.
-
-    Allowed: a file (existing or not) in an existing directory, or one whose missing parent
-    directories all lie inside ``workdir`` (default: the working directory), where
-    :func:`build_or_reuse` creates them. Refused (``OutputPathError`` naming ``output`` and
-    its value): an empty path, an existing directory, a path whose parent is not a directory,
-    and missing directories outside ``workdir``.
-    """
-    def bad(why: str) -> OutputPathError:
-        return OutputPathError(f"precompute: output = {str(output)!r}: {why}", why)
-
-    if "\x00" in str(output):
-        raise bad("must not contain a NUL character")
-    try:
-        given = Path(output).expanduser()
-    except RuntimeError as exc:         # ~user of an unknown user
-        raise bad(f"cannot expand '~': {exc}") from None
-    if not str(output).strip() or given.name in ("", ".", ".."):
-        raise bad("not a file name")
-    # the directory is resolved, not the file: an existing symlink is replaced, never followed
-    try:
-        target = given.parent.resolve() / given.name
-    except (RuntimeError, OSError) as exc:     # a symlink loop in the directory part
-        raise bad(f"directory cannot be resolved: {exc}") from None
-    try:
-        target_is_dir, parent = target.is_dir(), target.parent
-        parent_exists, parent_is_dir = parent.exists(), parent.is_dir()
-    except OSError as exc:              # e.g. a file name longer than the OS allows
-        raise bad(f"cannot be used: {exc.strerror or exc}") from None
-    if target_is_dir:
-        raise bad("is a directory (give a file name, e.g. flutter_table.npz)")
-    if parent_exists:
-        if not parent_is_dir:
-            raise bad(f"{parent} is not a directory")
-        return target
-    root = Path(workdir if workdir is not None else os.getcwd()).resolve()
-    if not parent.is_relative_to(root):
-        raise bad(f"directory {parent} does not exist; missing directories are created only "
-                  f"inside the working directory ({root}), so create it first or choose an "
-                  "existing one")
-    return target
+def check_output(output: str | os.PathLike, *, workdir: str | os.PathLike | None = None,
+                 inputs: Sequence[str | os.PathLike] = ()) -> Path:
+    """The table path ``output`` (absolute, the directory part resolved) if the precompute
+    may write it: :func:`solver_core.output_paths.check_output` with the precompute's rule
+    for missing directories — they are created only inside ``workdir`` (default: the
+    working directory) — and ``~`` expanded. ``inputs`` (the wing file) are never replaced.
+    Raises :class:`OutputPathError` "precompute: output = '…': <reason>"."""
+    return check_output_path(output, label="precompute: output", inputs=inputs,
+                             create_within=workdir if workdir is not None else os.getcwd(),
+                             expand_user=True)
 
 
 def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: bool = True,
@@ -165,7 +124,7 @@ def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: b
         raise InputError(f"precompute: n_modes = {request.n_modes}: must be >= 1")
     check_grid("mach", request.machs, minimum=1.0, strict_min=True, min_count=1)
     check_grid("reduced_frequency", request.ks, minimum=0.0, strict_min=False, min_count=2)
-    output = check_output(output)
+    output = check_output(output, inputs=[request.wing])
     wing = load_wing(request.wing)
     if reuse and output.is_file():
         try:

@@ -17,8 +17,15 @@ __all__ = ["atomic_write"]
 def atomic_write(path: str | os.PathLike, write: Callable[[str], object]) -> Path:
     """Call ``write(tmp)`` to fill a new temporary file beside ``path``, then rename it to
     ``path``; on any failure the temporary file is removed and the error re-raised.
-    ``write`` must not infer a format from the name (it ends in ``.tmp``). Returns ``path``."""
+    ``write`` must not infer a format from the name (it ends in ``.tmp``). Returns ``path``.
+    A ``path`` :func:`solver_core.output_paths.check_output`
+    refuses (not a regular file, no such directory, ...) raises its ``OutputPathError``."""
+    from solver_core.output_paths import check_output
+
+    # the guard again at the moment of writing: os.replace would put a regular file in the
+    # place of a device, a FIFO or a directory (the commands ran it first, with their inputs)
     path = Path(path)
+    check_output(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
     os.close(fd)
     try:

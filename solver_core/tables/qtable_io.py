@@ -27,7 +27,10 @@ _ARRAY_NAMES = ("mach", "reduced_frequency", "Q_real", "Q_imag", "modal_mass",
 def save_table(table: QTable, path: str | os.PathLike) -> Path:
     """Write ``table`` to ``path`` atomically (temp file in the same directory, then
     os.replace); returns the path. The file is a plain ``.npz`` with no object arrays."""
+    from solver_core.output_paths import check_output
+
     path = Path(path)
+    check_output(path)      # a device, a FIFO, a directory, a missing folder: refused, not replaced
     header = table.header()
     arrays = table.arrays()
     payload = dict(arrays)
