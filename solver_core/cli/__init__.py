@@ -7,7 +7,17 @@ Each subcommand is one module in :mod:`solver_core.cli.commands` defining
     add_arguments(parser) -> None      its options (argparse)
     run(args) -> int                   the work; returns the exit status
 
-and importing its heavy dependencies inside ``run`` so that ``--help`` stays fast.
+and importing its heavy dependencies inside ``run`` so that ``--help`` stays fast. A
+command that reads or writes files also declares them, and :func:`main` checks them all
+before ``run`` starts (:func:`check_paths`):
+
+    INPUTS: dict[str, str]             argument dest -> what it names ("wing file"): each
+                                       must be a regular file (solver_core.input_paths)
+    OUTPUTS: tuple[str, ...]           argument dests of the files it writes (None: not
+                                       asked for), each checked by solver_core.output_paths
+                                       against every input and every other output
+    implicit_inputs(args) -> list      (optional) files read that no argument names
+
 Errors a user can cause (:class:`solver_core.errors.FlutterCoreError`) are printed as
 one line naming the field and value, with exit status 2, never as a traceback.
 """
@@ -48,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     for module in _command_modules():
         p = sub.add_parser(module.COMMAND, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
-        p.set_defaults(_run=module.run)
+        p.set_defaults(_run=module.run, _module=module)
     return parser
 
 
@@ -85,11 +95,34 @@ def emit_json(obj: Any, stream=None) -> None:
     stream.write("\n")
 
 
+def check_paths(args, module) -> None:
+    """Check the files ``module`` declares for the parsed ``args`` (module docstring): every
+    input is a regular file, every output may be written and is no input and no other
+    output. Raises the InputError of the first that is not; called before any work starts."""
+    from solver_core.input_paths import check_input
+    from solver_core.output_paths import check_output
+
+    inputs = []
+    for dest, what in getattr(module, "INPUTS", {}).items():
+        check_input(getattr(args, dest), label=what)
+        inputs.append(getattr(args, dest))
+    if hasattr(module, "implicit_inputs"):
+        inputs += module.implicit_inputs(args)
+    written: dict[str, str] = {}
+    for dest in getattr(module, "OUTPUTS", ()):
+        value = getattr(args, dest)
+        if value is not None:
+            label = "--" + dest.replace("_", "-")
+            check_output(value, label=label, inputs=inputs, outputs=written)
+            written[label] = value
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``flutter-core`` with ``argv`` (default: sys.argv[1:]); returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        check_paths(args, getattr(args, "_module", None))
         return int(args._run(args) or 0)
     except FlutterCoreError as exc:
         print(f"flutter-core {args.command}: error: {exc}", file=sys.stderr)

@@ -14,6 +14,7 @@ from solver_core.cli.commands.steady import add_model_arguments, build_model
 
 COMMAND = "aero"
 HELP = "unsteady lift and moment of a wing oscillating in plunge or pitch (BEM or piston theory)"
+INPUTS = {"wing": "wing file"}
 
 
 def add_arguments(parser) -> None:

@@ -21,6 +21,7 @@ from solver_core import defaults
 
 COMMAND = "flutter"
 HELP = "flutter speed, frequency and divergence speed at one Mach number and density"
+INPUTS = {"source": "table or wing file"}
 
 #: Reduced frequencies of a table built on the fly from a wing file.
 DEFAULT_WING_K = (0.0, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8)

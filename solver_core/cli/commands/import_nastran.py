@@ -14,6 +14,8 @@ from __future__ import annotations
 
 COMMAND = "import-nastran"
 HELP = "import Nastran OUTPUT4 modal matrices (KHH, MHH, BHH, QHH/QHHL) into a Q table"
+INPUTS = {"op4": "OUTPUT4 file"}
+OUTPUTS = ("output",)
 
 
 def add_arguments(parser) -> None:

@@ -12,6 +12,7 @@ from solver_core.cli.commands.flutter import add_solution_arguments
 
 COMMAND = "matched"
 HELP = "matched-point flutter Mach and speed at a standard-atmosphere altitude"
+INPUTS = {"table": "Q table file"}
 
 
 def add_arguments(parser) -> None:

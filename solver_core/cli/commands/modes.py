@@ -11,6 +11,8 @@ from __future__ import annotations
 
 COMMAND = "modes"
 HELP = "natural frequencies and modal masses of a wing (YAML) or a Nastran deck (BDF)"
+INPUTS = {"model": "model file"}
+OUTPUTS = ("write_modes",)
 
 from solver_core.defaults import N_MODES as DEFAULT_MODES
 

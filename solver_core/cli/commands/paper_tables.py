@@ -16,6 +16,7 @@ import time
 
 COMMAND = "paper-tables"
 HELP = "the paper's flutter Tables 4 and 5 (BEM, piston; K and p-k) beside the paper's rows"
+OUTPUTS = ("output",)
 
 
 def add_arguments(parser) -> None:
@@ -46,6 +47,17 @@ def add_arguments(parser) -> None:
                         help="print the results as JSON on stdout instead of the tables")
     parser.add_argument("-o", "--output", metavar="RESULTS.json",
                         help="also write the results as JSON (atomically)")
+
+
+def implicit_inputs(args) -> list:
+    """The shipped wing files and Nastran decks the chosen cases read (never an output)."""
+    from solver_core.validation.paper_cases import PAPER_CASES, decks_dir, wings_dir
+
+    cases = [c for c in PAPER_CASES if args.cases is None or c.key in args.cases]
+    files = [wings_dir() / c.wing_file for c in cases]
+    if "deck" in args.structure:
+        files += [decks_dir() / c.deck_file for c in cases if c.deck_file is not None]
+    return files
 
 
 def _write_json(path: str, payload) -> None:

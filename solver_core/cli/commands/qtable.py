@@ -15,6 +15,8 @@ import time
 
 COMMAND = "qtable"
 HELP = "build the generalized aerodynamic force table Q(Mach, k) of a wing"
+INPUTS = {"wing": "wing file"}
+OUTPUTS = ("output",)
 
 from solver_core.defaults import N_MODES as DEFAULT_MODES
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 COMMAND = "steady"
 HELP = "steady lift and moment slopes and thickness wave drag of a wing (BEM or piston theory)"
+INPUTS = {"wing": "wing file"}
 
 
 def add_model_arguments(parser) -> None:

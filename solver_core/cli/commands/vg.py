@@ -16,6 +16,8 @@ from solver_core import defaults
 
 COMMAND = "vg"
 HELP = "V-g and V-f diagrams (p-k) with every mode tracked and labelled"
+INPUTS = {"source": "table or wing file"}
+OUTPUTS = ("csv", "plot")
 EPILOG = ("Default speeds come from the table: from b·ω_min/k_max (the lowest in-vacuo mode at "
           "the table's highest k) to b·ω_max/k_max (the highest mode there), raised to 1.2 × the "
           "first flutter or divergence speed of the flutter search when that lies higher. The "
