@@ -116,6 +116,13 @@ def main(argv=None) -> int:
     parser.add_argument("--trace", help="write sample, sent (s from the feed start), latency "
                         "(ms, empty: dropped) per sample to this CSV file")
     args = parser.parse_args(argv)
+    if args.trace:
+        from solver_core.output_paths import OutputPathError, check_output
+
+        try:
+            check_output(args.trace, label="--trace", inputs=[args.table])   # before the feed
+        except OutputPathError as exc:
+            parser.error(str(exc))
 
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -239,12 +246,17 @@ def main(argv=None) -> int:
 
     lat_ms = [v * 1e3 for v in latency.values()]
     if args.trace:
-        with open(args.trace, "w") as f:
-            f.write("sample,sent_s,latency_ms\n")
-            for i, (m, _, _) in enumerate(samples):
-                key = repr(float(m))
-                lat = latency.get(key)
-                f.write(f"{i},{sent_at[key] - t0:.6f},{'' if lat is None else f'{lat * 1e3:.3f}'}\n")
+        from solver_core.fileio import atomic_write
+
+        def write_trace(tmp):
+            with open(tmp, "w") as f:
+                f.write("sample,sent_s,latency_ms\n")
+                for i, (m, _, _) in enumerate(samples):
+                    key = repr(float(m))
+                    lat = latency.get(key)
+                    f.write(f"{i},{sent_at[key] - t0:.6f},{'' if lat is None else f'{lat * 1e3:.3f}'}\n")
+
+        atomic_write(args.trace, write_trace)
     base_ms = [v * 1e3 for v in base]
     answered = len(latency)
     print(f"bench_monitor: {modes}-mode table {Path(args.table).name}, {args.rate:g} Hz for "

@@ -107,6 +107,13 @@ def main() -> None:
     parser.add_argument("--formulation", nargs="+", choices=("direct", "mean-plane"),
                         default=["direct", "mean-plane"])
     args = parser.parse_args()
+    from solver_core.fileio import atomic_write
+    from solver_core.output_paths import OutputPathError, check_output
+
+    try:
+        check_output(args.out, label="--out")     # before the solves, not after them
+    except OutputPathError as exc:
+        parser.error(str(exc))
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -152,8 +159,7 @@ def main() -> None:
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("Rectangular wing, A = 3, bending mode eq. 35, M = 1.3, k = omega*b/U = 0.2")
     fig.tight_layout()
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.out, dpi=110)
+    atomic_write(args.out, lambda tmp: fig.savefig(tmp, format="png", dpi=110))
     print(f"wrote {args.out}")
 
 

@@ -79,9 +79,13 @@ def read_bag(path: str | os.PathLike) -> list[BagMessage]:
     from rosbags.rosbag2 import Reader
     from rosbags.rosbag2.errors import ReaderError
 
+    from solver_core.input_paths import BAG, check_input
+
     path = Path(path)
     if not path.exists():
         raise BagError(f"bag {path}: does not exist")
+    # a device or a FIFO says so (rosbags would block on a FIFO or read a device forever)
+    check_input(path, label="bag", kind=BAG)
     try:
         with Reader(path) as reader:
             out = [BagMessage(c.topic, c.msgtype, int(t), bytes(raw))
@@ -97,14 +101,21 @@ def write_bag(path: str | os.PathLike, messages: Iterable[BagMessage], *,
     """Write ``messages`` as a rosbag2 (format version 9) at ``path``, atomically.
 
     The bag is written into a temporary directory beside ``path`` and renamed into place;
-    an existing ``path`` is replaced only with ``overwrite`` (the old bag is moved aside
-    first and removed after the rename). Raises :class:`BagError`.
+    an existing ``path`` is replaced only with ``overwrite`` and only when it is a rosbag2
+    directory (the old bag is moved aside first and removed after the rename); missing
+    parent directories are created only inside the working directory
+    (:func:`solver_core.output_paths.check_output`, which the command calling this has run
+    already with its inputs). Raises :class:`BagError` or
+    :class:`~solver_core.output_paths.OutputPathError`.
     """
     from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from solver_core.output_paths import BAG, check_output
 
     if storage not in STORAGES:
         raise BagError(f"bag storage = {storage!r}: must be one of {STORAGES}")
     path = Path(path)
+    check_output(path, label="bag", kind=BAG, create_within=os.getcwd())
     if path.exists() and not overwrite:
         raise BagError(f"bag {path}: already exists (pass overwrite to replace it)")
     parent = path.parent if str(path.parent) else Path(".")

@@ -151,10 +151,25 @@ def main(argv=None) -> int:
             print(f"make_flights: unknown flight {name!r}; known: {', '.join(FLIGHTS)}",
                   file=sys.stderr)
             return 2
-    if args.table:
-        from flutter_ros.table_build import build_or_reuse
+    from solver_core.errors import InputError
+    from solver_core.output_paths import BAG, check_output
 
-        build_or_reuse(DEFAULT_TABLE_REQUEST(), DEFAULT_TABLE, reuse=False, log=print)
+    try:
+        # every output before any work: the table never the wing, a golden bag never the
+        # flight it replays (write_flight, replay and build_or_reuse check again as they write)
+        for name in names:
+            check_output(FLIGHT_DIR / name, label=f"flight {name}", kind=BAG)
+            if args.golden:
+                check_output(GOLDEN_DIR / name, label=f"golden {name}", kind=BAG,
+                             inputs=[FLIGHT_DIR / name, DEFAULT_TABLE])
+        if args.table:
+            from flutter_ros.table_build import build_or_reuse, check_output as check_table
+
+            check_table(DEFAULT_TABLE, inputs=[DEFAULT_TABLE_REQUEST().wing])
+            build_or_reuse(DEFAULT_TABLE_REQUEST(), DEFAULT_TABLE, reuse=False, log=print)
+    except InputError as exc:
+        print(f"make_flights: error: {exc}", file=sys.stderr)
+        return 2
     for name in names:
         print(f"flight {name}: {write_flight(FLIGHTS[name])}")
     if args.golden:

@@ -34,6 +34,7 @@ from flutter_ros.bags import (CLOCK, DIAGNOSTIC_ARRAY, FLOAT64, BagError, BagMes
 from flutter_ros.diagnostics import STATUS_NAME
 from flutter_ros.progress import ProgressLine
 from flutter_ros.stamps import format_ns, split_ns, stamp_ns
+from solver_core.errors import InputError
 
 __all__ = ["main", "replay", "OUTPUT_TOPICS", "INPUT_TOPICS", "ReplayError"]
 
@@ -252,8 +253,14 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
     all on /diagnostics for ``silence_timeout`` s, or no answer within ``answer_timeout``
     s), or is answered with a stamp off the replay's /clock (a monitor not on sim time:
     detected at its first answer), and :class:`flutter_ros.bags.BagError` for unreadable
-    or unwritable bags.
+    or unwritable bags, and :class:`solver_core.output_paths.OutputPathError` (before
+    anything else) for an ``out_bag`` that is ``in_bag`` under any name, lies inside it or
+    contains it, is not a bag, or cannot be written.
     """
+    from solver_core.output_paths import BAG, check_output
+
+    # before any ROS set-up: never the input (under any name), nor inside it, nor around it
+    check_output(out_bag, label="OUT_BAG", inputs=[in_bag], kind=BAG, create_within=os.getcwd())
     import rclpy
     from rclpy.node import Node
 
@@ -437,7 +444,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                partial_wait=args.partial_wait, discovery_timeout=args.discovery_timeout,
                silence_timeout=args.silence_timeout, progress=_progress_stream(args.progress))
         return 0
-    except BagError as exc:
+    except InputError as exc:        # BagError, OutputPathError, InputPathError
         print(f"flutter-replay: error: {exc}", file=sys.stderr)
         return 2
     except ReplayError as exc:
