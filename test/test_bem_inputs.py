@@ -29,7 +29,7 @@ def _call(model, mach=2.0, k=0.1, b=0.5):
 
 
 @pytest.mark.parametrize("mach, match", [(0.8, "mach = 0.8: the supersonic BEM needs M > 1"),
-                                         (1.0, "mach = 1: the supersonic"),
+                                         (1.0, "mach = 1.0: the supersonic"),
                                          (1.02, f"mach = 1.02: too close to 1.*>= {MIN_MACH}"),
                                          (float("nan"), "mach = nan"),
                                          (float("inf"), "mach = inf")])
@@ -87,16 +87,27 @@ def test_every_error_is_an_input_error():
     (["steady", WING, "--mach", "1.01"], "too close to 1"),
     (["aero", WING, "--mach", "1.3", "--k", "-0.2", "--motion", "pitch"],
      "reduced_frequency = -0.2"),
-    (["aero", WING, "--mach", "1.3", "--k", "nan", "--motion", "plunge"],
-     "reduced_frequency = nan"),
-    (["aero", WING, "--mach", "1.3", "--k", "0.1", "--motion", "pitch", "--pivot", "inf"],
-     "pivot = inf"),
 ])
 def test_cli_errors_are_one_line(argv, match, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert match in err
+
+
+@pytest.mark.parametrize("argv, text", [
+    (["aero", WING, "--mach", "1.3", "--k", "nan", "--motion", "plunge"], "--k: 'nan'"),
+    (["aero", WING, "--mach", "1.3", "--k", "0.1", "--motion", "pitch", "--pivot", "inf"],
+     "--pivot: 'inf'"),
+])
+def test_cli_non_numbers_are_refused_by_the_parser_with_their_text(argv, text, capsys):
+    """nan and inf are no numbers a user means: the option's parser refuses them (argparse's
+    usage line and one error line, exit status 2), quoting the text typed."""
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and text in err.splitlines()[-1]
 
 
 def test_cli_contract_fields(capsys):

@@ -62,8 +62,8 @@ def test_flutter_none_in_range_is_null(table_path, capsys):
 
 
 @pytest.mark.parametrize("argv, match", [
-    (["--mach", "3", "--density", "0"], "density = 0.0: must be a finite density > 0"),
-    (["--mach", "5", "--density", "0.4"], r"Mach = 5 is outside the Q table range \[2, 4\]"),
+    (["--mach", "3", "--density", "0"], "density = 0: must be a finite density > 0"),
+    (["--mach", "5", "--density", "0.4"], r"Mach = 5 is outside the Q table range \[2.0, 4.0\]"),
 ])
 def test_flutter_bad_input_exits_2_with_one_line(table_path, capsys, argv, match):
     assert main(["flutter", table_path, *argv]) == 2

@@ -156,7 +156,7 @@ def test_warm_start_falls_back_and_says_why(table):
 @pytest.mark.parametrize("kwargs, error, match", [
     (dict(mach=3.0, density=0.0), InputError, r"density = 0.0: must be a finite density > 0"),
     (dict(mach=3.0, density=-1.0), InputError, r"density = -1.0"),
-    (dict(mach=5.0, density=0.4), OutOfTableError, r"Mach = 5 is outside the Q table range \[2, 4\]"),
+    (dict(mach=5.0, density=0.4), OutOfTableError, r"Mach = 5.0 is outside the Q table range \[2.0, 4.0\]"),
     (dict(mach=3.0, density=0.4, method="x"), InputError, r"method = 'x'"),
     (dict(mach=3.0, density=0.4, structural_damping=-0.1), InputError, r"structural_damping = -0.1"),
     (dict(mach=3.0, density=0.4, speed_range=(5.0, 1.0)), InputError, r"speed_range = \(5.0, 1.0\)"),

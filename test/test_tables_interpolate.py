@@ -61,9 +61,9 @@ def test_van_dyke_scaling_one_over_beta_is_exact_in_mach():
 
 
 @pytest.mark.parametrize("mach, k, match", [
-    (1.4, 0.5, r"Mach = 1.4 is outside the Q table range \[1.5, 4\]: refusing to extrapolate"),
+    (1.4, 0.5, r"Mach = 1.4 is outside the Q table range \[1.5, 4.0\]: refusing to extrapolate"),
     (4.01, 0.5, r"Mach = 4.01 is outside"),
-    (2.0, 1.2, r"reduced frequency k = 1.2 is outside the Q table range \[0, 1\]"),
+    (2.0, 1.2, r"reduced frequency k = 1.2 is outside the Q table range \[0.0, 1.0\]"),
     (2.0, -0.1, r"reduced frequency k = -0.1 is outside"),
     (float("nan"), 0.5, r"Mach = nan"),
 ])
@@ -78,5 +78,5 @@ def test_single_mach_table_answers_only_at_its_mach():
     subsonic = lambda m, k: Q0 + 1j * k * Q1  # noqa: E731  (a Mach 0 table, e.g. from Nastran)
     interp = QTableInterpolator(table_of(subsonic, np.array([0.0]), KS))
     np.testing.assert_allclose(interp.Q(0.0, 0.35), subsonic(0.0, 0.35), rtol=1e-12)
-    with pytest.raises(OutOfTableError, match=r"Mach = 0.1 is outside the Q table range \[0, 0\]"):
+    with pytest.raises(OutOfTableError, match=r"Mach = 0.1 is outside the Q table range \[0.0, 0.0\]"):
         interp.Q(0.1, 0.3)

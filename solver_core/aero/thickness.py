@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from solver_core.errors import InputError
+from solver_core.numtext import given
 
 __all__ = ["thickness_factor", "thickness_coefficient", "normal_mach", "wing_pressure_factor",
            "ThicknessInputError", "MIN_NORMAL_MACH", "GAMMA_AIR"]
@@ -39,7 +40,7 @@ def thickness_coefficient(mach: float, *, sweep: float = 0.0, gamma: float = GAM
     m_n = normal_mach(mach, sweep)
     if not math.isfinite(m_n) or m_n < MIN_NORMAL_MACH:
         raise ThicknessInputError(
-            f"thickness correction: normal Mach number M cos(sweep) = {mach:g} * cos({sweep:.4g} rad) "
+            f"thickness correction: normal Mach number M cos(sweep) = {given(mach)} * cos({sweep:.4g} rad) "
             f"= {m_n:.4g}: must be >= {MIN_NORMAL_MACH} (the eq. 23 bracket needs a supersonic "
             f"leading edge; switch the thickness correction off)")
     beta_n2 = m_n * m_n - 1.0

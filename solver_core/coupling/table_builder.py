@@ -18,6 +18,7 @@ import numpy as np
 
 from solver_core.coupling.generalized_forces import generalized_forces
 from solver_core.coupling.shape_transfer import CouplingInputError, modes_at_points
+from solver_core.numtext import given
 
 __all__ = ["build_qtable", "make_aero_model", "METHODS", "BEM_FORMULATIONS", "check_grid", "piston_modal_Q0_Q1"]
 
@@ -37,15 +38,16 @@ def check_grid(name: str, values: Sequence[float], *, minimum: float, strict_min
     if arr.size < min_count:
         raise CouplingInputError(
             f"Q table build: {name} has {arr.size} value(s): need at least {min_count}")
+    shown = list(values) if np.ndim(values) == 1 else arr.tolist()   # quoted as given
     for i, v in enumerate(arr):
         if not math.isfinite(v) or (v <= minimum if strict_min else v < minimum):
             rel = ">" if strict_min else "≥"
             raise CouplingInputError(
-                f"Q table build: {name}[{i}] = {v!r}: must be finite and {rel} {minimum}")
+                f"Q table build: {name}[{i}] = {given(shown[i])}: must be finite and {rel} {minimum}")
     if np.any(np.diff(arr) <= 0):
         i = int(np.argmax(np.diff(arr) <= 0)) + 1
         raise CouplingInputError(
-            f"Q table build: {name}[{i}] = {arr[i]!r} after {arr[i - 1]!r}: must be "
+            f"Q table build: {name}[{i}] = {given(shown[i])} after {given(shown[i - 1])}: must be "
             "strictly increasing")
     return arr
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from solver_core.errors import InputError
+from solver_core.numtext import given
 
 __all__ = ["standard_atmosphere", "ALTITUDE_RANGE"]
 
@@ -55,7 +56,7 @@ def standard_atmosphere(altitude_m: float) -> tuple[float, float, float, float]:
     h = float(altitude_m)
     lo, hi = ALTITUDE_RANGE
     if not (math.isfinite(h) and lo <= h <= hi):
-        raise InputError(f"atmosphere: altitude = {altitude_m} m: the standard atmosphere "
+        raise InputError(f"atmosphere: altitude = {given(altitude_m)} m: the standard atmosphere "
                          f"model covers {lo:g} to {hi:g} m")
     H = _EARTH_RADIUS * h / (_EARTH_RADIUS + h)
     base = _BASES[0]

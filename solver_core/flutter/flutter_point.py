@@ -14,6 +14,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from solver_core.errors import InputError
+from solver_core.numtext import given
 from solver_core.flutter.divergence import divergence_speeds
 from solver_core.flutter.neutral import NEUTRAL_DAMPING, is_neutral, is_unstable
 from solver_core.flutter.pk import PkSolver, PkState, as_interpolator, check_flight
@@ -51,7 +52,8 @@ def _check_range(speed_range) -> tuple[float, float]:
     except (TypeError, ValueError):
         raise InputError(f"flutter: speed_range = {speed_range!r}: expected (lo, hi) in m/s") from None
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
-        raise InputError(f"flutter: speed_range = ({lo}, {hi}): need 0 < lo < hi, finite (m/s)")
+        raise InputError(f"flutter: speed_range = ({', '.join(given(v) for v in speed_range)}): "
+                         "need 0 < lo < hi, finite (m/s)")
     return lo, hi
 
 

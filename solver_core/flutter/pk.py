@@ -16,6 +16,7 @@ import numpy as np
 import scipy.linalg
 
 from solver_core.errors import InputError
+from solver_core.numtext import GivenNumber, given
 from solver_core.flutter import _kernels
 from solver_core.flutter.pk_reference import pk_newton_reference, pk_roots_reference
 from solver_core.tables.interpolate import QTableInterpolator
@@ -43,15 +44,20 @@ def as_interpolator(source) -> QTableInterpolator:
 
 
 def check_flight(mach: float, density: float, structural_damping: float = 0.0) -> tuple[float, float, float]:
-    """Validated (mach, density kg/m³, g_s); InputError naming the bad value."""
+    """Validated (mach, density kg/m³, g_s); InputError naming the bad value. A Mach number
+    read from an argument (:class:`~solver_core.numtext.GivenNumber`) is returned as it came,
+    so a later out-of-table message still quotes its text."""
+    given_values = mach, density, structural_damping       # quoted as given in the messages
     mach, density, g_s = float(mach), float(density), float(structural_damping)
     if not np.isfinite(mach) or mach < 0:
-        raise InputError(f"flutter: mach = {mach}: must be a finite number >= 0")
+        raise InputError(f"flutter: mach = {given(given_values[0])}: must be a finite number >= 0")
     if not np.isfinite(density) or density <= 0:
-        raise InputError(f"flutter: density = {density}: must be a finite density > 0 (kg/m³)")
+        raise InputError(f"flutter: density = {given(given_values[1])}: must be a finite density "
+                         "> 0 (kg/m³)")
     if not np.isfinite(g_s) or g_s < 0 or g_s >= 1:
-        raise InputError(f"flutter: structural_damping = {g_s}: must be in [0, 1)")
-    return mach, density, g_s
+        raise InputError(f"flutter: structural_damping = {given(given_values[2])}: must be in "
+                         "[0, 1)")
+    return (given_values[0] if isinstance(given_values[0], GivenNumber) else mach), density, g_s
 
 
 @dataclass

@@ -21,6 +21,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from solver_core.errors import InputError
+from solver_core.numtext import given
 from solver_core.tables.qtable import QTable
 
 __all__ = ["QTableInterpolator", "OutOfTableError", "MachSlice"]
@@ -34,12 +35,16 @@ _SLICE_CACHE_SIZE = 8
 
 
 class OutOfTableError(InputError):
-    """A Mach number or reduced frequency lies outside the table; nothing is extrapolated."""
+    """A Mach number or reduced frequency lies outside the table; nothing is extrapolated.
+
+    The message quotes the value as given (its text when it was read from an argument, else
+    every digit of the float) and the table's ends exactly: a value just outside is never
+    shown rounded onto the end it lies beyond."""
 
     def __init__(self, quantity: str, value: float, lo: float, hi: float):
         self.quantity, self.value, self.lo, self.hi = quantity, float(value), float(lo), float(hi)
-        super().__init__(f"{quantity} = {value:.6g} is outside the Q table range "
-                         f"[{lo:.6g}, {hi:.6g}]: refusing to extrapolate")
+        super().__init__(f"{quantity} = {given(value)} is outside the Q table range "
+                         f"[{given(self.lo)}, {given(self.hi)}]: refusing to extrapolate")
 
 
 def _spline_coefficients(x: np.ndarray, y: np.ndarray, kind: str = "cubic") -> np.ndarray:
@@ -151,15 +156,15 @@ class QTableInterpolator:
 
     def mach_weights(self, mach: float) -> np.ndarray:
         """(n_m,) weights w_j with β(M)·Q(M) = Σ_j w_j β_j Q(M_j) (cubic spline cardinals)."""
-        mach = float(mach)
+        value, mach = mach, float(mach)
         lo, hi = self.mach_range
         if self.mach_grid.size == 1:
             if not (abs(mach - lo) <= self.mach_tolerance) or not np.isfinite(mach):
-                raise OutOfTableError("Mach", mach, lo, hi)
+                raise OutOfTableError("Mach", value, lo, hi)
             return np.ones(1)
         slack = _EDGE_SLACK * max(1.0, hi)
         if not (lo - slack <= mach <= hi + slack):
-            raise OutOfTableError("Mach", mach, lo, hi)
+            raise OutOfTableError("Mach", value, lo, hi)
         i = int(np.clip(np.searchsorted(self.mach_grid, mach) - 1, 0, self.mach_grid.size - 2))
         t = mach - self.mach_grid[i]
         c = self._mach_coef[:, i]

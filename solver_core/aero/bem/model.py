@@ -31,6 +31,7 @@ from solver_core.aero.bem.surface_mesh import (build_leading_edge_diaphragm, bui
                                                build_tip_diaphragm)
 from solver_core.aero.thickness import GAMMA_AIR
 from solver_core.errors import InputError
+from solver_core.numtext import given
 
 __all__ = ["BemAeroModel", "BemInputError", "MIN_MACH", "MAX_MACH", "KERNELS"]
 
@@ -52,13 +53,13 @@ def _check_mach(mach) -> float:
             or not math.isfinite(mach):
         raise BemInputError(f"BEM: mach = {mach!r}: must be a finite number")
     if mach <= 1.0:
-        raise BemInputError(f"BEM: mach = {mach:g}: the supersonic BEM needs M > 1 "
+        raise BemInputError(f"BEM: mach = {given(mach)}: the supersonic BEM needs M > 1 "
                             f"(subsonic flow is outside this method)")
     if mach < MIN_MACH:
-        raise BemInputError(f"BEM: mach = {mach:g}: too close to 1 for linear supersonic "
+        raise BemInputError(f"BEM: mach = {given(mach)}: too close to 1 for linear supersonic "
                             f"theory; must be >= {MIN_MACH}")
     if mach > MAX_MACH:
-        raise BemInputError(f"BEM: mach = {mach:g}: must be <= {MAX_MACH}")
+        raise BemInputError(f"BEM: mach = {given(mach)}: must be <= {MAX_MACH}")
     return float(mach)
 
 
@@ -68,9 +69,9 @@ def _check_k(k, b) -> tuple[float, float]:
                 or not math.isfinite(value):
             raise BemInputError(f"BEM: {name} = {value!r}: must be a finite number")
     if k < 0.0:
-        raise BemInputError(f"BEM: reduced_frequency = {k:g}: must be >= 0")
+        raise BemInputError(f"BEM: reduced_frequency = {given(k)}: must be >= 0")
     if b <= 0.0:
-        raise BemInputError(f"BEM: semichord_ref = {b:g}: must be > 0")
+        raise BemInputError(f"BEM: semichord_ref = {given(b)}: must be > 0")
     return float(k), float(b)
 
 

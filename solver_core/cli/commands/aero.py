@@ -10,6 +10,8 @@ on q·S and q·S·c_ref; sections: cl, cm on the local chord (cm about the local
 """
 from __future__ import annotations
 
+from solver_core.cli import real_argument
+
 from solver_core.cli.commands.steady import add_model_arguments, build_model
 
 COMMAND = "aero"
@@ -19,11 +21,11 @@ INPUTS = {"wing": "wing file"}
 
 def add_arguments(parser) -> None:
     add_model_arguments(parser)
-    parser.add_argument("--k", type=float, required=True, metavar="K",
+    parser.add_argument("--k", type=real_argument, required=True, metavar="K",
                         help="reduced frequency k = omega*b/U, b = c_ref/2 (>= 0)")
     parser.add_argument("--motion", choices=("plunge", "pitch"), required=True,
                         help="rigid motion: plunge (h = c_ref) or pitch (1 rad)")
-    parser.add_argument("--pivot", type=float, default=0.0, metavar="XC",
+    parser.add_argument("--pivot", type=real_argument, default=0.0, metavar="XC",
                         help="pitch axis as a fraction of the local chord from the LE (default 0)")
 
 

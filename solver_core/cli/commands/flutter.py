@@ -17,6 +17,8 @@ says why), 2 for bad input.
 """
 from __future__ import annotations
 
+from solver_core.cli import real_argument
+
 from solver_core import defaults
 
 COMMAND = "flutter"
@@ -39,17 +41,17 @@ def add_source_arguments(parser) -> None:
                         help="wing files: switch off the thickness correction")
     from solver_core.cli.commands.qtable import add_formulation_argument
     add_formulation_argument(parser)
-    parser.add_argument("--k", type=float, nargs="+", default=list(DEFAULT_WING_K), metavar="K",
+    parser.add_argument("--k", type=real_argument, nargs="+", default=list(DEFAULT_WING_K), metavar="K",
                         help="wing files: reduced frequencies of the table built")
 
 
 def add_arguments(parser) -> None:
     add_source_arguments(parser)
-    parser.add_argument("--mach", type=float, required=True, metavar="M", help="Mach number")
-    parser.add_argument("--density", type=float, required=True, metavar="RHO",
+    parser.add_argument("--mach", type=real_argument, required=True, metavar="M", help="Mach number")
+    parser.add_argument("--density", type=real_argument, required=True, metavar="RHO",
                         help="air density, kg/m³ (> 0)")
     add_solution_arguments(parser)
-    parser.add_argument("--speed-range", type=float, nargs=2, metavar=("LO", "HI"),
+    parser.add_argument("--speed-range", type=real_argument, nargs=2, metavar=("LO", "HI"),
                         default=[defaults.SPEED_MIN, defaults.SPEED_MAX],
                         help=f"searched true airspeeds, m/s (default {defaults.SPEED_MIN:g} "
                              f"{defaults.SPEED_MAX:g}, the monitor's)")
@@ -60,7 +62,7 @@ def add_solution_arguments(parser) -> None:
     """--method and --damping, with the defaults the monitor uses."""
     parser.add_argument("--method", choices=("pk", "k"), default=defaults.FLUTTER_METHOD,
                         help=f"p-k or K method (eq. 33); default {defaults.FLUTTER_METHOD}")
-    parser.add_argument("--damping", type=float, default=defaults.STRUCTURAL_DAMPING,
+    parser.add_argument("--damping", type=real_argument, default=defaults.STRUCTURAL_DAMPING,
                         metavar="G", help="structural damping g = 2ζ on every mode (default "
                                           f"{defaults.STRUCTURAL_DAMPING:g})")
 

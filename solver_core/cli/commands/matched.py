@@ -8,6 +8,8 @@ speed at (M, ρ(H)) equals it. Prints Mach, speed (m/s true and equivalent), fre
 """
 from __future__ import annotations
 
+from solver_core.cli import real_argument
+
 from solver_core.cli.commands.flutter import add_solution_arguments
 
 COMMAND = "matched"
@@ -17,7 +19,7 @@ INPUTS = {"table": "Q table file"}
 
 def add_arguments(parser) -> None:
     parser.add_argument("table", metavar="TABLE", help="Q table (.npz)")
-    parser.add_argument("--altitude", type=float, required=True, metavar="H", help="altitude, m")
+    parser.add_argument("--altitude", type=real_argument, required=True, metavar="H", help="altitude, m")
     add_solution_arguments(parser)
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 

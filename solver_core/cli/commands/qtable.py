@@ -10,6 +10,8 @@ to stderr; the table is written through :func:`solver_core.tables.save_table`.
 """
 from __future__ import annotations
 
+from solver_core.cli import real_argument
+
 import sys
 import time
 
@@ -32,9 +34,9 @@ def add_formulation_argument(parser) -> None:
 
 def add_arguments(parser) -> None:
     parser.add_argument("wing", metavar="WING.yaml", help="wing definition file")
-    parser.add_argument("--mach", type=float, nargs="+", required=True, metavar="M",
+    parser.add_argument("--mach", type=real_argument, nargs="+", required=True, metavar="M",
                         help="Mach numbers (> 1, increasing)")
-    parser.add_argument("--k", type=float, nargs="+", required=True, metavar="K",
+    parser.add_argument("--k", type=real_argument, nargs="+", required=True, metavar="K",
                         help="reduced frequencies k = ω·b/V, b = half the reference chord "
                              "(>= 0, increasing, at least two)")
     parser.add_argument("--method", choices=("bem", "piston"), default="bem",

@@ -10,6 +10,8 @@ of the half wing modelled and the reference chord, plus the sectional cl_alpha, 
 """
 from __future__ import annotations
 
+from solver_core.cli import real_argument
+
 COMMAND = "steady"
 HELP = "steady lift and moment slopes and thickness wave drag of a wing (BEM or piston theory)"
 INPUTS = {"wing": "wing file"}
@@ -18,7 +20,7 @@ INPUTS = {"wing": "wing file"}
 def add_model_arguments(parser) -> None:
     """Options shared with ``aero``: wing, Mach, method, thickness, mesh, JSON."""
     parser.add_argument("wing", metavar="WING.yaml", help="wing definition")
-    parser.add_argument("--mach", type=float, required=True, metavar="M", help="Mach number (> 1)")
+    parser.add_argument("--mach", type=real_argument, required=True, metavar="M", help="Mach number (> 1)")
     parser.add_argument("--method", choices=("bem", "piston"), default="bem",
                         help="aerodynamic model: the paper's BEM (default) or piston theory")
     parser.add_argument("--no-thickness", action="store_true",

@@ -10,6 +10,7 @@ Speeds and axis limits: :mod:`solver_core.flutter.vg_diagram` (stated on the plo
 """
 from __future__ import annotations
 
+from solver_core.cli import real_argument
 from solver_core.cli.commands.flutter import add_source_arguments
 
 from solver_core import defaults
@@ -28,14 +29,14 @@ EPILOG = ("Default speeds come from the table: from b·ω_min/k_max (the lowest 
 def add_arguments(parser) -> None:
     parser.epilog = EPILOG
     add_source_arguments(parser)
-    parser.add_argument("--mach", type=float, required=True, metavar="M", help="Mach number")
-    parser.add_argument("--density", type=float, required=True, metavar="RHO", help="air density, kg/m³")
+    parser.add_argument("--mach", type=real_argument, required=True, metavar="M", help="Mach number")
+    parser.add_argument("--density", type=real_argument, required=True, metavar="RHO", help="air density, kg/m³")
     parser.add_argument("--plot", metavar="FILE.png", help="write the V-g / V-f figure")
     parser.add_argument("--csv", metavar="FILE.csv", help="write the numbers")
-    parser.add_argument("--damping", type=float, default=defaults.STRUCTURAL_DAMPING, metavar="G",
+    parser.add_argument("--damping", type=real_argument, default=defaults.STRUCTURAL_DAMPING, metavar="G",
                         help=f"structural damping g (default {defaults.STRUCTURAL_DAMPING:g}, the "
                              "monitor's)")
-    parser.add_argument("--speed-range", type=float, nargs=2, metavar=("LO", "HI"),
+    parser.add_argument("--speed-range", type=real_argument, nargs=2, metavar=("LO", "HI"),
                         help="true airspeeds, m/s, of the diagram and the flutter search (default "
                         "from the table's k range and mode frequencies, see below)")
     parser.add_argument("--n-speeds", type=int, default=80, metavar="N", help="speeds (default 80)")

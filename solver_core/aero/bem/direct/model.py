@@ -20,6 +20,7 @@ from solver_core.aero.bem.direct.surface import build_closed_surface
 from solver_core.aero.bem.direct.system import DirectSystem
 from solver_core.aero.thickness import GAMMA_AIR
 from solver_core.errors import InputError
+from solver_core.numtext import given
 
 __all__ = ["DirectBemAeroModel", "DirectBemInputError", "MIN_MACH", "MAX_MACH",
            "MAX_PG_SLOPE", "MAX_WARP"]
@@ -54,12 +55,12 @@ def _number(name, value):
 def check_mach(mach) -> float:
     m = _number("mach", mach)
     if m <= 1.0:
-        raise DirectBemInputError(f"direct BEM: mach = {m:g}: needs supersonic flow, M > 1")
+        raise DirectBemInputError(f"direct BEM: mach = {given(mach)}: needs supersonic flow, M > 1")
     if m < MIN_MACH:
-        raise DirectBemInputError(f"direct BEM: mach = {m:g}: too close to 1 for linear "
+        raise DirectBemInputError(f"direct BEM: mach = {given(mach)}: too close to 1 for linear "
                                   f"supersonic theory; must be >= {MIN_MACH}")
     if m > MAX_MACH:
-        raise DirectBemInputError(f"direct BEM: mach = {m:g}: must be <= {MAX_MACH}")
+        raise DirectBemInputError(f"direct BEM: mach = {given(mach)}: must be <= {MAX_MACH}")
     return m
 
 
@@ -165,9 +166,10 @@ class DirectBemAeroModel(PlanformForces):
         k = _number("reduced_frequency", reduced_frequency)
         b = _number("semichord_ref", semichord_ref)
         if k < 0.0:
-            raise DirectBemInputError(f"direct BEM: reduced_frequency = {k:g}: must be >= 0")
+            raise DirectBemInputError(f"direct BEM: reduced_frequency = {given(reduced_frequency)}: "
+                                      "must be >= 0")
         if b <= 0.0:
-            raise DirectBemInputError(f"direct BEM: semichord_ref = {b:g}: must be > 0")
+            raise DirectBemInputError(f"direct BEM: semichord_ref = {given(semichord_ref)}: must be > 0")
         w, wx = self._check_motion(deflection, slope_x)
         system, B = self.operator(mach, k / b)
         psi = 1j * (k / b) * w + wx          # eq. 31 per unit N_Z (B carries N_Z)
