@@ -10,7 +10,6 @@ Every refusal is one :class:`InputFileError` line naming the file and what it is
 from __future__ import annotations
 
 import os
-import stat
 
 from solver_core.errors import InputError
 
@@ -26,11 +25,6 @@ class InputFileError(InputError):
         self.source = source
 
 
-_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISCHR, "a character device"),
-          (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
-          (stat.S_ISSOCK, "a socket"))
-
-
 def describe_size(n_bytes: float) -> str:
     """``n_bytes`` as a short binary-prefixed size: 1048576 -> "1 MiB", 1536 -> "1.5 KiB"."""
     value = float(n_bytes)
@@ -43,22 +37,20 @@ def describe_size(n_bytes: float) -> str:
 
 def require_regular_file(path: str | os.PathLike, *, what: str) -> os.stat_result:
     """``os.stat`` of ``path`` when it is an existing regular file; otherwise
-    :class:`InputFileError` saying what it is ("<path>: is a directory, not a wing file",
-    "<path>: wing file not found"). ``what`` names the kind of file expected."""
+    :class:`InputFileError` saying what it is, in the words of every other input check
+    (:func:`solver_core.input_paths.check_input`: "wing file '<path>': is a directory, not a
+    regular file", "wing file '<path>': not found"). ``what`` names the kind of file expected."""
+    from solver_core.input_paths import InputPathError, check_input
+
     source = os.fspath(path)
     try:
-        info = os.stat(source)
-    except FileNotFoundError:
-        raise InputFileError(f"{source}: {what} not found", source=source) from None
+        check_input(source, label=what)
+        return os.stat(source)
+    except InputPathError as exc:
+        raise InputFileError(str(exc), source=source) from None
     except OSError as exc:
-        raise InputFileError(f"{source}: cannot read the {what}: {exc.strerror or exc}",
+        raise InputFileError(f"{what} {source!r}: cannot be read ({exc.strerror or exc})",
                              source=source) from None
-    for test, kind in _KINDS:
-        if test(info.st_mode):
-            raise InputFileError(f"{source}: is {kind}, not a {what}", source=source)
-    if not stat.S_ISREG(info.st_mode):
-        raise InputFileError(f"{source}: is not a regular file, not a {what}", source=source)
-    return info
 
 
 def read_input_bytes(path: str | os.PathLike, *, max_bytes: int, what: str) -> bytes:

@@ -213,7 +213,7 @@ def test_precompute_n_modes_and_missing_wing(tmp_path):
     missing = tmp_path / "nowhere.yaml"
     with pytest.raises(InputError) as info:
         build_or_reuse(TableRequest(wing=str(missing), machs=[1.5], ks=[0, 0.1]), tmp_path / "t.npz")
-    assert str(missing) in str(info.value) and "wing file not found" in str(info.value)
+    assert f"wing file {str(missing)!r}: not found" in str(info.value)
     assert not (tmp_path / "t.npz").exists()
 
 

@@ -166,7 +166,8 @@ def test_a_directory_or_device_given_as_the_wing_says_so(tmp_path, kind, command
     extra = ["--mach", "2.0"] if command == "steady" else []
     status, err = run_cli(command, path, *extra, timeout=60)
     assert status == 2, err
-    assert err.strip().startswith(f"flutter-core {command}: error: {path}: {what}, not a "), err
+    assert err.strip().startswith(f"flutter-core {command}: error: "), err
+    assert f"{str(path)!r}: {what}, not a regular file" in err, err
     assert len(err.strip().splitlines()) == 1, err
 
 

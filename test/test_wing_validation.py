@@ -246,7 +246,7 @@ def test_duplicate_key(tmp_path):
 
 def test_missing_file(tmp_path):
     path = tmp_path / "nope.yaml"
-    with pytest.raises(WingError, match=re.escape(f"{path}: wing file not found")):
+    with pytest.raises(WingError, match=re.escape(f"wing file {str(path)!r}: not found")):
         load_wing(path)
 
 
