@@ -113,7 +113,7 @@ def test_ha145b_flutter_solution_is_consistent(table, tmp_path):
     (dict(reduced_frequencies=K_LIST[:6], reference_chord=REFC_IN), r"QHHL shape \(10, 70\): expected \(10, 60\)"),
     (dict(reduced_frequencies=K_LIST), r"exactly one of reference_chord"),
     (dict(reduced_frequencies=K_LIST, reference_chord=REFC_IN, units="furlong"), r"units = 'furlong'"),
-    (dict(reduced_frequencies=K_LIST, reference_chord=-1.0), r"reference chord = -1.0"),
+    (dict(reduced_frequencies=K_LIST, reference_chord=-1.0), r"reference chord REFC \(--refc\) = -1.0"),
     (dict(reduced_frequencies=K_LIST, reference_chord=REFC_IN, qhh_name="QKKL"), r"no QKKL matrix"),
 ])
 def test_bad_import_options(kwargs, match):
@@ -122,7 +122,7 @@ def test_bad_import_options(kwargs, match):
 
 
 def test_bad_import_files(tmp_path):
-    with pytest.raises(TableError, match="does not exist"):
+    with pytest.raises(TableError, match="none.op4.: not found"):
         import_op4(tmp_path / "none.op4", reduced_frequencies=K_LIST, reference_chord=1.0)
     junk = tmp_path / "junk.op4"
     junk.write_text("this is not an OUTPUT4 file\n")

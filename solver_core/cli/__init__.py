@@ -24,7 +24,7 @@ from typing import Any, Sequence
 from solver_core import __version__
 from solver_core.errors import FlutterCoreError
 
-__all__ = ["main", "build_parser", "emit_json", "to_jsonable"]
+__all__ = ["main", "build_parser", "emit_json", "to_jsonable", "real_argument"]
 
 
 def _command_modules():
@@ -33,6 +33,19 @@ def _command_modules():
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
         if not info.name.startswith("_"):
             yield importlib.import_module(f"{commands.__name__}.{info.name}")
+
+
+def real_argument(text: str):
+    """argparse ``type=`` for a real-valued option: the number read exactly by
+    :func:`solver_core.numtext.read_decimal` (``nan``, ``inf``, ``1e999``, ``1_0`` refused), a
+    :class:`~solver_core.numtext.GivenNumber` that keeps the text, so a range check later quotes
+    the value as the user typed it (``--mach 2.0000000001``, not a rounded 2)."""
+    from solver_core.numtext import NumberTextError, read_decimal
+
+    try:
+        return read_decimal(text)
+    except NumberTextError as exc:
+        raise argparse.ArgumentTypeError(f"{text!r}: {exc}") from None
 
 
 def build_parser() -> argparse.ArgumentParser:

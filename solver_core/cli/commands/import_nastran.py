@@ -7,7 +7,9 @@
 
 Reads KHH, MHH, BHH (if present) and QHHL (or QHH), one n×n block per MKAERO (Mach, k)
 pair; the k and Mach lists and the reference chord come from the deck (MKAERO1, AERO REFC)
-and must be given. Converted to SI (docs/QTABLE_FORMAT.md, "Nastran import").
+and must be given. Converted to SI (docs/QTABLE_FORMAT.md, "Nastran import"). Numbers are
+read exactly (``nan``, ``inf`` refused by the parser) and each option has a physical range
+(:mod:`solver_core.tables.nastran_op4`), reported with the value as typed.
 Example (HA145B): --k 0.000001 0.001 0.05 0.1 0.2 0.5 1.0 --refc 131.232 --mach 0
 """
 from __future__ import annotations
@@ -17,16 +19,20 @@ HELP = "import Nastran OUTPUT4 modal matrices (KHH, MHH, BHH, QHH/QHHL) into a Q
 
 
 def add_arguments(parser) -> None:
-    from solver_core.tables.nastran_op4 import UNIT_SYSTEMS
+    from solver_core.cli import real_argument
+    from solver_core.tables.nastran_op4 import MACH_RANGE, REDUCED_FREQUENCY_RANGE, UNIT_SYSTEMS
 
     parser.add_argument("op4", metavar="FILE.op4", help="OUTPUT4 file (ASCII or binary)")
-    parser.add_argument("--k", type=float, nargs="+", required=True, metavar="K",
-                        help="MKAERO reduced frequencies k = ω·REFC/(2V), in the file's block order")
-    parser.add_argument("--mach", type=float, nargs="+", default=[0.0], metavar="M",
-                        help="MKAERO Mach numbers (default 0)")
+    parser.add_argument("--k", type=real_argument, nargs="+", required=True, metavar="K",
+                        help="MKAERO reduced frequencies k = ω·REFC/(2V), in the file's block order "
+                             f"({REDUCED_FREQUENCY_RANGE[0]:g} to {REDUCED_FREQUENCY_RANGE[1]:g})")
+    parser.add_argument("--mach", type=real_argument, nargs="+", default=[0.0], metavar="M",
+                        help=f"MKAERO Mach numbers (default 0; {MACH_RANGE[0]:g} to {MACH_RANGE[1]:g})")
     chord = parser.add_mutually_exclusive_group(required=True)
-    chord.add_argument("--refc", type=float, metavar="C", help="AERO reference chord REFC (deck length unit)")
-    chord.add_argument("--semichord", type=float, metavar="B", help="reference semichord REFC/2 (deck unit)")
+    chord.add_argument("--refc", type=real_argument, metavar="C",
+                       help="AERO reference chord REFC (deck length unit; 1 mm to 1 km)")
+    chord.add_argument("--semichord", type=real_argument, metavar="B",
+                       help="reference semichord REFC/2 (deck length unit)")
     parser.add_argument("--units", choices=sorted(UNIT_SYSTEMS), default="lbf-in-s",
                         help="the deck's unit system (default lbf-in-s)")
     parser.add_argument("--qhh", metavar="NAME", help="aerodynamic matrix name (default QHHL, else QHH)")
