@@ -104,7 +104,7 @@ def add_before_enddata(card):
 
 
 def test_missing_material(tmp_path):
-    with pytest.raises(BdfImportError, match=r"deck.bdf: PSHELL 1: MAT1 1 is missing"):
+    with pytest.raises(BdfImportError, match=r"deck.bdf, line 102: PSHELL 1: MAT1 1 is missing"):
         load_bdf(edited(tmp_path, drop_lines("MAT1")))
 
 
@@ -140,16 +140,16 @@ def test_zero_thickness_everywhere(tmp_path):
 def test_not_a_bdf(tmp_path):
     path = tmp_path / "notes.txt"
     path.write_text("These are meeting notes, not a Nastran deck.\nSecond line.\n")
-    with pytest.raises(BdfImportError, match=r"not a (readable bulk-data file|Nastran bulk-data deck)"):
+    with pytest.raises(BdfImportError, match=r"notes.txt, line 1: not a Nastran bulk-data card"):
         load_bdf(path)
     binary = tmp_path / "blob.bdf"
     binary.write_bytes(bytes(range(256)) * 4)
-    with pytest.raises(BdfImportError, match=r"not a readable bulk-data file"):
+    with pytest.raises(BdfImportError, match=r"blob.bdf, line 1: a NUL byte: not a text file"):
         load_bdf(binary)
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(BdfImportError, match=r"file not found"):
+    with pytest.raises(BdfImportError, match=r"absent.bdf': not found"):
         load_bdf(tmp_path / "absent.bdf")
 
 
@@ -194,5 +194,5 @@ def test_free_drilling_rotations_add_no_spurious_modes():
 def test_inconsistent_shear_modulus(tmp_path):
     # MAT1 with E, G and NU all given and G != E / (2 (1 + NU))
     card = "MAT1    1       9.2418+63.4993+6.2      0.097464"
-    with pytest.raises(BdfImportError, match=r"MAT1 1: G = 3499300.0 differs from E/\(2\(1\+NU\)\)"):
+    with pytest.raises(BdfImportError, match=r"line 99: MAT1 1: G = 3\.4993\+6: differs from E/\(2\(1\+NU\)\)"):
         load_bdf(edited(tmp_path, lambda t: re.sub(r"(?m)^MAT1.*$", card, t)))

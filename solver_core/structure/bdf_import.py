@@ -1,4 +1,4 @@
-"""Import of a Nastran bulk-data structural deck (via pyNastran) into a PlateModel.
+"""Import of a Nastran bulk-data structural deck into a PlateModel.
 
 Read: GRID (basic coordinates; PS permanent constraints), CQUAD4 and CTRIA3 (corner
 thicknesses T1..T4 / T1..T3, TFLAG), PSHELL (T, MID1 = MID2, 12I/T³, NSM), MAT1
@@ -10,6 +10,14 @@ assumed to be in lbf-in-s (or consistent SI with ``units_system="SI"``); everyth
 converted to SI here. Any other card that could change the structure (other
 elements, rigid elements, MPCs, other materials or properties, coordinate systems)
 raises :class:`BdfImportError` naming the card and its id rather than being dropped.
+
+The deck is read by :mod:`.bdf_deck` (INCLUDEs, every field's text, file and line; the
+fields' kinds); here every value the import uses is read from its text exactly and checked
+against its physical range in SI (:data:`.bdf_cards.RANGES`), and each element's geometry is
+checked (:data:`.bdf_cards.MIN_ELEMENT_SIZE_M`, :data:`.bdf_cards.MIN_AREA_RATIO`, convex
+corners): a value out of range is refused naming file, line, card, id, field and the text as
+written, never computed with (PSHELL T = 1.+300 overflowed, PARAM WTMASS 0.0 gave infinite
+frequencies, a CONM2 of 1e300 a 0 Hz mode, a negative corner thickness was taken).
 
 Bending stiffness of tapered elements (``bending_thickness``): by default the deck is
 read with Nastran's convention as measured on the HA145 decks, D from the element's
@@ -26,17 +34,14 @@ pyfe3d's plate is first-order shear deformable with 5/6·G·t. For the thin wing
 """
 from __future__ import annotations
 
-import io
-import logging
 import os
-from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import numpy as np
 
 from solver_core import units
-from solver_core.structure.bdf_cards import (IGNORED_CARDS, IGNORED_PARAMS,
-                                             SUPPORTED_CARDS, card_id)
+from solver_core.structure.bdf_cards import MIN_AREA_RATIO, MIN_ELEMENT_SIZE_M, RANGES
+from solver_core.structure.bdf_deck import Card, Deck, read_deck
 from solver_core.structure.errors import BdfImportError
 from solver_core.structure.modal import file_digest
 from solver_core.structure.plate_model import DOF_PER_NODE, PlateModel, PointMass
@@ -47,53 +52,145 @@ __all__ = ["load_bdf", "UNIT_SYSTEMS"]
 UNIT_SYSTEMS = {"lbf-in-s": (units.INCH, units.LBF), "SI": (1.0, 1.0)}
 
 
-def _read(path: Path):
-    from pyNastran.bdf.bdf import read_bdf
+class _Units:
+    """SI sizes of the deck's units — length (m), pressure (Pa), mass (kg, WTMASS included) —
+    and the note that names WTMASS in a message about a mass."""
 
-    if not path.is_file():
-        raise BdfImportError(f"Nastran deck {str(path)!r}: file not found")
-    text = path.read_text(errors="replace")
-    # bulk data without executive and case control is read in pyNastran's "punch"
-    # mode, which refuses a BEGIN BULK line: drop it
-    punch = "CEND" not in text.upper()
-    if punch:
-        text = "\n".join(line for line in text.splitlines()
-                         if not line.strip().upper().startswith("BEGIN BULK")) + "\n"
-    log = logging.getLogger("solver_core.structure.pyNastran")
-    log.setLevel(logging.CRITICAL)
-    try:
-        with redirect_stdout(io.StringIO()), redirect_stderr(io.StringIO()):
-            source = io.StringIO(text) if punch else str(path)
-            model = read_bdf(source, xref=False, punch=punch, log=log, validate=True)
-    except Exception as exc:  # pyNastran raises many types for malformed input
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise BdfImportError(f"Nastran deck {str(path)!r}: not a readable bulk-data file ({first})") from None
-    return model
+    def __init__(self, length: float, force: float) -> None:
+        self.length, self.force = length, force
+        self.pressure = force / length**2
+        self.mass, self.wtmass_note = force / length, ""
+
+    def read_wtmass(self, deck: Deck) -> None:
+        """Apply PARAM WTMASS (default 1) to the mass unit, after checking its range."""
+        if not any(card.id.upper() == "WTMASS" for card in deck.cards["PARAM"]):
+            return
+        card = deck.card("PARAM", "WTMASS")
+        if not card.text(2):
+            card.fail("V1", "", "required (the mass scale)")
+        wtmass = deck.check("PARAM", "WTMASS", 2, "V1", deck.real("PARAM", "WTMASS", 2),
+                            RANGES[("PARAM", "WTMASS")])
+        self.mass = wtmass * self.force / self.length
+        self.wtmass_note = f" (× PARAM WTMASS {card.text(2)})"
 
 
-def _check_cards(model, label: str) -> None:
+def _check_values(deck: Deck, si: _Units) -> None:
+    """Every value the import reads lies in its physical range (SI), every element's geometry
+    is sound: called on the cards before pyNastran builds objects from them."""
+    si.read_wtmass(deck)
+    xyz = {}
+    for card in deck.cards["GRID"]:
+        xyz[int(card.id)] = np.array([deck.check("GRID", card.id, 3 + k, f"X{k + 1}",
+                                                 deck.real("GRID", card.id, 3 + k, 0.0) * si.length,
+                                                 RANGES[("GRID", "X")]) for k in range(3)])
+    shells = {int(card.id): _check_shell(deck, card, si) for card in deck.cards["PSHELL"]}
+    for card in deck.cards["MAT1"]:
+        _check_material(deck, card, si)
+    for name in ("CQUAD4", "CTRIA3"):
+        for card in deck.cards[name]:
+            n_corner = 4 if name == "CQUAD4" else 3
+            grids = [int(card.text(3 + k)) for k in range(n_corner)]
+            if all(g in xyz for g in grids):     # a missing GRID is named when the model is built
+                _check_geometry(card, np.array([xyz[g] for g in grids]))
+            offset = deck.real(name, card.id, 8 if n_corner == 4 else 7, 0.0)
+            if offset != 0.0:
+                card.fail("ZOFFS", card.text(8 if n_corner == 4 else 7), "offsets are not supported")
+            if int(card.text(2)) in shells:        # a missing PSHELL is named when the model is built
+                _corner_thickness(deck, card, shells[int(card.text(2))][0], n_corner, si)
+    for card in deck.cards["CONM2"]:
+        _conm2(deck, card, si)
+
+
+def load_bdf(path: str | os.PathLike, *, units_system: str = "lbf-in-s",
+             bending_thickness: str = "mean") -> PlateModel:
+    """Read a Nastran bulk-data deck into a :class:`PlateModel` (SI units).
+
+    ``units_system``: "lbf-in-s" (default, lengths in, forces lbf, mass
+    lbf·s²/in after WTMASS) or "SI". ``bending_thickness``: "mean" (Nastran's convention,
+    module docstring) or "integrated". Raises :class:`BdfImportError` for a file that is
+    not a deck, unsupported or missing cards, a value outside its physical range, a
+    degenerate element, zero thickness everywhere, etc.
+    """
+    path = Path(path)
+    if units_system not in UNIT_SYSTEMS:
+        raise BdfImportError(f"units_system = {units_system!r}: must be one of {sorted(UNIT_SYSTEMS)}")
+    si = _Units(*UNIT_SYSTEMS[units_system])
+    deck = read_deck(path, check=lambda cards: _check_values(cards, si))
+    model, label = deck.model, deck.label
     if not model.nodes and not model.elements:
-        names = [n for n in model.card_count if n not in IGNORED_CARDS]
-        first = f" (first entry read: {names[0]!r})" if names else ""
-        raise BdfImportError(f"{label}: not a Nastran bulk-data deck: no GRID and no element "
-                             f"cards{first}")
-    rejected = getattr(model, "reject_cards", []) or []
-    if rejected:
-        name = str(rejected[0][0] if isinstance(rejected[0], (list, tuple)) else rejected[0]).split()[0]
-        raise BdfImportError(f"{label}: card {name}: not understood")
-    for name, count in model.card_count.items():
-        if name in SUPPORTED_CARDS or name in IGNORED_CARDS or count == 0:
-            continue
-        raise BdfImportError(f"{label}: card {name} {card_id(model, name)}: unsupported "
-                             "(structure import reads GRID, CQUAD4, CTRIA3, PSHELL, MAT1, "
-                             "SPC/SPC1/SPCADD, CONM2, ASET/ASET1, PARAM)")
-    for name, param in model.params.items():
-        if name not in ("WTMASS", "COUPMASS") and name not in IGNORED_PARAMS:
-            raise BdfImportError(f"{label}: PARAM {name}: unsupported")
+        raise BdfImportError(f"{label}: not a Nastran bulk-data deck: no GRID and no element cards")
     if not model.nodes:
         raise BdfImportError(f"{label}: no GRID cards")
     if not model.elements:
         raise BdfImportError(f"{label}: no CQUAD4 or CTRIA3 elements")
+    coupmass = model.params.get("COUPMASS")
+    consistent = coupmass is not None and int(coupmass.values[0]) > 0
+
+    grid_ids = np.array(sorted(model.nodes), dtype=int)
+    index = {int(g): i for i, g in enumerate(grid_ids)}
+    xyz = np.zeros((len(grid_ids), 3))
+    constrained = np.zeros((len(grid_ids), DOF_PER_NODE), dtype=bool)
+    for g, i in index.items():
+        node = model.nodes[g]
+        if (node.cp or 0) != 0 or (node.cd or 0) != 0:
+            raise BdfImportError(f"{deck.card('GRID', g).where}: GRID {g}: CP = {node.cp}, CD = "
+                                 f"{node.cd}: only the basic coordinate system (0) is supported")
+        xyz[i] = [deck.real("GRID", g, 3 + k, 0.0) * si.length for k in range(3)]
+        constrained[i, _components(node.ps)] = True
+
+    def node_index(g: int, owner: str) -> int:
+        if int(g) not in index:
+            raise BdfImportError(f"{label}: {owner}: GRID {g} is not defined")
+        return index[int(g)]
+
+    element_ids = np.array(sorted(model.elements), dtype=int)
+    n_elem = len(element_ids)
+    elements = -np.ones((n_elem, 4), dtype=int)
+    corner_t = np.zeros((n_elem, 4))
+    material = np.zeros((n_elem, 3))
+    bending = np.ones(n_elem)
+    nsm = np.zeros(n_elem)
+    for e, eid in enumerate(element_ids):
+        elem = model.elements[eid]
+        owner = f"{elem.type} {eid}"
+        card = deck.card(elem.type, eid)
+        n_corner = 4 if elem.type == "CQUAD4" else 3
+        elements[e, :n_corner] = [node_index(g, f"{card.where}: {owner}") for g in elem.nodes[:n_corner]]
+        prop = model.properties.get(elem.pid)
+        if prop is None or prop.type != "PSHELL":
+            kind = "missing" if prop is None else f"a {prop.type}, not a PSHELL"
+            raise BdfImportError(f"{card.where}: {owner}: property {elem.pid} is {kind}")
+        nominal_t, bending[e], nsm[e] = _check_shell(deck, deck.card("PSHELL", prop.pid), si)
+        material[e] = _shell_material(deck, prop, si)
+        corner_t[e, :n_corner] = _corner_thickness(deck, card, nominal_t, n_corner, si)
+    if not (corner_t > 0).any():
+        raise BdfImportError(f"{label}: element thickness is zero everywhere (PSHELL T, CQUAD4/CTRIA3 T1..T4)")
+    for e in range(n_elem):
+        if not (corner_t[e] > 0).any():
+            card = deck.card(model.elements[element_ids[e]].type, element_ids[e])
+            raise BdfImportError(f"{card.where}: {card.name} {card.id}: zero thickness at every corner")
+
+    for spc in _spc_cards(model, label):
+        if spc.type == "SPC":
+            for g, comps, enforced in zip(spc.node_ids, spc.components, spc.enforced):
+                if enforced not in (None, 0.0):
+                    raise BdfImportError(f"{label}: SPC {spc.conid}: GRID {g} enforced "
+                                         f"displacement {enforced}: not allowed in a modal model")
+                constrained[node_index(g, f"SPC {spc.conid}"), _components(comps)] = True
+        else:
+            for g in spc.node_ids:
+                constrained[node_index(g, f"SPC1 {spc.conid}"), _components(spc.components)] = True
+
+    return PlateModel(
+        node_ids=grid_ids, node_xyz=xyz, elements=elements, element_ids=element_ids,
+        corner_thickness=corner_t,
+        youngs_modulus=material[:, 0], poisson_ratio=material[:, 1], density=material[:, 2],
+        bending_factor=bending, nonstructural_mass=nsm, constrained=constrained,
+        point_masses=tuple(_point_masses(deck, index, si)),
+        consistent_mass=consistent, analysis_set=_analysis_set(model, index, label),
+        bending_thickness=bending_thickness,
+        source=f"{Path(path).name} (sha256 {file_digest(path)})",
+    )
 
 
 def _components(text) -> list[int]:
@@ -102,11 +199,6 @@ def _components(text) -> list[int]:
     if digits in ("", "0"):
         return []
     return [int(d) - 1 for d in digits]
-
-
-def _param(model, name: str, default: float) -> float:
-    param = model.params.get(name)
-    return float(param.values[0]) if param is not None else default
 
 
 def _spc_cards(model, label: str) -> list:
@@ -129,154 +221,152 @@ def _spc_cards(model, label: str) -> list:
     return model.get_reduced_spcs(spc_id, consider_spcadd=True)
 
 
-def load_bdf(path: str | os.PathLike, *, units_system: str = "lbf-in-s",
-             bending_thickness: str = "mean") -> PlateModel:
-    """Read a Nastran bulk-data deck into a :class:`PlateModel` (SI units).
-
-    ``units_system``: "lbf-in-s" (default, lengths in, forces lbf, mass
-    lbf·s²/in after WTMASS) or "SI". ``bending_thickness``: "mean" (Nastran's convention,
-    module docstring) or "integrated". Raises :class:`BdfImportError` for a file that is
-    not a deck, unsupported or missing cards, zero thickness everywhere, etc.
-    """
-    path = Path(path)
-    label = path.name
-    if units_system not in UNIT_SYSTEMS:
-        raise BdfImportError(f"units_system = {units_system!r}: must be one of {sorted(UNIT_SYSTEMS)}")
-    length, force = UNIT_SYSTEMS[units_system]
-    pressure, mass_unit = force / length**2, force / length          # Pa, kg
-    model = _read(path)
-    _check_cards(model, label)
-    wtmass = _param(model, "WTMASS", 1.0)
-    consistent = _param(model, "COUPMASS", -1.0) > 0
-
-    grid_ids = np.array(sorted(model.nodes), dtype=int)
-    index = {int(g): i for i, g in enumerate(grid_ids)}
-    xyz = np.zeros((len(grid_ids), 3))
-    constrained = np.zeros((len(grid_ids), DOF_PER_NODE), dtype=bool)
-    for g, i in index.items():
-        node = model.nodes[g]
-        if (node.cp or 0) != 0 or (node.cd or 0) != 0:
-            raise BdfImportError(f"{label}: GRID {g}: CP = {node.cp}, CD = {node.cd}: only the basic "
-                                 "coordinate system (0) is supported")
-        xyz[i] = np.asarray(node.xyz, dtype=float) * length
-        constrained[i, _components(node.ps)] = True
-
-    def node_index(g: int, owner: str) -> int:
-        if int(g) not in index:
-            raise BdfImportError(f"{label}: {owner}: GRID {g} is not defined")
-        return index[int(g)]
-
-    element_ids = np.array(sorted(model.elements), dtype=int)
-    n_elem = len(element_ids)
-    elements = -np.ones((n_elem, 4), dtype=int)
-    corner_t = np.zeros((n_elem, 4))
-    material = np.zeros((n_elem, 3))
-    bending = np.ones(n_elem)
-    nsm = np.zeros(n_elem)
-    for e, eid in enumerate(element_ids):
-        elem = model.elements[eid]
-        owner = f"{elem.type} {eid}"
-        n_corner = 4 if elem.type == "CQUAD4" else 3
-        elements[e, :n_corner] = [node_index(g, owner) for g in elem.nodes[:n_corner]]
-        if abs(float(elem.zoffset or 0.0)) > 0.0:
-            raise BdfImportError(f"{label}: {owner}: ZOFFS = {elem.zoffset}: offsets are not supported")
-        prop = model.properties.get(elem.pid)
-        if prop is None or prop.type != "PSHELL":
-            kind = "missing" if prop is None else f"a {prop.type}, not a PSHELL"
-            raise BdfImportError(f"{label}: {owner}: property {elem.pid} is {kind}")
-        corner_t[e, :n_corner] = _corner_thickness(elem, prop, n_corner, label) * length
-        material[e], bending[e] = _shell_material(model, prop, label)
-        nsm[e] = float(prop.nsm or 0.0) * wtmass * mass_unit / length**2
-    if not (corner_t > 0).any():
-        raise BdfImportError(f"{label}: element thickness is zero everywhere (PSHELL T, CQUAD4/CTRIA3 T1..T4)")
-    for e in range(n_elem):
-        if not (corner_t[e] > 0).any():
-            raise BdfImportError(f"{label}: {model.elements[element_ids[e]].type} {element_ids[e]}: "
-                                 "zero thickness at every corner")
-
-    for spc in _spc_cards(model, label):
-        if spc.type == "SPC":
-            for g, comps, enforced in zip(spc.node_ids, spc.components, spc.enforced):
-                if enforced not in (None, 0.0):
-                    raise BdfImportError(f"{label}: SPC {spc.conid}: GRID {g} enforced "
-                                         f"displacement {enforced}: not allowed in a modal model")
-                constrained[node_index(g, f"SPC {spc.conid}"), _components(comps)] = True
-        else:
-            for g in spc.node_ids:
-                constrained[node_index(g, f"SPC1 {spc.conid}"), _components(spc.components)] = True
-
-    return PlateModel(
-        node_ids=grid_ids, node_xyz=xyz, elements=elements, element_ids=element_ids,
-        corner_thickness=corner_t,
-        youngs_modulus=material[:, 0] * pressure, poisson_ratio=material[:, 1],
-        density=material[:, 2] * wtmass * mass_unit / length**3,
-        bending_factor=bending, nonstructural_mass=nsm, constrained=constrained,
-        point_masses=tuple(_point_masses(model, index, label, wtmass, mass_unit, length)),
-        consistent_mass=consistent, analysis_set=_analysis_set(model, index, label),
-        bending_thickness=bending_thickness,
-        source=f"{Path(path).name} (sha256 {file_digest(path)})",
-    )
+def _check_geometry(card: Card, corners: np.ndarray) -> None:
+    """An element's corners (k, 3) m: distinct, not too small, not degenerate, convex."""
+    names = "G1..G4" if len(corners) == 4 else "G1..G3"
+    given = " ".join(card.text(3 + k) for k in range(len(corners)))
+    if len({tuple(c) for c in corners}) < len(corners) or len(set(given.split())) < len(corners):
+        card.fail(names, given, "a GRID repeats (or two GRIDs coincide): the corners must be distinct")
+    edges = np.roll(corners, -1, axis=0) - corners
+    longest = float(np.sqrt((edges**2).sum(axis=1)).max())
+    if longest < MIN_ELEMENT_SIZE_M:
+        card.fail(names, given, f"longest edge {longest:.3g} m: smaller than "
+                                f"{MIN_ELEMENT_SIZE_M:g} m, not a plate element of a wing")
+    if len(corners) == 4:
+        normal = np.cross(corners[2] - corners[0], corners[3] - corners[1])
+    else:
+        normal = np.cross(corners[1] - corners[0], corners[2] - corners[0])
+    area = 0.5 * float(np.sqrt((normal**2).sum()))
+    if area < MIN_AREA_RATIO * longest**2:
+        card.fail(names, given, f"area {area:.3g} m² for a longest edge of {longest:.3g} m: "
+                                "degenerate (corners collinear or coincident)")
+    turns = np.cross(edges, np.roll(edges, -1, axis=0)) @ normal
+    if (turns <= 0).any():
+        card.fail(names, given, "corners not in convex order (the element folds over itself)")
 
 
-def _corner_thickness(elem, prop, n_corner: int, label: str) -> np.ndarray:
-    values = [getattr(elem, f"T{k}") for k in range(1, n_corner + 1)]
-    nominal = prop.t
+def _corner_thickness(deck: Deck, card: Card, nominal: float | None, n_corner: int,
+                      si: _Units) -> np.ndarray:
+    """Corner thicknesses (m) of an element card: Ti, Ti × PSHELL T (TFLAG = 1), or T (blank);
+    ``nominal`` PSHELL T in m (None: blank)."""
+    tflag_text = card.text(10)
+    tflag = int(tflag_text) if tflag_text else 0
+    if tflag not in (0, 1):
+        card.fail("TFLAG", tflag_text, "must be 0 (thicknesses) or 1 (factors of PSHELL T)")
+    pid = card.text(2)
     out = np.zeros(n_corner)
-    for k, value in enumerate(values):
-        if value is None or (isinstance(value, float) and value < 0):  # blank: PSHELL T
+    for k in range(n_corner):
+        text = card.text(11 + k)
+        if not text:
             if nominal is None:
-                raise BdfImportError(f"{label}: {elem.type} {elem.eid}: T{k + 1} blank and PSHELL "
-                                     f"{prop.pid} T blank")
+                raise BdfImportError(f"{card.where}: {card.name} {card.id}: T{k + 1} blank and "
+                                     f"PSHELL {pid} T blank")
             out[k] = nominal
+            continue
+        value = deck.real(card.name, card.id, 11 + k)
+        if tflag == 1:
+            if nominal is None:
+                card.fail(f"T{k + 1}", text, f"TFLAG = 1 makes it a factor of PSHELL {pid} T, "
+                                             "which is blank")
+            value, note = value * nominal, f" (× PSHELL {pid} T)"
         else:
-            out[k] = value * nominal if int(elem.tflag or 0) == 1 else value
-    if (out < 0).any():
-        raise BdfImportError(f"{label}: {elem.type} {elem.eid}: thickness {out.tolist()}: must be >= 0")
+            value, note = value * si.length, ""
+        out[k] = deck.check(card.name, card.id, 11 + k, f"T{k + 1}", value, RANGES[(card.name, "T")],
+                            note=note)
     return out
 
 
-def _shell_material(model, prop, label: str) -> tuple[tuple[float, float, float], float]:
-    """((E, ν, ρ) in deck units, 12I/T³) of a PSHELL with MID1 = MID2 (or MID1 blank)."""
+def _check_shell(deck: Deck, card: Card, si: _Units) -> tuple[float | None, float, float]:
+    """(T m or None, 12I/T³, NSM kg/m²) of a PSHELL card, each in its range."""
+    pid = card.id
+    t = deck.real("PSHELL", pid, 3)
+    if t is not None:
+        t = deck.check("PSHELL", pid, 3, "T", t * si.length, RANGES[("PSHELL", "T")])
+    ratio = deck.check("PSHELL", pid, 5, "12I/T**3", deck.real("PSHELL", pid, 5, 1.0),
+                       RANGES[("PSHELL", "12I/T**3")])
+    nsm = deck.check("PSHELL", pid, 8, "NSM", deck.real("PSHELL", pid, 8, 0.0) * si.mass / si.length**2,
+                     RANGES[("PSHELL", "NSM")], note=si.wtmass_note)
+    return t, ratio, nsm
+
+
+def _check_material(deck: Deck, card: Card, si: _Units) -> tuple[float, float, float]:
+    """(E Pa, ν, ρ kg/m³) of a MAT1 card, each in its range (a blank ν from E and G)."""
+    mid = card.id
+    E, G, nu = (deck.real("MAT1", mid, i) for i in (2, 3, 4))
+    if E is None:
+        card.fail("E", "", "required (a plate needs Young's modulus)")
+    E_si = deck.check("MAT1", mid, 2, "E", E * si.pressure, RANGES[("MAT1", "E")])
+    if G is not None:
+        deck.check("MAT1", mid, 3, "G", G * si.pressure, RANGES[("MAT1", "G")])
+    if nu is None:
+        if G is None:
+            card.fail("NU", "", "blank, and G blank too: give one of them")
+        nu = E / (2.0 * G) - 1.0
+        if not (-1.0 < nu < 0.5):
+            card.fail("G", card.text(3), f"gives NU = E/(2G) - 1 = {nu:.6g}: must be in (-1, 0.5)")
+    elif not (-1.0 < nu < 0.5):
+        card.fail("NU", card.text(4), "must be in (-1, 0.5)")
+    elif G is not None and abs(G * 2.0 * (1.0 + nu) / E - 1.0) > 1e-4:
+        card.fail("G", card.text(3), f"differs from E/(2(1+NU)) = {E / (2.0 * (1.0 + nu)):.6g}: "
+                                     "an independent G is not supported")
+    rho = deck.real("MAT1", mid, 5)
+    if rho is None:
+        card.fail("RHO", "", "required for modes")
+    rho_si = deck.check("MAT1", mid, 5, "RHO", rho * si.mass / si.length**3, RANGES[("MAT1", "RHO")],
+                        note=si.wtmass_note)
+    return E_si, float(nu), rho_si
+
+
+def _shell_material(deck: Deck, prop, si: _Units) -> tuple[float, float, float]:
+    """(E Pa, ν, ρ kg/m³) of the MAT1 that a PSHELL with MID1 = MID2 (or MID1 blank) names."""
+    card = deck.card("PSHELL", prop.pid)
     if prop.mid2 is None or prop.mid2 <= 0:
-        raise BdfImportError(f"{label}: PSHELL {prop.pid}: MID2 = {prop.mid2}: a plate needs bending "
-                             "stiffness (MID2)")
+        card.fail("MID2", card.text(4), "a plate needs bending stiffness (MID2)")
     if prop.mid1 not in (None, 0, prop.mid2):
-        raise BdfImportError(f"{label}: PSHELL {prop.pid}: MID1 = {prop.mid1} differs from MID2 = "
-                             f"{prop.mid2}: unsupported")
-    mat = model.materials.get(prop.mid2)
+        card.fail("MID1", card.text(2), f"differs from MID2 = {prop.mid2}: unsupported")
+    mat = deck.model.materials.get(prop.mid2)
     if mat is None:
-        raise BdfImportError(f"{label}: PSHELL {prop.pid}: MAT1 {prop.mid2} is missing")
+        raise BdfImportError(f"{card.where}: PSHELL {prop.pid}: MAT1 {prop.mid2} is missing")
     if mat.type != "MAT1":
-        raise BdfImportError(f"{label}: PSHELL {prop.pid}: material {prop.mid2} is a {mat.type}, "
+        raise BdfImportError(f"{card.where}: PSHELL {prop.pid}: material {prop.mid2} is a {mat.type}, "
                              "only MAT1 is supported")
-    if not (mat.e and mat.e > 0):
-        raise BdfImportError(f"{label}: MAT1 {mat.mid}: E = {mat.e}: must be > 0")
-    nu = mat.nu if mat.nu is not None else mat.e / (2.0 * mat.g) - 1.0
-    if mat.g and mat.nu is not None and abs(mat.g * 2.0 * (1.0 + nu) / mat.e - 1.0) > 1e-4:
-        raise BdfImportError(f"{label}: MAT1 {mat.mid}: G = {mat.g} differs from E/(2(1+NU)) = "
-                             f"{mat.e / (2.0 * (1.0 + nu)):.6g}: an independent G is not supported")
-    if not (-1.0 < nu < 0.5):
-        raise BdfImportError(f"{label}: MAT1 {mat.mid}: NU = {nu}: must be in (-1, 0.5)")
-    if not (mat.rho and mat.rho > 0):
-        raise BdfImportError(f"{label}: MAT1 {mat.mid}: RHO = {mat.rho}: must be > 0 for modes")
-    return (float(mat.e), float(nu), float(mat.rho)), float(prop.twelveIt3 or 1.0)
+    return _check_material(deck, deck.card("MAT1", mat.mid), si)
 
 
-def _point_masses(model, index, label, wtmass, mass_unit, length):
-    for eid, mass in sorted(model.masses.items()):
+def _conm2(deck: Deck, card: Card, si: _Units) -> tuple[float, np.ndarray, np.ndarray]:
+    """(mass kg, offset m, inertia kg·m² about the mass centre) of a CONM2 card, in range."""
+    eid = card.id
+    if card.text(3) and int(card.text(3)) != 0:
+        card.fail("CID", card.text(3), "only 0 (the basic system) is supported")
+    m = deck.check("CONM2", eid, 4, "M", deck.real("CONM2", eid, 4, 0.0) * si.mass,
+                   RANGES[("CONM2", "M")], note=si.wtmass_note)
+    offset = np.array([deck.check("CONM2", eid, 5 + k, f"X{k + 1}",
+                                  deck.real("CONM2", eid, 5 + k, 0.0) * si.length,
+                                  RANGES[("CONM2", "X")]) for k in range(3)])
+    names = ("I11", "I21", "I22", "I31", "I32", "I33")
+    i11, i21, i22, i31, i32, i33 = (
+        deck.check("CONM2", eid, 9 + k, names[k],
+                   deck.real("CONM2", eid, 9 + k, 0.0) * si.mass * si.length**2,
+                   RANGES[("CONM2", "I")], note=si.wtmass_note) for k in range(6))
+    # Nastran CONM2 stores I11, -I21, I22, -I31, -I32, I33 conventionally as the
+    # inertia tensor entries with the products' signs already negative.
+    inertia = np.array([[i11, -i21, -i31], [-i21, i22, -i32], [-i31, -i32, i33]])
+    lowest = float(np.linalg.eigvalsh(inertia)[0])
+    if lowest < -1e-9 * float(np.abs(inertia).max()):
+        card.fail("I11..I33", " ".join(card.text(9 + k) or "(blank)" for k in range(6)),
+                  f"not an inertia: a principal moment of {lowest:.4g} kg·m² < 0")
+    return m, offset, inertia
+
+
+def _point_masses(deck: Deck, index, si: _Units):
+    for eid, mass in sorted(deck.model.masses.items()):
         if mass.type != "CONM2":
-            raise BdfImportError(f"{label}: {mass.type} {eid}: unsupported mass element")
-        if (mass.cid or 0) not in (0,):
-            raise BdfImportError(f"{label}: CONM2 {eid}: CID = {mass.cid}: only 0 is supported")
+            raise BdfImportError(f"{deck.label}: {mass.type} {eid}: unsupported mass element")
+        card = deck.card("CONM2", eid)
         if mass.nid not in index:
-            raise BdfImportError(f"{label}: CONM2 {eid}: GRID {mass.nid} is not defined")
-        i11, i21, i22, i31, i32, i33 = (float(v) for v in mass.I)
-        # Nastran CONM2 stores I11, -I21, I22, -I31, -I32, I33 conventionally as the
-        # inertia tensor entries with the products' signs already negative.
-        inertia = np.array([[i11, -i21, -i31], [-i21, i22, -i32], [-i31, -i32, i33]])
-        yield PointMass(node=index[mass.nid], mass=float(mass.mass) * wtmass * mass_unit,
-                        offset=np.asarray(mass.X, dtype=float) * length,
-                        inertia=inertia * wtmass * mass_unit * length**2)
+            raise BdfImportError(f"{card.where}: CONM2 {eid}: GRID {mass.nid} is not defined")
+        m, offset, inertia = _conm2(deck, card, si)
+        yield PointMass(node=index[mass.nid], mass=m, offset=offset, inertia=inertia)
 
 
 def _analysis_set(model, index, label):

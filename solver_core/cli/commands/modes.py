@@ -31,14 +31,11 @@ def add_arguments(parser) -> None:
 
 
 def _load(args):
-    from pathlib import Path
-
     from solver_core.errors import InputError
+    from solver_core.input_file import check_input_file
     from solver_core.structure import build_plate_model, load_bdf
 
-    path = Path(args.model)
-    if not path.is_file():
-        raise InputError(f"model file {args.model!r}: not found")
+    path = check_input_file(args.model, "model file")
     if path.suffix.lower() in (".yaml", ".yml"):
         from solver_core.wing import load_wing
 

@@ -1,0 +1,397 @@
+"""A Nastran bulk-data deck read for the structural import: every card's text and place kept,
+and only the cards the import uses handed to pyNastran, after their fields were read strictly.
+
+Why not pyNastran's ``read_bdf`` on the file alone (1.4.1, measured):
+
+- its ``float()``-based field reader takes ``nan``, ``inf``, ``1.+999`` (inf), ``1_0.0`` and
+  Arabic digits as numbers, and keeps no text or line of a card to name in a message;
+- an INCLUDE of a file that is not a deck turned that file's lines into "cards", whose names
+  (its text: the first field of ``/etc/passwd``) came back in the error;
+- its own INCLUDE handling writes ``pyNastran_crash.bdf`` into the working directory when a
+  path is bad, and would read a device (``/dev/zero``) without end.
+
+So here: the deck and every INCLUDE target must be a readable regular text file
+(:func:`solver_core.input_file.check_input_file`), together at most
+:data:`~solver_core.structure.bdf_cards.MAX_DECK_BYTES`; INCLUDEs are expanded here (a relative
+name from the main deck's folder, as pyNastran does; at most
+:data:`~solver_core.structure.bdf_cards.MAX_INCLUDE_DEPTH` deep, never a file including
+itself), so pyNastran only ever reads text it is given. Each card keeps its file and line. A
+card name Nastran does not know is refused by file and line alone (its text never echoed); a
+known card the import does not support by name, id, file and line; cards without effect on the
+structure (:data:`~solver_core.structure.bdf_cards.IGNORED_CARDS`) are dropped; every field of
+a supported card must be of its kind (:data:`~solver_core.structure.bdf_cards.FIELDS`), read
+with the strict number reader (:mod:`solver_core.numtext`); an id given twice with different
+fields is refused. pyNastran then builds the card objects.
+"""
+from __future__ import annotations
+
+import io
+import logging
+import os
+import re
+from contextlib import redirect_stderr, redirect_stdout
+from dataclasses import dataclass
+from pathlib import Path
+
+from solver_core.input_file import check_input_file
+from solver_core.numtext import NumberTextError, read_fortran_real
+from solver_core.structure.bdf_cards import (FIELDS, ID_SPACES, IGNORED_CARDS, IGNORED_PARAMS,
+                                             MAX_DECK_BYTES, MAX_INCLUDE_DEPTH, SUPPORTED_CARDS,
+                                             Range)
+from solver_core.structure.errors import BdfImportError
+
+__all__ = ["Card", "Deck", "read_deck"]
+
+_INT = re.compile(r"[+-]?[0-9]+")
+_WORD = re.compile(r"[A-Z][A-Z0-9]*")
+_COMPONENTS = re.compile(r"0|[1-6]{1,6}")
+_MAX_ID = 99_999_999
+
+
+@dataclass(frozen=True)
+class Card:
+    """One bulk-data card as written: ``fields[0]`` the name, ``fields[i]`` field i's text
+    (stripped, "" when blank); ``file`` the name of the file it is in, ``line`` (1-based) the
+    line it starts on."""
+
+    name: str
+    fields: tuple[str, ...]
+    file: str
+    line: int
+
+    @property
+    def id(self) -> str:
+        return self.text(1)
+
+    @property
+    def where(self) -> str:
+        return f"{self.file}, line {self.line}"
+
+    def text(self, index: int) -> str:
+        return self.fields[index] if index < len(self.fields) else ""
+
+    def fail(self, field: str, text: str, reason: str):
+        """Raise the import's error naming file, line, card, id, field and the text as written."""
+        shown = text if text else "(blank)"
+        raise BdfImportError(f"{self.where}: {self.name} {self.id}: {field} = {shown}: {reason}")
+
+
+class Deck:
+    """The cards of a deck (``cards[name]``, in file order) and pyNastran's model of the
+    supported ones (``model``, None while the cards are being checked)."""
+
+    def __init__(self, label: str, model, cards: dict[str, list[Card]]) -> None:
+        self.label, self.model, self.cards = label, model, cards
+
+    def card(self, name: str, card_id) -> Card:
+        """The card ``name`` whose field 1 is ``card_id`` (an id, or a PARAM's name)."""
+        wanted = str(card_id).strip().upper()
+        for card in self.cards.get(name, []):
+            if card.id.upper() == wanted or (_INT.fullmatch(card.id) and _INT.fullmatch(wanted)
+                                             and int(card.id) == int(wanted)):
+                return card
+        raise KeyError((name, card_id))
+
+    def real(self, name: str, card_id, index: int, default: float | None = None) -> float | None:
+        """Field ``index`` of the card as the number its text is (read exactly, already
+        checked to be one), ``default`` when blank."""
+        text = self.card(name, card_id).text(index)
+        return float(read_fortran_real(text)) if text else default
+
+    def field(self, name: str, card_id, index: int) -> tuple[Card, str]:
+        card = self.card(name, card_id)
+        return card, card.text(index)
+
+    def check(self, name: str, card_id, index: int, field: str, value_si: float, rng: Range,
+              *, note: str = "") -> float:
+        """``value_si`` when it lies in ``rng``; else raise naming the card's field as written,
+        ``note`` (what else entered the SI value, e.g. WTMASS) and the range."""
+        if not rng.holds(value_si):
+            card, text = self.field(name, card_id, index)
+            unit = f" {rng.unit}" if rng.unit else ""
+            card.fail(field, text, f"{value_si:.4g}{unit}{note} is outside the physical range "
+                                   f"{rng.text()} ({rng.why})")
+        return value_si
+
+
+def read_deck(path: str | os.PathLike, check=None) -> Deck:
+    """Read the bulk-data deck ``path`` (module docstring). ``check(deck)``, when given, is
+    called with the cards read (``deck.model`` still None) before pyNastran builds anything
+    from them, so values it refuses never reach pyNastran's own assertions. Raises
+    :class:`BdfImportError`."""
+    path = check_input_file(path, "Nastran deck", max_bytes=MAX_DECK_BYTES, error=BdfImportError)
+    lines, origins = _Expander(path).run()
+    if not any(line.strip() and not line.lstrip().startswith("$") for line in lines):
+        raise BdfImportError(f"{path.name}: empty: no bulk data in it")
+    # a deck with executive and case control (CEND) is read as such; bulk data alone is
+    # pyNastran's "punch" mode, which refuses a BEGIN BULK line: blanked, so lines keep their place
+    punch = not any(line.strip().upper().startswith("CEND") for line in lines)
+    if punch:
+        lines = ["$" if line.strip().upper().startswith("BEGIN BULK") else line for line in lines]
+    cards: dict[str, list[Card]] = {}
+    deck = Deck(path.name, None, cards)
+
+    def sift(raw, known):
+        kept = _admit(raw, known, origins, cards)
+        for name in SUPPORTED_CARDS:
+            cards.setdefault(name, [])
+        if check is not None:
+            try:
+                check(deck)
+            except BdfImportError:
+                raise
+            except Exception as exc:     # a fault of the check itself: not pyNastran's to report
+                raise _CheckFault(exc) from exc
+        return kept
+
+    deck.model = _run_pynastran(path.name, "\n".join(lines) + "\n", punch, sift)
+    return deck
+
+
+class _CheckFault(Exception):
+    """Carries an unexpected error of a ``check`` callback through pyNastran's reader."""
+
+
+class _Expander:
+    """The deck's lines with its INCLUDE files in place, and where each line comes from."""
+
+    def __init__(self, main: Path) -> None:
+        self.main, self.total = main, 0
+        self.lines: list[str] = []
+        self.origins: list[tuple[str, int]] = []
+        self.done = False
+
+    def run(self) -> tuple[list[str], list[tuple[str, int]]]:
+        self._visit(self.main, self.main.name, (os.path.realpath(self.main),))
+        return self.lines, self.origins
+
+    def _visit(self, path: Path, label: str, stack: tuple[str, ...]) -> None:
+        data = path.read_bytes()
+        self.total += len(data)
+        if self.total > MAX_DECK_BYTES:
+            raise BdfImportError(f"{label}: the deck with its INCLUDE files passes "
+                                 f"{MAX_DECK_BYTES} bytes: not a wing's structural deck")
+        if b"\0" in data:
+            line = data[:data.index(b"\0")].count(b"\n") + 1
+            raise BdfImportError(f"{label}, line {line}: a NUL byte: not a text file")
+        text = data.decode("utf-8", errors="replace").split("\n")
+        i = 0
+        while i < len(text) and not self.done:
+            line = text[i].rstrip("\r")
+            if line[:7].upper() == "INCLUDE":
+                name, after = _include_name(text, i, label)
+                target = Path(name) if os.path.isabs(name) else self.main.parent / name
+                where = f"{label}, line {i + 1}: INCLUDE '{name}'"
+                check_input_file(target, f"{label}, line {i + 1}: INCLUDE",
+                                 max_bytes=MAX_DECK_BYTES - self.total, error=BdfImportError)
+                real = os.path.realpath(target)
+                if real in stack:
+                    raise BdfImportError(f"{where}: includes a file that is including it")
+                if len(stack) > MAX_INCLUDE_DEPTH:
+                    raise BdfImportError(f"{where}: INCLUDE files nested more than "
+                                         f"{MAX_INCLUDE_DEPTH} deep")
+                self._visit(target, name, stack + (real,))
+                i = after
+                continue
+            self.lines.append(line)
+            self.origins.append((label, i + 1))
+            if line.strip().upper().startswith("ENDDATA"):
+                self.done = True                  # Nastran reads nothing after ENDDATA
+            i += 1
+
+
+def _include_name(text: list[str], i: int, label: str) -> tuple[str, int]:
+    """The file name of the INCLUDE statement on line ``i`` and the index of the line after it
+    (a quoted name may go on over the next lines, as Nastran allows)."""
+    rest = text[i].rstrip("\r")[7:].strip()
+    if rest.startswith("'"):
+        body, j = rest[1:], i + 1
+        while "'" not in body:
+            if j >= len(text) or j - i > 10:
+                raise BdfImportError(f"{label}, line {i + 1}: INCLUDE: no closing quote after the "
+                                     "file name")
+            body += text[j].strip()
+            j += 1
+        name, tail = body.split("'", 1)
+        if tail.strip():
+            raise BdfImportError(f"{label}, line {i + 1}: INCLUDE: more after the quoted file name")
+    else:
+        parts = rest.split()
+        if len(parts) != 1:
+            raise BdfImportError(f"{label}, line {i + 1}: INCLUDE: one file name expected "
+                                 "(in single quotes)")
+        name, j = parts[0], i + 1
+    if not name:
+        raise BdfImportError(f"{label}, line {i + 1}: INCLUDE: an empty file name")
+    return name, j
+
+
+def _run_pynastran(label: str, text: str, punch: bool, admit):
+    from pyNastran.bdf.bdf import BDF
+
+    class _Reader(BDF):
+        """pyNastran's reader with the cards sifted (``admit``) before it parses them."""
+
+        def get_bdf_cards(self, bulk_data_lines, bulk_data_ilines=None):
+            cards_list, cards_dict, card_count = super().get_bdf_cards(bulk_data_lines,
+                                                                       bulk_data_ilines)
+            raw = list(cards_list) + [[name, *entry] for name, entries in cards_dict.items()
+                                      for entry in entries]
+            kept = admit(raw, self.cards_to_read)
+            counts = {}
+            for entry in kept:
+                counts[entry[0]] = counts.get(entry[0], 0) + 1
+            return kept, {}, counts
+
+    log = logging.getLogger("solver_core.structure.pyNastran")
+    log.setLevel(logging.CRITICAL)
+    model = _Reader(log=log)
+    try:
+        with redirect_stdout(io.StringIO()), redirect_stderr(io.StringIO()):
+            model.read_bdf(io.StringIO(text), xref=False, punch=punch, validate=False)
+    except BdfImportError:
+        raise
+    except _CheckFault as fault:
+        raise fault.args[0]
+    except Exception as exc:  # pyNastran raises many types for malformed input
+        # its messages quote card text and file contents: only the type is shown
+        raise BdfImportError(f"{label}: not a bulk-data deck pyNastran can read "
+                             f"({type(exc).__name__})") from None
+    return model
+
+
+def _admit(raw: list, known, origins: list[tuple[str, int]], cards: dict[str, list[Card]]) -> list:
+    """The pyNastran card entries to parse: supported cards whose fields are all of their kind
+    (``known``: the card names pyNastran knows). Records every card in ``cards``; refuses what
+    is not a deck's or not supported."""
+    from pyNastran.bdf.bdf_interface.utils import to_fields
+
+    kept, seen = [], {}
+    for entry in raw:
+        name, _comment, card_lines, ifile_iline = entry
+        file, line = origins[int(ifile_iline[1])]
+        if "=" in name or name in ("", "*", "+"):
+            raise BdfImportError(f"{file}, line {line}: replicated or continued fields without "
+                                 "a card: not supported")
+        if name not in known and name not in IGNORED_CARDS:
+            # never echo the text: an INCLUDE of a file that is not a deck lands here
+            raise BdfImportError(f"{file}, line {line}: not a Nastran bulk-data card (is the file "
+                                 "a Nastran deck?)")
+        try:
+            fields = tuple(str(f).strip() if f is not None else "" for f in to_fields(card_lines, name))
+        except Exception:  # pyNastran's field splitter on a malformed card
+            raise BdfImportError(f"{file}, line {line}: {name}: its fields cannot be split "
+                                 "(small, large or free field format)") from None
+        card = Card(name, fields, file, line)
+        if name in IGNORED_CARDS:
+            continue
+        if name not in SUPPORTED_CARDS:
+            raise BdfImportError(f"{card.where}: card {name} {card.id}: unsupported (structure "
+                                 "import reads GRID, CQUAD4, CTRIA3, PSHELL, MAT1, SPC/SPC1/SPCADD, "
+                                 "CONM2, ASET/ASET1, PARAM)")
+        _check_fields(card)
+        space = ID_SPACES.get(name)
+        if space is not None:
+            key = (space, int(card.id))
+            if key in seen and seen[key].fields[1:] != card.fields[1:]:
+                first = seen[key]
+                raise BdfImportError(f"{card.where}: {name} {card.id}: the {space} id {card.id} is "
+                                     f"also {first.name} {first.id} at {first.where}")
+            seen[key] = card
+        cards.setdefault(name, []).append(card)
+        kept.append(entry)
+    return kept
+
+
+def _check_fields(card: Card) -> None:
+    """Every field of ``card`` of the kind :data:`FIELDS` gives it; fields not listed blank."""
+    layout = FIELDS[card.name]
+    listed = {index for index, _, _ in layout}
+    rest_from = None
+    for index, field, kind in layout:
+        text = card.text(index)
+        if kind in ("ids+", "pairs+"):
+            rest_from = index
+            _check_list(card, index, field, kind)
+            break
+        if kind == "param":
+            _check_param(card)                   # N and its value V1 (field 2)
+            listed.add(2)
+            continue
+        _check_kind(card, field, text, kind)
+    for index in range(1, len(card.fields)):
+        if index in listed or (rest_from is not None and index >= rest_from):
+            continue
+        if card.fields[index]:
+            card.fail(f"field {index}", card.fields[index],
+                      f"{card.name} has nothing in field {index}")
+
+
+def _check_kind(card: Card, field: str, text: str, kind: str) -> None:
+    optional = kind.endswith("?")
+    base = kind.rstrip("?")
+    if not text:
+        if not optional:
+            card.fail(field, text, "required")
+        return
+    upper = text.upper()
+    if base == "id":
+        if not _INT.fullmatch(text) or not 1 <= int(text) <= _MAX_ID:
+            card.fail(field, text, f"must be an id, an integer from 1 to {_MAX_ID}")
+    elif base == "int":
+        if not _INT.fullmatch(text):
+            card.fail(field, text, "must be an integer")
+    elif base == "components":
+        if not _COMPONENTS.fullmatch(text) or len(set(text)) != len(text):
+            card.fail(field, text, "must be components: digits 1 to 6, each at most once")
+    elif base in ("real", "int|real"):
+        if base == "int|real" and _INT.fullmatch(text):
+            return
+        try:
+            read_fortran_real(upper)
+        except NumberTextError as exc:
+            card.fail(field, text, str(exc))
+    else:  # pragma: no cover - a kind FIELDS does not use
+        raise AssertionError(kind)
+
+
+def _check_list(card: Card, start: int, field: str, kind: str) -> None:
+    """The rest of an SPC1, SPCADD, ASET1 (ids, ``THRU``) or ASET ((id, components) pairs)."""
+    items = [(i, card.text(i)) for i in range(start, len(card.fields)) if card.text(i)]
+    if not items:
+        card.fail(field, "", "at least one entry is required")
+    if kind == "pairs+":
+        values = [card.text(i) for i in range(start, len(card.fields))]
+        while values and not values[-1]:
+            values.pop()
+        for k in range(0, len(values), 2):
+            _check_kind(card, f"ID{k // 2 + 1}", values[k], "id")
+            _check_kind(card, f"C{k // 2 + 1}", values[k + 1] if k + 1 < len(values) else "",
+                        "components")
+        return
+    for position, (index, text) in enumerate(items):
+        if text.upper() == "THRU":
+            if position == 0 or position == len(items) - 1:
+                card.fail(f"field {index}", text, "THRU needs an id before and after it")
+            continue
+        _check_kind(card, f"{field} (field {index})", text, "id")
+
+
+def _check_param(card: Card) -> None:
+    name = card.text(1).upper()
+    if not _WORD.fullmatch(name):
+        card.fail("N", card.text(1), "must be a parameter name")
+    value = card.text(2)
+    if name == "WTMASS":
+        _check_kind(card, "V1", value, "real")
+    elif name == "COUPMASS":
+        _check_kind(card, "V1", value, "int")
+    elif name in IGNORED_PARAMS:
+        if value and not (_INT.fullmatch(value) or _WORD.fullmatch(value.upper())):
+            try:
+                read_fortran_real(value)
+            except NumberTextError as exc:
+                card.fail("V1", value, str(exc))
+    else:
+        raise BdfImportError(f"{card.where}: PARAM {card.text(1)}: unsupported")
+
