@@ -2,7 +2,7 @@
 
 ``Path.is_file()`` is False for a directory, a device, a FIFO, a broken name and a file that
 does not exist alike, so "not found" used to be said of all of them; and opening a device or a
-FIFO to read it can block or never end (``/dev/zero``). :func:`check_input_file` says which
+FIFO to read it can block or never end (the zero device). :func:`check_input_file` says which
 it is, before anything is opened.
 """
 from __future__ import annotations

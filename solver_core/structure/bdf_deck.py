@@ -6,9 +6,9 @@ Why not pyNastran's ``read_bdf`` on the file alone (1.4.1, measured):
 - its ``float()``-based field reader takes ``nan``, ``inf``, ``1.+999`` (inf), ``1_0.0`` and
   Arabic digits as numbers, and keeps no text or line of a card to name in a message;
 - an INCLUDE of a file that is not a deck turned that file's lines into "cards", whose names
-  (its text: the first field of ``/etc/passwd``) came back in the error;
+  (its text: the first field of the system password file) came back in the error;
 - its own INCLUDE handling writes ``pyNastran_crash.bdf`` into the working directory when a
-  path is bad, and would read a device (``/dev/zero``) without end.
+  path is bad, and would read a device (the zero device) without end.
 
 So here: the deck and every INCLUDE target must be a readable regular text file
 (:func:`solver_core.input_file.check_input_file`), together at most
