@@ -49,6 +49,7 @@ def added(tmp_path, lines, card, name="deck.bdf"):
 
 # line numbers in the shipped deck (the deck's own text, checked here so a test names them)
 CQUAD4_1, MAT1_LINE, WTMASS_LINE, PSHELL_LINE, GRID40_LINE = 15, 99, 102, 103, 98
+ASET1_LINE, SPC1_LINE = 14, 104
 
 
 def test_the_line_numbers_used_below(lines):
@@ -57,6 +58,8 @@ def test_the_line_numbers_used_below(lines):
     assert lines[WTMASS_LINE - 1].startswith("PARAM   WTMASS")
     assert lines[PSHELL_LINE - 1].startswith("PSHELL")
     assert lines[GRID40_LINE - 1].startswith("GRID    40")
+    assert lines[ASET1_LINE - 1].startswith("ASET1   3       26      THRU    40")
+    assert lines[SPC1_LINE - 1].startswith("SPC1    1       6       1       THRU    40")
 
 
 # (line start, replacement, expected message after "deck.bdf, line N: ")
@@ -99,6 +102,13 @@ OUT_OF_RANGE = [
      CQUAD4_1, "CQUAD4 1: TFLAG = 2: must be 0 (thicknesses) or 1 (factors of PSHELL T)"),
     ("+M00000", "+M00000                 0.0     0.0     .041    .041    7",
      CQUAD4_1, "CQUAD4 1: field 15 = 7: CQUAD4 has nothing in field 15"),
+    # pyNastran expanded the range into a list: 2.5 GB and 15 min (SPC1), 1.7 GB in 8 s (ASET1)
+    ("SPC1    1       6       1       THRU    40", "SPC1    1       6       1       THRU    99999999",
+     SPC1_LINE, "SPC1 1: G (fields 3-5) = 1 THRU 99999999: 99999999 ids, more than the 1000000"),
+    ("ASET1   3       26      THRU    40", "ASET1   3       26      THRU    99999999",
+     ASET1_LINE, "ASET1 3: G (fields 2-4) = 26 THRU 99999999: 99999974 ids, more than the 1000000"),
+    ("SPC1    1       6       1       THRU    40", "SPC1    1       6       40      THRU    1",
+     SPC1_LINE, "SPC1 1: G (fields 3-5) = 40 THRU 1: the range must go up"),
 ]
 
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 __all__ = ["SUPPORTED_CARDS", "IGNORED_CARDS", "IGNORED_PARAMS", "FIELDS", "RANGES",
            "ID_SPACES", "Range", "MAX_DECK_BYTES", "MAX_INCLUDE_DEPTH", "MIN_ELEMENT_SIZE_M",
-           "MIN_AREA_RATIO"]
+           "MIN_AREA_RATIO", "MAX_THRU_SPAN"]
 
 #: Cards that build the structural model.
 SUPPORTED_CARDS = frozenset({
@@ -126,3 +126,7 @@ MIN_ELEMENT_SIZE_M = 1e-5
 #: for an equilateral triangle, 1e-6 for a 1e6:1 sliver): below, it is degenerate (collinear
 #: or coincident corners), and its Jacobian is zero or of no sign.
 MIN_AREA_RATIO = 1e-6
+#: Ids one ``a THRU b`` of SPC1/ASET1 may span at most: pyNastran expands the range into a list
+#: (1 THRU 99999999 took 2.5 GB and 15 minutes before it was stopped); a plate wing's deck has
+#: far fewer grids than 1e6.
+MAX_THRU_SPAN = 1_000_000

@@ -25,6 +25,7 @@ fields is refused. pyNastran then builds the card objects.
 """
 from __future__ import annotations
 
+import functools
 import io
 import logging
 import os
@@ -36,8 +37,8 @@ from pathlib import Path
 from solver_core.input_file import check_input_file
 from solver_core.numtext import NumberTextError, read_fortran_real
 from solver_core.structure.bdf_cards import (FIELDS, ID_SPACES, IGNORED_CARDS, IGNORED_PARAMS,
-                                             MAX_DECK_BYTES, MAX_INCLUDE_DEPTH, SUPPORTED_CARDS,
-                                             Range)
+                                             MAX_DECK_BYTES, MAX_INCLUDE_DEPTH, MAX_THRU_SPAN,
+                                             SUPPORTED_CARDS, Range)
 from solver_core.structure.errors import BdfImportError
 
 __all__ = ["Card", "Deck", "read_deck"]
@@ -70,6 +71,22 @@ class Card:
     def text(self, index: int) -> str:
         return self.fields[index] if index < len(self.fields) else ""
 
+    def real(self, index: int, default: float | None = None) -> float | None:
+        """Field ``index`` as the number its text is (read exactly; the field's kind was
+        checked when the card was read), ``default`` when blank."""
+        text = self.text(index)
+        return _number(text) if text else default
+
+    def check(self, index: int, field: str, value_si: float, rng: Range, *, note: str = "") -> float:
+        """``value_si`` (the SI value of field ``index``) when it lies in ``rng``; else refuse
+        naming the field as written, ``note`` (what else entered the SI value, e.g. WTMASS)
+        and the range."""
+        if not rng.holds(value_si):
+            unit = f" {rng.unit}" if rng.unit else ""
+            self.fail(field, self.text(index), f"{value_si:.4g}{unit}{note} is outside the physical "
+                                               f"range {rng.text()} ({rng.why})")
+        return value_si
+
     def fail(self, field: str, text: str, reason: str):
         """Raise the import's error naming file, line, card, id, field and the text as written."""
         shown = text if text else "(blank)"
@@ -82,36 +99,29 @@ class Deck:
 
     def __init__(self, label: str, model, cards: dict[str, list[Card]]) -> None:
         self.label, self.model, self.cards = label, model, cards
+        self._index: dict[str, dict] = {}
 
     def card(self, name: str, card_id) -> Card:
         """The card ``name`` whose field 1 is ``card_id`` (an id, or a PARAM's name)."""
-        wanted = str(card_id).strip().upper()
-        for card in self.cards.get(name, []):
-            if card.id.upper() == wanted or (_INT.fullmatch(card.id) and _INT.fullmatch(wanted)
-                                             and int(card.id) == int(wanted)):
-                return card
-        raise KeyError((name, card_id))
+        if name not in self._index:           # built once all cards are read (lookups come after)
+            self._index[name] = {}
+            for card in self.cards.get(name, []):
+                self._index[name].setdefault(_key(card.id), card)
+        return self._index[name][_key(card_id)]
 
-    def real(self, name: str, card_id, index: int, default: float | None = None) -> float | None:
-        """Field ``index`` of the card as the number its text is (read exactly, already
-        checked to be one), ``default`` when blank."""
-        text = self.card(name, card_id).text(index)
-        return float(read_fortran_real(text)) if text else default
 
-    def field(self, name: str, card_id, index: int) -> tuple[Card, str]:
-        card = self.card(name, card_id)
-        return card, card.text(index)
 
-    def check(self, name: str, card_id, index: int, field: str, value_si: float, rng: Range,
-              *, note: str = "") -> float:
-        """``value_si`` when it lies in ``rng``; else raise naming the card's field as written,
-        ``note`` (what else entered the SI value, e.g. WTMASS) and the range."""
-        if not rng.holds(value_si):
-            card, text = self.field(name, card_id, index)
-            unit = f" {rng.unit}" if rng.unit else ""
-            card.fail(field, text, f"{value_si:.4g}{unit}{note} is outside the physical range "
-                                   f"{rng.text()} ({rng.why})")
-        return value_si
+@functools.lru_cache(maxsize=65536)
+def _number(text: str) -> float:
+    """The value of a real field's text (checked to be one when the card was read); cached, as
+    decks repeat the same few texts (0.0, a thickness) thousands of times."""
+    return float(read_fortran_real(text))
+
+
+def _key(card_id) -> int | str:
+    """A card id as a lookup key: the integer of an integer field, else its upper-case text."""
+    text = str(card_id).strip()
+    return int(text) if _INT.fullmatch(text) else text.upper()
 
 
 def read_deck(path: str | os.PathLike, check=None) -> Deck:
@@ -308,8 +318,9 @@ def _check_fields(card: Card) -> None:
     layout = FIELDS[card.name]
     listed = {index for index, _, _ in layout}
     rest_from = None
+    fields = card.fields
     for index, field, kind in layout:
-        text = card.text(index)
+        text = fields[index] if index < len(fields) else ""
         if kind in ("ids+", "pairs+"):
             rest_from = index
             _check_list(card, index, field, kind)
@@ -319,40 +330,45 @@ def _check_fields(card: Card) -> None:
             listed.add(2)
             continue
         _check_kind(card, field, text, kind)
-    for index in range(1, len(card.fields)):
-        if index in listed or (rest_from is not None and index >= rest_from):
-            continue
-        if card.fields[index]:
-            card.fail(f"field {index}", card.fields[index],
-                      f"{card.name} has nothing in field {index}")
+    for index in range(1, len(fields) if rest_from is None else min(rest_from, len(fields))):
+        if fields[index] and index not in listed:
+            card.fail(f"field {index}", fields[index], f"{card.name} has nothing in field {index}")
 
 
 def _check_kind(card: Card, field: str, text: str, kind: str) -> None:
-    optional = kind.endswith("?")
-    base = kind.rstrip("?")
+    """Refuse ``text`` unless it is of ``kind`` (a FIELDS kind; ``?``: blank allowed)."""
     if not text:
-        if not optional:
+        if not kind.endswith("?"):
             card.fail(field, text, "required")
         return
-    upper = text.upper()
+    reason = _kind_fault(text, kind.rstrip("?"))
+    if reason is not None:
+        card.fail(field, text, reason)
+
+
+@functools.lru_cache(maxsize=65536)
+def _kind_fault(text: str, base: str) -> str | None:
+    """Why the non-blank ``text`` is not of the kind ``base``, or None; cached, as a deck
+    repeats its texts (ids are few per card type, thicknesses and zeros many times)."""
     if base == "id":
         if not _INT.fullmatch(text) or not 1 <= int(text) <= _MAX_ID:
-            card.fail(field, text, f"must be an id, an integer from 1 to {_MAX_ID}")
+            return f"must be an id, an integer from 1 to {_MAX_ID}"
     elif base == "int":
         if not _INT.fullmatch(text):
-            card.fail(field, text, "must be an integer")
+            return "must be an integer"
     elif base == "components":
         if not _COMPONENTS.fullmatch(text) or len(set(text)) != len(text):
-            card.fail(field, text, "must be components: digits 1 to 6, each at most once")
+            return "must be components: digits 1 to 6, each at most once"
     elif base in ("real", "int|real"):
         if base == "int|real" and _INT.fullmatch(text):
-            return
+            return None
         try:
-            read_fortran_real(upper)
+            read_fortran_real(text.upper())
         except NumberTextError as exc:
-            card.fail(field, text, str(exc))
+            return str(exc)
     else:  # pragma: no cover - a kind FIELDS does not use
-        raise AssertionError(kind)
+        raise AssertionError(base)
+    return None
 
 
 def _check_list(card: Card, start: int, field: str, kind: str) -> None:
@@ -370,11 +386,21 @@ def _check_list(card: Card, start: int, field: str, kind: str) -> None:
                         "components")
         return
     for position, (index, text) in enumerate(items):
-        if text.upper() == "THRU":
-            if position == 0 or position == len(items) - 1:
-                card.fail(f"field {index}", text, "THRU needs an id before and after it")
+        if text.upper() != "THRU":
+            _check_kind(card, f"{field} (field {index})", text, "id")
             continue
-        _check_kind(card, f"{field} (field {index})", text, "id")
+        if position == 0 or position == len(items) - 1 or items[position + 1][1].upper() == "THRU":
+            card.fail(f"field {index}", text, "THRU needs an id before and after it")
+        first, last = items[position - 1][1], items[position + 1][1]
+        _check_kind(card, f"{field} (field {items[position + 1][0]})", last, "id")
+        span = int(last) - int(first) + 1
+        if span < 1:
+            card.fail(f"{field} (fields {items[position - 1][0]}-{items[position + 1][0]})",
+                      f"{first} THRU {last}", "the range must go up")
+        if span > MAX_THRU_SPAN:
+            card.fail(f"{field} (fields {items[position - 1][0]}-{items[position + 1][0]})",
+                      f"{first} THRU {last}", f"{span} ids, more than the {MAX_THRU_SPAN} a range "
+                      "may span (a plate wing's deck has far fewer grids)")
 
 
 def _check_param(card: Card) -> None:

@@ -68,7 +68,7 @@ class _Units:
         card = deck.card("PARAM", "WTMASS")
         if not card.text(2):
             card.fail("V1", "", "required (the mass scale)")
-        wtmass = deck.check("PARAM", "WTMASS", 2, "V1", deck.real("PARAM", "WTMASS", 2),
+        wtmass = card.check(2, "V1", card.real(2),
                             RANGES[("PARAM", "WTMASS")])
         self.mass = wtmass * self.force / self.length
         self.wtmass_note = f" (× PARAM WTMASS {card.text(2)})"
@@ -80,25 +80,29 @@ def _check_values(deck: Deck, si: _Units) -> None:
     si.read_wtmass(deck)
     xyz = {}
     for card in deck.cards["GRID"]:
-        xyz[int(card.id)] = np.array([deck.check("GRID", card.id, 3 + k, f"X{k + 1}",
-                                                 deck.real("GRID", card.id, 3 + k, 0.0) * si.length,
+        xyz[int(card.id)] = np.array([card.check(3 + k, f"X{k + 1}",
+                                                 card.real(3 + k, 0.0) * si.length,
                                                  RANGES[("GRID", "X")]) for k in range(3)])
-    shells = {int(card.id): _check_shell(deck, card, si) for card in deck.cards["PSHELL"]}
+    shells = {int(card.id): _check_shell(card, si) for card in deck.cards["PSHELL"]}
     for card in deck.cards["MAT1"]:
-        _check_material(deck, card, si)
+        _check_material(card, si)
     for name in ("CQUAD4", "CTRIA3"):
+        n_corner = 4 if name == "CQUAD4" else 3
+        # a missing GRID is named when the model is built
+        placed = [c for c in deck.cards[name] if all(int(c.text(3 + k)) in xyz for k in range(n_corner))]
+        if placed:
+            grids = np.array([[int(c.text(3 + k)) for k in range(n_corner)] for c in placed])
+            corners = np.array([[xyz[g] for g in row] for row in grids])
+            for e in np.flatnonzero(_geometry(corners, grids)[0]):
+                _check_geometry(placed[e], corners[e], grids[e])
         for card in deck.cards[name]:
-            n_corner = 4 if name == "CQUAD4" else 3
-            grids = [int(card.text(3 + k)) for k in range(n_corner)]
-            if all(g in xyz for g in grids):     # a missing GRID is named when the model is built
-                _check_geometry(card, np.array([xyz[g] for g in grids]))
-            offset = deck.real(name, card.id, 8 if n_corner == 4 else 7, 0.0)
+            offset = card.real(8 if n_corner == 4 else 7, 0.0)
             if offset != 0.0:
                 card.fail("ZOFFS", card.text(8 if n_corner == 4 else 7), "offsets are not supported")
             if int(card.text(2)) in shells:        # a missing PSHELL is named when the model is built
-                _corner_thickness(deck, card, shells[int(card.text(2))][0], n_corner, si)
+                _corner_thickness(card, shells[int(card.text(2))][0], n_corner, si)
     for card in deck.cards["CONM2"]:
-        _conm2(deck, card, si)
+        _conm2(card, si)
 
 
 def load_bdf(path: str | os.PathLike, *, units_system: str = "lbf-in-s",
@@ -131,11 +135,11 @@ def load_bdf(path: str | os.PathLike, *, units_system: str = "lbf-in-s",
     xyz = np.zeros((len(grid_ids), 3))
     constrained = np.zeros((len(grid_ids), DOF_PER_NODE), dtype=bool)
     for g, i in index.items():
-        node = model.nodes[g]
+        node, card = model.nodes[g], deck.card("GRID", g)
         if (node.cp or 0) != 0 or (node.cd or 0) != 0:
-            raise BdfImportError(f"{deck.card('GRID', g).where}: GRID {g}: CP = {node.cp}, CD = "
+            raise BdfImportError(f"{card.where}: GRID {g}: CP = {node.cp}, CD = "
                                  f"{node.cd}: only the basic coordinate system (0) is supported")
-        xyz[i] = [deck.real("GRID", g, 3 + k, 0.0) * si.length for k in range(3)]
+        xyz[i] = [card.real(3 + k, 0.0) * si.length for k in range(3)]
         constrained[i, _components(node.ps)] = True
 
     def node_index(g: int, owner: str) -> int:
@@ -150,6 +154,7 @@ def load_bdf(path: str | os.PathLike, *, units_system: str = "lbf-in-s",
     material = np.zeros((n_elem, 3))
     bending = np.ones(n_elem)
     nsm = np.zeros(n_elem)
+    shells: dict[int, tuple] = {}
     for e, eid in enumerate(element_ids):
         elem = model.elements[eid]
         owner = f"{elem.type} {eid}"
@@ -160,9 +165,11 @@ def load_bdf(path: str | os.PathLike, *, units_system: str = "lbf-in-s",
         if prop is None or prop.type != "PSHELL":
             kind = "missing" if prop is None else f"a {prop.type}, not a PSHELL"
             raise BdfImportError(f"{card.where}: {owner}: property {elem.pid} is {kind}")
-        nominal_t, bending[e], nsm[e] = _check_shell(deck, deck.card("PSHELL", prop.pid), si)
-        material[e] = _shell_material(deck, prop, si)
-        corner_t[e, :n_corner] = _corner_thickness(deck, card, nominal_t, n_corner, si)
+        if prop.pid not in shells:
+            shells[prop.pid] = (_check_shell(deck.card("PSHELL", prop.pid), si),
+                                _shell_material(deck, prop, si))
+        (nominal_t, bending[e], nsm[e]), material[e] = shells[prop.pid]
+        corner_t[e, :n_corner] = _corner_thickness(card, nominal_t, n_corner, si)
     if not (corner_t > 0).any():
         raise BdfImportError(f"{label}: element thickness is zero everywhere (PSHELL T, CQUAD4/CTRIA3 T1..T4)")
     for e in range(n_elem):
@@ -221,31 +228,48 @@ def _spc_cards(model, label: str) -> list:
     return model.get_reduced_spcs(spc_id, consider_spcadd=True)
 
 
-def _check_geometry(card: Card, corners: np.ndarray) -> None:
-    """An element's corners (k, 3) m: distinct, not too small, not degenerate, convex."""
+def _geometry(corners: np.ndarray, grids: np.ndarray):
+    """Per element of ``corners`` (e, k, 3) m with GRID ids ``grids`` (e, k): (bad, repeated,
+    longest edge m, area m², folded), each (e,): distinct corners, a longest edge of at least
+    MIN_ELEMENT_SIZE_M, an area of at least MIN_AREA_RATIO × longest², corners in convex order."""
+    k = corners.shape[1]
+    pairs = [(a, b) for a in range(k) for b in range(a + 1, k)]
+    repeated = np.zeros(len(corners), dtype=bool)
+    for a, b in pairs:
+        repeated |= (grids[:, a] == grids[:, b]) | np.all(corners[:, a] == corners[:, b], axis=1)
+    edges = np.roll(corners, -1, axis=1) - corners
+    longest = np.sqrt((edges**2).sum(axis=2)).max(axis=1)
+    if k == 4:
+        normal = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
+    else:
+        normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    area = 0.5 * np.sqrt((normal**2).sum(axis=1))
+    turns = np.einsum("ekc,ec->ek", np.cross(edges, np.roll(edges, -1, axis=1)), normal)
+    folded = (turns <= 0).any(axis=1)
+    bad = repeated | (longest < MIN_ELEMENT_SIZE_M) | (area < MIN_AREA_RATIO * longest**2) | folded
+    return bad, repeated, longest, area, folded
+
+
+def _check_geometry(card: Card, corners: np.ndarray, grids: np.ndarray) -> None:
+    """Refuse the element ``card`` (corners (k, 3) m, GRID ids (k,)) if :func:`_geometry` finds
+    it unsound, naming the fault."""
+    bad, repeated, longest, area, folded = (v[0] for v in _geometry(corners[None], grids[None]))
+    if not bad:
+        return
     names = "G1..G4" if len(corners) == 4 else "G1..G3"
     given = " ".join(card.text(3 + k) for k in range(len(corners)))
-    if len({tuple(c) for c in corners}) < len(corners) or len(set(given.split())) < len(corners):
+    if repeated:
         card.fail(names, given, "a GRID repeats (or two GRIDs coincide): the corners must be distinct")
-    edges = np.roll(corners, -1, axis=0) - corners
-    longest = float(np.sqrt((edges**2).sum(axis=1)).max())
     if longest < MIN_ELEMENT_SIZE_M:
         card.fail(names, given, f"longest edge {longest:.3g} m: smaller than "
                                 f"{MIN_ELEMENT_SIZE_M:g} m, not a plate element of a wing")
-    if len(corners) == 4:
-        normal = np.cross(corners[2] - corners[0], corners[3] - corners[1])
-    else:
-        normal = np.cross(corners[1] - corners[0], corners[2] - corners[0])
-    area = 0.5 * float(np.sqrt((normal**2).sum()))
     if area < MIN_AREA_RATIO * longest**2:
         card.fail(names, given, f"area {area:.3g} m² for a longest edge of {longest:.3g} m: "
                                 "degenerate (corners collinear or coincident)")
-    turns = np.cross(edges, np.roll(edges, -1, axis=0)) @ normal
-    if (turns <= 0).any():
-        card.fail(names, given, "corners not in convex order (the element folds over itself)")
+    card.fail(names, given, "corners not in convex order (the element folds over itself)")
 
 
-def _corner_thickness(deck: Deck, card: Card, nominal: float | None, n_corner: int,
+def _corner_thickness(card: Card, nominal: float | None, n_corner: int,
                       si: _Units) -> np.ndarray:
     """Corner thicknesses (m) of an element card: Ti, Ti × PSHELL T (TFLAG = 1), or T (blank);
     ``nominal`` PSHELL T in m (None: blank)."""
@@ -263,7 +287,7 @@ def _corner_thickness(deck: Deck, card: Card, nominal: float | None, n_corner: i
                                      f"PSHELL {pid} T blank")
             out[k] = nominal
             continue
-        value = deck.real(card.name, card.id, 11 + k)
+        value = card.real(11 + k)
         if tflag == 1:
             if nominal is None:
                 card.fail(f"T{k + 1}", text, f"TFLAG = 1 makes it a factor of PSHELL {pid} T, "
@@ -271,33 +295,31 @@ def _corner_thickness(deck: Deck, card: Card, nominal: float | None, n_corner: i
             value, note = value * nominal, f" (× PSHELL {pid} T)"
         else:
             value, note = value * si.length, ""
-        out[k] = deck.check(card.name, card.id, 11 + k, f"T{k + 1}", value, RANGES[(card.name, "T")],
+        out[k] = card.check(11 + k, f"T{k + 1}", value, RANGES[(card.name, "T")],
                             note=note)
     return out
 
 
-def _check_shell(deck: Deck, card: Card, si: _Units) -> tuple[float | None, float, float]:
+def _check_shell(card: Card, si: _Units) -> tuple[float | None, float, float]:
     """(T m or None, 12I/T³, NSM kg/m²) of a PSHELL card, each in its range."""
-    pid = card.id
-    t = deck.real("PSHELL", pid, 3)
+    t = card.real(3)
     if t is not None:
-        t = deck.check("PSHELL", pid, 3, "T", t * si.length, RANGES[("PSHELL", "T")])
-    ratio = deck.check("PSHELL", pid, 5, "12I/T**3", deck.real("PSHELL", pid, 5, 1.0),
+        t = card.check(3, "T", t * si.length, RANGES[("PSHELL", "T")])
+    ratio = card.check(5, "12I/T**3", card.real(5, 1.0),
                        RANGES[("PSHELL", "12I/T**3")])
-    nsm = deck.check("PSHELL", pid, 8, "NSM", deck.real("PSHELL", pid, 8, 0.0) * si.mass / si.length**2,
+    nsm = card.check(8, "NSM", card.real(8, 0.0) * si.mass / si.length**2,
                      RANGES[("PSHELL", "NSM")], note=si.wtmass_note)
     return t, ratio, nsm
 
 
-def _check_material(deck: Deck, card: Card, si: _Units) -> tuple[float, float, float]:
+def _check_material(card: Card, si: _Units) -> tuple[float, float, float]:
     """(E Pa, ν, ρ kg/m³) of a MAT1 card, each in its range (a blank ν from E and G)."""
-    mid = card.id
-    E, G, nu = (deck.real("MAT1", mid, i) for i in (2, 3, 4))
+    E, G, nu = (card.real(i) for i in (2, 3, 4))
     if E is None:
         card.fail("E", "", "required (a plate needs Young's modulus)")
-    E_si = deck.check("MAT1", mid, 2, "E", E * si.pressure, RANGES[("MAT1", "E")])
+    E_si = card.check(2, "E", E * si.pressure, RANGES[("MAT1", "E")])
     if G is not None:
-        deck.check("MAT1", mid, 3, "G", G * si.pressure, RANGES[("MAT1", "G")])
+        card.check(3, "G", G * si.pressure, RANGES[("MAT1", "G")])
     if nu is None:
         if G is None:
             card.fail("NU", "", "blank, and G blank too: give one of them")
@@ -309,10 +331,10 @@ def _check_material(deck: Deck, card: Card, si: _Units) -> tuple[float, float, f
     elif G is not None and abs(G * 2.0 * (1.0 + nu) / E - 1.0) > 1e-4:
         card.fail("G", card.text(3), f"differs from E/(2(1+NU)) = {E / (2.0 * (1.0 + nu)):.6g}: "
                                      "an independent G is not supported")
-    rho = deck.real("MAT1", mid, 5)
+    rho = card.real(5)
     if rho is None:
         card.fail("RHO", "", "required for modes")
-    rho_si = deck.check("MAT1", mid, 5, "RHO", rho * si.mass / si.length**3, RANGES[("MAT1", "RHO")],
+    rho_si = card.check(5, "RHO", rho * si.mass / si.length**3, RANGES[("MAT1", "RHO")],
                         note=si.wtmass_note)
     return E_si, float(nu), rho_si
 
@@ -330,23 +352,22 @@ def _shell_material(deck: Deck, prop, si: _Units) -> tuple[float, float, float]:
     if mat.type != "MAT1":
         raise BdfImportError(f"{card.where}: PSHELL {prop.pid}: material {prop.mid2} is a {mat.type}, "
                              "only MAT1 is supported")
-    return _check_material(deck, deck.card("MAT1", mat.mid), si)
+    return _check_material(deck.card("MAT1", mat.mid), si)
 
 
-def _conm2(deck: Deck, card: Card, si: _Units) -> tuple[float, np.ndarray, np.ndarray]:
+def _conm2(card: Card, si: _Units) -> tuple[float, np.ndarray, np.ndarray]:
     """(mass kg, offset m, inertia kg·m² about the mass centre) of a CONM2 card, in range."""
-    eid = card.id
     if card.text(3) and int(card.text(3)) != 0:
         card.fail("CID", card.text(3), "only 0 (the basic system) is supported")
-    m = deck.check("CONM2", eid, 4, "M", deck.real("CONM2", eid, 4, 0.0) * si.mass,
+    m = card.check(4, "M", card.real(4, 0.0) * si.mass,
                    RANGES[("CONM2", "M")], note=si.wtmass_note)
-    offset = np.array([deck.check("CONM2", eid, 5 + k, f"X{k + 1}",
-                                  deck.real("CONM2", eid, 5 + k, 0.0) * si.length,
+    offset = np.array([card.check(5 + k, f"X{k + 1}",
+                                  card.real(5 + k, 0.0) * si.length,
                                   RANGES[("CONM2", "X")]) for k in range(3)])
     names = ("I11", "I21", "I22", "I31", "I32", "I33")
     i11, i21, i22, i31, i32, i33 = (
-        deck.check("CONM2", eid, 9 + k, names[k],
-                   deck.real("CONM2", eid, 9 + k, 0.0) * si.mass * si.length**2,
+        card.check(9 + k, names[k],
+                   card.real(9 + k, 0.0) * si.mass * si.length**2,
                    RANGES[("CONM2", "I")], note=si.wtmass_note) for k in range(6))
     # Nastran CONM2 stores I11, -I21, I22, -I31, -I32, I33 conventionally as the
     # inertia tensor entries with the products' signs already negative.
@@ -365,7 +386,7 @@ def _point_masses(deck: Deck, index, si: _Units):
         card = deck.card("CONM2", eid)
         if mass.nid not in index:
             raise BdfImportError(f"{card.where}: CONM2 {eid}: GRID {mass.nid} is not defined")
-        m, offset, inertia = _conm2(deck, card, si)
+        m, offset, inertia = _conm2(card, si)
         yield PointMass(node=index[mass.nid], mass=m, offset=offset, inertia=inertia)
 
 
