@@ -292,3 +292,17 @@ def test_property_one_mutated_card_field_gives_consistent_modes_or_one_error(tmp
     assert np.all(np.isfinite(f)) and np.all(f >= 0) and np.all(np.diff(f) >= 0), f
     mass = modes.unit_deflection_mass()
     assert np.all(np.isfinite(mass)) and np.all(mass > 0), mass
+
+
+def test_a_deck_larger_than_the_bound_is_refused_before_it_is_read(tmp_path, lines, monkeypatch):
+    # the bound (16 MiB) scaled down to the shipped deck (5268 bytes) to test it without 16 MiB
+    import solver_core.structure.bdf_deck as bdf_deck
+    monkeypatch.setattr(bdf_deck, "MAX_DECK_BYTES", 5000)
+    with pytest.raises(BdfImportError, match=r"ha145_structure_aluminium\.bdf'?: 5268 bytes, more than "
+                                             r"the 5000 this reader accepts"):
+        load_bdf(DECK)
+    monkeypatch.setattr(bdf_deck, "MAX_DECK_BYTES", 5300)
+    path = split_deck(tmp_path, lines, lambda moved: "\n".join(moved) + "\n" + "$" * 100 + "\n")
+    with pytest.raises(BdfImportError, match=r"main\.bdf, line 105: INCLUDE '.*props\.bdf'?: \d+ bytes, "
+                                             r"more than the \d+ this reader accepts"):
+        load_bdf(path)

@@ -114,9 +114,11 @@ RANGES: dict[tuple[str, str], Range] = {
     ("PARAM", "WTMASS"): Range(1e-6, 1e6, "", "1, 1/g in in/s² (0.00259), ft/s², m/s², mm/s²"),
 }
 
-#: Largest deck accepted (with its INCLUDE files), bytes: a plate wing of 1e5 elements is
-#: about 16 MB of bulk data; a file far beyond is not a wing's structural deck.
-MAX_DECK_BYTES = 64 * 2**20
+#: Largest deck accepted (with its INCLUDE files), bytes. Measured: a 300 × 300 plate deck
+#: (90 601 GRIDs, 90 000 CQUAD4, 9.1 MB) takes 30 s and 550 MB to read; 16 MiB (about 1.6e5
+#: elements, a minute, 1 GB) is far more than a wing's plate model needs, and a bigger file is
+#: refused before it is read rather than read for minutes into gigabytes.
+MAX_DECK_BYTES = 16 * 2**20
 #: INCLUDE files nested at most this deep (a deck including itself is refused on its own).
 MAX_INCLUDE_DEPTH = 20
 #: An element's longest edge at least this long, m (10 µm: below, a wing's plate model has no
