@@ -1,61 +1,96 @@
-"""Input paths checked before they are opened: a readable regular file of bounded size.
+"""Reading a user's input file whole, bounded: a regular file of at most ``max_bytes`` bytes.
 
-``Path.is_file()`` is False for a directory, a device, a FIFO, a broken name and a file that
-does not exist alike, so "not found" used to be said of all of them; and opening a device or a
-FIFO to read it can block or never end (the zero device). :func:`check_input_file` says which
-it is, before anything is opened.
+What this guards against: a directory, a device (``/dev/zero`` never ends), a FIFO (opening
+it blocks until a writer comes) or a file far larger than its kind ever is (a wing file is
+a few kB; a 50 MB one took 140 s and 3.5 GB of memory before the YAML parser failed). The
+file is inspected with ``os.stat`` before it is opened, so a FIFO is never opened, and at
+most ``max_bytes + 1`` bytes are read, so a file that grows after the check is refused too.
+Every refusal is one :class:`InputFileError` line naming the file and what it is.
 """
 from __future__ import annotations
 
-import errno
 import os
 import stat
-from pathlib import Path
 
 from solver_core.errors import InputError
 
-__all__ = ["check_input_file"]
+__all__ = ["InputFileError", "require_regular_file", "read_input_bytes", "read_input_text",
+           "describe_size"]
 
 
-def _kind(mode: int) -> str | None:
-    """What a non-regular file is, in a user's words (None for a regular file)."""
-    if stat.S_ISREG(mode):
-        return None
-    if stat.S_ISDIR(mode):
-        return "is a directory, not a file"
-    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
-        return "is a device, not a regular file"
-    if stat.S_ISFIFO(mode):
-        return "is a FIFO (named pipe), not a regular file"
-    if stat.S_ISSOCK(mode):
-        return "is a socket, not a regular file"
-    return "is not a regular file"
+class InputFileError(InputError):
+    """An input file cannot be read as one: missing, not a regular file, too large, not text."""
+
+    def __init__(self, message: str, *, source: str = "") -> None:
+        super().__init__(message)
+        self.source = source
 
 
-def check_input_file(path: str | os.PathLike, what: str, *, max_bytes: int | None = None,
-                     error: type[InputError] = InputError) -> Path:
-    """``path`` as a :class:`Path` when it names a readable regular file (symbolic links
-    followed) of at most ``max_bytes`` bytes; otherwise raise ``error`` with
-    ``"<what> <path>: <reason>"``: not found, is a directory, is a device / FIFO / socket,
-    cannot be read (permission), too large. Opens nothing."""
-    label = f"{what} {str(path)!r}"
+_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISCHR, "a character device"),
+          (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+          (stat.S_ISSOCK, "a socket"))
+
+
+def describe_size(n_bytes: float) -> str:
+    """``n_bytes`` as a short binary-prefixed size: 1048576 -> "1 MiB", 1536 -> "1.5 KiB"."""
+    value = float(n_bytes)
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if abs(value) < 1024.0 or unit == "PiB":
+            return f"{value:.3g} {unit}"
+        value /= 1024.0
+    raise AssertionError("unreachable")
+
+
+def require_regular_file(path: str | os.PathLike, *, what: str) -> os.stat_result:
+    """``os.stat`` of ``path`` when it is an existing regular file; otherwise
+    :class:`InputFileError` saying what it is ("<path>: is a directory, not a wing file",
+    "<path>: wing file not found"). ``what`` names the kind of file expected."""
+    source = os.fspath(path)
     try:
-        info = os.stat(path)
-    except ValueError:                      # an embedded NUL character
-        raise error(f"{label}: not a usable file name (contains a NUL character)") from None
+        info = os.stat(source)
     except FileNotFoundError:
-        raise error(f"{label}: not found") from None
-    except NotADirectoryError:
-        raise error(f"{label}: not found (a folder on the way is a file)") from None
+        raise InputFileError(f"{source}: {what} not found", source=source) from None
     except OSError as exc:
-        reason = {errno.ENAMETOOLONG: "file name too long", errno.ELOOP: "symbolic links loop",
-                  errno.EACCES: "permission denied"}.get(exc.errno, exc.strerror or type(exc).__name__)
-        raise error(f"{label}: cannot be read ({reason})") from None
-    kind = _kind(info.st_mode)
-    if kind is not None:
-        raise error(f"{label}: {kind}")
-    if not os.access(path, os.R_OK):
-        raise error(f"{label}: cannot be read (permission denied)")
-    if max_bytes is not None and info.st_size > max_bytes:
-        raise error(f"{label}: {info.st_size} bytes, more than the {max_bytes} this reader accepts")
-    return Path(path)
+        raise InputFileError(f"{source}: cannot read the {what}: {exc.strerror or exc}",
+                             source=source) from None
+    for test, kind in _KINDS:
+        if test(info.st_mode):
+            raise InputFileError(f"{source}: is {kind}, not a {what}", source=source)
+    if not stat.S_ISREG(info.st_mode):
+        raise InputFileError(f"{source}: is not a regular file, not a {what}", source=source)
+    return info
+
+
+def read_input_bytes(path: str | os.PathLike, *, max_bytes: int, what: str) -> bytes:
+    """The bytes of the regular file ``path``, refused above ``max_bytes``.
+
+    ``what`` names the kind of file in messages ("wing file"). Raises
+    :class:`InputFileError` "<path>: is a directory, not a <what>" and the like.
+    """
+    source = os.fspath(path)
+    info = require_regular_file(source, what=what)
+    if info.st_size > max_bytes:
+        raise InputFileError(
+            f"{source}: is {info.st_size} bytes ({describe_size(info.st_size)}); a {what} is "
+            f"refused above {max_bytes} bytes ({describe_size(max_bytes)})", source=source)
+    try:
+        with open(source, "rb") as handle:
+            data = handle.read(max_bytes + 1)
+    except OSError as exc:
+        raise InputFileError(f"{source}: cannot read the {what}: {exc.strerror or exc}",
+                             source=source) from None
+    if len(data) > max_bytes:
+        raise InputFileError(f"{source}: grew beyond {max_bytes} bytes while being read; a "
+                             f"{what} is refused above {describe_size(max_bytes)}", source=source)
+    return data
+
+
+def read_input_text(path: str | os.PathLike, *, max_bytes: int, what: str) -> str:
+    """:func:`read_input_bytes` decoded as UTF-8 (a leading byte-order mark is dropped)."""
+    data = read_input_bytes(path, max_bytes=max_bytes, what=what)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        source = os.fspath(path)
+        raise InputFileError(f"{source}: not a UTF-8 text file (byte {exc.start})",
+                             source=source) from None

@@ -122,7 +122,7 @@ def test_bad_import_options(kwargs, match):
 
 
 def test_bad_import_files(tmp_path):
-    with pytest.raises(TableError, match="none.op4.: not found"):
+    with pytest.raises(TableError, match="none.op4: Nastran OUTPUT4 file not found"):
         import_op4(tmp_path / "none.op4", reduced_frequencies=K_LIST, reference_chord=1.0)
     junk = tmp_path / "junk.op4"
     junk.write_text("this is not an OUTPUT4 file\n")

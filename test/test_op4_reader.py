@@ -145,13 +145,13 @@ def test_a_file_cut_short_or_empty_is_refused(tmp_path, lines):
 def test_a_directory_a_device_and_a_fifo_say_what_they_are(tmp_path):
     with pytest.raises(TableError, match=r"is a directory"):
         imported(tmp_path)
-    with pytest.raises(TableError, match=r"is a device"):
+    with pytest.raises(TableError, match=r"is a character device"):
         imported(os.devnull)
     fifo = tmp_path / "pipe.op4"
     os.mkfifo(fifo)
     with pytest.raises(TableError, match=r"is a FIFO"):    # never opened: reading it would block
         imported(fifo)
-    with pytest.raises(TableError, match=r"absent.op4'?: not found"):
+    with pytest.raises(TableError, match=r"absent.op4: Nastran OUTPUT4 file not found"):
         imported(tmp_path / "absent.op4")
 
 

@@ -149,7 +149,7 @@ def test_not_a_bdf(tmp_path):
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(BdfImportError, match=r"absent.bdf': not found"):
+    with pytest.raises(BdfImportError, match=r"absent.bdf: Nastran deck not found"):
         load_bdf(tmp_path / "absent.bdf")
 
 

@@ -202,16 +202,16 @@ def test_an_include_of_a_file_that_is_not_a_deck_never_echoes_it(tmp_path, lines
 
 
 @pytest.mark.parametrize("target, message", [
-    ("{tmp}", "is a directory, not a file"),
-    (os.devnull, "is a device, not a regular file"),
-    ("{tmp}/absent.bdf", "not found"),
+    ("{tmp}", "is a directory, not a Nastran deck"),
+    (os.devnull, "is a character device, not a Nastran deck"),
+    ("{tmp}/absent.bdf", "Nastran deck not found"),
     ("{tmp}/deck.bdf", "includes a file that is including it"),
 ])
 def test_include_targets_that_are_not_files_say_what_they_are(tmp_path, lines, monkeypatch, target, message):
     monkeypatch.chdir(tmp_path)
     path = added(tmp_path, lines, f"INCLUDE '{target.format(tmp=tmp_path)}'")
     before = set(os.listdir(tmp_path))
-    with pytest.raises(BdfImportError, match=rf"^deck\.bdf, line 107: INCLUDE .*{message}"):
+    with pytest.raises(BdfImportError, match=rf"^deck\.bdf, line 107: INCLUDE.*{message}$"):
         load_bdf(path)
     # pyNastran's own INCLUDE handling wrote pyNastran_crash.bdf into the working directory
     assert set(os.listdir(tmp_path)) == before
@@ -230,7 +230,8 @@ def test_a_quoted_include_name_may_continue_on_the_next_line(tmp_path, lines):
 def test_a_directory_a_device_and_a_fifo_given_as_the_deck_say_so(tmp_path, capsys):
     fifo = tmp_path / "pipe.bdf"
     os.mkfifo(fifo)
-    for path, what in ((tmp_path, "is a directory"), (os.devnull, "is a device"), (fifo, "is a FIFO")):
+    for path, what in ((tmp_path, "is a directory"), (os.devnull, "is a character device"),
+                       (fifo, "is a FIFO")):
         with pytest.raises(BdfImportError, match=what):
             load_bdf(path)
         assert main(["modes", str(path)]) == 2            # before: "not found" for all three
@@ -298,11 +299,11 @@ def test_a_deck_larger_than_the_bound_is_refused_before_it_is_read(tmp_path, lin
     # the bound (16 MiB) scaled down to the shipped deck (5268 bytes) to test it without 16 MiB
     import solver_core.structure.bdf_deck as bdf_deck
     monkeypatch.setattr(bdf_deck, "MAX_DECK_BYTES", 5000)
-    with pytest.raises(BdfImportError, match=r"ha145_structure_aluminium\.bdf'?: 5268 bytes, more than "
-                                             r"the 5000 this reader accepts"):
+    with pytest.raises(BdfImportError, match=r"ha145_structure_aluminium\.bdf: is 5268 bytes \(5\.14 KiB\); "
+                                             r"a Nastran deck is refused above 5000 bytes"):
         load_bdf(DECK)
     monkeypatch.setattr(bdf_deck, "MAX_DECK_BYTES", 5300)
     path = split_deck(tmp_path, lines, lambda moved: "\n".join(moved) + "\n" + "$" * 100 + "\n")
-    with pytest.raises(BdfImportError, match=r"main\.bdf, line 105: INCLUDE '.*props\.bdf'?: \d+ bytes, "
-                                             r"more than the \d+ this reader accepts"):
+    with pytest.raises(BdfImportError, match=r"main\.bdf, line 105: INCLUDE: .*props\.bdf: is \d+ bytes "
+                                             r".*; a Nastran deck is refused above \d+ bytes"):
         load_bdf(path)

@@ -11,7 +11,7 @@ Why not pyNastran's ``read_bdf`` on the file alone (1.4.1, measured):
   path is bad, and would read a device (the zero device) without end.
 
 So here: the deck and every INCLUDE target must be a readable regular text file
-(:func:`solver_core.input_file.check_input_file`), together at most
+(:func:`solver_core.input_file.read_input_bytes`), together at most
 :data:`~solver_core.structure.bdf_cards.MAX_DECK_BYTES`; INCLUDEs are expanded here (a relative
 name from the main deck's folder, as pyNastran does; at most
 :data:`~solver_core.structure.bdf_cards.MAX_INCLUDE_DEPTH` deep, never a file including
@@ -34,7 +34,7 @@ from contextlib import redirect_stderr, redirect_stdout
 from dataclasses import dataclass
 from pathlib import Path
 
-from solver_core.input_file import check_input_file
+from solver_core.input_file import InputFileError, read_input_bytes
 from solver_core.numtext import NumberTextError, read_fortran_real
 from solver_core.structure.bdf_cards import (FIELDS, ID_SPACES, IGNORED_CARDS, IGNORED_PARAMS,
                                              MAX_DECK_BYTES, MAX_INCLUDE_DEPTH, MAX_THRU_SPAN,
@@ -129,7 +129,7 @@ def read_deck(path: str | os.PathLike, check=None) -> Deck:
     called with the cards read (``deck.model`` still None) before pyNastran builds anything
     from them, so values it refuses never reach pyNastran's own assertions. Raises
     :class:`BdfImportError`."""
-    path = check_input_file(path, "Nastran deck", max_bytes=MAX_DECK_BYTES, error=BdfImportError)
+    path = Path(path)
     lines, origins = _Expander(path).run()
     if not any(line.strip() and not line.lstrip().startswith("$") for line in lines):
         raise BdfImportError(f"{path.name}: empty: no bulk data in it")
@@ -172,15 +172,17 @@ class _Expander:
         self.done = False
 
     def run(self) -> tuple[list[str], list[tuple[str, int]]]:
-        self._visit(self.main, self.main.name, (os.path.realpath(self.main),))
+        self._visit(self.main, self.main.name, (os.path.realpath(self.main),), "")
         return self.lines, self.origins
 
-    def _visit(self, path: Path, label: str, stack: tuple[str, ...]) -> None:
-        data = path.read_bytes()
+    def _visit(self, path: Path, label: str, stack: tuple[str, ...], where: str) -> None:
+        """Add the lines of ``path`` (``label`` in messages; ``where``: the INCLUDE naming it)."""
+        try:
+            # bounded by what is left of the deck's budget; a FIFO or device is never opened
+            data = read_input_bytes(path, max_bytes=MAX_DECK_BYTES - self.total, what="Nastran deck")
+        except InputFileError as exc:
+            raise BdfImportError(f"{where}{exc}") from None
         self.total += len(data)
-        if self.total > MAX_DECK_BYTES:
-            raise BdfImportError(f"{label}: the deck with its INCLUDE files passes "
-                                 f"{MAX_DECK_BYTES} bytes: not a wing's structural deck")
         if b"\0" in data:
             line = data[:data.index(b"\0")].count(b"\n") + 1
             raise BdfImportError(f"{label}, line {line}: a NUL byte: not a text file")
@@ -192,15 +194,13 @@ class _Expander:
                 name, after = _include_name(text, i, label)
                 target = Path(name) if os.path.isabs(name) else self.main.parent / name
                 where = f"{label}, line {i + 1}: INCLUDE '{name}'"
-                check_input_file(target, f"{label}, line {i + 1}: INCLUDE",
-                                 max_bytes=MAX_DECK_BYTES - self.total, error=BdfImportError)
                 real = os.path.realpath(target)
                 if real in stack:
                     raise BdfImportError(f"{where}: includes a file that is including it")
                 if len(stack) > MAX_INCLUDE_DEPTH:
                     raise BdfImportError(f"{where}: INCLUDE files nested more than "
                                          f"{MAX_INCLUDE_DEPTH} deep")
-                self._visit(target, name, stack + (real,))
+                self._visit(target, name, stack + (real,), f"{label}, line {i + 1}: INCLUDE: ")
                 i = after
                 continue
             self.lines.append(line)

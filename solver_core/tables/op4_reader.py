@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from solver_core.input_file import check_input_file
+from solver_core.input_file import InputFileError, require_regular_file
 from solver_core.numtext import NumberTextError, read_fortran_real
 from solver_core.tables.qtable import TableError
 
@@ -67,7 +67,11 @@ _FORMAT = re.compile(r"\(?(?:[+-]?[0-9]+P,)?([0-9]+)([EeDd])([0-9]+)\.([0-9]+)\)
 def read_op4(path: str | os.PathLike) -> dict[str, np.ndarray]:
     """Every matrix of the OUTPUT4 file ``path`` by name (upper case): float64 arrays for
     real types, complex128 for complex ones, each (NROW, NCOL). Raises :class:`TableError`."""
-    path = check_input_file(path, "OUTPUT4 file", error=TableError)
+    try:
+        require_regular_file(path, what="Nastran OUTPUT4 file")   # a FIFO is never opened
+    except InputFileError as exc:
+        raise TableError(str(exc)) from None
+    path = Path(path)
     label = f"OUTPUT4 file {str(path)!r}"
     with open(path, "rb") as fh:
         start = fh.read(4)

@@ -31,11 +31,16 @@ def add_arguments(parser) -> None:
 
 
 def _load(args):
+    from pathlib import Path
+
     from solver_core.errors import InputError
-    from solver_core.input_file import check_input_file
+    from solver_core.input_file import require_regular_file
     from solver_core.structure import build_plate_model, load_bdf
 
-    path = check_input_file(args.model, "model file")
+    path = Path(args.model)
+    # a directory or a device says so, not "not found"
+    require_regular_file(path, what="wing file or deck" if path.suffix.lower() not in
+                         (".yaml", ".yml") else "wing file")
     if path.suffix.lower() in (".yaml", ".yml"):
         from solver_core.wing import load_wing
 
