@@ -56,9 +56,11 @@ class GivenNumber(float):
 
 
 def given(value) -> str:
-    """The text ``value`` was read from (a :class:`GivenNumber`), else its ``repr``-style text."""
-    if isinstance(value, GivenNumber):
-        return value.text
+    """The text ``value`` was read from (a :class:`GivenNumber`, or any number that carries its
+    text in a ``text`` attribute, as the wing reader's do), else its ``repr``-style text."""
+    text = getattr(value, "text", None)
+    if isinstance(text, str):
+        return text
     if isinstance(value, float):
         return repr(value)
     return str(value)
