@@ -88,8 +88,12 @@ def test_ros2_run_style_start_and_params_file(install_tree, ros_node_factory, pr
     probe.spin(0.3)
     for name, value in (("density", 0.3), ("altitude", 9000.0), ("mach", 2.0)):
         pubs[name].publish(Float64(data=value))
-    assert probe.wait_until(lambda: probe.statuses(), 10.0), ros_node_factory.logs()
-    level, values, message = probe.statuses()[0]
+    # the monitor's "warming up" statuses (no sample) may come first: wait for the answer
+    def answers():
+        return [s for s in probe.statuses() if "input_mach" in s[1]]
+
+    assert probe.wait_until(answers, 10.0), ros_node_factory.logs()
+    level, values, message = answers()[0]
     assert values["input_mach"] == 2.0 and values["input_altitude"] == 9000.0
     assert proc.poll() is None
     # it is the install tree's code that runs, not the source tree's
