@@ -151,7 +151,7 @@ def test_a_directory_a_device_and_a_fifo_say_what_they_are(tmp_path):
     os.mkfifo(fifo)
     with pytest.raises(TableError, match=r"is a FIFO"):    # never opened: reading it would block
         imported(fifo)
-    with pytest.raises(TableError, match=r"absent.op4: Nastran OUTPUT4 file not found"):
+    with pytest.raises(TableError, match=r"Nastran OUTPUT4 file '.*absent.op4': not found"):
         imported(tmp_path / "absent.op4")
 
 
@@ -368,8 +368,10 @@ def test_a_file_with_an_off_diagonal_mhh_entry_is_refused_as_not_symmetric(tmp_p
 def test_negative_stiffness_and_absurd_frequencies_are_refused(tmp_path, lines):
     path = tmp_path / "neg.op4"
     path.write_text("\n".join(scaled(lines, "KHH", 3, 3, -1.0)) + "\n")
-    # KHH and MHH are diagonal: ω² = KHH(3,3)/MHH(3,3) = -1.481503779E+04 / 7.079897404E+00
-    with pytest.raises(TableError, match=r"KHH is not positive semi-definite: .* ω² = -2092\.55 rad²/s²"):
+    # KHH(3,3) = -1.481503779E+04 lbf·in = -1673.87 N·m (× 4.448222 N × 0.0254 m): refused by
+    # the structure check every table gets, naming the file
+    with pytest.raises(TableError, match=r"neg\.op4.*modal_stiffness\[2, 2\] = -1673\.87.*statically "
+                                         r"unstable at zero airspeed"):
         imported(path)
     # MHH(1,1) times 1e-12: f1 = sqrt(1.336571171E+03 / 8.160929680E-12) / 2π = 2.03679e6 Hz
     path.write_text("\n".join(scaled(lines, "MHH", 1, 1, 1e-12)) + "\n")

@@ -179,14 +179,24 @@ def import_op4(path: str | os.PathLike, *, reduced_frequencies, mach=(0.0,), ref
                          "model's mode")
     if regime is None:
         regime = "subsonic" if np.all(machs < 1) else "supersonic" if np.all(machs > 1) else "mixed"
+    try:
+        return _as_table(machs, ks, Q_si, M_si, K_si, B_si, b * length, fn, description, path,
+                         regime, units, found[0], order, k_interpolation)
+    except TableError as exc:
+        # QTable's checks (statically unstable, asymmetric, ...) name the field: add the file
+        raise TableError(f"{label}: {exc}") from None
+
+
+def _as_table(machs, ks, Q_si, M_si, K_si, B_si, semichord, fn, description, path, regime, units,
+              aero_matrix, order, k_interpolation) -> QTable:
     return QTable(
         mach=machs, reduced_frequency=ks, Q=Q_si, modal_mass=M_si, modal_stiffness=K_si,
-        modal_damping=B_si, semichord_ref=b * length,
+        modal_damping=B_si, semichord_ref=semichord,
         # per mode, in the file's order (sorted eigenvalues would mislabel the modes of a KHH
         # that is not in ascending order: lowest_modes would keep the wrong ones)
         natural_frequencies_hz=fn, method="nastran",
         thickness=False, wing_hash="", code_version=__version__,
         description=description or f"imported from {path.name}",
         metadata={"regime": regime, "source": str(path.name), "deck_units": units,
-                  "aero_matrix": found[0], "block_order": order, "k_interpolation": k_interpolation,
+                  "aero_matrix": aero_matrix, "block_order": order, "k_interpolation": k_interpolation,
                   "generalized_coordinate": "dimensionless (Nastran): M kg·m², K N·m, Q m³"})
