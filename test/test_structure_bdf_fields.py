@@ -307,3 +307,14 @@ def test_a_deck_larger_than_the_bound_is_refused_before_it_is_read(tmp_path, lin
     with pytest.raises(BdfImportError, match=r"main\.bdf, line 105: INCLUDE: .*props\.bdf: is \d+ bytes "
                                              r".*; a Nastran deck is refused above \d+ bytes"):
         load_bdf(path)
+
+
+def test_the_last_card_of_a_deck_without_enddata_is_named_at_its_own_line(tmp_path, lines):
+    # pyNastran placed that card at the deck's last line (here the empty one after it)
+    out = [line for line in lines if line != "ENDDATA"]
+    out[-1] = "SPC1    1       12345   nan"
+    path = tmp_path / "open.bdf"
+    path.write_text("\n".join(out) + "\n\n")
+    with pytest.raises(BdfImportError, match=r"^open\.bdf, line 106: SPC1 1: G \(field 3\) = nan:"):
+        load_bdf(path)
+    assert lines[105] == "SPC1    1       12345   25"

@@ -87,10 +87,14 @@ class Card:
                                                f"range {rng.text()} ({rng.why})")
         return value_si
 
-    def fail(self, field: str, text: str, reason: str):
-        """Raise the import's error naming file, line, card, id, field and the text as written."""
-        shown = text if text else "(blank)"
-        raise BdfImportError(f"{self.where}: {self.name} {self.id}: {field} = {shown}: {reason}")
+    def fail(self, field: str, text: str, reason: str, *, fields: bool = False):
+        """Raise the import's error naming file, line, card, id, field and the text as written
+        (``fields``: ``text`` joins several fields, e.g. G1..G4, each already checked)."""
+        # a Nastran field holds at most 16 characters: a longer text is not a field's, and is
+        # not echoed whole (it may be a line of a file that is not a deck)
+        shown = (text if fields or len(text) <= 16 else f"{text[:16]}…") if text else "(blank)"
+        raise BdfImportError(f"{self.where}: {self.name} {_shown_id(self.id)}: {field} = {shown}: "
+                             f"{reason}")
 
 
 class Deck:
@@ -110,12 +114,17 @@ class Deck:
         return self._index[name][_key(card_id)]
 
 
-
 @functools.lru_cache(maxsize=65536)
 def _number(text: str) -> float:
     """The value of a real field's text (checked to be one when the card was read); cached, as
     decks repeat the same few texts (0.0, a thickness) thousands of times."""
     return float(read_fortran_real(text))
+
+
+def _shown_id(text: str) -> str:
+    """A card's field 1 for a message: an integer id or a PARAM name as written, else "?" (the
+    text of a line that only looks like a card is not echoed)."""
+    return text if _INT.fullmatch(text) or (_WORD.fullmatch(text.upper()) and len(text) <= 8) else "?"
 
 
 def _key(card_id) -> int | str:
@@ -138,6 +147,10 @@ def read_deck(path: str | os.PathLike, check=None) -> Deck:
     punch = not any(line.strip().upper().startswith("CEND") for line in lines)
     if punch:
         lines = ["$" if line.strip().upper().startswith("BEGIN BULK") else line for line in lines]
+    if not lines[-1].strip().upper().startswith("ENDDATA"):
+        # pyNastran gives the last card of a deck without ENDDATA the place of the deck's last
+        # line, not of the card's first: an ENDDATA of our own closes it
+        lines, origins = lines + ["ENDDATA"], origins + [(origins[-1][0], origins[-1][1] + 1)]
     cards: dict[str, list[Card]] = {}
     deck = Deck(path.name, None, cards)
 
@@ -296,7 +309,7 @@ def _admit(raw: list, known, origins: list[tuple[str, int]], cards: dict[str, li
         if name in IGNORED_CARDS:
             continue
         if name not in SUPPORTED_CARDS:
-            raise BdfImportError(f"{card.where}: card {name} {card.id}: unsupported (structure "
+            raise BdfImportError(f"{card.where}: card {name} {_shown_id(card.id)}: unsupported (structure "
                                  "import reads GRID, CQUAD4, CTRIA3, PSHELL, MAT1, SPC/SPC1/SPCADD, "
                                  "CONM2, ASET/ASET1, PARAM)")
         _check_fields(card)
@@ -396,11 +409,11 @@ def _check_list(card: Card, start: int, field: str, kind: str) -> None:
         span = int(last) - int(first) + 1
         if span < 1:
             card.fail(f"{field} (fields {items[position - 1][0]}-{items[position + 1][0]})",
-                      f"{first} THRU {last}", "the range must go up")
+                      f"{first} THRU {last}", "the range must go up", fields=True)
         if span > MAX_THRU_SPAN:
             card.fail(f"{field} (fields {items[position - 1][0]}-{items[position + 1][0]})",
                       f"{first} THRU {last}", f"{span} ids, more than the {MAX_THRU_SPAN} a range "
-                      "may span (a plate wing's deck has far fewer grids)")
+                      "may span (a plate wing's deck has far fewer grids)", fields=True)
 
 
 def _check_param(card: Card) -> None:

@@ -259,14 +259,15 @@ def _check_geometry(card: Card, corners: np.ndarray, grids: np.ndarray) -> None:
     names = "G1..G4" if len(corners) == 4 else "G1..G3"
     given = " ".join(card.text(3 + k) for k in range(len(corners)))
     if repeated:
-        card.fail(names, given, "a GRID repeats (or two GRIDs coincide): the corners must be distinct")
+        card.fail(names, given, "a GRID repeats (or two GRIDs coincide): the corners must be "
+                                "distinct", fields=True)
     if longest < MIN_ELEMENT_SIZE_M:
         card.fail(names, given, f"longest edge {longest:.3g} m: smaller than "
-                                f"{MIN_ELEMENT_SIZE_M:g} m, not a plate element of a wing")
+                                f"{MIN_ELEMENT_SIZE_M:g} m, not a plate element of a wing", fields=True)
     if area < MIN_AREA_RATIO * longest**2:
         card.fail(names, given, f"area {area:.3g} m² for a longest edge of {longest:.3g} m: "
-                                "degenerate (corners collinear or coincident)")
-    card.fail(names, given, "corners not in convex order (the element folds over itself)")
+                                "degenerate (corners collinear or coincident)", fields=True)
+    card.fail(names, given, "corners not in convex order (the element folds over itself)", fields=True)
 
 
 def _corner_thickness(card: Card, nominal: float | None, n_corner: int,
@@ -375,7 +376,7 @@ def _conm2(card: Card, si: _Units) -> tuple[float, np.ndarray, np.ndarray]:
     lowest = float(np.linalg.eigvalsh(inertia)[0])
     if lowest < -1e-9 * float(np.abs(inertia).max()):
         card.fail("I11..I33", " ".join(card.text(9 + k) or "(blank)" for k in range(6)),
-                  f"not an inertia: a principal moment of {lowest:.4g} kg·m² < 0")
+                  f"not an inertia: a principal moment of {lowest:.4g} kg·m² < 0", fields=True)
     return m, offset, inertia
 
 
