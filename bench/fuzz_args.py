@@ -218,6 +218,8 @@ def arg_cases(draw) -> Case:
             argv = argv[:i] + argv[end:]
             label = f"{dropped} dropped: {label}"
             rules = [r for r in rules if not r.startswith((f"{dropped} ", f"{dropped}:"))]
+            if dropped == "--n":
+                params.pop("n", None)          # the default number of modes then
             required = {"--mach", "--density", "--altitude", "--k", "--refc", "--semichord", "--n-speeds",
                         "--csv", "-o", "--motion"}
             if dropped in required and not (dropped == "--n-speeds"):

@@ -6,7 +6,8 @@ What is held, per command (``--json`` output on stdout, files read from the work
 
 - ``modes``: 1..n frequencies, finite, ascending, > 0 (>= 0 for a deck a case left without
   supports); unit-peak modal masses finite and > 0; the mass-normalised modal masses 1 and
-  modal stiffnesses (2πf)² (to 1e-4, the eigensolver's accuracy on a fine mesh); with ``--write-modes`` the file holds the same frequencies.
+  modal stiffnesses (2πf)² (to 1e-4, the eigensolver's accuracy on a fine mesh, and to
+  (2π·0.01 Hz)² for rigid-body modes); with ``--write-modes`` the file holds the same frequencies.
 - ``steady`` (piston theory): C_Lα finite and > 0, C_Mα about the root leading edge finite
   and, for the thin sections the generators draw (t/c <= 6 %), < 0 (the lift acts behind
   it); C_D of thickness finite and >= 0, every section finite.
@@ -30,6 +31,8 @@ from fuzz_case import resolve
 __all__ = ["CHECKERS", "output_path"]
 
 TWO_PI = 2.0 * math.pi
+#: frequencies below this (Hz) are those of rigid-body modes (round-off)
+RIGID_HZ = 0.01
 SEA_LEVEL_DENSITY = 1.225
 
 
@@ -102,11 +105,11 @@ def check_modes(case, run, work: Path) -> list:
         problems.append(f"mass-normalised modal masses not 1: {normalised}")
     stiffness = d.get("modal_stiffness") or []
     # to the eigensolver's accuracy (its backward error bound, 1e-10 of the norm of K, allows a
-    # few 1e-6 on the lowest ω² of a fine mesh); a rigid-body mode's ω² is round-off (its
-    # frequency is reported as 0): compared on the scale of the largest modal stiffness
-    scale = 1e-9 * max([abs(k) for k in stiffness if _finite(k)] + [1.0])
+    # few 1e-6 on the lowest ω² of a fine mesh); a rigid-body mode's ω² is round-off, reported
+    # as 0 Hz: below 0.01 Hz the stiffness need only be that of a frequency below 0.01 Hz
+    floor = (TWO_PI * RIGID_HZ) ** 2
     if len(stiffness) != len(freqs) or not all(
-            _finite(k) and _close(k, (TWO_PI * f) ** 2, 1e-4, scale) for k, f in zip(stiffness, freqs)):
+            _finite(k) and _close(k, (TWO_PI * f) ** 2, 1e-4, floor) for k, f in zip(stiffness, freqs)):
         problems.append(f"modal stiffnesses not (2 pi f)^2: {stiffness} for {freqs} Hz")
     if not (isinstance(d.get("n_nodes"), int) and d["n_nodes"] >= 3
             and isinstance(d.get("n_elements"), int) and d["n_elements"] >= 1):

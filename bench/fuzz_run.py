@@ -80,6 +80,8 @@ def run_in_process(argv, cwd: Path, entry) -> RunResult:
     saved = os.dup(1), os.dup(2)
     streams = sys.stdout, sys.stderr
     here = os.getcwd()
+    numpy = sys.modules.get("numpy")
+    errstate = numpy.geterr() if numpy is not None else None
     result = RunResult(code=None)
     start = time.perf_counter()
     try:
@@ -107,6 +109,8 @@ def run_in_process(argv, cwd: Path, entry) -> RunResult:
             except (OSError, ValueError):
                 pass
         sys.stdout, sys.stderr = streams
+        if errstate is not None:
+            numpy.seterr(**errstate)         # a case must not change how the next one warns
         os.dup2(saved[0], 1)
         os.dup2(saved[1], 2)
         os.close(saved[0])
