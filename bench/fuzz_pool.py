@@ -53,6 +53,26 @@ class Result:
     where: str = ""              # "seed S, case I" of the chunk that drew it
 
 
+def _quiet_resource_tracker() -> None:
+    """Start multiprocessing's resource tracker (if not running) with its stderr on the null
+    device. Numba's parallel backend makes a named semaphore in each worker that loads a
+    parallel kernel; a worker killed at its time limit cannot unlink it, the tracker does at
+    the end and would print a UserWarning about "leaked semaphore objects" for each."""
+    from multiprocessing import resource_tracker
+
+    if getattr(resource_tracker._resource_tracker, "_fd", None) is not None:
+        return
+    saved = os.dup(2)
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 2)
+        resource_tracker.ensure_running()
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
+
+
 def chunk_seed(seed: int, kind: str, number: int) -> int:
     """The hypothesis seed of chunk ``number`` of ``kind`` in a run with ``seed``."""
     return int(hashlib.sha256(f"{seed}/{kind}/{number}".encode()).hexdigest()[:8], 16)
@@ -100,6 +120,7 @@ class Pool:
         self.restarts = 0
 
     def _context(self):
+        _quiet_resource_tracker()
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["fuzz_warm"])
         return ctx
@@ -183,6 +204,8 @@ class Pool:
                     w.conn.send(None)
                 except (OSError, ValueError):
                     pass
+            for w in workers:
+                w.proc.join(5)
                 w.kill()
             shutil.rmtree(sandboxes, ignore_errors=True)
 

@@ -172,7 +172,8 @@ def _without_usage(lines: list) -> list:
 
 def error_line_problem(case, stderr: str) -> str:
     """"" when ``stderr`` is a clean refusal: one line (besides argparse's usage block)
-    ``flutter-core CMD: error: ...`` naming a file of the case, an option or a field;
+    ``flutter-core CMD: error: ...`` naming a file of the case (an empty name as ``''``), an
+    option, or a field (``name = value``, a snake_case or dotted name, an indexed array);
     otherwise what is wrong with it."""
     lines = _without_usage(stderr.splitlines())
     if not lines:
@@ -189,7 +190,8 @@ def error_line_problem(case, stderr: str) -> str:
     if "" in case.argv:
         names.add("''")                 # an empty argument is named as given
     if (any(name in message for name in names) or re.search(r"(^|[\s'\"(])--?[A-Za-z]", message)
-            or re.search(r"\b\w+(\.\w+|\[[\d, ]+\])* = ", message) or "argument" in message):
+            or re.search(r"\b\w+(\.\w+|\[[\d, ]+\])* = ", message) or "argument" in message
+            or re.search(r"\b[A-Za-z]+_[A-Za-z0-9_]+\b|\b[a-z]+\.[a-z_]+\b", message)):
         return ""
     return f"names no file, option or field: {line[:200]!r}"
 

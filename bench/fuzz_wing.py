@@ -222,6 +222,11 @@ def _field_damage(draw, tree: dict) -> tuple[str, str]:
     leaves = _leaves(tree)
     how = draw(st.sampled_from(("number", "number", "range", "delete", "unknown", "section",
                                 "units", "patches", "kind", "material", "mesh_small", "mesh_huge")))
+    needs = {"kind": ("thickness",), "material": ("material",), "mesh_small": ("structural_mesh", "aero_mesh"),
+             "mesh_huge": ("structural_mesh", "aero_mesh")}.get(how, ())
+    if any(not isinstance(tree.get(name), dict) for name in needs) or (
+            how == "material" and not isinstance(tree["material"].get("youngs_modulus"), float)):
+        return f"no {how} damage (an earlier one replaced what it changes)", ""
     if how in ("number", "range"):
         numeric = [p for p in leaves if p in RULES or p in MESH_FIELDS]
         path = draw(st.sampled_from(numeric))

@@ -48,6 +48,7 @@ def sample():
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", KINDS)
 def test_no_bad_outcome(sample, kind):
     results = sample[kind]
@@ -59,6 +60,7 @@ def test_no_bad_outcome(sample, kind):
     assert not bad, f"{len(bad)} of {SAMPLE} {kind} cases:\n" + "\n".join(lines[:25])
 
 
+@pytest.mark.slow
 def test_the_sample_reaches_both_good_outcomes_and_a_real_interpreter(sample):
     """The generators are not all refused nor all accepted, and the subprocess runs happened."""
     for kind, results in sample.items():
@@ -208,6 +210,7 @@ def test_a_reproducer_is_the_case_that_ran(tmp_path):
     assert (tmp_path / "again" / "in" / "big").read_bytes() == b"hababab"
 
 
+@pytest.mark.slow
 def test_the_pool_survives_cases_that_end_their_worker():
     """Sleeping past the limit -> resource, abort -> crash, an unrelated file changed before
     the abort -> destroyed_or_touched (judged by the parent from the start snapshot); every
