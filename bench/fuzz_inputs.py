@@ -2,7 +2,7 @@
 
     python bench/fuzz_inputs.py [--cases N] [--kinds wing bdf op4 npz paths args] [--seed S]
         [--workers 2] [--time-limit 10] [--memory-mb 1536] [--subprocess-every 1000]
-        [--results out/fuzz] [--reproducers 3]
+        [--results out/fuzz] [--reproducers 25]
     python bench/fuzz_inputs.py --replay out/fuzz/traceback/wing-1
 
 Draws N cases (default 100,000, shared equally among the kinds) with hypothesis, from
@@ -12,20 +12,20 @@ paths and command-line arguments (``fuzz_*.py`` beside this script), runs each i
 kind and outcome: ok, clean_error (good); traceback, warning_noise, wrong_number,
 unclear_error, destroyed_or_touched, resource, crash (bad; ``fuzz_run.py`` defines them).
 Every ``--subprocess-every``-th case of a kind is also run through a real interpreter
-(``python -m solver_core``). For each bad class the first ``--reproducers`` cases of each
-kind are saved under ``--results`` (``<class>/<kind>-<n>/``: case.json, README.txt, the
-input files), each folder written atomically, with ``summary.json``. Exit status 1 when any
-case (or subprocess run) had a bad outcome, else 0.
+(``python -m solver_core``). The bad results are grouped into distinct defects (the kind and
+the detail without numbers and paths, ``fuzz_tally.py``); for each bad class the most
+frequent are printed with their counts, and the first case of each distinct defect is saved
+(up to ``--reproducers`` per class) under ``--results`` (``<class>/<kind>-<n>/``:
+case.json, README.txt, the input files), each folder written atomically, with
+``summary.json``. Exit status 1 when any case (or subprocess run) had a bad outcome, else 0.
 """
 from __future__ import annotations
 
 import argparse
-import collections
 import json
 import math
 import resource
 import shutil
-import statistics
 import sys
 import tempfile
 import time
@@ -35,8 +35,9 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(1, str(HERE.parent))
 
-from fuzz_case import load_reproducer, save_reproducer  # noqa: E402
-from fuzz_run import BAD, GOOD, OUTCOMES  # noqa: E402
+from fuzz_case import load_reproducer  # noqa: E402
+from fuzz_run import BAD, GOOD  # noqa: E402
+from fuzz_tally import Tally  # noqa: E402
 from fuzz_worker import KINDS  # noqa: E402
 
 DEFAULT_SEED = 20261215
@@ -53,7 +54,8 @@ def parse_args(argv=None):
     p.add_argument("--subprocess-every", type=int, default=1000,
                    help="every N-th case of a kind also through a real interpreter (0: none)")
     p.add_argument("--results", default="out/fuzz", help="reproducers and summary (default out/fuzz)")
-    p.add_argument("--reproducers", type=int, default=3, help="saved per bad class and kind (default 3)")
+    p.add_argument("--reproducers", type=int, default=25,
+                   help="reproducers saved per bad class: the first case of each distinct defect (default 25)")
     p.add_argument("--chunk", type=int, default=200, help="cases per hypothesis run (default 200)")
     p.add_argument("--replay", metavar="FOLDER", help="run one saved reproducer and print what it does")
     args = p.parse_args(argv)
@@ -65,17 +67,6 @@ def parse_args(argv=None):
 def counts_per_kind(total: int, kinds) -> dict:
     share = math.ceil(total / len(kinds))
     return {kind: share for kind in kinds}
-
-
-def table(counts: collections.Counter, kinds) -> str:
-    """Counts per kind (rows) and outcome (columns), with totals."""
-    columns = [o for o in OUTCOMES if o in GOOD or any(counts[(k, o)] for k in kinds)]
-    widths = [max(len(c), 6) + 2 for c in columns]
-    lines = ["kind    " + "".join(c.rjust(w) for c, w in zip(columns, widths)) + "total".rjust(8)]
-    for kind in list(kinds) + ["all"]:
-        row = [sum(counts[(k, c)] for k in kinds) if kind == "all" else counts[(kind, c)] for c in columns]
-        lines.append(f"{kind:<8}" + "".join(str(v).rjust(w) for v, w in zip(row, widths)) + str(sum(row)).rjust(8))
-    return "\n".join(lines)
 
 
 def replay(folder: str, time_limit: float, memory_mb: int) -> int:
@@ -114,68 +105,25 @@ def main(argv=None) -> int:
           f"{args.chunk} cases per hypothesis run", flush=True)
     pool = Pool(workers=args.workers, time_limit=args.time_limit, memory_mb=args.memory_mb,
                 subprocess_every=args.subprocess_every, chunk_size=args.chunk)
-    counts, sub_counts = collections.Counter(), collections.Counter()
-    kind_seconds = collections.defaultdict(list)
-    saved = collections.defaultdict(list)
-    seconds, first_bad = [], collections.defaultdict(list)
+    tally = Tally(results, args.reproducers)
     start = last = time.monotonic()
-    done = 0
     for r in pool.run(plan, args.seed):
-        done += 1
-        counts[(r.kind, r.outcome)] += 1
-        seconds.append(r.seconds)
-        kind_seconds[r.kind].append(r.seconds)
-        bad = [(r.outcome, r.detail, r.log)] if r.outcome in BAD else []
-        if r.sub_outcome is not None:
-            sub_counts[(r.kind, r.sub_outcome, r.sub_outcome == r.outcome)] += 1
-            if r.sub_outcome in BAD:
-                bad.append((r.sub_outcome, "through a real interpreter: " + r.sub_detail, r.log))
-        for outcome, detail, log in bad:
-            key = (outcome, r.kind)
-            if r.case is not None and len(saved[key]) < args.reproducers:
-                folder = results / outcome / f"{r.kind}-{len(saved[key]) + 1}"
-                save_reproducer(folder, r.case, outcome, f"{detail} ({r.where})", log)
-                saved[key].append(folder)
-                first_bad[outcome].append((r.kind, r.case.label, detail, folder))
+        tally.add(r)
         now = time.monotonic()
         if now - last >= 15:
             last = now
-            n_bad = sum(v for (k, o), v in counts.items() if o in BAD)
-            print(f"  {done}/{total} cases, {done / (now - start):.1f}/s, {n_bad} bad, "
+            print(f"  {tally.total}/{total} cases, {tally.total / (now - start):.1f}/s, {tally.bad} bad, "
                   f"{pool.restarts} worker restarts", file=sys.stderr, flush=True)
     wall = time.monotonic() - start
-    print(f"\n{done} cases in {wall:.0f} s: {done / wall:.1f} cases/s ({args.workers} workers); "
+    print(f"\n{tally.total} cases in {wall:.0f} s: {tally.total / wall:.1f} cases/s ({args.workers} workers); "
           f"{pool.restarts} worker restarts")
-    if seconds:
-        qs = statistics.quantiles(seconds, n=100) if len(seconds) > 1 else [seconds[0]] * 99
-        print(f"case wall time: median {statistics.median(seconds) * 1000:.0f} ms, p99 {qs[98]:.2f} s, "
-              f"max {max(seconds):.2f} s")
-    print("  per kind, mean / max / sum (s): " + "; ".join(
-        f"{k} {statistics.mean(v):.3f} / {max(v):.1f} / {sum(v):.0f}" for k, v in kind_seconds.items()))
-    print()
-    print(table(counts, args.kinds))
-    n_sub = sum(sub_counts.values())
-    if n_sub:
-        agree = sum(v for (k, o, same), v in sub_counts.items() if same)
-        sub_bad = sum(v for (k, o, same), v in sub_counts.items() if o in BAD)
-        print(f"\nthrough a real interpreter: {n_sub} cases, {agree} with the in-process outcome, {sub_bad} bad")
-        for (kind, outcome, same), v in sorted(sub_counts.items()):
-            if not same:
-                print(f"  {kind}: {v} x {outcome} (in process: another outcome)")
-    for outcome in BAD:
-        if first_bad[outcome]:
-            print(f"\n{outcome}: first reproducers")
-            for kind, label, detail, folder in first_bad[outcome][:args.reproducers * 2]:
-                print(f"  [{kind}] {label[:110]}\n      {detail[:240]}\n      -> {folder}")
-    summary = {"seed": args.seed, "cases": done, "seconds": round(wall, 1), "workers": args.workers,
-               "time_limit": args.time_limit, "memory_mb": args.memory_mb,
-               "counts": {f"{k}/{o}": v for (k, o), v in sorted(counts.items())},
-               "subprocess": {f"{k}/{o}/{'same' if s else 'differs'}": v for (k, o, s), v in sorted(sub_counts.items())},
-               "reproducers": {f"{o}/{k}": [str(f) for f in fs] for (o, k), fs in sorted(saved.items())}}
+    print(tally.timing() + "\n")
+    print(tally.report(args.kinds))
+    summary = {"seed": args.seed, "cases": tally.total, "seconds": round(wall, 1), "workers": args.workers,
+               "time_limit": args.time_limit, "memory_mb": args.memory_mb, **tally.summary()}
     atomic_write(results / "summary.json", lambda p: Path(p).write_text(json.dumps(summary, indent=1) + "\n"))
     print(f"\nsummary: {results / 'summary.json'}")
-    any_bad = any(o in BAD for (k, o) in counts) or any(o in BAD for (k, o, s) in sub_counts)
-    return 1 if any_bad else 0
+    return 1 if tally.bad else 0
 
 
 if __name__ == "__main__":

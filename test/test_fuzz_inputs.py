@@ -240,3 +240,21 @@ def test_good_and_bad_outcomes_partition_the_classes():
     assert set(GOOD) == {"ok", "clean_error"}
     assert set(BAD) == {"traceback", "warning_noise", "wrong_number", "unclear_error",
                         "destroyed_or_touched", "resource", "crash"}
+
+
+def test_a_defect_is_counted_once_whatever_its_numbers_and_paths(tmp_path):
+    from fuzz_pool import Result
+    from fuzz_tally import Tally, signature
+
+    a = signature("op4", "ValueError: array must not contain infs or NaNs [File \"x.py\", line 108] (seed 5, case 7)")
+    b = signature("op4", "ValueError: array must not contain infs or NaNs [File \"x.py\", line 108] (seed 9, case 1)")
+    c = signature("paths", "FileNotFoundError: '/tmp/fuzz-sandboxes-ab12/w0-1-2/work/nope/.out.npz.8b6jrj1l.tmp'")
+    d = signature("paths", "FileNotFoundError: '/tmp/fuzz-sandboxes-zz99/w1-7-9/work/nope/.out.npz.x_y-abcd.tmp'")
+    assert a == b and c == d and a != c
+    tally = Tally(tmp_path, reproducers=1)
+    for i, detail in enumerate(["KeyError: 3 (seed 1, case 1)", "KeyError: 4 (seed 1, case 2)", "TypeError: x"]):
+        tally.add(Result(kind="npz", outcome="traceback", detail=detail, case=_case(f"c{i}"), seconds=0.1))
+    tally.add(Result(kind="npz", outcome="ok", detail="", case=_case("fine"), seconds=0.1))
+    assert tally.signatures["traceback"] == {"npz: KeyError: #": 2, "npz: TypeError: x": 1}
+    assert [p.name for p in (tmp_path / "traceback").iterdir()] == ["npz-1"]   # one per class here
+    assert tally.bad == 3 and tally.total == 4 and "2 distinct" in tally.report(["npz"])
