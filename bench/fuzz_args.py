@@ -198,6 +198,10 @@ def _options(draw, command: str) -> tuple[list, list, list, dict, list]:
 
 
 COMMANDS = ("flutter", "modes", "steady", "import-nastran", "vg", "matched", "aero", "qtable", "modes_deck")
+#: options without a default, per command (import-nastran: --refc or --semichord, whichever is given)
+REQUIRED = {"flutter": ("--mach", "--density"), "vg": ("--mach", "--density", "--csv"),
+            "steady": ("--mach",), "aero": ("--mach", "--k", "--motion"), "matched": ("--altitude",),
+            "import-nastran": ("--k", "--refc", "--semichord", "-o"), "qtable": ("--mach", "--k", "-o")}
 
 
 @st.composite
@@ -208,7 +212,10 @@ def arg_cases(draw) -> Case:
     label = " ".join(argv)[:160]
     how = draw(st.sampled_from(("none", "none", "none", "drop", "unknown", "no_value", "extra", "dash")))
     if how == "drop":
-        options = [i for i, a in enumerate(argv) if a.startswith("--") and a not in ("--json", "--quiet")]
+        # not --json (the checks read it), --quiet, nor steady/aero's --method piston (the
+        # default is the BEM: seconds a case)
+        options = [i for i, a in enumerate(argv) if (a.startswith("--") or a == "-o")
+                   and a not in ("--json", "--quiet", "--method")]
         if options:
             i = draw(st.sampled_from(options))
             dropped = argv[i]
@@ -220,9 +227,7 @@ def arg_cases(draw) -> Case:
             rules = [r for r in rules if not r.startswith((f"{dropped} ", f"{dropped}:"))]
             if dropped == "--n":
                 params.pop("n", None)          # the default number of modes then
-            required = {"--mach", "--density", "--altitude", "--k", "--refc", "--semichord", "--n-speeds",
-                        "--csv", "-o", "--motion"}
-            if dropped in required and not (dropped == "--n-speeds"):
+            if dropped in REQUIRED.get(command, ()):
                 rules.append(f"{dropped}: a required option left out")
     elif how == "unknown":
         argv = argv + [draw(st.sampled_from(("--mahc", "--density2", "-x", "--jsonn")))]
