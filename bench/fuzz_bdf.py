@@ -11,6 +11,8 @@ card the importer documents as refused, an INCLUDE that cannot be read).
 """
 from __future__ import annotations
 
+import functools
+
 from hypothesis import strategies as st
 
 from fuzz_case import Case, Node
@@ -263,6 +265,12 @@ def _big_plate(n: int) -> tuple[list, dict]:
     return cards, {"executive": False}
 
 
+@functools.lru_cache(maxsize=None)
+def big_deck(n: int) -> bytes:
+    """The deck of an n x n CQUAD4 plate (made once per size: 400 x 400 is 10 MB)."""
+    return deck_text(*_big_plate(n))
+
+
 @st.composite
 def bdf_cases(draw) -> Case:
     """A deck (valid or damaged) and ``modes DECK --n N --json`` on it."""
@@ -277,8 +285,6 @@ def bdf_cases(draw) -> Case:
     label, broken, extras = "valid deck", "", {}
     if mode in ("card", "card_and_bytes") and not bundled:
         cards, label, broken, extras = draw(_damage(cards, facts))
-    if extras.get("big"):
-        cards, facts = _big_plate(extras["big"])
     deck_name = draw(st.sampled_from(("deck.bdf", "deck.bdf", "deck.dat", "DECK.BDF", "deck.nas", "deck")))
     includes, nodes = (), []
     inc = extras.get("include")
@@ -295,7 +301,12 @@ def bdf_cases(draw) -> Case:
     elif inc == "deep":
         includes = ("loop.bdf",)
         nodes.append(Node("in/loop.bdf", data=b"INCLUDE 'loop.bdf'\n"))
-    text = base if bundled else _render(cards, facts, extras, includes)
+    if bundled:
+        text = base
+    elif extras.get("big"):
+        text = big_deck(extras["big"])
+    else:
+        text = _render(cards, facts, extras, includes)
     if bundled:
         label = f"bundled {name}"
     if mode in ("bytes", "card_and_bytes") or (bundled and mode != "valid"):
@@ -312,4 +323,4 @@ def bdf_cases(draw) -> Case:
 
 
 #: A fixed small valid deck (3 x 3 CQUAD4 plate), for cases that fuzz something else.
-TINY_DECK = deck_text(*_big_plate(3))
+TINY_DECK = big_deck(3)

@@ -153,7 +153,7 @@ def _member_damage(draw, members: dict) -> tuple[dict, str, str, bool]:
         rule = f"{name} holds {value}: not finite" if not math.isfinite(value) else ""
         if not rule and name in ("mach", "reduced_frequency") and (np.any(arr < 0) or np.any(np.diff(arr) <= 0)):
             rule = f"{name}: must be >= 0 and strictly increasing"
-        if not rule and name == "modal_mass":
+        if not rule and name == "modal_mass" and np.abs(arr).max() < 1e150:
             sym = 0.5 * (arr + arr.T)
             if np.abs(arr - arr.T).max() > 1e-3 * np.abs(arr).max() or np.linalg.eigvalsh(sym).min() <= 0:
                 rule = "modal_mass: must be symmetric positive definite"

@@ -216,9 +216,29 @@ def _rule_broken(path: str, text: str, cls: str) -> str:
     return ""
 
 
+#: what :func:`_at` returns for a path that leads nowhere
+MISSING = object()
+
+
+def _at(tree: dict, path: str):
+    """The value at the dotted ``path`` of ``tree``, or :data:`MISSING`."""
+    node = tree
+    for key in path.split("."):
+        if not isinstance(node, dict) or key not in node:
+            return MISSING
+        node = node[key]
+    return node
+
+
+def _always() -> bool:
+    return True
+
+
 @st.composite
-def _field_damage(draw, tree: dict) -> tuple[str, str]:
-    """Damage one field of ``tree`` in place; returns (label, rule broken or "")."""
+def _field_damage(draw, tree: dict) -> tuple[str, str, object]:
+    """Damage one field of ``tree`` in place; returns (label, rule broken or "", holds):
+    ``holds()`` says whether the damage is still there in the final tree (a second damage
+    may overwrite or delete what the first one wrote)."""
     leaves = _leaves(tree)
     how = draw(st.sampled_from(("number", "number", "range", "delete", "unknown", "section",
                                 "units", "patches", "kind", "material", "mesh_small", "mesh_huge")))
@@ -226,7 +246,7 @@ def _field_damage(draw, tree: dict) -> tuple[str, str]:
              "mesh_huge": ("structural_mesh", "aero_mesh")}.get(how, ())
     if any(not isinstance(tree.get(name), dict) for name in needs) or (
             how == "material" and not isinstance(tree["material"].get("youngs_modulus"), float)):
-        return f"no {how} damage (an earlier one replaced what it changes)", ""
+        return f"no {how} damage (an earlier one replaced what it changes)", "", _always
     if how in ("number", "range"):
         numeric = [p for p in leaves if p in RULES or p in MESH_FIELDS]
         path = draw(st.sampled_from(numeric))
@@ -240,62 +260,71 @@ def _field_damage(draw, tree: dict) -> tuple[str, str]:
         else:
             text, cls = draw(number_texts())
             broken = _rule_broken(path, text, cls)
-        parent[key] = Raw(text if text.strip() and text != "#" else f'"{text}"')
-        return f"{path} = {text[:40]!r}", broken
+        raw = parent[key] = Raw(text if text.strip() and text != "#" else f'"{text}"')
+        return f"{path} = {text[:40]!r}", broken, lambda: _at(tree, path) is raw
     if how == "delete":
         path = draw(st.sampled_from(leaves + _sections(tree)))
         parent, key = _parent(tree, path)
         del parent[key]
-        return f"{path} deleted", (f"{path}: required field missing" if path in REQUIRED else "")
+        return (f"{path} deleted", (f"{path}: required field missing" if path in REQUIRED else ""),
+                lambda: _at(tree, path) is MISSING)
     if how == "unknown":
         sections = [""] + _sections(tree)
         where = draw(st.sampled_from(sections))
         node = _parent(tree, where + ".x")[0] if where else tree
         name = draw(st.sampled_from(("semispam", "extra", "Root_chord", "units2", "x" * 300)))
         node[name] = 1.0
-        return f"unknown field {where + '.' if where else ''}{name[:20]}", f"{name[:20]}: unknown field"
+        field = f"{where + '.' if where else ''}{name}"
+        return f"unknown field {field[:40]}", f"{name[:20]}: unknown field", lambda: _at(tree, field) is not MISSING
     if how == "section":
         path = draw(st.sampled_from(_sections(tree) or ["planform"]))
         parent, key = _parent(tree, path)
         text = draw(st.sampled_from(("[]", "[1, 2]", "7", "null", "''", "{}", "[[[]]]")))
-        parent[key] = Raw(text)
-        return f"section {path} replaced by {text}", f"{path} = {text}: must be a mapping"
+        raw = parent[key] = Raw(text)
+        return f"section {path} replaced by {text}", f"{path} = {text}: must be a mapping", lambda: _at(tree, path) is raw
     if how == "units":
         text = draw(st.sampled_from(("si", "furlong", "{length: m, stress: Pa}",
                                      "{length: m, stress: Pa, density: kg/m^3, time: s}",
                                      "{length: parsec, stress: Pa, density: kg/m^3}",
                                      "{length: 1, stress: Pa, density: kg/m^3}", "[SI]", "null")))
-        tree["units"] = Raw(text)
-        return f"units = {text}", f"units = {text}: unknown or incomplete units"
+        raw = tree["units"] = Raw(text)
+        return f"units = {text}", f"units = {text}: unknown or incomplete units", lambda: tree.get("units") is raw
     if how == "patches":
         text = draw(st.sampled_from((
             "[[0.1, 0.3], [0.2, 0.4]]", "[[0.1, 0.3], [0.3, 0.5]]", "[[0.5, 0.2]]", "[[-0.1, 0.2]]",
             "[[0.8, 1.2]]", "[]", "[[0.1]]", "[[0.1, 0.2, 0.3]]", "[0.1, 0.2]", "[[.nan, 0.2]]",
             "[[0.1, .inf]]", "[[0.2, 0.2]]", "[[[0.1, 0.2]]]", "[" * 200 + "]" * 200)))
-        tree["root_condition"] = {"kind": Raw("clamped_patches"), "patches": Raw(text)}
-        return f"root_condition.patches = {text[:40]}", f"root_condition.patches = {text[:40]}: breaks the patch rules"
+        raw = Raw(text)
+        tree["root_condition"] = {"kind": Raw("clamped_patches"), "patches": raw}
+        return (f"root_condition.patches = {text[:40]}", f"root_condition.patches = {text[:40]}: breaks the patch rules",
+                lambda: _at(tree, "root_condition.patches") is raw)
     if how == "kind":
         text = draw(st.sampled_from(("wedge", "PLATE", "null", "1", "[plate]")))
-        tree["thickness"]["kind"] = Raw(text)
-        return f"thickness.kind = {text}", f"thickness.kind = {text}: unknown kind"
+        raw = tree["thickness"]["kind"] = Raw(text)
+        return f"thickness.kind = {text}", f"thickness.kind = {text}: unknown kind", lambda: _at(tree, "thickness.kind") is raw
     if how == "material":
         m = tree["material"]
         e = m["youngs_modulus"]
         choice = draw(st.sampled_from(("both", "neither", "g_small")))
+        rule = "give exactly one of poisson_ratio and shear_modulus"
         if choice == "both":
             m["poisson_ratio"], m["shear_modulus"] = 0.3, e / 2.6
-            return "material: both poisson_ratio and shear_modulus", "give exactly one of poisson_ratio and shear_modulus"
+            return ("material: both poisson_ratio and shear_modulus", rule,
+                    lambda: tree.get("material") is m and "poisson_ratio" in m and "shear_modulus" in m)
         if choice == "neither":
             m.pop("poisson_ratio", None)
             m.pop("shear_modulus", None)
-            return "material: neither poisson_ratio nor shear_modulus", "give exactly one of poisson_ratio and shear_modulus"
+            return ("material: neither poisson_ratio nor shear_modulus", rule,
+                    lambda: tree.get("material") is m and "poisson_ratio" not in m and "shear_modulus" not in m)
         m.pop("poisson_ratio", None)
-        m["shear_modulus"] = Raw(float_text(e / 3.2))
-        return "material.shear_modulus < E/3", "material.shear_modulus gives a poisson ratio >= 0.5"
+        raw = m["shear_modulus"] = Raw(float_text(e / 3.2))
+        return ("material.shear_modulus < E/3", "material.shear_modulus gives a poisson ratio >= 0.5",
+                lambda: tree.get("material") is m and m.get("shear_modulus") is raw and m.get("youngs_modulus") is e
+                and "poisson_ratio" not in m)
     if how == "mesh_small":
         tree["structural_mesh"]["n_chord"] = 1
         tree["aero_mesh"]["n_chord"] = 1
-        return "n_chord = 1 on both meshes", ""
+        return "n_chord = 1 on both meshes", "", _always
     which = draw(st.sampled_from(MESH_FIELDS[:2] + MESH_FIELDS[2:]))
     parent, key = _parent(tree, which)
     size = draw(st.sampled_from((200, 500, 1000)))
@@ -303,7 +332,7 @@ def _field_damage(draw, tree: dict) -> tuple[str, str]:
     other = which.replace("n_chord", "n_span") if "n_chord" in which else which.replace("n_span", "n_chord")
     parent2, key2 = _parent(tree, other)
     parent2[key2] = draw(st.sampled_from((50, 300, 1000)))
-    return f"{which} = {size}, {other} = {parent2[key2]} (large, in range)", ""
+    return f"{which} = {size}, {other} = {parent2[key2]} (large, in range)", "", _always
 
 
 @st.composite
@@ -356,9 +385,10 @@ def wing_cases(draw) -> Case:
     labels, broken = [], []
     mode = draw(st.sampled_from(("field", "valid", "field", "two_fields", "text", "field", "text")))
     for _ in range({"valid": 0, "field": 1, "two_fields": 2, "text": 0}[mode]):
-        label, rule = draw(_field_damage(tree))
+        label, rule, holds = draw(_field_damage(tree))
         labels.append(label)
-        broken.append(rule)
+        broken.append((rule, holds))
+    broken = [rule for rule, holds in broken if holds()]
     text = wing_yaml(tree)
     repeat = 1
     if mode == "text":

@@ -2,9 +2,9 @@
 
 A worker receives chunks ``(chunk id, kind, seed, count, skip, first)``. For a chunk it runs a
 hypothesis ``@given`` of that kind's strategy with ``@seed(seed)``, generation only (no
-shrinking, no database, no deadline), so the same chunk always draws the same cases; the
-first ``skip`` of them are drawn but not run (a chunk is resumed that way after the case
-that killed its worker). For each case it sends ``start`` (the case, the sandbox and its
+shrinking, no database, no deadline), so the same chunk always draws the same cases
+(:func:`draw_cases`); the first ``skip`` of them are drawn but not run (a chunk is resumed
+that way after the case that killed its worker). For each case it sends ``start`` (the case, the sandbox and its
 snapshot: what the parent needs if the case kills the worker) and then ``done`` with the
 outcome. Limits are set once at the start: RLIMIT_AS (the memory cap), RLIMIT_FSIZE (a
 writer cannot fill the disk; SIGXFSZ ignored so that an over-long write fails as an error),
@@ -12,6 +12,7 @@ no core files; the wall-time limit is the parent's (it kills the worker).
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import resource
 import shutil
@@ -37,6 +38,9 @@ __all__ = ["STRATEGIES", "KINDS", "worker_main", "run_case", "set_limits", "draw
 STRATEGIES = {"wing": fuzz_wing.wing_cases, "bdf": fuzz_bdf.bdf_cases, "op4": fuzz_op4.op4_cases,
               "npz": fuzz_npz.npz_cases, "paths": fuzz_paths.path_cases, "args": fuzz_args.arg_cases}
 KINDS = tuple(STRATEGIES)
+#: cases of one label and command run per chunk (see draw_cases), and examples drawn per case
+REPEATS = 3
+DRAWS_PER_CASE = 4
 #: largest file a case may write (bytes)
 FILE_SIZE_LIMIT = 512 << 20
 
@@ -50,31 +54,67 @@ def set_limits(memory_bytes: int) -> None:
 
 
 def draw_cases(kind: str, seed: int, count: int, each) -> int:
-    """Call ``each(index, case)`` for the ``count`` cases hypothesis draws for ``kind`` with
-    ``seed``; returns how many were drawn (hypothesis may draw fewer for a tiny space)."""
+    """Call ``each(index, case)`` for ``count`` cases hypothesis draws for ``kind`` with
+    ``seed`` (index 0, 1, ...); returns how many it called (fewer when hypothesis runs out).
+
+    Hypothesis's generation phase follows every new example with up to five copies of it
+    with parts duplicated (its "mutator", made to find bugs that need a value twice), which
+    here are runs of near-copies: the same damage on other random wings. It is switched off
+    while the chunk is drawn (:func:`_without_mutations`), and a case whose label (what was
+    done to the valid input) and command already came ``REPEATS`` times in this chunk is
+    drawn but not run; valid inputs (labels "valid ...", "bundled ...") may come a tenth of
+    the chunk. Up to ``DRAWS_PER_CASE`` times ``count`` examples are drawn."""
     from hypothesis import HealthCheck, Phase, given, settings
     from hypothesis import seed as fixed_seed
 
-    drawn = [0]
+    called = [0]
+    seen: dict = {}
+    cap_valid = max(REPEATS, count // 10)
 
-    @settings(max_examples=count, database=None, deadline=None, phases=[Phase.generate],
+    @settings(max_examples=count * DRAWS_PER_CASE, database=None, deadline=None, phases=[Phase.generate],
               suppress_health_check=list(HealthCheck), report_multiple_bugs=False)
     @fixed_seed(seed)
     @given(STRATEGIES[kind]())
     def chunk(case):
-        index = drawn[0]
-        drawn[0] += 1
-        if index < count:
-            each(index, case)
+        if called[0] >= count:
+            return
+        key = (case.label, case.argv[0] if case.argv else "")
+        seen[key] = seen.get(key, 0) + 1
+        if seen[key] > (cap_valid if case.label.startswith(("valid", "bundled")) else REPEATS):
+            return
+        index = called[0]
+        called[0] += 1
+        each(index, case)
 
-    chunk()
-    return min(drawn[0], count)
+    with _without_mutations():
+        chunk()
+    return called[0]
+
+
+@contextlib.contextmanager
+def _without_mutations():
+    """Hypothesis without the mutator of its generation phase, for the duration (it is an
+    internal method of hypothesis 6.173, the version requirements.txt pins: where it is
+    missing nothing is changed, the per-label cap of :func:`draw_cases` remains)."""
+    from hypothesis.internal.conjecture import engine
+
+    runner = getattr(engine, "ConjectureRunner", None)
+    original = getattr(runner, "generate_mutations_from", None)
+    if original is None:
+        yield
+        return
+    runner.generate_mutations_from = lambda self, data: None
+    try:
+        yield
+    finally:
+        runner.generate_mutations_from = original
 
 
 def run_case(case, root: Path, entry, *, subprocess_check: bool = False, time_limit: float = 60.0,
              memory_bytes: int = 0, on_start=None) -> dict:
     """Materialize ``case`` under ``root``, run it in process (and through a real interpreter
-    when ``subprocess_check``, allowed ``SUBPROCESS_START`` s more to start), classify; the sandbox is removed afterwards. Returns
+    when ``subprocess_check``, allowed ``SUBPROCESS_START`` s more to start), classify; the
+    sandbox is removed afterwards. Returns
     {outcome, detail, seconds, log, sub_outcome, sub_detail}."""
     work = materialize(case, root)
     before = snapshot(root)
