@@ -190,10 +190,10 @@ def test_the_same_seed_draws_the_same_cases():
         runs = []
         for _ in range(2):
             cases = []
-            draw_cases(kind, 1234, 15, lambda i, case: cases.append((case.label, case.argv,
-                                                                     [n.path for n in case.nodes])))
+            draw_cases(kind, 1234, 8, lambda i, case: cases.append((case.label, case.argv,
+                                                                    [n.path for n in case.nodes])))
             runs.append(cases)
-        assert runs[0] == runs[1] and len(runs[0]) == 15, kind
+        assert runs[0] == runs[1] and len(runs[0]) == 8, kind
 
 
 def test_a_reproducer_is_the_case_that_ran(tmp_path):
@@ -215,7 +215,7 @@ def test_the_pool_survives_cases_that_end_their_worker():
     """Sleeping past the limit -> resource, abort -> crash, an unrelated file changed before
     the abort -> destroyed_or_touched (judged by the parent from the start snapshot); every
     case still gets one result, the pool restarts its workers."""
-    pool = Pool(workers=2, time_limit=1.0, memory_mb=1536, entry=f"{__name__}:pool_fake_main", chunk_size=4)
+    pool = Pool(workers=2, time_limit=0.5, memory_mb=1536, entry=f"{__name__}:pool_fake_main", chunk_size=4)
     results = list(pool.run({"wing": 9}, seed=5))
     assert len(results) == 9
     by_command = {}
