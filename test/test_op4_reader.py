@@ -480,5 +480,6 @@ def test_property_one_mutated_number_field_is_read_exactly_or_refused(tmp_path, 
     for array in (table.Q, table.modal_mass, table.modal_stiffness, table.natural_frequencies_hz):
         assert np.all(np.isfinite(array))
     w2 = scipy.linalg.eigh(table.modal_stiffness, table.modal_mass, eigvals_only=True)
-    np.testing.assert_allclose(table.natural_frequencies_hz,
+    # the table keeps the modes in the file's order; eigh returns them ascending
+    np.testing.assert_allclose(np.sort(table.natural_frequencies_hz),
                                np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi), rtol=1e-9, atol=1e-9)
