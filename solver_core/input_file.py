@@ -29,7 +29,8 @@ def describe_size(n_bytes: float) -> str:
     """``n_bytes`` as a short binary-prefixed size: 1048576 -> "1 MiB", 1536 -> "1.5 KiB"."""
     value = float(n_bytes)
     for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
-        if abs(value) < 1024.0 or unit == "PiB":
+        # below 999.5 so that rounding to three figures never prints "1.02e+03 MiB"
+        if abs(value) < 999.5 or unit == "PiB":
             return f"{value:.3g} {unit}"
         value /= 1024.0
     raise AssertionError("unreachable")

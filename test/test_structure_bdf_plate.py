@@ -63,3 +63,21 @@ def test_spc_and_spc1_and_case_control_agree(tmp_path):
     other = load_bdf(write_deck(tmp_path / "b.bdf", 6, spc_card="SPC", case_control=True))
     assert np.array_equal(one.constrained, other.constrained)
     assert np.allclose(solve_modes(one, 3).frequencies_hz, solve_modes(other, 3).frequencies_hz)
+
+
+def test_a_deck_too_big_to_solve_is_refused_before_it_is_parsed(tmp_path, monkeypatch):
+    """The memory check counts the deck's GRID cards before pyNastran reads any card: with a
+    10 MB budget a 30 x 30 plate (961 grids, ~96 MB by the estimate) is refused, and the
+    parser is never called."""
+    import pytest
+
+    from solver_core.resource_estimate import ResourceLimitError
+    from solver_core.structure import bdf_deck
+
+    def parser_called(*args, **kwargs):
+        raise AssertionError("pyNastran was called on a deck the memory check refuses")
+    monkeypatch.setattr(bdf_deck, "_run_pynastran", parser_called)
+    monkeypatch.setenv("FLUTTER_CORE_MEMORY_LIMIT", "10M")
+    deck = write_deck(tmp_path / "plate.bdf", 30)
+    with pytest.raises(ResourceLimitError, match=r"^plate\.bdf: the plate model of 961 nodes needs"):
+        load_bdf(deck)

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from solver_core.input_file import InputFileError, read_input_bytes
+from solver_core.resource_estimate import require, structure_estimate
 from solver_core.numtext import NumberTextError, read_fortran_real
 from solver_core.structure.bdf_cards import (FIELDS, ID_SPACES, IGNORED_CARDS, IGNORED_PARAMS,
                                              MAX_DECK_BYTES, MAX_INCLUDE_DEPTH, MAX_THRU_SPAN,
@@ -140,6 +141,12 @@ def read_deck(path: str | os.PathLike, check=None) -> Deck:
     :class:`BdfImportError`."""
     path = Path(path)
     lines, origins = _Expander(path).run()
+    # the memory a plate model of this many grids needs is checked before pyNastran parses the
+    # deck: parsing a deck too big to solve takes longer than the refusal should (a 400 x 400
+    # plate, 15.6 MB, ~20 s)
+    n_grids = sum(1 for line in lines if line[:4].upper() == "GRID")
+    if n_grids:
+        require(structure_estimate(n_grids), source=path.name)
     if not any(line.strip() and not line.lstrip().startswith("$") for line in lines):
         raise BdfImportError(f"{path.name}: empty: no bulk data in it")
     # a deck with executive and case control (CEND) is read as such; bulk data alone is
