@@ -449,7 +449,7 @@ Q = rng.normal(size=(n_m, n_k, n, n)) + 1j * rng.normal(size=(n_m, n_k, n, n))
 table = QTable(mach=np.linspace(1.2, 3.0, n_m), reduced_frequency=np.linspace(0, 2, n_k), Q=Q,
                modal_mass=np.eye(n), modal_stiffness=np.diag(np.arange(1.0, n + 1)),
                modal_damping=np.zeros((n, n)), semichord_ref=0.5,
-               natural_frequencies_hz=np.sqrt(np.arange(1.0, n + 1)), method="piston",
+               natural_frequencies_hz=np.sqrt(np.arange(1.0, n + 1)) / (2 * np.pi), method="piston",
                thickness=False, description="kill target")
 print(table.content_hash, flush=True)
 while True:
@@ -483,6 +483,7 @@ def test_save_table_sigkilled_many_times_never_leaves_a_partial_table(tmp_path):
         proc = subprocess.Popen([sys.executable, str(script), str(out)], env=env,
                                 stdout=subprocess.PIPE, text=True)
         digest = proc.stdout.readline().strip()
+        assert digest, "the writer died before its first save (its table refused?)"
         assert expected_hash in (None, digest)
         expected_hash = digest
         time.sleep(rng.uniform(0.0, 0.4))
