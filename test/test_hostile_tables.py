@@ -554,3 +554,59 @@ def test_an_op4_import_labels_each_mode_with_its_own_frequency(tmp_path):
     np.testing.assert_allclose(table.natural_frequencies_hz, expected, rtol=1e-12)
     kept = table.lowest_modes(3).natural_frequencies_hz
     np.testing.assert_allclose(np.sort(kept), np.sort(expected)[:3], rtol=1e-12)
+
+
+def test_matched_on_a_table_too_short_in_k_is_one_line_not_a_traceback(tmp_path, capsys):
+    """small_table cut at k = 0.05: at 10 Hz and b = 0.5 m the p-k roots leave the table's k
+    range above V = ω b / k = 2π·10·0.5/0.05 ≈ 628 m/s, so no flutter answer can be trusted
+    at Mach 1.2; ``matched`` said so by a RuntimeError traceback (found by the fuzz campaign)."""
+    from test_reliability_tables import KS
+
+    from solver_core.cli import main
+    from solver_core.tables import QTable
+
+    base, kept = small_table(), KS <= 0.05
+    short = QTable(mach=base.mach, reduced_frequency=KS[kept], Q=base.Q[:, kept],
+                   modal_mass=base.modal_mass, modal_stiffness=base.modal_stiffness,
+                   modal_damping=base.modal_damping, semichord_ref=base.semichord_ref,
+                   natural_frequencies_hz=base.natural_frequencies_hz, method="piston",
+                   thickness=False)
+    path = save_table(short, tmp_path / "short.npz")
+    assert main(["matched", str(path), "--altitude", "5000"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "flutter solution failed at Mach 1.2" in err, err
+    assert "not evaluated" in err
+
+
+@pytest.mark.parametrize("option, values, words", [
+    ("--mach", ["1.5", "4.7728916928616515e+156"], "mach[1] = 4.7728916928616515e+156: must be finite, > 1.0 and ≤ 100"),
+    ("--k", ["0", "1e300"], "reduced_frequency[1] = 1e300: must be finite, ≥ 0.0 and ≤ 1000"),
+])
+def test_qtable_grid_values_no_table_may_hold_are_refused(tmp_path, capsys, option, values, words):
+    """docs/QTABLE_FORMAT.md: a table holds Mach 0..100 and k 0..1000; a build beyond them
+    overflowed in piston theory (OverflowError traceback, found by the fuzz campaign)."""
+    from solver_core.cli import main
+    from solver_core.resources import config_path
+
+    other = {"--mach": ["--k", "0", "0.2"], "--k": ["--mach", "1.5"]}[option]
+    argv = ["qtable", str(config_path("wings", "ha145_aluminium.yaml")), option, *values, *other,
+            "--method", "piston", "--modes", "1", "--quiet", "-o", str(tmp_path / "q.npz")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and words in err, err
+    assert not (tmp_path / "q.npz").exists()
+
+
+def test_an_empty_aerodynamic_matrix_name_is_refused_not_taken_as_the_default(tmp_path, capsys):
+    """``--qhh ''`` named no matrix; it was read as "no --qhh" and QHHL imported (exit 0)."""
+    from reference_data import HA145B_OP4, require
+
+    from solver_core.cli import main
+
+    out = tmp_path / "t.npz"
+    argv = ["import-nastran", str(require(HA145B_OP4)), "--k", "0.000001", "0.001", "0.05", "0.10",
+            "0.20", "0.50", "1.0", "--refc", "131.232", "--qhh", "", "-o", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "(--qhh) = ''" in err, err
+    assert not out.exists()

@@ -30,7 +30,12 @@ Progress = Callable[[int, int, float, float, float], None]
 
 def check_grid(name: str, values: Sequence[float], *, minimum: float, strict_min: bool,
                min_count: int) -> np.ndarray:
-    """A strictly increasing, finite grid of ``name`` values ≥ (or >) ``minimum``."""
+    """A strictly increasing, finite grid of ``name`` values ≥ (or >) ``minimum`` and at most
+    the largest a Q table may hold (``GRID_RANGES`` of :mod:`solver_core.tables.qtable_schema`:
+    Mach 100, k 1000), so a table is never built that its own reader would refuse."""
+    from solver_core.tables.qtable_schema import GRID_RANGES
+
+    maximum = GRID_RANGES[name][1]
     try:
         arr = np.array(values, dtype=float).ravel()
     except (TypeError, ValueError):
@@ -40,10 +45,11 @@ def check_grid(name: str, values: Sequence[float], *, minimum: float, strict_min
             f"Q table build: {name} has {arr.size} value(s): need at least {min_count}")
     shown = list(values) if np.ndim(values) == 1 else arr.tolist()   # quoted as given
     for i, v in enumerate(arr):
-        if not math.isfinite(v) or (v <= minimum if strict_min else v < minimum):
+        if not math.isfinite(v) or (v <= minimum if strict_min else v < minimum) or v > maximum:
             rel = ">" if strict_min else "≥"
             raise CouplingInputError(
-                f"Q table build: {name}[{i}] = {given(shown[i])}: must be finite and {rel} {minimum}")
+                f"Q table build: {name}[{i}] = {given(shown[i])}: must be finite, {rel} {minimum} "
+                f"and ≤ {maximum:g}")
     if np.any(np.diff(arr) <= 0):
         i = int(np.argmax(np.diff(arr) <= 0)) + 1
         raise CouplingInputError(

@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from solver_core.errors import ConvergenceError
 from solver_core.flutter.atmosphere import standard_atmosphere
 from solver_core.flutter.flutter_point import default_speed_range, find_flutter
 from solver_core.flutter.pk import PkSolver, as_interpolator
@@ -63,7 +64,7 @@ def matched_flutter(source, altitude_m: float, *, method: str = "pk",
         res = solve(mach)
         if res.flutter_speed is None:
             if not res.converged:
-                raise RuntimeError(f"flutter solution failed at Mach {mach:g}: {res.message}")
+                raise ConvergenceError(f"flutter solution failed at Mach {mach:g}: {res.message}")
             return res.speed_range[1] / a - mach, res     # no flutter up to hi: V_f > hi
         return res.flutter_speed / a - mach, res
 

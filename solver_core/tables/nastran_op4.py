@@ -133,12 +133,16 @@ def import_op4(path: str | os.PathLike, *, reduced_frequencies, mach=(0.0,), ref
                       for i, m in enumerate(np.ravel(np.asarray(mach, dtype=object)))])
     if order not in ("mach-major", "k-major"):
         raise TableError(f"order = {order!r}: must be 'mach-major' or 'k-major'")
+    if qhh_name is not None and not (isinstance(qhh_name, str) and 1 <= len(qhh_name.strip()) <= 8):
+        # an empty name is not "the default": the user asked for a matrix and named none
+        raise TableError(f"aerodynamic matrix name (--qhh) = {qhh_name!r}: must be an OUTPUT4 "
+                         "matrix name of 1 to 8 characters")
     label = f"OUTPUT4 file {str(path)!r}"
     mats = read_op4(path)
     for name in ("KHH", "MHH"):
         if name not in mats:
             raise TableError(f"{label}: no {name} matrix (found {', '.join(sorted(mats))})")
-    names = [qhh_name.upper()] if qhh_name else ["QHHL", "QHH"]
+    names = [qhh_name.strip().upper()] if qhh_name is not None else ["QHHL", "QHH"]
     found = [nm for nm in names if nm in mats]
     if not found:
         raise TableError(f"{label}: no {' or '.join(names)} matrix (found {', '.join(sorted(mats))})")
