@@ -16,7 +16,8 @@ What is held, per command (``--json`` output on stdout, files read from the work
   frequency > 0 and a critical mode of the table; divergence speed null or inside the range;
   exit status 3 exactly when ``converged`` is false.
 - ``matched``: Mach null or inside the table's range, and then V = M·a, EAS = V·sqrt(ρ/ρ0).
-- ``table``: the written file loads as a Q table, frequencies finite, > 0, ascending.
+- ``table``: the written file loads as a Q table, frequencies finite and > 0 but for rigid-body
+  modes (zero modal stiffness: 0 Hz), in the source's mode order.
 - ``vg``: the CSV has finite ascending speeds > 0 and no infinite g or f (NaN is documented
   where a root left the table's k range); a PNG starts with the PNG signature.
 """
@@ -25,6 +26,8 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+
+import numpy as np
 
 from fuzz_case import resolve
 
@@ -234,7 +237,15 @@ def check_table(case, run, work: Path) -> list:
         table = load_table(path)
     except Exception as exc:  # noqa: BLE001 - a written table the reader refuses is the finding
         return [f"the table written is not readable: {type(exc).__name__}: {str(exc)[:200]}"]
-    return frequency_problems([float(f) for f in table.natural_frequencies_hz])
+    # a table keeps its source's mode order (an OP4 file's), and a mode of zero stiffness is a
+    # rigid-body mode (a free structure's, legitimately 0 Hz): only those may be 0 Hz
+    freqs = [float(f) for f in table.natural_frequencies_hz]
+    problems = frequency_problems(sorted(freqs), positive=False)
+    stiffness = np.diag(np.asarray(table.modal_stiffness, dtype=float))
+    for i, f in enumerate(freqs):
+        if f == 0.0 and stiffness[i] != 0.0:
+            problems.append(f"mode {i}: 0 Hz with modal stiffness {stiffness[i]!r}")
+    return problems
 
 
 def check_vg(case, run, work: Path) -> list:

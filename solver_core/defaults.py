@@ -8,7 +8,7 @@ give the same answer whichever way a user asks (a test holds the params files to
 from __future__ import annotations
 
 __all__ = ["FLUTTER_METHOD", "STRUCTURAL_DAMPING", "SPEED_MIN", "SPEED_MAX", "N_MODES",
-           "N_MODES_RULE"]
+           "N_MODES_RULE", "MAX_N_SPEEDS"]
 
 #: Flutter solution method: "pk" (the p-k method) or "k" (the K method, eq. 33).
 FLUTTER_METHOD = "pk"
@@ -24,6 +24,10 @@ STRUCTURAL_DAMPING = 0.03
 #: (the margin is then a lower bound, and every answer says so).
 SPEED_MIN = 100.0
 SPEED_MAX = 2000.0
+#: Most speeds of one p-k sweep (a V-g diagram or a flutter search): far more than a plot
+#: resolves or a crossing needs (the search refines by root finding); 5000 speeds of the
+#: bundled 10-mode table take about 5 s, and 10 million asked for hours.
+MAX_N_SPEEDS = 5000
 
 #: Natural modes retained in a table, and the rule they come from.
 N_MODES = 10

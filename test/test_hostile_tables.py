@@ -574,7 +574,7 @@ def test_matched_on_a_table_too_short_in_k_is_one_line_not_a_traceback(tmp_path,
     path = save_table(short, tmp_path / "short.npz")
     assert main(["matched", str(path), "--altitude", "5000"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and "flutter solution failed at Mach 1.2" in err, err
+    assert err.count("\n") == 0 and f"{path}: flutter solution failed at Mach 1.2" in err, err
     assert "not evaluated" in err
 
 
@@ -610,3 +610,18 @@ def test_an_empty_aerodynamic_matrix_name_is_refused_not_taken_as_the_default(tm
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "(--qhh) = ''" in err, err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("n_speeds", ["10000000", "5001", "1"])
+def test_vg_speed_counts_beyond_the_documented_range_are_refused_at_once(tmp_path, capsys, n_speeds):
+    """``--n-speeds 10000000`` ran p-k for hours (killed by the fuzz campaign's time limit);
+    solver_core.defaults.MAX_N_SPEEDS = 5000 is the documented cap."""
+    from solver_core.cli import main
+
+    path = save_table(small_table(), tmp_path / "t.npz")
+    argv = ["vg", str(path), "--mach", "2", "--density", "1.225", "--speed-range", "50", "2852",
+            "--n-speeds", n_speeds, "--csv", str(tmp_path / "v.csv")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith(f"--n-speeds = {n_speeds}: must be from 2 to 5000"), err
+    assert not (tmp_path / "v.csv").exists()

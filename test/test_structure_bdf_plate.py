@@ -81,3 +81,29 @@ def test_a_deck_too_big_to_solve_is_refused_before_it_is_parsed(tmp_path, monkey
     deck = write_deck(tmp_path / "plate.bdf", 30)
     with pytest.raises(ResourceLimitError, match=r"^plate\.bdf: the plate model of 961 nodes needs"):
         load_bdf(deck)
+
+
+def test_case_control_spc_that_is_no_set_id_is_one_line(tmp_path):
+    """``SPC = G<bytes>1`` in case control: pyNastran stores the text and raises a TypeError
+    when it is read as an integer (a traceback, found by the fuzz campaign)."""
+    import pytest
+
+    from solver_core.structure.errors import BdfImportError
+
+    deck = write_deck(tmp_path / "plate.bdf", 2, case_control=True)
+    deck.write_text(deck.read_text().replace("SPC = 7", "SPC = GARBAGE1"))
+    with pytest.raises(BdfImportError, match=r"^plate\.bdf: case control SPC = 'GARBAGE1': must be "
+                                             r"an SPC set id \(an integer\)$"):
+        load_bdf(deck)
+
+
+def test_control_characters_from_a_damaged_deck_are_escaped_in_the_one_line_error(tmp_path, capsys):
+    """A vertical tab read from a damaged GRID id was printed raw: the error took two lines."""
+    from solver_core.cli import main
+
+    deck = write_deck(tmp_path / "plate.bdf", 2)
+    text = deck.read_text().replace("GRID    1       ", "GRID    6\x0bQ     ", 1)
+    deck.write_text(text)
+    assert main(["modes", str(deck), "--n", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "6\\x0bQ" in err, err

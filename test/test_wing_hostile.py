@@ -365,3 +365,38 @@ def test_the_estimate_bounds_the_measured_peak(kind, mesh, estimate):
     measured = int(out.stdout.split()[-1])
     predicted = getattr(re_, estimate)(re_.grid_nodes(*mesh)).bytes
     assert measured <= predicted <= 3.0 * measured, (measured, predicted)
+
+
+@pytest.mark.parametrize("old, new, field", [
+    ("root_condition:\n  kind: clamped_patches\n  patches: [[0.0625, 0.1875], [0.8125, 0.9375]]",
+     "root_condition:", "root_condition"),
+    ("root_condition:\n  kind: clamped_patches\n  patches: [[0.0625, 0.1875], [0.8125, 0.9375]]",
+     "root_condition: ~", "root_condition"),
+    ("  clustering: uniform", "  clustering: null", "aero_mesh.clustering"),
+])
+def test_a_field_given_no_value_is_refused_not_replaced_by_its_default(tmp_path, old, new, field):
+    """docs/WING_SCHEMA.md: null is no value of any field. ``root_condition:`` left empty was
+    read as absent and the default (clamped) used, exit 0 (found by the fuzz campaign)."""
+    path = write(tmp_path, wing_text(old, new))
+    with pytest.raises(WingError) as info:
+        load_wing(path)
+    assert str(info.value) == (f"{path}: {field} = null: no value given: write one, or leave the "
+                               "field out for its default")
+
+
+def test_a_structural_mesh_with_no_thickness_at_any_node_names_the_file_and_mesh(tmp_path, capsys):
+    """One chordwise division puts the nodes at the leading and trailing edges only, where the
+    HA145 section has no thickness; the error said "thickness: zero everywhere" with no file."""
+    from solver_core.cli import main
+
+    path = write(tmp_path, "\n".join([
+        "name: biconvex", "units: SI",
+        "planform: {root_chord: 1.0, tip_chord: 0.8, semispan: 2.0, leading_edge_sweep_deg: 0}",
+        "thickness: {kind: biconvex, thickness_ratio: 0.05, max_thickness_position: 0.5}",
+        "material: {youngs_modulus: 7.0e10, poisson_ratio: 0.3, density: 2700}",
+        "structural_mesh: {n_chord: 1, n_span: 6}", "aero_mesh: {n_chord: 4, n_span: 8}", ""]))
+    assert main(["modes", str(path), "--n", "3"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (f"flutter-core modes: error: {path}: structural_mesh 1 x 6: the thickness is "
+                   "zero at every node of this mesh (a section has none at its leading and "
+                   "trailing edges): use more chordwise divisions"), err

@@ -130,6 +130,12 @@ def check_paths(args, module) -> None:
             written[label] = value
 
 
+def one_line(text: str) -> str:
+    """``text`` with every character that is not printable (newlines, tabs, a vertical tab
+    or NEL read from a damaged file) written as its escape, so that an error is one line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``flutter-core`` with ``argv`` (default: sys.argv[1:]); returns the exit status."""
     parser = build_parser()
@@ -138,7 +144,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         check_paths(args, getattr(args, "_module", None))
         return int(args._run(args) or 0)
     except FlutterCoreError as exc:
-        print(f"flutter-core {args.command}: error: {exc}", file=sys.stderr)
+        print(f"flutter-core {args.command}: error: {one_line(str(exc))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"flutter-core {args.command}: interrupted", file=sys.stderr)

@@ -10,6 +10,8 @@ lives in :mod:`.kmethod`.
 """
 from __future__ import annotations
 
+from solver_core.defaults import MAX_N_SPEEDS
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -136,8 +138,8 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
                       use_numba=use_numba)
     lo, hi = default_speed_range(solver) if speed_range is None else _check_range(speed_range)
     n_speeds = int(n_speeds)
-    if n_speeds < 2:
-        raise InputError(f"flutter: n_speeds = {n_speeds}: must be >= 2")
+    if not 2 <= n_speeds <= MAX_N_SPEEDS:
+        raise InputError(f"flutter: n_speeds = {n_speeds}: must be from 2 to {MAX_N_SPEEDS}")
     divergence = [v for v in divergence_speeds(solver.K, solver.slice, density) if lo <= v <= hi]
     base = dict(method="pk", mach=mach, density=density, structural_damping=g_s,
                 search_point=(mach, density),

@@ -16,6 +16,8 @@ Both are padded by AXIS_PAD of their span.
 """
 from __future__ import annotations
 
+from solver_core.defaults import MAX_N_SPEEDS
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -116,8 +118,8 @@ def vg_diagram(source, mach: float, density: float, *, structural_damping: float
     and the speeds follow the module docstring.
     """
     n_speeds = int(n_speeds)
-    if n_speeds < 2:
-        raise InputError(f"vg: n_speeds = {n_speeds}: must be >= 2")
+    if not 2 <= n_speeds <= MAX_N_SPEEDS:
+        raise InputError(f"vg: n_speeds = {n_speeds}: must be from 2 to {MAX_N_SPEEDS}")
     interp = as_interpolator(source)
     solver = PkSolver(interp, mach, density, structural_damping=structural_damping)
     if speed_range is None:

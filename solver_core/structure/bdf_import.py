@@ -216,7 +216,13 @@ def _spc_cards(model, label: str) -> list:
     if deck is not None:
         for subcase in deck.subcases.values():
             if "SPC" in getattr(subcase, "params", {}):
-                spc_id = int(subcase.get_int_parameter("SPC")[0])
+                try:
+                    spc_id = int(subcase.get_int_parameter("SPC")[0])
+                except (TypeError, ValueError):
+                    # pyNastran keeps case control text it cannot read and raises on access
+                    given = subcase.params["SPC"][0]
+                    raise BdfImportError(f"{label}: case control SPC = {given!r}: must be an SPC "
+                                         "set id (an integer)") from None
                 break
     ids = sorted(set(model.spcs) | set(model.spcadds))
     if spc_id is None:

@@ -137,8 +137,14 @@ def build_plate_model(wing, *, n_chord: int | None = None, n_span: int | None = 
         check_structure(n_chord, n_span, source=wing.source_path)
     x, y = planform_grid(wing.planform, n_chord, n_span, chord_breaks=structural_chord_breaks(wing))
     material = wing.material
+    thickness = _nodal_thickness(wing, x, y)
+    if np.all(np.isfinite(thickness)) and not (thickness > 0).any():
+        raise StructureInputError(
+            f"{wing.source_path}: structural_mesh {n_chord} x {n_span}: the thickness is zero at "
+            "every node of this mesh (a section has none at its leading and trailing edges): "
+            "use more chordwise divisions")
     model = plate_from_grid(
-        x, y, _nodal_thickness(wing, x, y), youngs_modulus=material.youngs_modulus,
+        x, y, thickness, youngs_modulus=material.youngs_modulus,
         poisson_ratio=material.poisson_ratio, density=material.density, clamped_rows=(0,),
         # the file's name and content hash, never the build machine's path (tables record it)
         source=f"{Path(wing.source_path).name} (wing {wing.name}, content {wing.content_hash[:16]}, "

@@ -34,7 +34,9 @@ def format_value(value: Any) -> str:
     text = as_written(value)
     if text is not None:
         return text if len(text) <= 60 else text[:57] + "..."
-    if isinstance(value, bool) or value is None:
+    if value is None:
+        return "null"                       # a wing file is YAML: say it in its words
+    if isinstance(value, bool):
         return repr(value)
     if isinstance(value, int):
         return str(value)

@@ -65,6 +65,11 @@ class Section:
                 hint = f"; did you mean {close[0]!r}?" if close else ""
                 self.fail_value(None, key, f"unknown field{hint} (allowed: {', '.join(allowed)})",
                                 as_key=True)
+            if self.data[key] is None:
+                # no field takes null: an empty `root_condition:` is a value left out by
+                # mistake, not a request for the default (which silently replaced it)
+                self.fail_value(key, None, "no value given: write one, or leave the field out "
+                                           "for its default")
 
     # --- messages ------------------------------------------------------------------------
     def name(self, key: str | None) -> str:

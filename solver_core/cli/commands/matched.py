@@ -29,8 +29,13 @@ def run(args) -> int:
     from solver_core.flutter.matched import matched_flutter
     from solver_core.tables import QTableInterpolator, load_table
 
-    res = matched_flutter(QTableInterpolator(load_table(args.table)), args.altitude,
-                          method=args.method, structural_damping=args.damping)
+    from solver_core.errors import ConvergenceError
+
+    try:
+        res = matched_flutter(QTableInterpolator(load_table(args.table)), args.altitude,
+                              method=args.method, structural_damping=args.damping)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"{args.table}: {exc}") from None
     if args.json:
         emit_json(res.to_dict())
     elif res.mach is None:

@@ -51,8 +51,8 @@ def run(args) -> int:
 
     if not args.plot and not args.csv:
         raise InputError("vg: give --plot FILE.png and/or --csv FILE.csv")
-    if args.n_speeds < 2:
-        raise InputError(f"--n-speeds = {args.n_speeds}: must be >= 2")
+    if not 2 <= args.n_speeds <= defaults.MAX_N_SPEEDS:
+        raise InputError(f"--n-speeds = {args.n_speeds}: must be from 2 to {defaults.MAX_N_SPEEDS}")
     interp = load_source_for(args)
     diagram = vg_diagram(interp, args.mach, args.density, structural_damping=args.damping,
                          speed_range=args.speed_range, n_speeds=args.n_speeds)
