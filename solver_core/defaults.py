@@ -8,7 +8,7 @@ give the same answer whichever way a user asks (a test holds the params files to
 from __future__ import annotations
 
 __all__ = ["FLUTTER_METHOD", "STRUCTURAL_DAMPING", "SPEED_MIN", "SPEED_MAX", "N_MODES",
-           "N_MODES_RULE", "MAX_N_SPEEDS"]
+           "N_MODES_RULE", "MAX_N_SPEEDS", "SPEED_LIMITS"]
 
 #: Flutter solution method: "pk" (the p-k method) or "k" (the K method, eq. 33).
 FLUTTER_METHOD = "pk"
@@ -28,6 +28,9 @@ SPEED_MAX = 2000.0
 #: resolves or a crossing needs (the search refines by root finding); 5000 speeds of the
 #: bundled 10-mode table take about 5 s, and 10 million asked for hours.
 MAX_N_SPEEDS = 5000
+#: Bounds of any speed range asked for, m/s: a walking pace to ten times orbital speed.
+#: A lower end of 4.9e-324 m/s overflowed k = ω b / V.
+SPEED_LIMITS = (0.1, 1.0e5)
 
 #: Natural modes retained in a table, and the rule they come from.
 N_MODES = 10

@@ -625,3 +625,19 @@ def test_vg_speed_counts_beyond_the_documented_range_are_refused_at_once(tmp_pat
     err = capsys.readouterr().err.strip()
     assert err.endswith(f"--n-speeds = {n_speeds}: must be from 2 to 5000"), err
     assert not (tmp_path / "v.csv").exists()
+
+
+@pytest.mark.parametrize("method", ["pk", "k"])
+@pytest.mark.parametrize("speed_range", [("4.9e-324", "516.96"), ("100", "1e300")])
+def test_speed_ranges_beyond_any_flight_are_refused(tmp_path, capsys, method, speed_range):
+    """A lower speed of 4.9e-324 m/s overflowed k = ω b / V (a RuntimeWarning before the
+    answer, found by the fuzz campaign); solver_core.defaults.SPEED_LIMITS = (0.1, 1e5) m/s."""
+    from solver_core.cli import main
+
+    path = save_table(small_table(), tmp_path / "t.npz")
+    argv = ["flutter", str(path), "--mach", "2", "--density", "0.18", "--method", method,
+            "--speed-range", *speed_range]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith(f"speed_range = ({speed_range[0]}, {speed_range[1]}): need 0.1 <= lo < hi "
+                        "<= 100000 (m/s)"), err

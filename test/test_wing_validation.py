@@ -159,7 +159,10 @@ THICKNESS_CASES = [
     ({"kind": "biconvex", "thickness_ratio": -0.02}, "thickness.thickness_ratio = -0.02: must be > 0"),
     ({"kind": "biconvex", "max_thickness": -0.06}, "thickness.max_thickness = -0.06: must be > 0"),
     ({"kind": "double_wedge", "thickness_ratio": 0.03, "max_thickness_position": 1.0},
-     "thickness.max_thickness_position = 1: must be in (0, 1)"),
+     "thickness.max_thickness_position = 1: must be in [0.01, 0.99]"),
+    # docs/WING_SCHEMA.md "Ranges": a crest at 4.9e-324 chord overflowed the slope (fuzz find)
+    ({"kind": "biconvex", "thickness_ratio": 0.03, "max_thickness_position": 1e-300},
+     "thickness.max_thickness_position = 1e-300: must be in [0.01, 0.99]"),
     ({"kind": "hexagonal", "thickness_ratio": 0.03, "flat_start": 0.6, "flat_end": 0.4},
      "thickness.flat_end = 0.4: must be in [flat_start, 1)"),
     ({"kind": "hexagonal", "thickness_ratio": 0.03, "flat_start": 0.0, "flat_end": 0.4},

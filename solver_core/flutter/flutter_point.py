@@ -10,7 +10,7 @@ lives in :mod:`.kmethod`.
 """
 from __future__ import annotations
 
-from solver_core.defaults import MAX_N_SPEEDS
+from solver_core.defaults import MAX_N_SPEEDS, SPEED_LIMITS
 
 import numpy as np
 from scipy.optimize import brentq
@@ -53,9 +53,9 @@ def _check_range(speed_range) -> tuple[float, float]:
         lo, hi = (float(v) for v in speed_range)
     except (TypeError, ValueError):
         raise InputError(f"flutter: speed_range = {speed_range!r}: expected (lo, hi) in m/s") from None
-    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+    if not (np.isfinite(lo) and np.isfinite(hi) and SPEED_LIMITS[0] <= lo < hi <= SPEED_LIMITS[1]):
         raise InputError(f"flutter: speed_range = ({', '.join(given(v) for v in speed_range)}): "
-                         "need 0 < lo < hi, finite (m/s)")
+                         f"need {SPEED_LIMITS[0]:g} <= lo < hi <= {SPEED_LIMITS[1]:g} (m/s)")
     return lo, hi
 
 

@@ -282,9 +282,7 @@ def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDist
         params.update(flat_start=start, flat_end=end)
     else:
         position = sec.number("max_thickness_position", 0.5)
-        sec.check("max_thickness_position", 0.0 < position < 1.0,
-                  "must be in (0, 1) (a chord fraction)")
-        params["max_thickness_position"] = position
+        params["max_thickness_position"] = sec.in_range("max_thickness_position", position)
     return ThicknessDistribution(kind, ratio * root, params)
 
 

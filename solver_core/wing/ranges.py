@@ -65,6 +65,10 @@ RANGES: Mapping[str, Range] = {
     #: thickness / root chord (plate) or thickness / local chord (the ratio kinds)
     "thickness.thickness_ratio": Range(1e-4, 0.5, "", "a foil of 1/10000 of the chord up "
                                        "to a thick section", open_high=True),
+    #: chord fraction of the crest (double wedge, biconvex): a crest at 4.9e-324 chord made
+    #: the slope of the section overflow
+    "thickness.max_thickness_position": Range(0.01, 0.99, "", "a crest within 1 % of an edge "
+                                              "is no section"),
     "material.youngs_modulus": Range(1e6, 1.5e12, "Pa", "soft elastomers to diamond"),
     "material.shear_modulus": Range(3e5, 1.5e12, "Pa", "soft elastomers to diamond"),
     "material.density": Range(10.0, 25000.0, "kg/m^3", "rigid foams to osmium"),
@@ -103,6 +107,9 @@ def definition_problem(planform, thickness, material, reference_chord: float
               ("reference_chord", reference_chord)]
     if planform.tip_chord > 0.0:
         checks.append(("planform.taper_ratio", planform.tip_chord / planform.root_chord))
+    if "max_thickness_position" in thickness.parameters:
+        checks.append(("thickness.max_thickness_position",
+                       thickness.parameters["max_thickness_position"]))
     for field, value in checks:
         why = range_problem(field, value)
         if why is not None:

@@ -33,6 +33,7 @@ from typing import Mapping
 import numpy as np
 
 from solver_core.wing.errors import require
+from solver_core.wing.ranges import range_problem
 
 __all__ = ["ThicknessDistribution", "THICKNESS_PARAMETERS"]
 
@@ -113,8 +114,9 @@ class ThicknessDistribution:
             require(p["flat_start"] <= p["flat_end"] < 1.0, "thickness.flat_end",
                     p["flat_end"], "must be in [flat_start, 1)")
         else:
-            require(0.0 < p["max_thickness_position"] < 1.0, "thickness.max_thickness_position",
-                    p["max_thickness_position"], "must be in (0, 1)")
+            why = range_problem("thickness.max_thickness_position", p["max_thickness_position"])
+            require(why is None, "thickness.max_thickness_position", p["max_thickness_position"],
+                    why or "")
 
     # --- evaluation ----------------------------------------------------------------------
     def profile(self, distance_from_le, chord) -> tuple[np.ndarray, np.ndarray]:
