@@ -15,7 +15,7 @@ from pathlib import Path
 
 from solver_core.errors import InputError
 
-__all__ = ["InputPathError", "FILE", "BAG", "file_kind", "check_input"]
+__all__ = ["InputPathError", "FILE", "BAG", "file_kind", "input_problem", "check_input"]
 
 #: What an input must be: a regular file, or a rosbag2 (a directory, or a single storage
 #: file such as ``.mcap``, which rosbags reads too).
@@ -44,26 +44,30 @@ def os_reason(exc: OSError) -> str:
             }.get(exc.errno, exc.strerror or type(exc).__name__)
 
 
-def check_input(path: str | os.PathLike, *, label: str, kind: str = FILE) -> Path:
-    """``path`` as a :class:`Path` when it names an input of ``kind`` (:data:`FILE`: a
-    regular file; :data:`BAG`: a directory or a regular file), symbolic links followed;
-    else :class:`InputPathError` "``<label> '<path>'``: not found" / "is a directory,
-    not a regular file" / "is a FIFO (named pipe), not a regular file" / .... Opens nothing."""
-    def bad(reason: str) -> InputPathError:
-        return InputPathError(f"{label} {os.fspath(path)!r}: {reason}")
-
+def input_problem(path: str | os.PathLike, *, kind: str = FILE) -> str | None:
+    """Why ``path`` is no input of ``kind`` (:data:`FILE`: a regular file; :data:`BAG`: a
+    directory or a regular file), symbolic links followed: "not found", "is a directory, not
+    a regular file", "is a FIFO (named pipe), not a regular file", ...; None when it is one.
+    Opens nothing."""
     try:
         mode = os.stat(path).st_mode
     except ValueError:                                  # an embedded NUL character
-        raise bad("not a usable file name (contains a NUL character)") from None
+        return "not a usable file name (contains a NUL character)"
     except FileNotFoundError:
-        raise bad("not found") from None
+        return "not found"
     except OSError as exc:
-        raise bad(f"cannot be read ({os_reason(exc)})") from None
+        return f"cannot be read ({os_reason(exc)})"
     what = file_kind(mode)
-    if kind == BAG and what == "a directory":
-        return Path(path)
-    if what is not None:
-        expected = ("a rosbag2 directory or storage file" if kind == BAG else "a regular file")
-        raise bad(f"is {what}, not {expected}" if what != "not a regular file" else f"is {what}")
+    if what is None or (kind == BAG and what == "a directory"):
+        return None
+    expected = ("a rosbag2 directory or storage file" if kind == BAG else "a regular file")
+    return f"is {what}, not {expected}" if what != "not a regular file" else f"is {what}"
+
+
+def check_input(path: str | os.PathLike, *, label: str, kind: str = FILE) -> Path:
+    """``path`` as a :class:`Path` when it names an input of ``kind``; else
+    :class:`InputPathError` "``<label> '<path>'``: <why>" (:func:`input_problem`)."""
+    why = input_problem(path, kind=kind)
+    if why is not None:
+        raise InputPathError(f"{label} {os.fspath(path)!r}: {why}")
     return Path(path)

@@ -31,6 +31,7 @@ from typing import Any
 import yaml
 
 from solver_core.errors import InputError
+from solver_core.numtext import GivenNumber
 
 __all__ = ["StrictLoader", "YamlInputError", "DecimalInt", "DecimalFloat", "NumberLikeText",
            "as_written", "parse_yaml", "load_yaml_file", "MAX_DEPTH", "MAX_NODES",
@@ -80,10 +81,12 @@ class DecimalInt(int):
         return (DecimalInt, (self.text,))
 
 
-class DecimalFloat(float):
-    """A float read from YAML, with ``text``: the characters it was written as."""
+class DecimalFloat(GivenNumber):
+    """A float read from YAML: the one number-with-its-text type of the project
+    (:class:`~solver_core.numtext.GivenNumber`, as the command line's), made from YAML's
+    spelling (``.inf``, ``-.nan`` included)."""
 
-    text: str
+    __slots__ = ()
 
     def __new__(cls, text: str) -> "DecimalFloat":
         special = text.lstrip("+-").lower()
@@ -92,9 +95,7 @@ class DecimalFloat(float):
             value = float(text)
         elif text.startswith("-"):
             value = -value
-        obj = super().__new__(cls, value)
-        obj.text = text
-        return obj
+        return super().__new__(cls, value, text)
 
     def __reduce__(self):
         return (DecimalFloat, (self.text,))

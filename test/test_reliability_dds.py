@@ -368,7 +368,7 @@ def bad_copies_of(table, folder):
     out["NaN inside"] = (folder / "nan.npz", ("not finite",))
     (folder / "text.npz").write_text("this is not a table\n")
     out["text"] = (folder / "text.npz", ("not a Q table",))
-    out["missing"] = (folder / "absent.npz", ("does not exist",))
+    out["missing"] = (folder / "absent.npz", ("not found",))
     return out
 
 
@@ -422,7 +422,7 @@ def test_bad_table_offered_to_a_running_monitor_keeps_the_good_one_and_says_so(
               for name, (path, words) in bad_copies_of(DEFAULT_TABLE, tmp_path).items()]
     offers.append(("wrong announced hash", good_copy, ("differs from the announced",), "announcement"))
     offers += [("truncated by parameter", tmp_path / "truncated.npz", ("not a Q table",), "parameter"),
-               ("missing by parameter", tmp_path / "absent.npz", ("does not exist",), "parameter")]
+               ("missing by parameter", tmp_path / "absent.npz", ("not found",), "parameter")]
     for name, path, words, how in offers:
         before = len(table_statuses())
         if how == "announcement":

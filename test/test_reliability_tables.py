@@ -174,12 +174,12 @@ def test_an_npz_of_other_arrays(tmp_path):
 
 
 def test_missing_file_a_directory_and_a_device(tmp_path):
-    """Each says what it is: a directory or a device is not "does not exist" (it was)."""
+    """Each says what it is: a directory or a device is not "not found" (it was "does not exist")."""
     import os
 
-    expect_error(tmp_path / "absent.npz", "does not exist")
+    expect_error(tmp_path / "absent.npz", "not found")
     expect_error(tmp_path, "is a directory")
-    expect_error(Path(os.devnull), "is a device")
+    expect_error(Path(os.devnull), "is a character device, not a regular file")
     fifo = tmp_path / "pipe.npz"
     os.mkfifo(fifo)
     expect_error(fifo, "FIFO")          # refused unopened: opening would block

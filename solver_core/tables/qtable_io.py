@@ -12,7 +12,6 @@ import fcntl
 import json
 import os
 import re
-import stat
 import tempfile
 from pathlib import Path
 
@@ -139,21 +138,14 @@ def remove_stale_temps(path: str | os.PathLike) -> list[Path]:
 
 
 def _check_path(path: Path) -> None:
-    """``path`` names an existing regular file; else say what it is (nothing is opened: a
+    """``path`` names an existing regular file; else say what it is, in the words of every
+    other input check (:func:`solver_core.input_paths.input_problem`; nothing is opened: a
     FIFO or a device could block or never end)."""
-    try:
-        mode = os.stat(path).st_mode
-    except FileNotFoundError:
-        raise TableError("does not exist") from None
-    except (OSError, ValueError) as exc:      # ValueError: an embedded NUL
-        raise TableError(f"cannot be read ({exc})") from None
-    if stat.S_ISDIR(mode):
-        raise TableError("is a directory, not a file")
-    if not stat.S_ISREG(mode):
-        kind = ("a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else
-                "a FIFO (named pipe)" if stat.S_ISFIFO(mode) else "a socket" if stat.S_ISSOCK(mode)
-                else "not a regular file")
-        raise TableError(f"is {kind}, not a regular file")
+    from solver_core.input_paths import input_problem
+
+    why = input_problem(path)
+    if why is not None:
+        raise TableError(why)
 
 
 def load_table(path: str | os.PathLike, *, expected_wing_hash: str | None = None) -> QTable:
