@@ -28,6 +28,8 @@ from solver_core.resources import resolve_user_path
 __all__ = ["PrecomputeNode", "PARAMETERS", "main"]
 
 STATUS_NAME = "flutter_precompute: table build"
+#: Seconds between repeats of the final status (the build's outcome) while the node spins.
+STATUS_PERIOD_S = 1.0
 
 
 PARAMETERS = [
@@ -67,6 +69,7 @@ class PrecomputeNode(Node):
         self._diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._announce = self.create_publisher(String, self._p["announce_topic"], TABLE_QOS)
         self._last_report = 0.0
+        self._final_status = None
 
     def _status(self, level, message, **values) -> None:
         msg = DiagnosticArray()
@@ -105,10 +108,19 @@ class PrecomputeNode(Node):
             return False
         notice = announcement(table, path)
         self._announce.publish(String(data=json.dumps(notice, sort_keys=True)))
-        self._status(DiagnosticStatus.OK, f"{'reused' if reused else 'built'} {path}",
-                     **{k: v for k, v in notice.items()})
+        final = (DiagnosticStatus.OK, f"{'reused' if reused else 'built'} {path}", dict(notice))
+        self._status(final[0], final[1], **final[2])
+        # /diagnostics is volatile: a listener that joins after the build (an aggregator, or
+        # one not yet discovered when a cached build takes under a second) would never hear
+        # the outcome; diagnostic updaters repeat their status once a second, so does this
+        self._final_status = final
+        self.create_timer(STATUS_PERIOD_S, self._repeat_final_status)
         self.get_logger().info(f"announced {path} on {p['announce_topic']}")
         return True
+
+    def _repeat_final_status(self) -> None:
+        level, message, values = self._final_status
+        self._status(level, message, **values)
 
 
 def main(args=None) -> int:

@@ -33,12 +33,15 @@ def test_precompute_announces_latched_and_monitor_follows(ros_node_factory, prob
     ros_node_factory("precompute", overrides={
         "machs": "[1.3, 1.6, 2.0]", "ks": "[0.0, 0.005, 0.02, 0.05, 0.1]", "n_modes": 4,
         "method": "piston", "output": str(output)})
-    # progress on /diagnostics while building
+    # the outcome on /diagnostics, repeated once a second, so a listener discovered after the
+    # build still hears it (with cached kernels this build takes under a second: its
+    # "building" statuses may all go out before the probe is discovered, so progress is
+    # checked in the log, where every line arrives)
     build = lambda: [s for d in probe.diagnostics for s in d.status  # noqa: E731
                      if s.name == "flutter_precompute: table build"]
     assert probe.wait_until(lambda: any(s.message.startswith(("built", "reused")) for s in build()),
                             240.0), ros_node_factory.logs()
-    assert any(s.message.startswith("building") for s in build())
+    assert "15/15 points (M = 2, k = 0.1)" in ros_node_factory.logs()
     # a subscriber that joins after the announcement still gets it (transient local)
     notices = []
     probe.node.create_subscription(String, "/flutter/table", lambda m: notices.append(m.data),
