@@ -9,7 +9,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: all demo test test-fast lint bench venv clean
+.PHONY: all demo test test-fast lint bench fuzz venv clean
 
 all: test
 
@@ -46,6 +46,11 @@ test-fast: lint
 
 bench: $(STAMP)
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+# The command-line fuzz campaign of issue 15: 100,000 cases, about 35-45 min on 2 cores;
+# counts by outcome on stdout, reproducers of anything bad under out/fuzz.
+fuzz: $(STAMP)
+	$(PY) bench/fuzz_inputs.py
 
 # Also the compiled-kernel caches (solver_core/numba_cache.py): Numba's plain in-tree files,
 # the in-tree fallback directory, and the current sources' entry in the user cache.
