@@ -12,6 +12,7 @@ card the importer documents as refused, an INCLUDE that cannot be read).
 from __future__ import annotations
 
 import functools
+import re
 
 from hypothesis import strategies as st
 
@@ -318,8 +319,14 @@ def bdf_cases(draw) -> Case:
     argv = ["modes", f"../in/{deck_name}", "--n", str(n), "--json"]
     if draw(st.integers(0, 4)) == 0:
         argv.append("--no-guyan")
+    # a deck damaged so that no SPC card is left (truncated before it, its line cut) is a free
+    # structure as much as one the generator left without supports: rigid-body modes, 0 Hz
+    # (a bulk SPC, SPC1 or SPCADD card; "SPC = n" is the case control's request for one)
+    supported = any(line.lstrip().upper().startswith(b"SPC") and not re.match(rb"\s*SPC\s*=", line, re.I)
+                    for line in text.splitlines())
     return Case(kind="bdf", label=label, argv=argv, nodes=nodes, check="modes",
-                params={"n": n, "positive": not extras.get("free")}, expect_error=broken)
+                params={"n": n, "positive": supported and not extras.get("free")},
+                expect_error=broken)
 
 
 #: A fixed small valid deck (3 x 3 CQUAD4 plate), for cases that fuzz something else.

@@ -213,7 +213,9 @@ class Pool:
         tag = message[0]
         if tag == "start":
             _, chunk_id, index, case, before, root, sub = message
-            limit = self.time_limit + (self.time_limit + SUBPROCESS_START + 10.0 if sub else 0.0)
+            # a case may ask for more: a big model the product estimates to take longer
+            own = max(self.time_limit, float(case.params.get("min_time_limit", 0.0)))
+            limit = own + (own + SUBPROCESS_START + 10.0 if sub else 0.0)
             w.current = (index, case, before, root, sub, time.monotonic())
             w.deadline = time.monotonic() + limit
         elif tag == "done":

@@ -414,6 +414,14 @@ def wing_cases(draw) -> Case:
         argv = ["steady", path, "--mach", str(mach), "--method", "piston", "--json"]
         check, params = "steady", {"mach": mach, "thin": thin}
     broken = [b for b in broken if b]
+    mesh = tree.get("structural_mesh")
+    if check == "modes" and isinstance(mesh, dict) and all(
+            type(mesh.get(k)) is int and mesh[k] >= 1 for k in ("n_chord", "n_span")):
+        # a big mesh that fits in memory is solved, and takes the time the product estimates
+        # (resource_estimate: 1 ms a node on 2 busy cores): twice that is no hang
+        from solver_core.resource_estimate import grid_nodes, structure_estimate
+        seconds = structure_estimate(grid_nodes(mesh["n_chord"], mesh["n_span"])).seconds
+        params["min_time_limit"] = 2.0 * seconds + 5.0
     return Case(kind="wing", label="; ".join(labels) or "valid wing", argv=argv, nodes=nodes,
                 check=check, params=params, expect_error=" / ".join(broken))
 

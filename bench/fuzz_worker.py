@@ -132,7 +132,8 @@ def run_case(case, root: Path, entry, *, subprocess_check: bool = False, time_li
     if subprocess_check:
         work = materialize(case, root)
         before = snapshot(root)
-        sub = run_subprocess(argv, work, time_limit + SUBPROCESS_START, memory_bytes)
+        own = max(time_limit, float(case.params.get("min_time_limit", 0.0)))
+        sub = run_subprocess(argv, work, own + SUBPROCESS_START, memory_bytes)
         changes = tree_changes(case, before, snapshot(root))
         result["sub_outcome"], result["sub_detail"] = classify(case, sub, changes, work)
         if result["sub_outcome"] in BAD:

@@ -8,7 +8,7 @@ give the same answer whichever way a user asks (a test holds the params files to
 from __future__ import annotations
 
 __all__ = ["FLUTTER_METHOD", "STRUCTURAL_DAMPING", "SPEED_MIN", "SPEED_MAX", "N_MODES",
-           "N_MODES_RULE", "MAX_N_SPEEDS", "SPEED_LIMITS"]
+           "N_MODES_RULE", "MAX_N_SPEEDS", "SPEED_LIMITS", "DENSITY_LIMITS"]
 
 #: Flutter solution method: "pk" (the p-k method) or "k" (the K method, eq. 33).
 FLUTTER_METHOD = "pk"
@@ -31,6 +31,11 @@ MAX_N_SPEEDS = 5000
 #: Bounds of any speed range asked for, m/s: a walking pace to ten times orbital speed.
 #: A lower end of 4.9e-324 m/s overflowed k = ω b / V.
 SPEED_LIMITS = (0.1, 1.0e5)
+#: Bounds of a fluid density given to a flutter solution, kg/m³: the air above 100 km to
+#: ten times a pressurised heavy-gas tunnel's (R-134a at 1 atm is 4.25). 1.8e308 made the
+#: p-k matrices infinite (a LinAlgError traceback). The monitor's plausibility band for air
+#: data is narrower (flutter_ros.monitor_core.DENSITY_MIN / DENSITY_MAX).
+DENSITY_LIMITS = (1.0e-9, 100.0)
 
 #: Natural modes retained in a table, and the rule they come from.
 N_MODES = 10

@@ -63,7 +63,11 @@ def test_flutter_none_in_range_is_null(table_path, capsys):
 
 
 @pytest.mark.parametrize("argv, match", [
-    (["--mach", "3", "--density", "0"], "density = 0: must be a finite density > 0"),
+    (["--mach", "3", "--density", "0"], "density = 0: must be a density from 1e-09 to 100 kg/m³"),
+    # solver_core.defaults.DENSITY_LIMITS; 1.8e308 made the p-k matrices infinite (a
+    # LinAlgError traceback in vg, found by the fuzz campaign)
+    (["--mach", "3", "--density", "1.7976931348623155e+308"],
+     "density = 1.7976931348623155e[+]308: must be a density from 1e-09 to 100 kg/m³"),
     (["--mach", "5", "--density", "0.4"], r"Mach = 5 is outside the Q table range \[2.0, 4.0\]"),
 ])
 def test_flutter_bad_input_exits_2_with_one_line(table_path, capsys, argv, match):

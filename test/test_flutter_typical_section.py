@@ -154,7 +154,7 @@ def test_warm_start_falls_back_and_says_why(table):
 
 
 @pytest.mark.parametrize("kwargs, error, match", [
-    (dict(mach=3.0, density=0.0), InputError, r"density = 0.0: must be a finite density > 0"),
+    (dict(mach=3.0, density=0.0), InputError, r"density = 0.0: must be a density from 1e-09 to 100 kg/m³"),
     (dict(mach=3.0, density=-1.0), InputError, r"density = -1.0"),
     (dict(mach=5.0, density=0.4), OutOfTableError, r"Mach = 5.0 is outside the Q table range \[2.0, 4.0\]"),
     (dict(mach=3.0, density=0.4, method="x"), InputError, r"method = 'x'"),

@@ -641,3 +641,17 @@ def test_speed_ranges_beyond_any_flight_are_refused(tmp_path, capsys, method, sp
     err = capsys.readouterr().err.strip()
     assert err.endswith(f"speed_range = ({speed_range[0]}, {speed_range[1]}): need 0.1 <= lo < hi "
                         "<= 100000 (m/s)"), err
+
+
+@pytest.mark.parametrize("pivot", ["1.1356140709149158e+270", "-10.5", "10.0000001"])
+def test_a_pitch_axis_no_wing_has_is_refused(tmp_path, capsys, pivot):
+    """``aero --pivot 1.1e270`` overflowed the rigid pitch (a RuntimeWarning before the
+    answer, found by the fuzz campaign); solver_core.aero.coefficients.PIVOT_RANGE."""
+    from solver_core.cli import main
+    from solver_core.resources import config_path
+
+    argv = ["aero", str(config_path("wings", "ha145_aluminium.yaml")), "--mach", "2.68",
+            "--method", "piston", "--k", "0.78", "--motion", "pitch", "--pivot", pivot]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith(f"--pivot = {pivot}: must be a chord fraction from -10 to 10"), err

@@ -107,3 +107,19 @@ def test_control_characters_from_a_damaged_deck_are_escaped_in_the_one_line_erro
     assert main(["modes", str(deck), "--n", "1"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "6\\x0bQ" in err, err
+
+
+def test_case_control_spc_of_a_set_the_deck_does_not_have_is_refused(tmp_path):
+    """Case control asks for SPC set 7 and the bulk data has no SPC card at all (a deck cut
+    short before its SPC1): it was solved as a free plate (rigid-body modes at 0 Hz, exit 0;
+    found by the fuzz campaign). Nastran stops on a missing set; so does the import."""
+    import pytest
+
+    from solver_core.structure.errors import BdfImportError
+
+    deck = write_deck(tmp_path / "plate.bdf", 2, case_control=True)
+    deck.write_text("\n".join(line for line in deck.read_text().splitlines()
+                              if not line.startswith("SPC1")) + "\n")
+    with pytest.raises(BdfImportError, match=r"^plate\.bdf: case control SPC = 7: no such "
+                                             r"SPC/SPC1/SPCADD set$"):
+        load_bdf(deck)

@@ -400,3 +400,49 @@ def test_a_structural_mesh_with_no_thickness_at_any_node_names_the_file_and_mesh
     assert err == (f"flutter-core modes: error: {path}: structural_mesh 1 x 6: the thickness is "
                    "zero at every node of this mesh (a section has none at its leading and "
                    "trailing edges): use more chordwise divisions"), err
+
+
+POINTED_TIP_WING = "\n".join([
+    "name: w", "units: SI",
+    "planform: {root_chord: 2.9000734691231838, tip_chord: 0.0, semispan: 10.267540099285078,",
+    "           leading_edge_sweep_deg: 38.42242818452873}",
+    "thickness: {kind: biconvex, thickness_ratio: 0.05515543822594403, max_thickness_position: 0.3333333333333333}",
+    "material: {youngs_modulus: 233984961677.04364, shear_modulus: 116989907060.5665, density: 1354.4562842940913}",
+    "structural_mesh: {n_chord: 1, n_span: 3}", "aero_mesh: {n_chord: 1, n_span: 5}", ""])
+
+
+def test_round_off_thickness_at_a_pointed_tip_is_no_thickness(tmp_path, capsys):
+    """The fuzz campaign's wing: one chordwise division of a biconvex wing with a pointed tip.
+    Its nodes lie on the edges, where a biconvex section has none; round-off left 7e-17 m at
+    two of them, and the eigensolver stopped with a LinAlgError traceback."""
+    from solver_core.cli import main
+
+    path = write(tmp_path, POINTED_TIP_WING)
+    assert main(["modes", str(path), "--n", "3", "--json"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith(f"{path}: structural_mesh 1 x 3: the thickness is zero at every node of "
+                        "this mesh (a section has none at its leading and trailing edges): use "
+                        "more chordwise divisions"), err
+
+
+def test_a_plate_model_with_no_definite_stiffness_and_mass_is_an_error_not_a_traceback(monkeypatch):
+    """Whether scipy's eigh finds K + |σ|M indefinite for a plate of round-off thickness
+    depends on the last bits (E = 2.30e11 or 2.34e11 Pa decide it), so the fuzz campaign's
+    LinAlgError is raised here on a sound plate: solve_modes says what it means, naming the
+    model, instead of letting the traceback through."""
+    import numpy as np
+    import scipy.linalg
+
+    from solver_core.structure import solve_modes
+    from solver_core.structure.errors import StructureInputError
+    from solver_core.structure.mesh import plate_from_grid
+
+    def indefinite(*args, **kwargs):
+        raise np.linalg.LinAlgError("The leading minor of order 6 of B is not positive definite.")
+    x, y = np.meshgrid(np.linspace(0.0, 1.0, 4), np.linspace(0.0, 2.0, 4))
+    model = plate_from_grid(x, y, np.full((4, 4), 0.01), youngs_modulus=7e10, poisson_ratio=0.3,
+                            density=2700.0, source="test plate")
+    monkeypatch.setattr(scipy.linalg, "eigh", indefinite)
+    with pytest.raises(StructureInputError, match=r"^test plate: the stiffness and mass "
+                                                  r"matrices have no positive definite combination"):
+        solve_modes(model, 3)

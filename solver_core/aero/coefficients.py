@@ -15,11 +15,15 @@ import math
 import numpy as np
 
 from solver_core.errors import InputError
+from solver_core.numtext import given
 
 __all__ = ["rigid_motion", "oscillatory_coefficients", "steady_derivatives",
            "thickness_drag_coefficient", "MOTIONS", "CoefficientInputError"]
 
 MOTIONS = ("plunge", "pitch")
+#: Pitch axes (chord fractions from the leading edge) a rigid pitch may take: ten chords
+#: ahead of the wing to ten behind (a pivot of 1e270 chords overflowed the motion).
+PIVOT_RANGE = (-10.0, 10.0)
 
 
 class CoefficientInputError(InputError):
@@ -30,8 +34,10 @@ def rigid_motion(wing, points: np.ndarray, motion: str, pivot: float = 0.0):
     """(w, ∂w/∂x) at the points (n,) for ``motion`` "plunge" (h = c_ref) or "pitch" (1 rad)."""
     if motion not in MOTIONS:
         raise CoefficientInputError(f"motion = {motion!r}: must be one of {', '.join(MOTIONS)}")
-    if isinstance(pivot, bool) or not isinstance(pivot, (int, float)) or not math.isfinite(pivot):
-        raise CoefficientInputError(f"pivot = {pivot!r}: must be a finite chord fraction")
+    if isinstance(pivot, bool) or not isinstance(pivot, (int, float)) or not (
+            math.isfinite(pivot) and PIVOT_RANGE[0] <= pivot <= PIVOT_RANGE[1]):
+        raise CoefficientInputError(f"pivot = {given(pivot)}: must be a chord fraction from "
+                                    f"{PIVOT_RANGE[0]:g} to {PIVOT_RANGE[1]:g}")
     x, y = points[:, 0], points[:, 1]
     if motion == "plunge":
         return np.full(x.shape, wing.reference_chord), np.zeros_like(x)

@@ -16,6 +16,7 @@ import numpy as np
 import scipy.linalg
 
 from solver_core.errors import InputError
+from solver_core.defaults import DENSITY_LIMITS
 from solver_core.numtext import GivenNumber, given
 from solver_core.flutter import _kernels
 from solver_core.flutter.pk_reference import pk_newton_reference, pk_roots_reference
@@ -51,9 +52,10 @@ def check_flight(mach: float, density: float, structural_damping: float = 0.0) -
     mach, density, g_s = float(mach), float(density), float(structural_damping)
     if not np.isfinite(mach) or mach < 0:
         raise InputError(f"flutter: mach = {given(given_values[0])}: must be a finite number >= 0")
-    if not np.isfinite(density) or density <= 0:
-        raise InputError(f"flutter: density = {given(given_values[1])}: must be a finite density "
-                         "> 0 (kg/m³)")
+    low, high = DENSITY_LIMITS
+    if not (np.isfinite(density) and low <= density <= high):
+        raise InputError(f"flutter: density = {given(given_values[1])}: must be a density from "
+                         f"{low:g} to {high:g} kg/m³")
     if not np.isfinite(g_s) or g_s < 0 or g_s >= 1:
         raise InputError(f"flutter: structural_damping = {given(given_values[2])}: must be in "
                          "[0, 1)")

@@ -209,8 +209,6 @@ def _components(text) -> list[int]:
 
 
 def _spc_cards(model, label: str) -> list:
-    if not model.spcs and not model.spcadds:
-        return []
     spc_id = None
     deck = model.case_control_deck
     if deck is not None:
@@ -225,6 +223,8 @@ def _spc_cards(model, label: str) -> list:
                                          "set id (an integer)") from None
                 break
     ids = sorted(set(model.spcs) | set(model.spcadds))
+    if not ids and spc_id is None:
+        return []                        # no supports asked for and none given: free
     if spc_id is None:
         if len(ids) > 1:
             raise BdfImportError(f"{label}: SPC sets {ids}: several sets and no case control SPC = n")

@@ -117,8 +117,16 @@ def solve_modes(model: PlateModel, n_modes: int = 6, *, guyan: bool = True,
         m_dense = m_solve.toarray() if hasattr(m_solve, "toarray") else m_solve
         # M may be singular (no drilling inertia, lumped mass), K + |σ|M is positive
         # definite: solve M φ = μ (K − σM) φ, μ = 1/(ω² − σ), largest μ first.
-        mu, vectors = scipy.linalg.eigh(m_dense, k_dense - _SHIFT * m_dense,
-                                        subset_by_index=[n_solve - n_modes, n_solve - 1])
+        try:
+            mu, vectors = scipy.linalg.eigh(m_dense, k_dense - _SHIFT * m_dense,
+                                            subset_by_index=[n_solve - n_modes, n_solve - 1])
+        except np.linalg.LinAlgError:
+            # K + |σ|M not positive definite: no stiffness and no mass in some direction (a
+            # plate of round-off thickness, a DOF no element reaches): no modes to be had
+            raise StructureInputError(
+                f"{model.source or 'plate model'}: the stiffness and mass matrices have no "
+                "positive definite combination: the model is degenerate (elements without "
+                "thickness, unconnected degrees of freedom)") from None
         omega2 = 1.0 / mu + _SHIFT
     else:
         # Equilibrate with D = diag(K)^-1/2: same eigenvalues, better-conditioned

@@ -138,7 +138,8 @@ def build_plate_model(wing, *, n_chord: int | None = None, n_span: int | None = 
     x, y = planform_grid(wing.planform, n_chord, n_span, chord_breaks=structural_chord_breaks(wing))
     material = wing.material
     thickness = _nodal_thickness(wing, x, y)
-    if np.all(np.isfinite(thickness)) and not (thickness > 0).any():
+    # round-off (7e-17 m at a pointed tip's edges) is no thickness either
+    if np.all(np.isfinite(thickness)) and not (thickness > 1e-9 * wing.thickness.max_thickness).any():
         raise StructureInputError(
             f"{wing.source_path}: structural_mesh {n_chord} x {n_span}: the thickness is zero at "
             "every node of this mesh (a section has none at its leading and trailing edges): "

@@ -33,13 +33,17 @@ def run(args) -> int:
     import math
 
     from solver_core.aero.bem.model import _check_k, _check_mach
-    from solver_core.aero.coefficients import CoefficientInputError, oscillatory_coefficients
+    from solver_core.aero.coefficients import (PIVOT_RANGE, CoefficientInputError,
+                                               oscillatory_coefficients)
+    from solver_core.numtext import given
     from solver_core.cli import emit_json
 
     _check_mach(args.mach)
     _check_k(args.k, 1.0)
-    if not math.isfinite(args.pivot):
-        raise CoefficientInputError(f"--pivot = {args.pivot!r}: must be a finite chord fraction")
+    low, high = PIVOT_RANGE
+    if not (math.isfinite(args.pivot) and low <= args.pivot <= high):
+        raise CoefficientInputError(f"--pivot = {given(args.pivot)}: must be a chord fraction "
+                                    f"from {low:g} to {high:g}")
     wing, model = build_model(args)
     res = oscillatory_coefficients(model, wing, args.mach, args.k, args.motion, args.pivot)
     out = {"wing": wing.name, "mach": args.mach, "k": args.k, "motion": args.motion,
