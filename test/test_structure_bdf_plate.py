@@ -3,6 +3,7 @@ read through the BDF path: CTRIA3 and CQUAD4 meshes against Leissa's converged
 λ = ω a² √(ρh/D) = 3.471, 8.507, 21.29, 27.20, 30.96 (ν = 0.3); SPC vs SPC1; bulk
 data without executive/case control."""
 import numpy as np
+import pytest
 
 from solver_core import units
 from solver_core.structure import load_bdf, solve_modes
@@ -122,4 +123,20 @@ def test_case_control_spc_of_a_set_the_deck_does_not_have_is_refused(tmp_path):
                               if not line.startswith("SPC1")) + "\n")
     with pytest.raises(BdfImportError, match=r"^plate\.bdf: case control SPC = 7: no such "
                                              r"SPC/SPC1/SPCADD set$"):
+        load_bdf(deck)
+
+
+@pytest.mark.parametrize("components", ["", "0"])
+def test_spc1_with_no_grid_components_is_refused_not_solved_free(tmp_path, components):
+    """Nastran's SPC1 C: digits 1-6 for GRIDs, blank or 0 only for scalar points. A blank C
+    fixed nothing, so the cantilever was solved as a free plate (three 0 Hz modes, exit 0;
+    found by the fuzz campaign)."""
+    from solver_core.structure.errors import BdfImportError
+
+    deck = write_deck(tmp_path / "plate.bdf", 2)
+    text = deck.read_text()
+    assert "SPC1    7       123456  " in text
+    deck.write_text(text.replace("SPC1    7       123456  ", f"SPC1    7       {components:<8}"))
+    with pytest.raises(BdfImportError, match=r"SPC1 7: C = .*(required: the degrees of freedom|"
+                                             r"must be the degrees of freedom of a GRID)"):
         load_bdf(deck)

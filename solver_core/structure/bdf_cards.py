@@ -36,6 +36,9 @@ IGNORED_PARAMS = frozenset({"GRDPNT", "AUTOSPC", "K6ROT", "POST", "PRTMAXIM", "O
 #: Field kinds: "id" an integer 1..99999999 (required), "id?" the same or blank, "int?" any
 #: integer or blank, "real?" a Nastran real (decimal point required) or blank, "int|real?"
 #: either or blank (THETA/MCID), "components?" digits 1-6 each at most once (or 0, blank),
+#: "dofs" digits 1-6 each at most once, required: the degrees of freedom of a GRID an SPC,
+#: SPC1 or ASET1 names (blank or 0 is Nastran's component of a scalar point, which this
+#: import does not read; a blank SPC1 C fixed nothing and the plate was solved free),
 #: "ids+" the rest of the card: ids and THRU, "pairs+" the rest: (id, components) pairs,
 #: "param" PARAM N and its value (kind by name). Fields not listed must be blank.
 FIELDS: dict[str, tuple[tuple[int, str, str], ...]] = {
@@ -59,12 +62,12 @@ FIELDS: dict[str, tuple[tuple[int, str, str], ...]] = {
               (5, "X1", "real?"), (6, "X2", "real?"), (7, "X3", "real?"), (9, "I11", "real?"),
               (10, "I21", "real?"), (11, "I22", "real?"), (12, "I31", "real?"),
               (13, "I32", "real?"), (14, "I33", "real?")),
-    "SPC": ((1, "SID", "id"), (2, "G1", "id"), (3, "C1", "components?"), (4, "D1", "real?"),
+    "SPC": ((1, "SID", "id"), (2, "G1", "id"), (3, "C1", "dofs"), (4, "D1", "real?"),
             (5, "G2", "id?"), (6, "C2", "components?"), (7, "D2", "real?")),
-    "SPC1": ((1, "SID", "id"), (2, "C", "components?"), (3, "G", "ids+")),
+    "SPC1": ((1, "SID", "id"), (2, "C", "dofs"), (3, "G", "ids+")),
     "SPCADD": ((1, "SID", "id"), (2, "S", "ids+")),
     "ASET": ((1, "ID/C", "pairs+"),),
-    "ASET1": ((1, "C", "components?"), (2, "G", "ids+")),
+    "ASET1": ((1, "C", "dofs"), (2, "G", "ids+")),
     "PARAM": ((1, "N", "param"),),
 }
 

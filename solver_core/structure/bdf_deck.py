@@ -47,6 +47,7 @@ __all__ = ["Card", "Deck", "read_deck"]
 _INT = re.compile(r"[+-]?[0-9]+")
 _WORD = re.compile(r"[A-Z][A-Z0-9]*")
 _COMPONENTS = re.compile(r"0|[1-6]{1,6}")
+_DOFS = re.compile(r"[1-6]{1,6}")
 _MAX_ID = 99_999_999
 
 
@@ -358,6 +359,9 @@ def _check_fields(card: Card) -> None:
 def _check_kind(card: Card, field: str, text: str, kind: str) -> None:
     """Refuse ``text`` unless it is of ``kind`` (a FIELDS kind; ``?``: blank allowed)."""
     if not text:
+        if kind == "dofs":
+            card.fail(field, text, "required: the degrees of freedom to fix, digits 1 to 6 (blank "
+                                   "or 0 is a scalar point's component)")
         if not kind.endswith("?"):
             card.fail(field, text, "required")
         return
@@ -379,6 +383,10 @@ def _kind_fault(text: str, base: str) -> str | None:
     elif base == "components":
         if not _COMPONENTS.fullmatch(text) or len(set(text)) != len(text):
             return "must be components: digits 1 to 6, each at most once"
+    elif base == "dofs":
+        if not _DOFS.fullmatch(text) or len(set(text)) != len(text):
+            return ("must be the degrees of freedom of a GRID: digits 1 to 6, each at most once "
+                    "(0 is a scalar point's component)")
     elif base in ("real", "int|real"):
         if base == "int|real" and _INT.fullmatch(text):
             return None
