@@ -313,7 +313,9 @@ def bdf_cases(draw) -> Case:
     if mode in ("bytes", "card_and_bytes") or (bundled and mode != "valid"):
         text, how = draw(damaged(text))
         label = f"{label}; {how}"
-        broken = broken if not how.startswith("emptied") else "an empty deck"
+        # byte damage may cut away the card a card damage broke (a deck truncated before the
+        # second GRID 1): the rule then no longer holds, and only what the bytes say is judged
+        broken = "an empty deck" if how.startswith("emptied") else "" if mode == "card_and_bytes" else broken
     nodes.insert(0, Node(f"in/{deck_name}", data=text))
     n = draw(st.sampled_from((3, 3, 3, 1, 8)))
     argv = ["modes", f"../in/{deck_name}", "--n", str(n), "--json"]
