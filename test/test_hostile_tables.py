@@ -655,3 +655,16 @@ def test_a_pitch_axis_no_wing_has_is_refused(tmp_path, capsys, pivot):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.endswith(f"--pivot = {pivot}: must be a chord fraction from -10 to 10"), err
+
+
+def test_aero_at_a_reduced_frequency_no_table_may_hold_is_refused(capsys):
+    """``aero --k 1.8e308``: a RuntimeWarning (invalid value) before a NaN-free answer
+    (found by the fuzz campaign); k at most 1000, as a Q table (docs/QTABLE_FORMAT.md)."""
+    from solver_core.cli import main
+    from solver_core.resources import config_path
+
+    argv = ["aero", str(config_path("wings", "ha145_aluminium.yaml")), "--mach", "3.14",
+            "--method", "piston", "--k", "1.7976931348623157e308", "--motion", "pitch"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith("--k = 1.7976931348623157e308: must be at most 1000"), err

@@ -36,10 +36,15 @@ def run(args) -> int:
     from solver_core.aero.coefficients import (PIVOT_RANGE, CoefficientInputError,
                                                oscillatory_coefficients)
     from solver_core.numtext import given
+    from solver_core.tables.qtable_schema import GRID_RANGES
     from solver_core.cli import emit_json
 
     _check_mach(args.mach)
     _check_k(args.k, 1.0)
+    k_max = GRID_RANGES["reduced_frequency"][1]
+    if args.k > k_max:
+        # the reduced frequencies a Q table may hold (docs/QTABLE_FORMAT.md); 1.8e308 overflowed
+        raise CoefficientInputError(f"--k = {given(args.k)}: must be at most {k_max:g}")
     low, high = PIVOT_RANGE
     if not (math.isfinite(args.pivot) and low <= args.pivot <= high):
         raise CoefficientInputError(f"--pivot = {given(args.pivot)}: must be a chord fraction "
