@@ -418,10 +418,11 @@ def wing_cases(draw) -> Case:
     if check == "modes" and isinstance(mesh, dict) and all(
             type(mesh.get(k)) is int and mesh[k] >= 1 for k in ("n_chord", "n_span")):
         # a big mesh that fits in memory is solved, and takes the time the product estimates
-        # (resource_estimate: 1 ms a node on 2 busy cores): twice that is no hang
+        # (resource_estimate: 1 ms a node on 2 busy cores); four times that is no hang, also
+        # on a machine loaded by other work (200 x 50 took 25.7 s at load 5.6)
         from solver_core.resource_estimate import grid_nodes, structure_estimate
         seconds = structure_estimate(grid_nodes(mesh["n_chord"], mesh["n_span"])).seconds
-        params["min_time_limit"] = 2.0 * seconds + 5.0
+        params["min_time_limit"] = 4.0 * seconds + 10.0
     return Case(kind="wing", label="; ".join(labels) or "valid wing", argv=argv, nodes=nodes,
                 check=check, params=params, expect_error=" / ".join(broken))
 
