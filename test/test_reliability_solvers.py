@@ -35,6 +35,7 @@ import math
 import numpy as np
 import pytest
 
+from solver_core.errors import InputError
 from solver_core.flutter import find_flutter
 from solver_core.tables import QTable
 
@@ -175,14 +176,17 @@ def test_divergence_speed_of_a_one_dof_table():
 
 @pytest.mark.parametrize("method", ["pk", "k"])
 def test_no_root_evaluated_anywhere_is_not_a_converged_no_flutter(method):
-    """Bundled HA145 table, Mach 1.5, ρ = 1e300 kg/m³ (finite and > 0, so accepted): every
-    root's k leaves the table over the whole default speed range, so nothing was
-    evaluated and "no flutter" cannot be stood behind (the monitor turns it into a
-    lower-bound margin, see test_reliability_monitor_fuzz). On the small closed-form pair
-    the same density is reported unconverged, as it should be."""
+    """Bundled HA145 table, Mach 1.5, speeds 0.1..1 m/s: every root's k = ωb/V is far above
+    the table's 1.5 over the whole range, so nothing is evaluated and "no flutter" cannot be
+    stood behind (the monitor turns it into a lower-bound margin, see
+    test_reliability_monitor_fuzz). (This test used ρ = 1e300 kg/m³, now refused by
+    solver_core.defaults.DENSITY_LIMITS; the K method then stopped on an OutOfTableError.)"""
     from flutter_ros.make_flights import DEFAULT_TABLE
     from solver_core.tables import load_table
 
     table = load_table(DEFAULT_TABLE)
-    result = find_flutter(table, 1.5, 1e300, method=method)
+    result = find_flutter(table, 1.5, 1.0, method=method, speed_range=(0.1, 1.0))
     assert not (result.converged and result.flutter_speed is None), result.message
+    assert not result.converged and "not" in result.message, result.message
+    with pytest.raises(InputError, match="density = 1e[+]300: must be a density from 1e-09"):
+        find_flutter(table, 1.5, 1e300, method=method)

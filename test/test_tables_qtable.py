@@ -120,7 +120,7 @@ def test_file_that_is_not_a_table(tmp_path):
     np.savez(other, x=np.ones(3))
     with pytest.raises(TableError, match="missing mach, reduced_frequency"):
         load_table(other)
-    with pytest.raises(TableError, match="does not exist"):
+    with pytest.raises(TableError, match="not found"):
         load_table(tmp_path / "absent.npz")
 
 

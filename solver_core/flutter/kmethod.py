@@ -89,10 +89,18 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
     k_lo, k_hi = float(sl.k_grid[0]), float(sl.k_grid[-1])
     k_top = min(k_hi, 1.5 * b * omega.max() / lo)
     k_bottom = max(k_lo, 0.5 * b * omega[omega > 0].min() / hi, 1e-6 * k_top)
-    ks = np.geomspace(k_top, k_bottom, int(n_k))
     divergence = [v for v in divergence_speeds(solver.K, sl, density) if lo <= v <= hi]
     base = dict(method="k", mach=mach, density=density, structural_damping=g_s, speed_range=(lo, hi),
                 divergence_speed=float(divergence[0]) if divergence else None)
+    if not k_bottom < k_top:
+        # the speeds asked for map to reduced frequencies the table does not hold (all above
+        # k_hi at speeds far below flutter): nothing can be evaluated, so no answer is claimed
+        return FlutterResult(None, None, None, None, converged=False, iterations=0,
+                             residual=float("nan"),
+                             message=f"K method: no reduced frequency of the table ({k_lo:g}..{k_hi:g}) "
+                             f"lies within the speed range {lo:.6g}..{hi:.6g} m/s: nothing evaluated, "
+                             "no flutter cannot be claimed", **base)
+    ks = np.geomspace(k_top, k_bottom, int(n_k))
     args = (sl, solver.M, solver.K, density, b)
     note = (" (the table's viscous modal_damping B is ignored by the K method; use p-k)"
             if np.any(solver.B != 0) else "")
