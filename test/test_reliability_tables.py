@@ -94,15 +94,17 @@ def test_corrupted_bytes_inside_the_archive(good, tmp_path, where):
         load_table(bad)
 
 
-@pytest.mark.parametrize("version", [0, 2, "1", None])
+@pytest.mark.parametrize("version", [0, 2, "1", None, True, 1.0])
 def test_wrong_format_version(good, tmp_path, version):
+    """Any value but the integer 1, named as the file writes it (JSON: "1", null, true):
+    true was taken as version 1 (bool is an int in Python), so was 1.0."""
     data = members(good)
     header = json.loads(str(data["header"][()]))
     header["format_version"] = version
     data["header"] = np.array(json.dumps(header, sort_keys=True))
     bad = tmp_path / "version.npz"
     rewrite(bad, data)
-    expect_error(bad, "format_version", repr(version))
+    expect_error(bad, f"format_version = {json.dumps(version)}:")
 
 
 def test_hash_mismatch(good, tmp_path):
@@ -171,9 +173,16 @@ def test_an_npz_of_other_arrays(tmp_path):
     expect_error(bad, "missing", "mach", "not a Q table")
 
 
-def test_missing_file_and_a_directory(tmp_path):
-    expect_error(tmp_path / "absent.npz", "does not exist")
-    expect_error(tmp_path, "does not exist")
+def test_missing_file_a_directory_and_a_device(tmp_path):
+    """Each says what it is: a directory or a device is not "not found" (it was "does not exist")."""
+    import os
+
+    expect_error(tmp_path / "absent.npz", "not found")
+    expect_error(tmp_path, "is a directory")
+    expect_error(Path(os.devnull), "is a character device, not a regular file")
+    fifo = tmp_path / "pipe.npz"
+    os.mkfifo(fifo)
+    expect_error(fifo, "FIFO")          # refused unopened: opening would block
 
 
 @pytest.mark.parametrize("member", ["header", "Q_real", "content_hash"])
@@ -440,7 +449,7 @@ Q = rng.normal(size=(n_m, n_k, n, n)) + 1j * rng.normal(size=(n_m, n_k, n, n))
 table = QTable(mach=np.linspace(1.2, 3.0, n_m), reduced_frequency=np.linspace(0, 2, n_k), Q=Q,
                modal_mass=np.eye(n), modal_stiffness=np.diag(np.arange(1.0, n + 1)),
                modal_damping=np.zeros((n, n)), semichord_ref=0.5,
-               natural_frequencies_hz=np.sqrt(np.arange(1.0, n + 1)), method="piston",
+               natural_frequencies_hz=np.sqrt(np.arange(1.0, n + 1)) / (2 * np.pi), method="piston",
                thickness=False, description="kill target")
 print(table.content_hash, flush=True)
 while True:
@@ -474,6 +483,7 @@ def test_save_table_sigkilled_many_times_never_leaves_a_partial_table(tmp_path):
         proc = subprocess.Popen([sys.executable, str(script), str(out)], env=env,
                                 stdout=subprocess.PIPE, text=True)
         digest = proc.stdout.readline().strip()
+        assert digest, "the writer died before its first save (its table refused?)"
         assert expected_hash in (None, digest)
         expected_hash = digest
         time.sleep(rng.uniform(0.0, 0.4))

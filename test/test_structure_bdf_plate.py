@@ -3,6 +3,7 @@ read through the BDF path: CTRIA3 and CQUAD4 meshes against Leissa's converged
 λ = ω a² √(ρh/D) = 3.471, 8.507, 21.29, 27.20, 30.96 (ν = 0.3); SPC vs SPC1; bulk
 data without executive/case control."""
 import numpy as np
+import pytest
 
 from solver_core import units
 from solver_core.structure import load_bdf, solve_modes
@@ -63,3 +64,79 @@ def test_spc_and_spc1_and_case_control_agree(tmp_path):
     other = load_bdf(write_deck(tmp_path / "b.bdf", 6, spc_card="SPC", case_control=True))
     assert np.array_equal(one.constrained, other.constrained)
     assert np.allclose(solve_modes(one, 3).frequencies_hz, solve_modes(other, 3).frequencies_hz)
+
+
+def test_a_deck_too_big_to_solve_is_refused_before_it_is_parsed(tmp_path, monkeypatch):
+    """The memory check counts the deck's GRID cards before pyNastran reads any card: with a
+    10 MB budget a 30 x 30 plate (961 grids, ~96 MB by the estimate) is refused, and the
+    parser is never called."""
+    import pytest
+
+    from solver_core.resource_estimate import ResourceLimitError
+    from solver_core.structure import bdf_deck
+
+    def parser_called(*args, **kwargs):
+        raise AssertionError("pyNastran was called on a deck the memory check refuses")
+    monkeypatch.setattr(bdf_deck, "_run_pynastran", parser_called)
+    monkeypatch.setenv("FLUTTER_CORE_MEMORY_LIMIT", "10M")
+    deck = write_deck(tmp_path / "plate.bdf", 30)
+    with pytest.raises(ResourceLimitError, match=r"^plate\.bdf: the plate model of 961 nodes needs"):
+        load_bdf(deck)
+
+
+def test_case_control_spc_that_is_no_set_id_is_one_line(tmp_path):
+    """``SPC = G<bytes>1`` in case control: pyNastran stores the text and raises a TypeError
+    when it is read as an integer (a traceback, found by the fuzz campaign)."""
+    import pytest
+
+    from solver_core.structure.errors import BdfImportError
+
+    deck = write_deck(tmp_path / "plate.bdf", 2, case_control=True)
+    deck.write_text(deck.read_text().replace("SPC = 7", "SPC = GARBAGE1"))
+    with pytest.raises(BdfImportError, match=r"^plate\.bdf: case control SPC = 'GARBAGE1': must be "
+                                             r"an SPC set id \(an integer\)$"):
+        load_bdf(deck)
+
+
+def test_control_characters_from_a_damaged_deck_are_escaped_in_the_one_line_error(tmp_path, capsys):
+    """A vertical tab read from a damaged GRID id was printed raw: the error took two lines."""
+    from solver_core.cli import main
+
+    deck = write_deck(tmp_path / "plate.bdf", 2)
+    text = deck.read_text().replace("GRID    1       ", "GRID    6\x0bQ     ", 1)
+    deck.write_text(text)
+    assert main(["modes", str(deck), "--n", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "6\\x0bQ" in err, err
+
+
+def test_case_control_spc_of_a_set_the_deck_does_not_have_is_refused(tmp_path):
+    """Case control asks for SPC set 7 and the bulk data has no SPC card at all (a deck cut
+    short before its SPC1): it was solved as a free plate (rigid-body modes at 0 Hz, exit 0;
+    found by the fuzz campaign). Nastran stops on a missing set; so does the import."""
+    import pytest
+
+    from solver_core.structure.errors import BdfImportError
+
+    deck = write_deck(tmp_path / "plate.bdf", 2, case_control=True)
+    deck.write_text("\n".join(line for line in deck.read_text().splitlines()
+                              if not line.startswith("SPC1")) + "\n")
+    with pytest.raises(BdfImportError, match=r"^plate\.bdf: case control SPC = 7: no such "
+                                             r"SPC/SPC1/SPCADD set$"):
+        load_bdf(deck)
+
+
+@pytest.mark.parametrize("components", ["", "0"])
+def test_spc1_with_no_grid_components_is_refused_not_solved_free(tmp_path, components):
+    """Nastran's SPC1 C: digits 1-6 for GRIDs, blank or 0 only for scalar points. A blank C
+    fixed nothing, so the cantilever was solved as a free plate (three 0 Hz modes, exit 0;
+    found by the fuzz campaign)."""
+    from solver_core.structure.errors import BdfImportError
+
+    deck = write_deck(tmp_path / "plate.bdf", 2)
+    text = deck.read_text()
+    assert "SPC1    7       123456  " in text
+    deck.write_text(text.replace("SPC1    7       123456  ", f"SPC1    7       {components:<8}"))
+    with pytest.raises(BdfImportError, match=r"SPC1 7: C = .*(required: the degrees of freedom|"
+                                             r"must be the degrees of freedom of a GRID)"):
+        load_bdf(deck)

@@ -68,15 +68,15 @@ CASES = [
     ("planform.tip_chord", -0.5, "planform.tip_chord = -0.5: must be >= 0"),
     ("planform.semispan", 0.0, "planform.semispan = 0: must be > 0"),
     ("planform.semispam", 5.5, "planform.semispam: unknown field; did you mean 'semispan'?"),
-    ("planform.leading_edge_sweep_deg", 95, "planform.leading_edge_sweep_deg = 95: must be in [0, 90)"),
-    ("planform.leading_edge_sweep_deg", 90.0, "planform.leading_edge_sweep_deg = 90: must be in [0, 90)"),
-    ("planform.leading_edge_sweep_deg", -5, "planform.leading_edge_sweep_deg = -5: must be in [0, 90)"),
+    ("planform.leading_edge_sweep_deg", 95, "planform.leading_edge_sweep_deg = 95: must be in [0, 80] deg"),
+    ("planform.leading_edge_sweep_deg", 90.0, "planform.leading_edge_sweep_deg = 90: must be in [0, 80] deg"),
+    ("planform.leading_edge_sweep_deg", -5, "planform.leading_edge_sweep_deg = -5: must be in [0, 80] deg"),
     ("thickness", ..., "thickness: required field is missing"),
     ("thickness.kind", ..., "thickness.kind: required field is missing"),
     ("thickness.kind", "wedge", "thickness.kind = 'wedge': must be one of plate, double_wedge, hexagonal, biconvex"),
     ("thickness.max_thickness", -0.001, "thickness.max_thickness = -0.001: must be > 0"),
     ("thickness.max_thickness", 0, "thickness.max_thickness = 0: must be > 0"),
-    ("thickness.max_thickness", 3.0, "thickness.max_thickness = 3: must be < planform.root_chord"),
+    ("thickness.max_thickness", 3.0, "thickness.max_thickness = 3: max_thickness / planform.root_chord = 1.5: must be in [0.0001, 0.5)"),
     ("thickness.leading_edge_bevel", 1.2, "thickness.leading_edge_bevel = 1.2: must be in [0, 1)"),
     ("thickness.trailing_edge_bevel", 0.9, "thickness.trailing_edge_bevel = 0.9: leading_edge_bevel + trailing_edge_bevel must be <= 1"),
     ("thickness.leading_edge_bevel_width", 0.25, "thickness.leading_edge_bevel_width = 0.25: give leading_edge_bevel (chord fraction) or leading_edge_bevel_width (length), not both"),
@@ -101,7 +101,7 @@ CASES = [
     ("root_condition", {"kind": "clamped_patches", "patches": 0.1}, "root_condition.patches = 0.1: must be a list of [start, end] chord-fraction intervals"),
     ("root_condition", {"kind": "clamped_patches", "patches": [0.1, 0.2]}, "root_condition.patches[0] = 0.1: must be a pair [start, end] of chord fractions"),
     ("root_condition", {"kind": "clamped_patches", "patches": [[0.1, 0.2, 0.3]]}, "root_condition.patches[0] = [0.1, 0.2, 0.3]: must be a pair [start, end]"),
-    ("root_condition", {"kind": "clamped_patches", "patches": [[0.1, "x"]]}, "root_condition.patches[0] = 'x': must be a finite number"),
+    ("root_condition", {"kind": "clamped_patches", "patches": [[0.1, "x"]]}, "root_condition.patches[0] = 'x': must be a number"),
     ("root_condition", {"kind": "clamped_patches", "patches": [[0.1, 1.2]]}, "root_condition.patches[0] = [0.1, 1.2]: both ends must be chord fractions in [0, 1]"),
     ("root_condition", {"kind": "clamped_patches", "patches": [[-0.1, 0.2]]}, "root_condition.patches[0] = [-0.1, 0.2]: both ends must be chord fractions in [0, 1]"),
     ("root_condition", {"kind": "clamped_patches", "patches": [[0.3, 0.3]]}, "root_condition.patches[0] = [0.3, 0.3]: empty interval: start must be < end"),
@@ -135,7 +135,8 @@ def test_bad_field(path, value, message):
 def test_error_attributes_name_field_and_value():
     with pytest.raises(WingError) as info:
         load_wing_dict(edited("planform.leading_edge_sweep_deg", 95), source="wings/x.yaml")
-    assert str(info.value) == "wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 90)"
+    assert str(info.value).startswith("wings/x.yaml: planform.leading_edge_sweep_deg = 95: must "
+                                      "be in [0, 80] deg")
     assert info.value.field == "planform.leading_edge_sweep_deg"
     assert info.value.value == 95
     assert info.value.source == "wings/x.yaml"
@@ -154,11 +155,14 @@ THICKNESS_CASES = [
     ({"kind": "biconvex"}, "thickness.thickness_ratio: give exactly one of thickness_ratio"),
     ({"kind": "biconvex", "thickness_ratio": 0.03, "max_thickness": 0.06},
      "thickness.thickness_ratio = 0.03: give exactly one of thickness_ratio"),
-    ({"kind": "biconvex", "thickness_ratio": 0.6}, "thickness.thickness_ratio = 0.6: must be in (0, 0.5)"),
-    ({"kind": "biconvex", "thickness_ratio": -0.02}, "thickness.thickness_ratio = -0.02: must be in (0, 0.5)"),
+    ({"kind": "biconvex", "thickness_ratio": 0.6}, "thickness.thickness_ratio = 0.6: must be in [0.0001, 0.5)"),
+    ({"kind": "biconvex", "thickness_ratio": -0.02}, "thickness.thickness_ratio = -0.02: must be > 0"),
     ({"kind": "biconvex", "max_thickness": -0.06}, "thickness.max_thickness = -0.06: must be > 0"),
     ({"kind": "double_wedge", "thickness_ratio": 0.03, "max_thickness_position": 1.0},
-     "thickness.max_thickness_position = 1: must be in (0, 1)"),
+     "thickness.max_thickness_position = 1: must be in [0.01, 0.99]"),
+    # docs/WING_SCHEMA.md "Ranges": a crest at 4.9e-324 chord overflowed the slope (fuzz find)
+    ({"kind": "biconvex", "thickness_ratio": 0.03, "max_thickness_position": 1e-300},
+     "thickness.max_thickness_position = 1e-300: must be in [0.01, 0.99]"),
     ({"kind": "hexagonal", "thickness_ratio": 0.03, "flat_start": 0.6, "flat_end": 0.4},
      "thickness.flat_end = 0.4: must be in [flat_start, 1)"),
     ({"kind": "hexagonal", "thickness_ratio": 0.03, "flat_start": 0.0, "flat_end": 0.4},
@@ -245,7 +249,7 @@ def test_duplicate_key(tmp_path):
 
 def test_missing_file(tmp_path):
     path = tmp_path / "nope.yaml"
-    with pytest.raises(WingError, match=re.escape(f"{path}: cannot read the wing file")):
+    with pytest.raises(WingError, match=re.escape(f"wing file {str(path)!r}: not found")):
         load_wing(path)
 
 

@@ -10,10 +10,13 @@ lives in :mod:`.kmethod`.
 """
 from __future__ import annotations
 
+from solver_core.defaults import MAX_N_SPEEDS, SPEED_LIMITS
+
 import numpy as np
 from scipy.optimize import brentq
 
 from solver_core.errors import InputError
+from solver_core.numtext import given
 from solver_core.flutter.divergence import divergence_speeds
 from solver_core.flutter.neutral import NEUTRAL_DAMPING, is_neutral, is_unstable
 from solver_core.flutter.pk import PkSolver, PkState, as_interpolator, check_flight
@@ -50,8 +53,9 @@ def _check_range(speed_range) -> tuple[float, float]:
         lo, hi = (float(v) for v in speed_range)
     except (TypeError, ValueError):
         raise InputError(f"flutter: speed_range = {speed_range!r}: expected (lo, hi) in m/s") from None
-    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
-        raise InputError(f"flutter: speed_range = ({lo}, {hi}): need 0 < lo < hi, finite (m/s)")
+    if not (np.isfinite(lo) and np.isfinite(hi) and SPEED_LIMITS[0] <= lo < hi <= SPEED_LIMITS[1]):
+        raise InputError(f"flutter: speed_range = ({', '.join(given(v) for v in speed_range)}): "
+                         f"need {SPEED_LIMITS[0]:g} <= lo < hi <= {SPEED_LIMITS[1]:g} (m/s)")
     return lo, hi
 
 
@@ -134,8 +138,8 @@ def find_flutter(source, mach: float, density: float, *, method: str = "pk",
                       use_numba=use_numba)
     lo, hi = default_speed_range(solver) if speed_range is None else _check_range(speed_range)
     n_speeds = int(n_speeds)
-    if n_speeds < 2:
-        raise InputError(f"flutter: n_speeds = {n_speeds}: must be >= 2")
+    if not 2 <= n_speeds <= MAX_N_SPEEDS:
+        raise InputError(f"flutter: n_speeds = {n_speeds}: must be from 2 to {MAX_N_SPEEDS}")
     divergence = [v for v in divergence_speeds(solver.K, solver.slice, density) if lo <= v <= hi]
     base = dict(method="pk", mach=mach, density=density, structural_damping=g_s,
                 search_point=(mach, density),

@@ -20,6 +20,7 @@ from scipy.sparse import csc_matrix
 from scipy.sparse.linalg import eigsh, splu
 
 from solver_core.errors import ConvergenceError
+from solver_core.resource_estimate import require, structure_estimate
 from solver_core.structure.assembly import assemble
 from solver_core.structure.errors import StructureInputError
 from solver_core.structure.modal import ModalModel
@@ -84,6 +85,8 @@ def solve_modes(model: PlateModel, n_modes: int = 6, *, guyan: bool = True,
     """
     if not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
         raise StructureInputError(f"n_modes = {n_modes!r}: must be an integer >= 1")
+    # a deck (or a model built in code) is checked here; a wing already at build_plate_model
+    require(structure_estimate(model.n_nodes), source=model.source.split(" (")[0])
     stiffness, mass = assemble(model, quad_shear=quad_shear)
     n_dof = stiffness.shape[0]
     active = ~model.constrained.ravel() & _connected_dof(model)
@@ -114,8 +117,16 @@ def solve_modes(model: PlateModel, n_modes: int = 6, *, guyan: bool = True,
         m_dense = m_solve.toarray() if hasattr(m_solve, "toarray") else m_solve
         # M may be singular (no drilling inertia, lumped mass), K + |σ|M is positive
         # definite: solve M φ = μ (K − σM) φ, μ = 1/(ω² − σ), largest μ first.
-        mu, vectors = scipy.linalg.eigh(m_dense, k_dense - _SHIFT * m_dense,
-                                        subset_by_index=[n_solve - n_modes, n_solve - 1])
+        try:
+            mu, vectors = scipy.linalg.eigh(m_dense, k_dense - _SHIFT * m_dense,
+                                            subset_by_index=[n_solve - n_modes, n_solve - 1])
+        except np.linalg.LinAlgError:
+            # K + |σ|M not positive definite: no stiffness and no mass in some direction (a
+            # plate of round-off thickness, a DOF no element reaches): no modes to be had
+            raise StructureInputError(
+                f"{model.source or 'plate model'}: the stiffness and mass matrices have no "
+                "positive definite combination: the model is degenerate (elements without "
+                "thickness, unconnected degrees of freedom)") from None
         omega2 = 1.0 / mu + _SHIFT
     else:
         # Equilibrate with D = diag(K)^-1/2: same eigenvalues, better-conditioned

@@ -1,8 +1,9 @@
 """Load and validate a wing definition from YAML (schema: docs/WING_SCHEMA.md).
 
-Parsing uses ``yaml.safe_load`` only; every problem becomes one :class:`WingError` naming
-the file, the field path and the value as written, e.g.
-``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 90)``.
+Parsing uses :mod:`solver_core.strict_yaml` (safe loading, YAML 1.2 core scalars, plain
+decimal numbers only, bounded size and nesting); every problem becomes one
+:class:`WingError` naming the file, the field path and the value as written, e.g.
+``wings/x.yaml: planform.leading_edge_sweep_deg = 95: must be in [0, 80] deg (...)``.
 Values are converted to SI here, at the edge, with the units the file declares.
 """
 from __future__ import annotations
@@ -11,14 +12,16 @@ import math
 import os
 from typing import Any, Mapping
 
-import yaml
-
-from solver_core.wing.definition import (CLUSTERINGS, MAX_DIVISIONS, ROOT_CONDITIONS,
+from solver_core import strict_yaml
+from solver_core.input_file import InputFileError, read_input_text
+from solver_core.wing.definition import (CLUSTERINGS, MAX_AERO_DIVISIONS, MAX_DIVISIONS,
+                                         ROOT_CONDITIONS,
                                          AeroMeshDensity, Material, StructuralMeshDensity,
                                          WingDefinition)
-from solver_core.wing.errors import WingError
+from solver_core.wing.errors import WingError, field_message
 from solver_core.wing.fields import Section
 from solver_core.wing.planform import Planform
+from solver_core.wing.ranges import MIN_CHORD_SEGMENT, RANGES
 from solver_core.wing.root_support import RootSupport, validated_patches
 from solver_core.wing.thickness import THICKNESS_PARAMETERS, ThicknessDistribution
 from solver_core.wing.units import DENSITY_UNITS, LENGTH_UNITS, STRESS_UNITS, UNIT_SYSTEMS
@@ -30,64 +33,39 @@ TOP_FIELDS = ("name", "units", "planform", "thickness", "material", "root_condit
 BEVEL_MEASURES = ("normal_to_edge", "streamwise")
 
 
+#: Largest wing file read (bytes): a wing file is a few kB (the bundled ones 1.2-2.6 kB);
+#: anything near this is not a wing file, and parsing it costs seconds and memory.
+MAX_FILE_BYTES = 1 << 20
+#: Deepest nesting of collections in a wing file (it has 3: root_condition.patches[i]).
+MAX_DEPTH = 8
+#: Most YAML nodes in a wing file (a complete one has about 60).
+MAX_NODES = 2000
+
+
 def _file_error(source: str, reason: str) -> WingError:
     return WingError(f"{source}: {reason}", source=source)
 
 
-def _duplicate_keys(root: Any, source: str) -> None:
-    """Reject a mapping that repeats a key (safe_load would silently keep the last).
-
-    Walks the composed node graph once per node, so aliases (even recursive ones or
-    "billion laughs" chains) cost nothing extra.
-    """
-    seen_nodes: set[int] = set()
-    stack = [root]
-    while stack:
-        node = stack.pop()
-        if node is None or id(node) in seen_nodes:
-            continue
-        seen_nodes.add(id(node))
-        if isinstance(node, yaml.MappingNode):
-            keys: set = set()
-            for key_node, value_node in node.value:
-                key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
-                if key is not None and key in keys:
-                    line = key_node.start_mark.line + 1
-                    raise _file_error(source, f"line {line}: field {key!r} appears twice")
-                keys.add(key)
-                stack.append(value_node)
-        elif isinstance(node, yaml.SequenceNode):
-            stack.extend(node.value)
-
-
 def parse_yaml(text: str, source: str) -> Any:
-    """``yaml.safe_load(text)``, with YAML errors and refused tags turned into WingError."""
+    """The wing document in ``text``, read by :func:`solver_core.strict_yaml.parse_yaml`
+    (plain decimal numbers that keep their text, bounded nesting and size); its errors
+    become :class:`WingError`."""
     try:
-        _duplicate_keys(yaml.compose(text, Loader=yaml.SafeLoader), source)
-        return yaml.safe_load(text)
-    except yaml.constructor.ConstructorError as exc:
-        mark = f"line {exc.problem_mark.line + 1}: " if exc.problem_mark else ""
-        raise _file_error(source, f"{mark}YAML tag refused (only plain YAML is read, with "
-                                  f"yaml.safe_load): {exc.problem}") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise _file_error(source, f"not valid YAML{where}: {problem}") from None
+        return strict_yaml.parse_yaml(text, source, max_depth=MAX_DEPTH, max_nodes=MAX_NODES)
+    except strict_yaml.YamlInputError as exc:
+        raise WingError(str(exc), source=source) from None
 
 
 def load_wing(path: str | os.PathLike) -> WingDefinition:
-    """Read, validate and convert to SI the wing definition in the YAML file ``path``."""
+    """Read, validate and convert to SI the wing definition in the YAML file ``path``.
+
+    The file must be a regular file of at most :data:`MAX_FILE_BYTES`, UTF-8, YAML with
+    plain decimal numbers (docs/WING_SCHEMA.md); every problem is one :class:`WingError`."""
     source = os.fspath(path)
     try:
-        with open(source, "rb") as handle:
-            raw = handle.read()
-    except OSError as exc:
-        raise _file_error(source, f"cannot read the wing file: {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise _file_error(source, f"not a UTF-8 text file (byte {exc.start})") from None
+        text = read_input_text(source, max_bytes=MAX_FILE_BYTES, what="wing file")
+    except InputFileError as exc:
+        raise WingError(str(exc), source=source) from None
     data = parse_yaml(text, source)
     if data is None:
         raise _file_error(source, "the file is empty; expected a wing definition mapping "
@@ -122,13 +100,15 @@ def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
     structural = StructuralMeshDensity(smesh.integer("n_chord", 1, MAX_DIVISIONS),
                                        smesh.integer("n_span", 1, MAX_DIVISIONS))
     amesh = top.section("aero_mesh", ("n_chord", "n_span", "clustering", "span_clustering"))
-    aero = AeroMeshDensity(amesh.integer("n_chord", 1, MAX_DIVISIONS),
-                           amesh.integer("n_span", 1, MAX_DIVISIONS),
+    aero = AeroMeshDensity(amesh.integer("n_chord", 1, MAX_AERO_DIVISIONS),
+                           amesh.integer("n_span", 1, MAX_AERO_DIVISIONS),
                            amesh.choice("clustering", CLUSTERINGS, default="uniform"),
                            amesh.choice("span_clustering", CLUSTERINGS, default="uniform"))
-    segments = len(thickness.chord_breaks(planform.root_chord)) + 1
-    structural_segments = len(set(thickness.chord_breaks(planform.root_chord))
-                              | set(RootSupport(root, patches).patch_ends)) + 1
+    kinks = set(thickness.chord_breaks(planform.root_chord))
+    patch_ends = set(RootSupport(root, patches).patch_ends)
+    _check_chord_segments(top.source, kinks, patch_ends)
+    segments = len(kinks) + 1
+    structural_segments = len(kinks | patch_ends) + 1
     smesh.check("n_chord", structural.n_chord >= structural_segments,
                 f"must be >= {structural_segments}, the number of chord segments between "
                 "the thickness kinks and root patch ends (chord breaks)")
@@ -138,6 +118,7 @@ def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
     if top.has("reference_chord"):
         ref = top.number("reference_chord")
         top.check("reference_chord", ref > 0.0, "must be > 0")
+        top.in_range("reference_chord", ref * length, converted=length != 1.0)
         reference_chord = ref * length
     else:
         reference_chord = planform.root_chord
@@ -145,6 +126,21 @@ def _load(mapping: Mapping[str, Any], source: str) -> WingDefinition:
                           root_condition=root, structural_mesh=structural, aero_mesh=aero,
                           reference_chord=reference_chord, source_path=source,
                           root_patches=patches)
+
+
+def _check_chord_segments(source: str, kinks: set, patch_ends: set) -> None:
+    """Refuse chord breaks (thickness kinks, root patch ends, the edges) closer together
+    than :data:`~solver_core.wing.ranges.MIN_CHORD_SEGMENT` of the chord: each segment gets
+    at least one element column, so a narrower one is a sliver."""
+    breaks = sorted({0.0, 1.0} | kinks | patch_ends)
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        if b - a < MIN_CHORD_SEGMENT:
+            field = "root_condition.patches" if {a, b} & (patch_ends - kinks) else "thickness"
+            reason = (f"chord breaks at {a:.6g} and {b:.6g} (thickness kinks, root patch ends, "
+                      f"the edges) are {b - a:.3g} of the chord apart: must be at least "
+                      f"{MIN_CHORD_SEGMENT:g} (or coincide), or the elements between are slivers")
+            raise WingError(field_message(source, field, None, reason, missing=True),
+                            source=source, field=field)
 
 
 def _root_condition(top: Section) -> tuple[str, tuple[tuple[float, float], ...]]:
@@ -197,14 +193,32 @@ PLANFORM_FIELDS = ("root_chord", "tip_chord", "semispan", "leading_edge_sweep_de
 
 
 def _planform(sec: Section, length: float) -> Planform:
+    converted = length != 1.0
     root = sec.number("root_chord")
     sec.check("root_chord", root > 0.0, "must be > 0")
+    sec.in_range("root_chord", root * length, converted=converted)
     tip = sec.number("tip_chord")
     sec.check("tip_chord", tip >= 0.0, "must be >= 0 (0 for a pointed delta tip)")
+    sec.in_range("tip_chord", tip * length, converted=converted)
+    if tip > 0.0:
+        taper = RANGES["planform.taper_ratio"]
+        sec.check("tip_chord", taper.contains(tip / root),
+                  f"tip_chord / root_chord = {tip / root:.4g}: must be 0 (a pointed tip) or in "
+                  f"{taper.text()} ({taper.why})")
     semispan = sec.number("semispan")
     sec.check("semispan", semispan > 0.0, "must be > 0")
+    sec.in_range("semispan", semispan * length, converted=converted)
+    slender = RANGES["planform.slenderness"]
+    sec.check("semispan", slender.contains(semispan / root),
+              f"semispan / root_chord = {semispan / root:.4g}: must be in {slender.text()} "
+              f"({slender.why})")
     sweep = sec.number("leading_edge_sweep_deg")
-    sec.check("leading_edge_sweep_deg", 0.0 <= sweep < 90.0, "must be in [0, 90)")
+    sec.in_range("leading_edge_sweep_deg", sweep)
+    te_sweep = math.degrees(math.atan(math.tan(math.radians(sweep)) + (tip - root) / semispan))
+    te_rule = RANGES["planform.trailing_edge_sweep_deg"]
+    sec.check("tip_chord", te_rule.contains(te_sweep),
+              f"gives a trailing-edge sweep of {te_sweep:.4g} deg (from the leading-edge sweep, "
+              f"chords and semispan): must be in {te_rule.text()} ({te_rule.why})")
     return Planform(root * length, tip * length, semispan * length, math.radians(sweep))
 
 
@@ -217,7 +231,8 @@ def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDist
     if kind == "plate":
         t_max = sec.number("max_thickness")
         sec.check("max_thickness", t_max > 0.0, "must be > 0")
-        sec.check("max_thickness", t_max * length < root, "must be < planform.root_chord")
+        _thickness_ratio_in_range(sec, "max_thickness", t_max * length / root,
+                                  "max_thickness / planform.root_chord")
         measure = sec.choice("bevel_width_measured", BEVEL_MEASURES, default="normal_to_edge")
         params = {}
         for edge, sweep in (("leading_edge", planform.leading_edge_sweep),
@@ -250,12 +265,14 @@ def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDist
                                     "max_thickness (at the root chord)")
     if sec.has("thickness_ratio"):
         ratio = sec.number("thickness_ratio")
-        sec.check("thickness_ratio", 0.0 < ratio < 0.5, "must be in (0, 0.5)")
+        sec.check("thickness_ratio", ratio > 0.0, "must be > 0")
+        sec.in_range("thickness_ratio", ratio)
     else:
         t_root = sec.number("max_thickness")
-        sec.check("max_thickness", 0.0 < t_root * length < 0.5 * root,
-                  "must be > 0 and < half of planform.root_chord")
+        sec.check("max_thickness", t_root > 0.0, "must be > 0")
         ratio = t_root * length / root
+        _thickness_ratio_in_range(sec, "max_thickness", ratio,
+                                  "max_thickness / planform.root_chord")
     params = {"thickness_ratio": ratio}
     if kind == "hexagonal":
         start = sec.number("flat_start")
@@ -265,10 +282,14 @@ def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDist
         params.update(flat_start=start, flat_end=end)
     else:
         position = sec.number("max_thickness_position", 0.5)
-        sec.check("max_thickness_position", 0.0 < position < 1.0,
-                  "must be in (0, 1) (a chord fraction)")
-        params["max_thickness_position"] = position
+        params["max_thickness_position"] = sec.in_range("max_thickness_position", position)
     return ThicknessDistribution(kind, ratio * root, params)
+
+
+def _thickness_ratio_in_range(sec: Section, key: str, ratio: float, what: str) -> None:
+    rule = RANGES["thickness.thickness_ratio"]
+    sec.check(key, rule.contains(ratio), f"{what} = {ratio:.4g}: must be in {rule.text()} "
+                                         f"({rule.why})")
 
 
 THICKNESS_FIELDS = {
@@ -286,6 +307,7 @@ def _material(top: Section, stress: float, density: float) -> Material:
                                    "density"))
     e = sec.number("youngs_modulus")
     sec.check("youngs_modulus", e > 0.0, "must be > 0")
+    sec.in_range("youngs_modulus", e * stress, converted=stress != 1.0)
     if sec.has("poisson_ratio") == sec.has("shear_modulus"):
         sec.fail("poisson_ratio", "give exactly one of poisson_ratio and shear_modulus "
                                   "(nu = E/(2G) - 1)")
@@ -295,9 +317,11 @@ def _material(top: Section, stress: float, density: float) -> Material:
     else:
         g = sec.number("shear_modulus")
         sec.check("shear_modulus", g > 0.0, "must be > 0")
+        sec.in_range("shear_modulus", g * stress, converted=stress != 1.0)
         nu = e / (2.0 * g) - 1.0
         sec.check("shear_modulus", -1.0 < nu < 0.5,
                   f"gives poisson_ratio = E/(2G) - 1 = {nu:.6g}, outside (-1, 0.5)")
     rho = sec.number("density")
     sec.check("density", rho > 0.0, "must be > 0")
+    sec.in_range("density", rho * density, converted=density != 1.0)
     return Material(e * stress, nu, rho * density)

@@ -24,13 +24,14 @@ import numpy as np
 
 from solver_core.aero.bem.assembly import (ColumnPanelSet, column_source_influence_matrix,
                                            source_influence_matrix)
-from solver_core.aero.bem.cache import LruCache, PlanformForces
+from solver_core.aero.bem.cache import LruCache, PlanformForces, grid_model_check
 from solver_core.aero.bem.pressure import thickness_drag
 from solver_core.aero.bem.solver import BlockTriangularOperator
 from solver_core.aero.bem.surface_mesh import (build_leading_edge_diaphragm, build_surface_mesh,
                                                build_tip_diaphragm)
 from solver_core.aero.thickness import GAMMA_AIR
 from solver_core.errors import InputError
+from solver_core.numtext import given
 
 __all__ = ["BemAeroModel", "BemInputError", "MIN_MACH", "MAX_MACH", "KERNELS"]
 
@@ -52,13 +53,13 @@ def _check_mach(mach) -> float:
             or not math.isfinite(mach):
         raise BemInputError(f"BEM: mach = {mach!r}: must be a finite number")
     if mach <= 1.0:
-        raise BemInputError(f"BEM: mach = {mach:g}: the supersonic BEM needs M > 1 "
+        raise BemInputError(f"BEM: mach = {given(mach)}: the supersonic BEM needs M > 1 "
                             f"(subsonic flow is outside this method)")
     if mach < MIN_MACH:
-        raise BemInputError(f"BEM: mach = {mach:g}: too close to 1 for linear supersonic "
+        raise BemInputError(f"BEM: mach = {given(mach)}: too close to 1 for linear supersonic "
                             f"theory; must be >= {MIN_MACH}")
     if mach > MAX_MACH:
-        raise BemInputError(f"BEM: mach = {mach:g}: must be <= {MAX_MACH}")
+        raise BemInputError(f"BEM: mach = {given(mach)}: must be <= {MAX_MACH}")
     return float(mach)
 
 
@@ -68,9 +69,9 @@ def _check_k(k, b) -> tuple[float, float]:
                 or not math.isfinite(value):
             raise BemInputError(f"BEM: {name} = {value!r}: must be a finite number")
     if k < 0.0:
-        raise BemInputError(f"BEM: reduced_frequency = {k:g}: must be >= 0")
+        raise BemInputError(f"BEM: reduced_frequency = {given(k)}: must be >= 0")
     if b <= 0.0:
-        raise BemInputError(f"BEM: semichord_ref = {b:g}: must be > 0")
+        raise BemInputError(f"BEM: semichord_ref = {given(b)}: must be > 0")
     return float(k), float(b)
 
 
@@ -171,6 +172,9 @@ class BemAeroModel(PlanformForces):
         self.thickness = bool(thickness)
         self.gamma = float(gamma)
         self.mesh = build_surface_mesh(wing, n_chord, n_span, clustering=clustering)
+        # the dense matrices, before any is allocated (the mesh itself is small)
+        self._resources = grid_model_check("mean-plane", wing, self.mesh)
+        self._resources()
         self.points = np.column_stack([self.mesh.x, self.mesh.y])
         self._ops = LruCache(_CACHE_SIZE)
 
@@ -181,7 +185,10 @@ class BemAeroModel(PlanformForces):
     # --- cached pieces -----------------------------------------------------------------
     def operator(self, mach: float, k_over_b: float) -> _Operator:
         key = (round(float(mach), 12), round(float(k_over_b), 12))
-        return self._ops.get(key, lambda: _Operator(self, mach, k_over_b))
+        def build():
+            self._ops.make_room(self._resources)
+            return _Operator(self, mach, k_over_b)
+        return self._ops.get(key, build)
 
     # --- solutions ----------------------------------------------------------------------
     def potential(self, mach: float, reduced_frequency: float, semichord_ref: float,

@@ -10,19 +10,22 @@ on q·S and q·S·c_ref; sections: cl, cm on the local chord (cm about the local
 """
 from __future__ import annotations
 
+from solver_core.cli import real_argument
+
 from solver_core.cli.commands.steady import add_model_arguments, build_model
 
 COMMAND = "aero"
 HELP = "unsteady lift and moment of a wing oscillating in plunge or pitch (BEM or piston theory)"
+INPUTS = {"wing": "wing file"}
 
 
 def add_arguments(parser) -> None:
     add_model_arguments(parser)
-    parser.add_argument("--k", type=float, required=True, metavar="K",
+    parser.add_argument("--k", type=real_argument, required=True, metavar="K",
                         help="reduced frequency k = omega*b/U, b = c_ref/2 (>= 0)")
     parser.add_argument("--motion", choices=("plunge", "pitch"), required=True,
                         help="rigid motion: plunge (h = c_ref) or pitch (1 rad)")
-    parser.add_argument("--pivot", type=float, default=0.0, metavar="XC",
+    parser.add_argument("--pivot", type=real_argument, default=0.0, metavar="XC",
                         help="pitch axis as a fraction of the local chord from the LE (default 0)")
 
 
@@ -30,13 +33,22 @@ def run(args) -> int:
     import math
 
     from solver_core.aero.bem.model import _check_k, _check_mach
-    from solver_core.aero.coefficients import CoefficientInputError, oscillatory_coefficients
+    from solver_core.aero.coefficients import (PIVOT_RANGE, CoefficientInputError,
+                                               oscillatory_coefficients)
+    from solver_core.numtext import given
+    from solver_core.tables.qtable_schema import GRID_RANGES
     from solver_core.cli import emit_json
 
     _check_mach(args.mach)
     _check_k(args.k, 1.0)
-    if not math.isfinite(args.pivot):
-        raise CoefficientInputError(f"--pivot = {args.pivot!r}: must be a finite chord fraction")
+    k_max = GRID_RANGES["reduced_frequency"][1]
+    if args.k > k_max:
+        # the reduced frequencies a Q table may hold (docs/QTABLE_FORMAT.md); 1.8e308 overflowed
+        raise CoefficientInputError(f"--k = {given(args.k)}: must be at most {k_max:g}")
+    low, high = PIVOT_RANGE
+    if not (math.isfinite(args.pivot) and low <= args.pivot <= high):
+        raise CoefficientInputError(f"--pivot = {given(args.pivot)}: must be a chord fraction "
+                                    f"from {low:g} to {high:g}")
     wing, model = build_model(args)
     res = oscillatory_coefficients(model, wing, args.mach, args.k, args.motion, args.pivot)
     out = {"wing": wing.name, "mach": args.mach, "k": args.k, "motion": args.motion,

@@ -8,15 +8,18 @@ speed at (M, ρ(H)) equals it. Prints Mach, speed (m/s true and equivalent), fre
 """
 from __future__ import annotations
 
+from solver_core.cli import real_argument
+
 from solver_core.cli.commands.flutter import add_solution_arguments
 
 COMMAND = "matched"
 HELP = "matched-point flutter Mach and speed at a standard-atmosphere altitude"
+INPUTS = {"table": "Q table file"}
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("table", metavar="TABLE", help="Q table (.npz)")
-    parser.add_argument("--altitude", type=float, required=True, metavar="H", help="altitude, m")
+    parser.add_argument("--altitude", type=real_argument, required=True, metavar="H", help="altitude, m")
     add_solution_arguments(parser)
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
@@ -26,8 +29,13 @@ def run(args) -> int:
     from solver_core.flutter.matched import matched_flutter
     from solver_core.tables import QTableInterpolator, load_table
 
-    res = matched_flutter(QTableInterpolator(load_table(args.table)), args.altitude,
-                          method=args.method, structural_damping=args.damping)
+    from solver_core.errors import ConvergenceError
+
+    try:
+        res = matched_flutter(QTableInterpolator(load_table(args.table)), args.altitude,
+                              method=args.method, structural_damping=args.damping)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"{args.table}: {exc}") from None
     if args.json:
         emit_json(res.to_dict())
     elif res.mach is None:

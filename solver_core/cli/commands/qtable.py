@@ -10,11 +10,15 @@ to stderr; the table is written through :func:`solver_core.tables.save_table`.
 """
 from __future__ import annotations
 
+from solver_core.cli import real_argument
+
 import sys
 import time
 
 COMMAND = "qtable"
 HELP = "build the generalized aerodynamic force table Q(Mach, k) of a wing"
+INPUTS = {"wing": "wing file"}
+OUTPUTS = ("output",)
 
 from solver_core.defaults import N_MODES as DEFAULT_MODES
 
@@ -30,9 +34,9 @@ def add_formulation_argument(parser) -> None:
 
 def add_arguments(parser) -> None:
     parser.add_argument("wing", metavar="WING.yaml", help="wing definition file")
-    parser.add_argument("--mach", type=float, nargs="+", required=True, metavar="M",
+    parser.add_argument("--mach", type=real_argument, nargs="+", required=True, metavar="M",
                         help="Mach numbers (> 1, increasing)")
-    parser.add_argument("--k", type=float, nargs="+", required=True, metavar="K",
+    parser.add_argument("--k", type=real_argument, nargs="+", required=True, metavar="K",
                         help="reduced frequencies k = ω·b/V, b = half the reference chord "
                              "(>= 0, increasing, at least two)")
     parser.add_argument("--method", choices=("bem", "piston"), default="bem",
@@ -89,11 +93,11 @@ def run(args) -> int:
     # refuse a bad grid before the structural solve, not after it
     check_grid("mach", args.mach, minimum=1.0, strict_min=True, min_count=1)
     check_grid("reduced_frequency", args.k, minimum=0.0, strict_min=False, min_count=2)
-    from solver_core.structure import build_plate_model, solve_modes
+    from solver_core.structure.wing_model import wing_modes
 
     start = time.perf_counter()
     wing = load_wing(args.wing)
-    modal = solve_modes(build_plate_model(wing), args.modes)
+    modal = wing_modes(wing, args.modes)
     options = ({"order": args.piston_order, "van_dyke": args.van_dyke}
                if args.method == "piston" else {"formulation": args.bem_formulation})
     if args.aero_mesh is not None:

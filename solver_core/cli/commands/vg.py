@@ -10,12 +10,15 @@ Speeds and axis limits: :mod:`solver_core.flutter.vg_diagram` (stated on the plo
 """
 from __future__ import annotations
 
+from solver_core.cli import real_argument
 from solver_core.cli.commands.flutter import add_source_arguments
 
 from solver_core import defaults
 
 COMMAND = "vg"
 HELP = "V-g and V-f diagrams (p-k) with every mode tracked and labelled"
+INPUTS = {"source": "table or wing file"}
+OUTPUTS = ("csv", "plot")
 EPILOG = ("Default speeds come from the table: from b·ω_min/k_max (the lowest in-vacuo mode at "
           "the table's highest k) to b·ω_max/k_max (the highest mode there), raised to 1.2 × the "
           "first flutter or divergence speed of the flutter search when that lies higher. The "
@@ -26,14 +29,14 @@ EPILOG = ("Default speeds come from the table: from b·ω_min/k_max (the lowest 
 def add_arguments(parser) -> None:
     parser.epilog = EPILOG
     add_source_arguments(parser)
-    parser.add_argument("--mach", type=float, required=True, metavar="M", help="Mach number")
-    parser.add_argument("--density", type=float, required=True, metavar="RHO", help="air density, kg/m³")
+    parser.add_argument("--mach", type=real_argument, required=True, metavar="M", help="Mach number")
+    parser.add_argument("--density", type=real_argument, required=True, metavar="RHO", help="air density, kg/m³")
     parser.add_argument("--plot", metavar="FILE.png", help="write the V-g / V-f figure")
     parser.add_argument("--csv", metavar="FILE.csv", help="write the numbers")
-    parser.add_argument("--damping", type=float, default=defaults.STRUCTURAL_DAMPING, metavar="G",
+    parser.add_argument("--damping", type=real_argument, default=defaults.STRUCTURAL_DAMPING, metavar="G",
                         help=f"structural damping g (default {defaults.STRUCTURAL_DAMPING:g}, the "
                              "monitor's)")
-    parser.add_argument("--speed-range", type=float, nargs=2, metavar=("LO", "HI"),
+    parser.add_argument("--speed-range", type=real_argument, nargs=2, metavar=("LO", "HI"),
                         help="true airspeeds, m/s, of the diagram and the flutter search (default "
                         "from the table's k range and mode frequencies, see below)")
     parser.add_argument("--n-speeds", type=int, default=80, metavar="N", help="speeds (default 80)")
@@ -48,8 +51,8 @@ def run(args) -> int:
 
     if not args.plot and not args.csv:
         raise InputError("vg: give --plot FILE.png and/or --csv FILE.csv")
-    if args.n_speeds < 2:
-        raise InputError(f"--n-speeds = {args.n_speeds}: must be >= 2")
+    if not 2 <= args.n_speeds <= defaults.MAX_N_SPEEDS:
+        raise InputError(f"--n-speeds = {args.n_speeds}: must be from 2 to {defaults.MAX_N_SPEEDS}")
     interp = load_source_for(args)
     diagram = vg_diagram(interp, args.mach, args.density, structural_damping=args.damping,
                          speed_range=args.speed_range, n_speeds=args.n_speeds)

@@ -14,12 +14,13 @@ import math
 import numpy as np
 
 from solver_core.aero.bem.direct.influence import assemble
-from solver_core.aero.bem.cache import LruCache, PlanformForces
+from solver_core.aero.bem.cache import LruCache, PlanformForces, grid_model_check
 from solver_core.aero.bem.direct.loads import planform_forces, thickness_drag_from_potential
 from solver_core.aero.bem.direct.surface import build_closed_surface
 from solver_core.aero.bem.direct.system import DirectSystem
 from solver_core.aero.thickness import GAMMA_AIR
 from solver_core.errors import InputError
+from solver_core.numtext import given
 
 __all__ = ["DirectBemAeroModel", "DirectBemInputError", "MIN_MACH", "MAX_MACH",
            "MAX_PG_SLOPE", "MAX_WARP"]
@@ -54,12 +55,12 @@ def _number(name, value):
 def check_mach(mach) -> float:
     m = _number("mach", mach)
     if m <= 1.0:
-        raise DirectBemInputError(f"direct BEM: mach = {m:g}: needs supersonic flow, M > 1")
+        raise DirectBemInputError(f"direct BEM: mach = {given(mach)}: needs supersonic flow, M > 1")
     if m < MIN_MACH:
-        raise DirectBemInputError(f"direct BEM: mach = {m:g}: too close to 1 for linear "
+        raise DirectBemInputError(f"direct BEM: mach = {given(mach)}: too close to 1 for linear "
                                   f"supersonic theory; must be >= {MIN_MACH}")
     if m > MAX_MACH:
-        raise DirectBemInputError(f"direct BEM: mach = {m:g}: must be <= {MAX_MACH}")
+        raise DirectBemInputError(f"direct BEM: mach = {given(mach)}: must be <= {MAX_MACH}")
     return m
 
 
@@ -87,6 +88,9 @@ class DirectBemAeroModel(PlanformForces):
         self.thickness = bool(thickness)
         self.gamma = float(gamma)
         self.surface = build_closed_surface(wing, n_chord, n_span, clustering=clustering)
+        # the dense matrices, before any is allocated (the mesh itself is small)
+        self._resources = grid_model_check("direct", wing, self.surface.plan)
+        self._resources()
         self._check_thickness()
         plan = self.surface.plan
         self.points = np.column_stack([plan.x, plan.y])
@@ -134,6 +138,7 @@ class DirectBemAeroModel(PlanformForces):
         key = round(mach, 12)
         if key not in self._steady:
             self._check_geometry(mach)
+            self._ops.make_room(self._resources)
             P2, B, rt, _ = assemble(self.surface, mach, 0j, kernel=self.kernel)
             self._steady[key] = (DirectSystem(self.surface, P2), B, rt)
         return self._steady[key]
@@ -147,6 +152,7 @@ class DirectBemAeroModel(PlanformForces):
 
         def build():
             self._check_geometry(mach)
+            self._ops.make_room(self._resources)
             beta = math.sqrt(mach * mach - 1.0)
             S = 1j * k_over_b * mach / beta
             P2, B, _, _ = assemble(self.surface, mach, S, kernel=self.kernel)
@@ -165,9 +171,10 @@ class DirectBemAeroModel(PlanformForces):
         k = _number("reduced_frequency", reduced_frequency)
         b = _number("semichord_ref", semichord_ref)
         if k < 0.0:
-            raise DirectBemInputError(f"direct BEM: reduced_frequency = {k:g}: must be >= 0")
+            raise DirectBemInputError(f"direct BEM: reduced_frequency = {given(reduced_frequency)}: "
+                                      "must be >= 0")
         if b <= 0.0:
-            raise DirectBemInputError(f"direct BEM: semichord_ref = {b:g}: must be > 0")
+            raise DirectBemInputError(f"direct BEM: semichord_ref = {given(semichord_ref)}: must be > 0")
         w, wx = self._check_motion(deflection, slope_x)
         system, B = self.operator(mach, k / b)
         psi = 1j * (k / b) * w + wx          # eq. 31 per unit N_Z (B carries N_Z)
