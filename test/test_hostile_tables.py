@@ -324,7 +324,11 @@ def test_table_dimensions_are_bounded_before_reading(tmp_path, good_members, mem
     ("reduced_frequency", lambda a: np.concatenate([a[:-1], [1e308]]),
      ["reduced_frequency[7] = 1e+308: must be between 0 and 1000"]),
     ("reduced_frequency", lambda a: np.concatenate([[0.0, 1e-300], a[2:]]),
-     ["reduced_frequency[1] = 1e-300 after 0.0: closer than 2e-18"]),   # 1e-18 of the largest, 2
+     ["reduced_frequency[1] = 1e-300: must be 0 or at least 1e-12"]),   # Im Q / k overflowed
+    ("reduced_frequency", lambda a: np.concatenate([[5e-324], a[1:]]),     # the fuzz campaign's
+     ["reduced_frequency[0] = 5e-324: must be 0 or at least 1e-12"]),
+    ("reduced_frequency", lambda a: np.concatenate([[0.0, 1e-12, 1.0000001e-12], a[3:]]),
+     ["reduced_frequency[2] = 1.0000001e-12 after 1e-12: closer than 2e-18"]),  # 1e-18 of 2
     ("Q_real", lambda a: np.full_like(a, 1e308), ["Q[0, 0, 0, 0] = (1e+308+0j): larger in magnitude than 1e+100"]),
     ("modal_damping", lambda a: np.full_like(a, 1e308), ["modal_damping[0, 0] = 1e+308: larger in magnitude"]),
 ])

@@ -33,6 +33,7 @@ from solver_core.errors import InputError
 __all__ = ["TableError", "FORMAT_VERSION", "AERO_METHODS", "Field", "Member", "HEADER_FIELDS",
            "METADATA_FIELDS", "MEMBERS", "DIMENSION_LIMITS", "MAX_Q_ENTRIES", "MAX_HEADER_CHARS",
            "MAX_HEADER_DEPTH", "SEMICHORD_RANGE_M", "GRID_RANGES", "MIN_GRID_STEP",
+           "MIN_NONZERO_REDUCED_FREQUENCY",
            "MAX_MAGNITUDE", "shown", "shown_python", "check_header", "parse_header",
            "header_depth", "table_dimensions", "check_dimensions", "check_member_dtype",
            "check_member_shape", "check_values", "expected_shape", "max_file_bytes"]
@@ -66,6 +67,10 @@ GRID_RANGES = {"mach": (0.0, 100.0), "reduced_frequency": (0.0, 1000.0)}
 #: ~1e160 above this floor (k = 0, 1e-300 overflowed); a step of one ulp (np.unique of two
 #: nearly equal values: 5.6e-17 at k = 0.33) is allowed.
 MIN_GRID_STEP = 1e-18
+#: Smallest nonzero reduced frequency: the interpolator splines Im Q / k, which a k of
+#: 5e-324 made infinite (a ValueError traceback, found by the fuzz campaign). Nastran decks
+#: write k = 0 as 1e-6 or 1e-4 (HA145B's MKAERO: 0.000001), far above it.
+MIN_NONZERO_REDUCED_FREQUENCY = 1e-12
 #: Largest |entry| of Q, the modal matrices and the frequencies: ~80 orders beyond any SI modal
 #: quantity (K = ω²M stays below ~1e17), ~200 below float64 overflow, so the solvers' products
 #: (ρV²·Q, ω²·M) stay finite; Mach and k entries of 1e308 overflowed.
@@ -374,6 +379,12 @@ def check_values(name: str, values: np.ndarray) -> None:
         if out.size:
             i = int(out[0])
             raise TableError(f"{name}[{i}] = {float(values[i])!r}: must be between {low:g} and {high:g}")
+        if name == "reduced_frequency":
+            tiny = np.flatnonzero((values > 0) & (values < MIN_NONZERO_REDUCED_FREQUENCY))
+            if tiny.size:
+                i = int(tiny[0])
+                raise TableError(f"{name}[{i}] = {float(values[i])!r}: must be 0 or at least "
+                                 f"{MIN_NONZERO_REDUCED_FREQUENCY:g} (Im Q / k would overflow)")
         steps = np.diff(values)
         floor = MIN_GRID_STEP * max(1.0, float(np.abs(values).max(initial=0.0)))
         close = np.flatnonzero((steps > 0) & (steps < floor))
