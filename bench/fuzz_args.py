@@ -48,6 +48,14 @@ def _int(text: str) -> int | None:
         return None
 
 
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
 @st.composite
 def _number(draw, lo: float, hi: float, hostile: bool) -> str:
     if hostile:
@@ -220,7 +228,8 @@ def arg_cases(draw) -> Case:
             i = draw(st.sampled_from(options))
             dropped = argv[i]
             end = i + 1
-            while end < len(argv) and not argv[end].startswith("-"):
+            # a negative number ("-1.9") is a value, not the next option: argparse reads it so
+            while end < len(argv) and (not argv[end].startswith("-") or _is_number(argv[end])):
                 end += 1
             argv = argv[:i] + argv[end:]
             label = f"{dropped} dropped: {label}"
@@ -238,7 +247,8 @@ def arg_cases(draw) -> Case:
         if options:
             i = draw(st.sampled_from(options))
             end = i + 1
-            while end < len(argv) and not argv[end].startswith("-"):
+            # a negative number ("-1.9") is a value, not the next option: argparse reads it so
+            while end < len(argv) and (not argv[end].startswith("-") or _is_number(argv[end])):
                 end += 1
             rules.append(f"{argv[i]} without its value")
             label = f"{argv[i]} without its value: {label}"

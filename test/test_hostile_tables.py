@@ -672,3 +672,20 @@ def test_aero_at_a_reduced_frequency_no_table_may_hold_is_refused(capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.endswith("--k = 1.7976931348623157e308: must be at most 1000"), err
+
+
+@pytest.mark.parametrize("command", ["steady", "aero"])
+@pytest.mark.parametrize("option, value", [("--n-span", "100000"), ("--n-chord", "0")])
+def test_mesh_overrides_keep_to_the_wing_files_aero_mesh_range(capsys, command, option, value):
+    """docs/WING_SCHEMA.md: aero_mesh divisions in [1, 400]; ``steady --n-chord 2 --n-span
+    100000`` (piston theory) ran past the fuzz campaign's time limit."""
+    from solver_core.cli import main
+    from solver_core.resources import config_path
+
+    argv = [command, str(config_path("wings", "ha145_aluminium.yaml")), "--mach", "2",
+            "--method", "piston", option, value]
+    if command == "aero":
+        argv += ["--k", "0.1", "--motion", "plunge"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith(f"{option} = {value}: must be an integer in [1, 400]"), err

@@ -37,6 +37,13 @@ def build_model(args):
     from solver_core.errors import InputError
     from solver_core.wing import load_wing
 
+    from solver_core.wing.definition import MAX_AERO_DIVISIONS
+
+    for option, value in (("--n-chord", args.n_chord), ("--n-span", args.n_span)):
+        # the wing file's aero_mesh range: an override is no way around it (--n-span 100000
+        # of piston theory took minutes, found by the fuzz campaign)
+        if value is not None and not 1 <= value <= MAX_AERO_DIVISIONS:
+            raise InputError(f"{option} = {value}: must be an integer in [1, {MAX_AERO_DIVISIONS}]")
     wing = load_wing(args.wing)
     thickness = not args.no_thickness
     if args.method == "bem":
