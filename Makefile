@@ -8,6 +8,9 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+# The interface package flutter_ros_msgs (ament_cmake) is built into the venv from these.
+MSGS := msgs/flutter_ros_msgs
+MSGS_SOURCES := $(MSGS)/package.xml $(MSGS)/CMakeLists.txt $(wildcard $(MSGS)/msg/*.msg)
 
 .PHONY: all demo test test-fast lint bench fuzz venv clean
 
@@ -15,9 +18,10 @@ all: test
 
 venv: $(STAMP)
 
-# The stamp is older than requirements.txt or setup.py -> reinstall (idempotent: pip
-# skips what is already there). COLCON_IGNORE keeps colcon from crawling the venv.
-$(STAMP): requirements.txt setup.py setup.cfg
+# The stamp is older than requirements.txt, setup.py or the message package -> reinstall
+# (idempotent: pip skips what is already there, the CMake repair finds nothing left to
+# repair, cmake rebuilds what changed). COLCON_IGNORE keeps colcon from crawling the venv.
+$(STAMP): requirements.txt setup.py setup.cfg $(MSGS_SOURCES) flutter_ros/build_msgs.py
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	@touch $(VENV)/COLCON_IGNORE
 	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt
@@ -25,6 +29,9 @@ $(STAMP): requirements.txt setup.py setup.cfg
 	@# setup.cfg sends console scripts to lib/flutter_ros (where `ros2 run` looks); link the
 	@# user-facing commands into the venv's bin as well.
 	@for c in flutter-core flutter-replay; do ln -sf ../lib/flutter_ros/$$c $(VENV)/bin/$$c; done
+	@# flutter_ros_msgs (FlutterMargin) built with cmake and installed into the venv, after the
+	@# wheels' CMake files are repaired (they name their build container's include folders).
+	$(PY) -m flutter_ros.build_msgs --prefix $(VENV) --build-dir $(VENV)/build/flutter_ros_msgs
 	@# The monitor's Numba kernels compiled now (~30 s) rather than at its first start; the
 	@# cache is keyed on solver_core's sources, so install trees built from here share it.
 	$(PY) -m flutter_ros.compile_kernels
