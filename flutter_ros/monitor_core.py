@@ -14,7 +14,10 @@ is answered at once with the latest density, the latest altitude and this Mach. 
 value that finds one of them missing closes an incomplete sample: it is answered STALE
 if the missing input is older than ``stale_timeout``, and not at all otherwise. Either
 way the next sample starts afresh, so a value never serves two Mach samples.
-A watchdog (:meth:`MonitorCore.watchdog`) reports STALE when Mach itself falls silent.
+A watchdog (:meth:`MonitorCore.watchdog`) reports STALE when Mach itself falls silent,
+also across a backward jump of the clock (the silence before the jump counts on); on sim
+time :meth:`MonitorCore.clock_watch_ns` reports STALE "clock stalled" when the node clock
+stands still for ``clock_timeout`` s of wall time with nothing answered.
 
 Solving can be deferred (:meth:`MonitorCore.receive`, then :meth:`MonitorCore.solve_pending`):
 a complete sample is then held as *pending* until the caller solves it, and a newer
@@ -92,12 +95,15 @@ class MonitorSettings:
     min_damping: WARN when the lowest modal damping g is below this (MIL-A-8870C: 0.03).
     stale_timeout: s; an input older than this is STALE (exactly this old: not yet).
     matched_point: compute the matched-point margin at constant altitude.
+    clock_timeout: s of wall time the node clock (sim time) may stand still, with nothing
+        answered, before :meth:`MonitorCore.clock_watch_ns` says "clock stalled".
     """
 
     warn_margin: float = 0.15
     min_damping: float = 0.03
     stale_timeout: float = 0.5
     matched_point: bool = True
+    clock_timeout: float = 2.0
 
 
 @dataclass
@@ -195,6 +201,9 @@ class MonitorCore:
         self._previous_matched = None  # last matched Mach (bracket hint)
         self._last_answer_ns: Optional[int] = None
         self._last_watch_ns: Optional[int] = None
+        self._jumped_back: Optional[tuple[int, int]] = None   # (from, to) ns of the last one
+        self._answers_made = 0          # every answer, samples or not (clock_watch_ns)
+        self._clock_seen: Optional[tuple[int, int, int]] = None   # (clock, wall, answers)
         self._pending: Optional[_Sample] = None
         self._received = 0     # Mach values = samples closed
         self._answered = 0     # samples answered (judged, ERROR or STALE)
@@ -268,10 +277,12 @@ class MonitorCore:
         time_ns = whole_ns(time_ns)
         if self._start_ns is None:
             self._start_ns = time_ns
-        if self._latest and time_ns < max(t for _, t in self._latest.values()):
+        last_seen = self._last_seen_ns()
+        if last_seen is not None and time_ns < last_seen:
             # The clock went back (a replay restarted, sim time reset): forget the past
             # rather than compare ages across two time lines.
             self._reset(time_ns)
+            self._jumped_back = (last_seen, time_ns)
         self._latest[name] = (float(value), time_ns)
         if name != "mach":
             self._fresh.add(name)
@@ -322,11 +333,24 @@ class MonitorCore:
         was reported for at least as long; None otherwise (also while a sample is pending:
         its answer comes first). ``time_ns``: now, int ns. Call it periodically (period well
         under ``stale_timeout``); a gap of more than two timeouts between calls is taken as
-        a jump of the clock."""
+        a jump of the clock ahead.
+
+        A time earlier than the last call, the last input or the last answer is a jump
+        back (a bag loop restarting): the previous time line's inputs are dropped as on
+        input (:meth:`receive_ns`), and the silence of Mach measured up to the last call
+        counts on from the jump — inputs silent before the jump stay STALE after it (at
+        the first call), instead of waiting for the new clock to pass the old time line."""
         time_ns = whole_ns(time_ns)
         timeout = self._timeout_ns()
         if self._start_ns is None:
             self._start_ns = time_ns
+        last_seen = self._last_seen_ns()
+        if last_seen is not None and time_ns < last_seen:
+            before = self._last_watch_ns if self._last_watch_ns is not None else last_seen
+            silent = max(0, before - self._latest.get("mach", (None, self._start_ns))[1])
+            self._reset(time_ns)
+            self._start_ns = time_ns - silent
+            self._jumped_back = (last_seen, time_ns)
         if self._last_watch_ns is not None and time_ns - self._last_watch_ns > 2 * timeout:
             # The clock jumped (sim time starting or skipping ahead: a periodic watchdog
             # cannot otherwise miss two timeouts): inputs never heard from are judged
@@ -342,12 +366,44 @@ class MonitorCore:
             return None
         return self._stale_answer(time_ns, self._stale_inputs(time_ns))
 
+    def _last_seen_ns(self) -> Optional[int]:
+        """The latest time of this time line: of an input, an answer or a watchdog call."""
+        return max([t for t in (self._last_watch_ns, self._last_answer_ns) if t is not None]
+                   + [t for _, t in self._latest.values()], default=None)
+
+    def clock_watch_ns(self, clock_ns: int, wall_ns: int) -> Optional[Answer]:
+        """STALE "clock stalled" when the node clock has stood at ``clock_ns`` for more than
+        ``clock_timeout`` s of wall time (``wall_ns``, a monotonic clock, int ns) and nothing
+        was answered meanwhile (with sim time, /clock has stopped: no age can be judged and
+        the watchdog, a timer on that clock, cannot fire); repeated every ``clock_timeout``
+        while it lasts. None otherwise, and while the clock has not started (0). Call it
+        periodically from a wall-clock timer."""
+        clock_ns, wall_ns = whole_ns(clock_ns), whole_ns(wall_ns)
+        if clock_ns == 0:
+            return None
+        seen = self._clock_seen
+        if seen is None or seen[0] != clock_ns or seen[2] != self._answers_made:
+            self._clock_seen = (clock_ns, wall_ns, self._answers_made)
+            return None
+        limit = seconds_to_ns(self.settings.clock_timeout, "clock_timeout")
+        if wall_ns - seen[1] <= limit or self._pending is not None:
+            return None
+        answer = self._answer(
+            STALE, f"clock stalled: the node clock has stood at {clock_ns / NS_PER_S:.3f} s "
+            f"for {(wall_ns - seen[1]) / NS_PER_S:.1f} s of wall time (clock_timeout "
+            f"{self.settings.clock_timeout:g} s): /clock has stopped, no input age can be "
+            f"judged", None, clock_ns)
+        self._clock_seen = (clock_ns, wall_ns, self._answers_made)
+        return answer
+
     def _reset(self, time_ns: int) -> None:
         self._drop_pending()      # from the other time line
         self._latest.clear()
         self._fresh.clear()
         self._start_ns = time_ns
         self._last_answer_ns = None
+        self._last_watch_ns = None
+        self._jumped_back = None
         self._previous = None
         self._previous_matched = None
 
@@ -362,6 +418,7 @@ class MonitorCore:
         """An answer for ``sample`` (None: for the inputs as they are now, e.g. STALE),
         made at ``time_ns``."""
         self._last_answer_ns = time_ns
+        self._answers_made += 1
         table = dict(self._solver.identity) if self._solver is not None else {}
         number, inputs = ((self._sample, dict(self._latest)) if sample is None
                           else (sample.number, dict(sample.inputs)))
@@ -369,8 +426,13 @@ class MonitorCore:
                       inputs=inputs, values=values, table=table, counts=self.counts())
 
     def _stale_answer(self, time_ns: int, stale: list[str]) -> Answer:
+        unheard = "never received"
+        if self._jumped_back is not None:
+            back_from, back_to = self._jumped_back
+            unheard = (f"not received since the clock went back from {back_from / NS_PER_S:.3f} "
+                       f"to {back_to / NS_PER_S:.3f} s")
         ages = ", ".join(
-            f"{n} never received" if n not in self._latest
+            f"{n} {unheard}" if n not in self._latest
             else f"{n} {(time_ns - self._latest[n][1]) / NS_PER_S:.3f} s old" for n in stale)
         return self._answer(STALE, f"stale input: {ages} (timeout {self.settings.stale_timeout:g} s)",
                             None, time_ns)

@@ -533,3 +533,89 @@ def test_times_in_ns_must_be_whole_and_times_in_s_finite():
         core.on_input_ns("mach", 2.0, 1.5)
     with pytest.raises(ValueError, match=r"time = nan s: not a finite number"):
         core.on_input("mach", 2.0, math.nan)
+
+
+# -- issue 16: a backward clock jump during silence, a stopped /clock ---------------------
+
+def test_clock_jumping_back_during_silence_is_stale_within_the_timeout():
+    """Issue 16: on sim time a bag loop restarts (the clock jumps back) while the inputs are
+    silent. Before, the watchdog compared against the old time line's last answer and stayed
+    quiet until the new clock passed it plus the timeout. Now: STALE within stale_timeout of
+    the jump (watchdog every timeout/2, as the node's timer), naming the jump."""
+    timeout = 0.5
+    core = make(stale_timeout=timeout)
+    feed(core, 2.0, 0.3, 9000.0, 100.0)
+    t = 100.0
+    while t < 102.0:                          # silent: STALE every timeout, as before
+        t = round(t + timeout / 2, 6)
+        core.watchdog(t)
+    jump_to = 10.0                            # the loop restarts at 10 s, inputs still silent
+    answers = []
+    s = jump_to
+    while s <= jump_to + timeout:
+        answers.append((s, core.watchdog(s)))
+        s = round(s + timeout / 2, 6)
+    stale = [(s, a) for s, a in answers if a is not None and a.level == STALE]
+    assert stale, "no STALE within stale_timeout of the backward jump"
+    first_time, first = stale[0]
+    assert first_time - jump_to <= timeout
+    assert "clock went back from 102" in first.message and "to 10.000 s" in first.message
+    assert first.time_ns == round(first_time * 1e9)
+
+
+def test_clock_jumping_back_right_after_a_sample_waits_the_timeout_from_the_jump():
+    """A jump back right after an answered sample: Mach was not silent before the jump, so
+    STALE comes once it has been silent for more than stale_timeout after the jump — not
+    before (the silence counts on, it is not invented), and not a whole loop later."""
+    core = make(stale_timeout=0.5)
+    feed(core, 2.0, 0.3, 9000.0, 100.0)
+    assert core.watchdog(100.25) is None
+    assert core.watchdog(20.0) is None        # jumped back 80 s; silent for 0.25 s so far
+    assert core.watchdog(20.2) is None        # 0.45 s of silence
+    late = core.watchdog(20.3)                # 0.55 s: more than the timeout
+    assert late is not None and late.level == STALE
+
+
+def test_inputs_after_a_backward_jump_are_not_dropped_by_the_watchdog():
+    """The watchdog's jump detection must not throw away a sample the new time line has
+    already delivered (an input that arrived after the jump, before the watchdog ran)."""
+    core = make(stale_timeout=0.5)
+    feed(core, 2.0, 0.3, 9000.0, 100.0)
+    core.watchdog(104.0)
+    answer = feed(core, 2.0, 0.3, 9000.0, 102.0)     # back to 102 s (after the last input)
+    assert answer.level != STALE and answer.trusted
+    assert core.watchdog(102.2) is None              # 0.2 s after an answer: quiet
+
+
+def test_a_stopped_clock_says_clock_stalled_after_the_wall_clock_timeout():
+    """Issue 16: when /clock stops, the node clock stands still and the watchdog (a timer on
+    it) cannot fire: after clock_timeout s of wall time with nothing answered the monitor
+    says STALE "clock stalled", and again every clock_timeout while it lasts."""
+    core = make(stale_timeout=0.5, clock_timeout=2.0)
+    wall = 5_000_000_000                       # any monotonic origin (ns)
+    assert core.clock_watch_ns(0, wall) is None            # /clock not started: nothing
+    feed(core, 2.0, 0.3, 9000.0, 30.0)
+    clock = 30_000_000_000
+    assert core.clock_watch_ns(clock, wall) is None
+    assert core.clock_watch_ns(clock, wall + 2_000_000_000) is None   # exactly 2 s: not yet
+    stalled = core.clock_watch_ns(clock, wall + 2_000_000_001)
+    assert stalled is not None and stalled.level == STALE
+    assert stalled.message.startswith("clock stalled") and "30.000 s" in stalled.message
+    assert stalled.time_ns == clock and not stalled.trusted and "margin" not in stalled.values
+    assert core.clock_watch_ns(clock, wall + 3_000_000_000) is None   # reported just now
+    again = core.clock_watch_ns(clock, wall + 4_100_000_000)
+    assert again is not None and again.message.startswith("clock stalled")
+    # the clock moves again: nothing to say
+    assert core.clock_watch_ns(clock + 100_000_000, wall + 9_000_000_000) is None
+    assert core.clock_watch_ns(clock + 200_000_000, wall + 20_000_000_000) is None
+
+
+def test_a_clock_that_stands_still_while_samples_are_answered_is_not_stalled():
+    """Answers made meanwhile (inputs arriving, the clock standing at the same time) restart
+    the count: only a silent, stopped clock is reported."""
+    core = make(stale_timeout=0.5, clock_timeout=1.0)
+    clock, wall = 7_000_000_000, 0
+    assert core.clock_watch_ns(clock, wall) is None
+    for i in range(1, 6):
+        feed(core, 2.0, 0.3, 9000.0, 7.0)                        # answered at the same time
+        assert core.clock_watch_ns(clock, wall + i * 900_000_000) is None
