@@ -1,6 +1,8 @@
 # Parameters of the table precompute (ros2 run flutter_ros precompute --ros-args --params-file
 # share/flutter_ros/config/precompute.yaml). Read-only after start; ranges checked.
-/**/precompute:
+# /**: whatever the node's name and namespace (announce_topic is relative: -r __ns:=/left
+# announces on /left/flutter/table)
+/**:
   ros__parameters:
     wing: config/wings/ha145_aluminium.yaml   # relative: working directory, then share/flutter_ros
     machs: [1.2, 1.3, 1.4, 1.5, 1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.0]
@@ -13,5 +15,6 @@
     n_modes: 10
     output: flutter_table.npz
     reuse: true             # reuse output made from the same wing, method and grid
-    announce_topic: /flutter/table
+    announce_topic: flutter/table
+    hardware_id: ""         # of the /diagnostics statuses; empty: the node's name
     exit_when_done: false   # stay up serving the latched announcement

@@ -3,7 +3,9 @@
 Per topic, the messages are compared in order: the counts must match; bag times and
 DiagnosticArray header stamps in integer ns, within ``stamp_tol`` (default 0: exactly);
 std_msgs/Float64 values within ``rtol``/``atol`` (NaN equals NaN, an infinity the same
-infinity); and per status the level, name and hardware id exactly, the message with its
+infinity); flutter_ros_msgs/FlutterMargin field by field (header stamp in integer ns as
+above, frame_id, level, flags, sample, critical_mode and table_hash exactly, the floats
+within tolerance); and per status the level, name and hardware id exactly, the message with its
 numbers masked (its numbers and every numeric key-value within ``rtol``/``atol``), the
 set of keys exactly, and text values exactly, except ``table_path`` (machine-dependent:
 only its file name is compared). Every difference is reported, not only the first.
@@ -17,7 +19,8 @@ from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 
-from flutter_ros.bags import DIAGNOSTIC_ARRAY, FLOAT64, STRING, BagMessage, decode, read_bag
+from flutter_ros.bags import (DIAGNOSTIC_ARRAY, FLOAT64, FLUTTER_MARGIN, STRING, BagMessage,
+                              decode, read_bag)
 from flutter_ros.stamps import seconds_to_ns, stamp_ns
 
 __all__ = ["Tolerances", "compare_bags"]
@@ -97,6 +100,24 @@ def _compare_status(where: str, s, g, tol: Tolerances, diffs: list[str]) -> None
             diffs.append(f"{where}[{key}]: {a!r} != golden {b!r}")
 
 
+def _compare_margin(where: str, a, b, tol: Tolerances, diffs: list[str]) -> None:
+    from flutter_ros.margin_msg import FIELDS
+
+    ta, tb = stamp_ns(a.header.stamp), stamp_ns(b.header.stamp)
+    if abs(ta - tb) > tol.stamp_tol_ns:
+        diffs.append(f"{where}.header.stamp: {ta} ns != golden {tb} ns (diff {ta - tb} ns)")
+    if a.header.frame_id != b.header.frame_id:
+        diffs.append(f"{where}.header.frame_id: {a.header.frame_id!r} != golden "
+                     f"{b.header.frame_id!r}")
+    for name in FIELDS:
+        x, y = getattr(a, name), getattr(b, name)
+        if isinstance(y, float):
+            if not tol.close(float(x), y):
+                diffs.append(f"{where}.{name}: {x!r} != golden {y!r}")
+        elif x != y:
+            diffs.append(f"{where}.{name}: {x!r} != golden {y!r}")
+
+
 def _compare_message(where: str, m: BagMessage, g: BagMessage, tol: Tolerances,
                      diffs: list[str]) -> None:
     if m.msgtype != g.msgtype:
@@ -117,6 +138,8 @@ def _compare_message(where: str, m: BagMessage, g: BagMessage, tol: Tolerances,
             diffs.append(f"{where}: {len(a.status)} statuses != golden {len(b.status)}")
         for i, (s, gs) in enumerate(zip(a.status, b.status)):
             _compare_status(f"{where}.status[{i}]", s, gs, tol, diffs)
+    elif m.msgtype == FLUTTER_MARGIN:
+        _compare_margin(where, a, b, tol, diffs)
     elif m.msgtype == STRING:
         if a.data != b.data:
             diffs.append(f"{where}: {a.data!r} != golden {b.data!r}")

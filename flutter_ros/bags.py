@@ -17,12 +17,15 @@ from typing import Any, Iterable, Mapping, Sequence
 from solver_core.errors import InputError
 
 __all__ = ["BagError", "BagMessage", "Step", "typestore", "read_bag", "write_bag", "decode",
-           "encode", "air_data_steps", "FLOAT64", "DIAGNOSTIC_ARRAY", "STRING", "CLOCK"]
+           "encode", "air_data_steps", "FLOAT64", "DIAGNOSTIC_ARRAY", "STRING", "CLOCK",
+           "FLUTTER_MARGIN"]
 
 FLOAT64 = "std_msgs/msg/Float64"
 STRING = "std_msgs/msg/String"
 DIAGNOSTIC_ARRAY = "diagnostic_msgs/msg/DiagnosticArray"
 CLOCK = "rosgraph_msgs/msg/Clock"
+#: The monitor's typed answer (flutter_ros_msgs, registered from its .msg text).
+FLUTTER_MARGIN = "flutter_ros_msgs/msg/FlutterMargin"
 STORAGES = ("mcap", "sqlite3")
 
 
@@ -52,12 +55,17 @@ _TYPESTORE = None
 
 
 def typestore():
-    """The ROS 2 Jazzy message types of rosbags (shared, built once)."""
+    """The ROS 2 Jazzy message types of rosbags and flutter_ros_msgs/msg/FlutterMargin
+    (shared, built once)."""
     global _TYPESTORE
     if _TYPESTORE is None:
         from rosbags.typesys import Stores, get_typestore
 
-        _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+        from flutter_ros.margin_msg import register
+
+        store = get_typestore(Stores.ROS2_JAZZY)
+        register(store)
+        _TYPESTORE = store
     return _TYPESTORE
 
 

@@ -1,6 +1,10 @@
 """Monitor answers as diagnostic_msgs/DiagnosticStatus key-values, and back.
 
-One status per answer, named :data:`STATUS_NAME`, hardware_id ``flutter_ros``. Keys:
+One status per answer, named ``<node>: flutter margin`` after the monitor's fully qualified
+node name (:func:`status_name`; the ROS convention, so that an aggregator tells two
+monitors apart: ``/left/monitor: flutter margin``; :data:`STATUS_NAME` is the default-named
+monitor's), hardware_id the monitor's ``hardware_id`` parameter (default: its node name).
+Keys:
 
     level                 OK | WARN | ERROR | STALE (also in the status' level byte)
     sample                number of the complete sample answered (0 before the first)
@@ -31,11 +35,38 @@ from typing import Any
 from flutter_ros.monitor_core import COUNT_KEYS, INPUTS, LEVEL_NAMES, Answer
 from flutter_ros.stamps import NS_PER_S
 
-__all__ = ["STATUS_NAME", "HARDWARE_ID", "WARMING_UP", "answer_to_status", "warming_up_status",
+__all__ = ["STATUS_NAME", "HARDWARE_ID", "WARMING_UP", "MARGIN", "TABLE", "status_name",
+           "is_margin_status", "status_node", "answer_to_status", "warming_up_status",
            "status_values", "level_name"]
 
-STATUS_NAME = "flutter_monitor: flutter margin"
-HARDWARE_ID = "flutter_ros"
+#: What the monitor's two statuses are about, after ``<node>: ``.
+MARGIN = "flutter margin"
+TABLE = "table"
+#: The default node's name, hardware id and margin status name (``monitor`` in ``/``).
+DEFAULT_NODE = "/monitor"
+HARDWARE_ID = "monitor"
+
+
+def status_name(node: str, what: str = MARGIN) -> str:
+    """``<node>: <what>``, ``node`` the fully qualified node name (``/left/monitor``)."""
+    return f"{node}: {what}"
+
+
+STATUS_NAME = status_name(DEFAULT_NODE)
+
+
+def status_node(name: str) -> str:
+    """The node part of a status name ``<node>: <what>`` ('' when there is none)."""
+    node, sep, _ = name.partition(": ")
+    return node if sep else ""
+
+
+def is_margin_status(name: str, node: str | None = None) -> bool:
+    """True for a monitor's margin status name — of the monitor ``node`` (fully qualified)
+    when given, else of any monitor."""
+    if node is not None:
+        return name == status_name(node)
+    return name.endswith(": " + MARGIN) and name.startswith("/")
 #: Message of the monitor's status while its first table is loaded and warmed up.
 WARMING_UP = "warming up"
 
@@ -55,8 +86,10 @@ def _level_bytes():
             3: DiagnosticStatus.STALE}
 
 
-def answer_to_status(answer: Answer, status_cls=None, key_value_cls=None):
-    """A DiagnosticStatus (rclpy message, or ``status_cls`` e.g. a rosbags class) for ``answer``.
+def answer_to_status(answer: Answer, status_cls=None, key_value_cls=None, *,
+                     name: str = STATUS_NAME, hardware_id: str = HARDWARE_ID):
+    """A DiagnosticStatus (rclpy message, or ``status_cls`` e.g. a rosbags class) for
+    ``answer``, named ``name`` (:func:`status_name` of the monitor).
 
     The level is set from the DiagnosticStatus byte constants (a plain int serializes
     garbage in rclpy, ROS_NOTES.md).
@@ -66,20 +99,21 @@ def answer_to_status(answer: Answer, status_cls=None, key_value_cls=None):
     pairs = [("level", answer.level_name), ("sample", answer.sample),
              ("trusted", answer.trusted)]
     pairs += [(k, answer.counts[k]) for k in COUNT_KEYS if k in answer.counts]
-    for name in INPUTS:
-        if name in answer.inputs:
-            value, time_ns = answer.inputs[name]
-            pairs += [(f"input_{name}", float(value)),
-                      (f"input_{name}_time", time_ns / NS_PER_S)]
+    for which in INPUTS:
+        if which in answer.inputs:
+            value, time_ns = answer.inputs[which]
+            pairs += [(f"input_{which}", float(value)),
+                      (f"input_{which}_time", time_ns / NS_PER_S)]
     pairs += sorted(answer.values.items())
     pairs += sorted(answer.table.items())
     values = [key_value_cls(key=k, value=_text(v)) for k, v in pairs]
     level = _level_bytes()[answer.level]
-    return status_cls(level=level, name=STATUS_NAME, message=answer.message,
-                      hardware_id=HARDWARE_ID, values=values)
+    return status_cls(level=level, name=name, message=answer.message,
+                      hardware_id=hardware_id, values=values)
 
 
-def warming_up_status(table_path: str, source: str, seconds: float, counts: dict):
+def warming_up_status(table_path: str, source: str, seconds: float, counts: dict, *,
+                      name: str = STATUS_NAME, hardware_id: str = HARDWARE_ID):
     """The DiagnosticStatus "warming up" (STALE) for the table at ``table_path`` taken from
     ``source``, ``seconds`` (s) after the warm-up began, with the monitor's sample
     ``counts``."""
@@ -88,8 +122,8 @@ def warming_up_status(table_path: str, source: str, seconds: float, counts: dict
     pairs = [("level", "STALE"), ("table_path", table_path), ("source", source),
              ("warming_up_seconds", round(float(seconds), 3))]
     pairs += [(k, counts[k]) for k in COUNT_KEYS if k in counts]
-    return DiagnosticStatus(level=DiagnosticStatus.STALE, name=STATUS_NAME, message=WARMING_UP,
-                            hardware_id=HARDWARE_ID,
+    return DiagnosticStatus(level=DiagnosticStatus.STALE, name=name, message=WARMING_UP,
+                            hardware_id=hardware_id,
                             values=[KeyValue(key=k, value=_text(v)) for k, v in pairs])
 
 

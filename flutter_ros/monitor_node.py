@@ -5,8 +5,12 @@ std_msgs/Float64; pairs them into samples and judges each with
 :class:`flutter_ros.monitor_core.MonitorCore` over the Q table from ``table_path`` or from
 the latest announcement on ``table_topic``; publishes std_msgs/Float64 on
 ``margin_topic``, ``frequency_topic`` (Hz), ``speed_topic`` (m/s) — only values it can
-stand behind — and one stamped diagnostic_msgs/DiagnosticArray per answer on
-``/diagnostics``. Pairing, levels and QoS: docs/ROS.md.
+stand behind —, one flutter_ros_msgs/FlutterMargin per answer on ``status_topic`` (stamped
+with the Mach sample's time exactly, frame_id the node's fully qualified name) and one
+stamped diagnostic_msgs/DiagnosticArray per answer on ``/diagnostics`` (status
+``<node>: flutter margin``). Every default topic name is relative, so ``-r __ns:=/left``
+alone moves inputs, outputs and table announcements into ``/left``. Pairing, levels, QoS,
+several monitors: docs/ROS.md.
 
 Under load (samples faster than it can solve them) the node does not queue solves:
 :func:`spin` takes every input that is waiting (pairing only, cheap) and then solves only
@@ -21,6 +25,7 @@ import json
 import os
 import sys
 import time
+from typing import Optional
 
 # One BLAS thread, set before numpy is first imported (by monitor_core below): the
 # matrices are 10x10, and multi-threaded OpenBLAS on a busy 2-core machine makes each
@@ -35,51 +40,59 @@ from rclpy.node import Node
 from rclpy.time import Time
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
                        qos_profile_sensor_data)
+from rclpy.clock import Clock, ClockType
 from diagnostic_msgs.msg import DiagnosticArray
+from flutter_ros_msgs.msg import FlutterMargin
 from std_msgs.msg import Float64, String
 
-from flutter_ros.diagnostics import HARDWARE_ID, answer_to_status, warming_up_status
-from flutter_ros.monitor_core import ERROR, INPUTS, OK, MonitorCore, MonitorSettings
-from flutter_ros.params import FILE, TOPIC, ParamSpec, declare
+from flutter_ros.diagnostics import MARGIN, TABLE, answer_to_status, status_name, warming_up_status
+from flutter_ros.margin_msg import to_msg as margin_msg
+from flutter_ros.monitor_core import ERROR, OK, MonitorCore, MonitorSettings
+from flutter_ros.params import FILE, HASH, HASHES, TEXT, TOPIC, ParamSpec, declare, one_line
 from flutter_ros.status_beat import StatusBeat
 from solver_core import defaults
 from solver_core.resources import resolve_user_path
 
 __all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS", "TABLE_STATUS_NAME",
-           "spin", "MAX_DRAIN_SECONDS"]
+           "spin", "MAX_DRAIN_SECONDS", "announcer"]
 
 #: Longest wall time (s) :func:`spin` keeps taking waiting inputs before it solves the
 #: pending sample anyway (inputs arriving faster than they can even be paired would
 #: otherwise starve the solver).
 MAX_DRAIN_SECONDS = 0.02
 
-#: Name of the /diagnostics status about the table: ERROR when an offered table is refused
-#: (naming the file and why; the good table stays), OK when a table is taken at run time.
-TABLE_STATUS_NAME = "flutter_monitor: table"
+#: Name of the default-named monitor's /diagnostics status about the table (``<node>:
+#: table`` for any other): ERROR when an offered table is refused (naming the file, why,
+#: and who offered it; the good table stays), OK when a table is taken at run time.
+TABLE_STATUS_NAME = status_name("/monitor", TABLE)
 
 PARAMETERS = [
     ParamSpec("table_path", "", "Q table file (.npz; relative paths: working directory, then "
               "share/flutter_ros); empty: wait for table_topic", kind=FILE, optional=True,
               resolve=resolve_user_path, lookup="the working directory, then share/flutter_ros"),
-    ParamSpec("table_topic", "/flutter/table", "latched table announcements (std_msgs/String JSON)",
+    ParamSpec("table_topic", "flutter/table", "latched table announcements (std_msgs/String JSON)",
               read_only=True, kind=TOPIC),
-    ParamSpec("mach_topic", "/air_data/mach", "Mach number input (std_msgs/Float64)",
+    ParamSpec("mach_topic", "air_data/mach", "Mach number input (std_msgs/Float64)",
               read_only=True, kind=TOPIC),
-    ParamSpec("density_topic", "/air_data/density", "air density input (std_msgs/Float64)",
+    ParamSpec("density_topic", "air_data/density", "air density input (std_msgs/Float64)",
               unit="kg/m^3", read_only=True, kind=TOPIC),
-    ParamSpec("altitude_topic", "/air_data/altitude", "geometric altitude input (std_msgs/Float64)",
+    ParamSpec("altitude_topic", "air_data/altitude", "geometric altitude input (std_msgs/Float64)",
               unit="m", read_only=True, kind=TOPIC),
     ParamSpec("input_qos", "sensor_data", "QoS of the inputs: sensor_data (best effort, depth 5) "
               "for live telemetry, reliable for replay", choices=("sensor_data", "reliable"),
               read_only=True),
     ParamSpec("input_depth", 100, "queue depth of reliable inputs", unit="messages", low=1,
               high=100000, read_only=True),
-    ParamSpec("margin_topic", "/flutter/margin", "flutter margin V_f/V - 1 output",
+    ParamSpec("margin_topic", "flutter/margin", "flutter margin V_f/V - 1 output",
               read_only=True, kind=TOPIC),
-    ParamSpec("frequency_topic", "/flutter/frequency", "flutter frequency output", unit="Hz",
+    ParamSpec("frequency_topic", "flutter/frequency", "flutter frequency output", unit="Hz",
               read_only=True, kind=TOPIC),
-    ParamSpec("speed_topic", "/flutter/speed", "flutter speed (true airspeed) output", unit="m/s",
+    ParamSpec("speed_topic", "flutter/speed", "flutter speed (true airspeed) output", unit="m/s",
               read_only=True, kind=TOPIC),
+    ParamSpec("status_topic", "flutter/status", "typed, stamped answer "
+              "(flutter_ros_msgs/FlutterMargin), one per answer", read_only=True, kind=TOPIC),
+    ParamSpec("hardware_id", "", "hardware_id of the /diagnostics statuses; empty: the node's "
+              "name", read_only=True, kind=TEXT),
     ParamSpec("warn_margin", 0.15, "WARN below this flutter margin (CS 25.629: 0.15)",
               unit="1", low=0.0, high=10.0),
     ParamSpec("min_damping", 0.03, "WARN when the lowest modal damping g is below this "
@@ -96,7 +109,20 @@ PARAMETERS = [
               "above it the margin is a lower bound", unit="m/s", low=0.0, high=1.0e4),
     ParamSpec("structural_damping", defaults.STRUCTURAL_DAMPING, "structural damping g added "
               "to every mode", unit="1", low=0.0, high=0.5),
+    ParamSpec("clock_timeout", 2.0, "with use_sim_time: STALE 'clock stalled' when the node "
+              "clock has stood still this long (wall clock) with nothing answered", unit="s",
+              low=0.01, high=3600.0, read_only=True),
+    ParamSpec("expected_wing_hash", "", "wing_hash a table must have been made from (tables "
+              "and announcements of another wing are refused); empty: any wing", read_only=True,
+              kind=HASH),
+    ParamSpec("accepted_table_hashes", [], "content hashes of the tables that may be loaded; "
+              "not given: any", read_only=True, kind=HASHES),
 ]
+
+#: Parameters whose run-time change rebuilds the solver of the table in use.
+_RELOAD = ("flutter_method", "structural_damping", "speed_min", "speed_max")
+#: Parameters whose run-time change updates the core's settings.
+_SETTINGS = ("warn_margin", "min_damping", "stale_timeout", "matched_point")
 
 #: Latched announcements: a monitor started after the precompute still gets the table.
 TABLE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
@@ -122,14 +148,56 @@ def _default_atmosphere(altitude: float):
     return standard_atmosphere(altitude)
 
 
+def announcer(node: Node, topic: str, info) -> dict[str, str]:
+    """Who published a message on ``topic``: ``announcer_node`` (fully qualified node name)
+    and ``announcer_gid`` (publisher GID, hex).
+
+    Where the message info carries the publisher's GID (rmw's ``publisher_gid``; rclpy of
+    ROS 2 Jazzy hands over only timestamps and sequence numbers) the publisher is the graph's
+    endpoint of that GID. Otherwise the ROS graph's publishers of ``topic`` are named: one
+    publisher is the announcer; several are all named (``one of …``), none is ``unknown``."""
+    gid = b""
+    try:
+        gid = bytes((info or {})["publisher_gid"]["data"])
+    except (KeyError, TypeError, ValueError):
+        pass
+    known = []
+    for endpoint in node.get_publishers_info_by_topic(topic):
+        theirs = bytes(endpoint.endpoint_gid)
+        name = f"{endpoint.node_namespace.rstrip('/')}/{endpoint.node_name}"
+        if gid and theirs and (gid.startswith(theirs) or theirs.startswith(gid.rstrip(b"\0"))):
+            return {"announcer_node": name, "announcer_gid": gid.hex()}
+        known.append((name, theirs.hex()))
+    if gid:
+        return {"announcer_node": "unknown", "announcer_gid": gid.hex()}
+    if len(known) == 1:
+        return {"announcer_node": known[0][0], "announcer_gid": known[0][1]}
+    if not known:
+        return {"announcer_node": "unknown", "announcer_gid": "unknown"}
+    return {"announcer_node": "one of " + ", ".join(n for n, _ in known),
+            "announcer_gid": "one of " + ", ".join(g for _, g in known)}
+
+
 class MonitorNode(Node):
     """The monitor: ROS plumbing around one :class:`MonitorCore`."""
 
     def __init__(self, **kwargs):
         super().__init__("monitor", **kwargs)
-        self._p = declare(self, PARAMETERS, on_change=self._on_parameter)
+        self._p = declare(self, PARAMETERS, on_change=self._on_parameters)
+        self._fqn = self.get_fully_qualified_name()
+        self._hardware_id = self._p["hardware_id"] or self.get_name()
+        self._margin_status = status_name(self._fqn, MARGIN)
+        self._table_status = status_name(self._fqn, TABLE)
+        if not self._parameter_overrides:
+            # a params file whose keys name another node (e.g. /**/monitor after
+            # -r __node:=monitor_left) is silently ignored by rcl: say so
+            self.get_logger().warning(
+                f"no parameters were given for {self._fqn}: no params-file entry matches its "
+                f"name (use a /**: key, or /**/{self.get_name()}:) and no -p; running on the "
+                f"built-in defaults (table_path empty)")
         self._table_hash = None
         self._last_level = None
+        self._mirroring_table_path = False
         #: True while :func:`spin` drives the node: inputs are paired at once, solving waits
         #: until no input is waiting (False: every sample is solved as it closes).
         self.coalesce = False
@@ -139,6 +207,7 @@ class MonitorNode(Node):
         self._pub_margin = self.create_publisher(Float64, self._p["margin_topic"], _OUTPUT_QOS)
         self._pub_frequency = self.create_publisher(Float64, self._p["frequency_topic"], _OUTPUT_QOS)
         self._pub_speed = self.create_publisher(Float64, self._p["speed_topic"], _OUTPUT_QOS)
+        self._pub_status = self.create_publisher(FlutterMargin, self._p["status_topic"], _OUTPUT_QOS)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", _OUTPUT_QOS)
         if self._p["table_path"]:
             if self._says_warming_up():
@@ -146,7 +215,8 @@ class MonitorNode(Node):
                 self._publish_warming_up(str(Path(self._p["table_path"]).resolve()),
                                          "table_path parameter", 0.0)
             self._load_table(self._p["table_path"], None, "table_path parameter", at_run_time=False)
-        self.create_subscription(String, self._p["table_topic"], self._on_announcement, TABLE_QOS)
+        self._table_sub = self.create_subscription(String, self._p["table_topic"],
+                                                   self._on_announcement, TABLE_QOS)
         qos = input_qos(self._p["input_qos"], self._p["input_depth"])
         # Created density, altitude, then Mach: when several are ready in one wait, the
         # executor takes them in creation order, so the Mach value of a step (the one a
@@ -157,16 +227,29 @@ class MonitorNode(Node):
                 Float64, self._p[f"{name}_topic"], lambda msg, n=name: self._on_input(n, msg.data),
                 qos)))
         self._watchdog = self.create_timer(self._p["stale_timeout"] / 2.0, self._on_watchdog)
+        # /clock stopping stops the watchdog (a timer on the node clock): a wall-clock timer
+        # says so (only on sim time; the system clock does not stop)
+        self._clock_watch = self.create_timer(self._p["clock_timeout"] / 4.0, self._on_clock_watch,
+                                              clock=Clock(clock_type=ClockType.STEADY_TIME))
         # inputs never heard from are judged from now, when the subscriptions exist (the
         # table load and warm-up above take seconds)
         now = self._now_ns()
         self.core.begin_watch_ns(None if now == 0 else now)
         import flutter_ros
-        self.get_logger().info(f"monitoring {', '.join(self._p[n + '_topic'] for n in INPUTS)} "
-                               f"({self._p['input_qos']}); flutter_ros from "
-                               f"{Path(flutter_ros.__file__).parent}")
+        by_name = dict(self._inputs)
+        # the names the subscriptions and publishers actually have (remaps, namespace)
+        self.get_logger().info(
+            f"{self._fqn} monitoring {', '.join(by_name[n].topic_name for n in ('mach', 'density', 'altitude'))} "
+            f"({self._p['input_qos']}); publishing "
+            f"{', '.join(p.topic_name for p in (self._pub_margin, self._pub_frequency, self._pub_speed, self._pub_status, self._pub_diag))}; "
+            f"table announcements from {self._table_sub.topic_name}; flutter_ros from "
+            f"{Path(flutter_ros.__file__).parent}")
 
     # -- helpers ------------------------------------------------------------------------
+    @property
+    def fully_qualified_name(self) -> str:
+        return self._fqn
+
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
@@ -177,18 +260,48 @@ class MonitorNode(Node):
     @staticmethod
     def _settings(p) -> MonitorSettings:
         return MonitorSettings(warn_margin=p["warn_margin"], min_damping=p["min_damping"],
-                               stale_timeout=p["stale_timeout"], matched_point=p["matched_point"])
+                               stale_timeout=p["stale_timeout"], matched_point=p["matched_point"],
+                               clock_timeout=p["clock_timeout"])
 
-    def _load_table(self, path: str, expected_hash, source: str, at_run_time: bool = True) -> bool:
+    def _pin_problem(self, table=None, announced_wing=None) -> Optional[str]:
+        """Why a table (or an announcement claiming ``announced_wing``) is not one this
+        monitor is pinned to accept (``expected_wing_hash``, ``accepted_table_hashes``),
+        or None."""
+        expected = self._p["expected_wing_hash"]
+        if announced_wing is not None and expected and announced_wing != expected:
+            return (f"announced wing {announced_wing or '(none)'} is not the expected wing "
+                    f"{expected} (expected_wing_hash)")
+        if table is None:
+            return None
+        if expected and table.wing_hash != expected:
+            return (f"the table's wing {table.wing_hash or '(none)'} is not the expected wing "
+                    f"{expected} (expected_wing_hash)")
+        accepted = self._p["accepted_table_hashes"]
+        if accepted and table.content_hash not in accepted:
+            return (f"content hash {table.content_hash} is not one of the "
+                    f"{len(accepted)} accepted_table_hashes")
+        return None
+
+    def _load_table(self, path: str, expected_hash, source: str, at_run_time: bool = True,
+                    who: Optional[dict] = None, announced_wing=None) -> Optional[str]:
         """Load, validate and swap to the table at ``path``; keep the old one on failure.
 
-        A refusal is also an ERROR ``TABLE_STATUS_NAME`` status on /diagnostics; a table
-        taken at run time (not the one of the start) an OK one. While no table is in use,
-        a "warming up" status is repeated on /diagnostics during the warm-up."""
+        Returns None when the table was taken, else the reason it was refused (one line).
+        A refusal is also an ERROR ``<node>: table`` status on /diagnostics naming this
+        monitor, the file, the reason and ``who`` offered it (the announcer's node and GID);
+        a table taken at run time gives an OK one. While no table is in use, a "warming up"
+        status is repeated on /diagnostics during the warm-up."""
         from flutter_ros.table_solver import TableSolver
         from solver_core.errors import FlutterCoreError
+        from solver_core.tables import TableError
 
+        who = dict(who or {})
+        offered_by = (f" (announced by {who['announcer_node']}, publisher gid "
+                      f"{who['announcer_gid']})" if who else "")
         try:
+            problem = self._pin_problem(announced_wing=announced_wing)
+            if problem:
+                raise TableError(problem)
             lo, hi = self._p["speed_min"], self._p["speed_max"]
             if (lo > 0.0) != (hi > 0.0) or (hi > 0.0 and not lo < hi):
                 raise ValueError(f"speed_min = {lo}, speed_max = {hi} m/s: give both "
@@ -197,12 +310,18 @@ class MonitorNode(Node):
                                  structural_damping=self._p["structural_damping"],
                                  speed_range=(lo, hi) if hi > 0.0 else None,
                                  expected_hash=expected_hash)
+            problem = self._pin_problem(table=solver.table)
+            if problem:
+                raise TableError(f"Q table file {solver.path}: {problem}")
         except (FlutterCoreError, OSError, ValueError) as exc:
+            reason = one_line(exc)
             kept = "none" if self._table_hash is None else self._table_hash[:12]
-            self.get_logger().error(f"table from {source} rejected, keeping {kept}: {exc}")
-            self._publish_table_status(ERROR, f"table {path} from {source} rejected, keeping "
-                                       f"{kept}: {exc}", path, source)
-            return False
+            self.get_logger().error(f"table {path} from {source}{offered_by} rejected by "
+                                    f"{self._fqn}, keeping {kept}: {reason}")
+            self._publish_table_status(ERROR, f"table {path} from {source}{offered_by} rejected "
+                                       f"by {self._fqn}, keeping {kept}: {reason}", path, source,
+                                       who)
+            return reason
         with self._warming_up(str(solver.path), source):
             solver.warm_up()
         self.core.set_solver(solver)
@@ -211,11 +330,13 @@ class MonitorNode(Node):
         self.get_logger().info(f"table {solver.path} ({solver.identity['table_aero_method']}, "
                                f"{solver.identity['table_modes']} modes, Mach "
                                f"{solver.identity['table_mach_range']}, hash "
-                               f"{solver.content_hash[:12]}) from {source}")
+                               f"{solver.content_hash[:12]}, wing {solver.table.wing_hash[:12]}) "
+                               f"from {source}{offered_by}")
         if at_run_time:
             self._publish_table_status(OK, f"table {solver.path} (hash {solver.content_hash[:12]}) "
-                                       f"from {source} in use", str(solver.path), source)
-        return True
+                                       f"from {source}{offered_by} in use by {self._fqn}",
+                                       str(solver.path), source, who)
+        return None
 
     def _says_warming_up(self) -> bool:
         """True while no table is in use and the node is not on sim time."""
@@ -238,12 +359,14 @@ class MonitorNode(Node):
             return False
         diag = DiagnosticArray()
         diag.header.stamp = self.get_clock().now().to_msg()
-        diag.status = [warming_up_status(path, source, seconds, self.core.counts())]
+        diag.status = [warming_up_status(path, source, seconds, self.core.counts(),
+                                         name=self._margin_status, hardware_id=self._hardware_id)]
         self._pub_diag.publish(diag)
         return True
 
-    def _publish_table_status(self, level: int, message: str, path: str, source: str) -> None:
-        """One TABLE_STATUS_NAME status on /diagnostics (stamped now, node clock)."""
+    def _publish_table_status(self, level: int, message: str, path: str, source: str,
+                              who: Optional[dict] = None) -> None:
+        """One ``<node>: table`` status on /diagnostics (stamped now, node clock)."""
         from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
         if not self.context.ok():
@@ -251,41 +374,90 @@ class MonitorNode(Node):
         level_byte = {OK: DiagnosticStatus.OK, ERROR: DiagnosticStatus.ERROR}[level]
         values = [KeyValue(key="table_path", value=str(path)), KeyValue(key="source", value=source),
                   KeyValue(key="table_hash_in_use", value=self._table_hash or "none")]
+        values += [KeyValue(key=k, value=v) for k, v in (who or {}).items()]
+        if self._p["expected_wing_hash"]:
+            values.append(KeyValue(key="expected_wing_hash", value=self._p["expected_wing_hash"]))
         # the running sample counts ride on every array the monitor publishes
         values += [KeyValue(key=k, value=str(v)) for k, v in self.core.counts().items()]
         diag = DiagnosticArray()
         diag.header.stamp = self.get_clock().now().to_msg()
-        diag.status = [DiagnosticStatus(level=level_byte, name=TABLE_STATUS_NAME, message=message,
-                                        hardware_id=HARDWARE_ID, values=values)]
+        diag.status = [DiagnosticStatus(level=level_byte, name=self._table_status, message=message,
+                                        hardware_id=self._hardware_id, values=values)]
         self._pub_diag.publish(diag)
 
-    # -- callbacks ----------------------------------------------------------------------
-    def _on_parameter(self, name, value) -> None:
-        self._p[name] = list(value) if isinstance(value, (list, tuple)) else value
-        if name in ("warn_margin", "min_damping", "stale_timeout", "matched_point"):
-            self.core.settings = self._settings(self._p)
-        if name == "stale_timeout":
-            self.destroy_timer(self._watchdog)
-            self._watchdog = self.create_timer(float(value) / 2.0, self._on_watchdog)
-        elif name == "table_path" and value:
-            self._load_table(str(value), None, "parameter table_path")
-        elif name in ("flutter_method", "structural_damping", "speed_min", "speed_max"):
-            # rebuild the solver of the table in use (not of the table_path parameter, which
-            # may name a file that was refused and is not in use)
-            in_use = self.core.solver
-            if in_use is not None:
-                self._load_table(str(in_use.path), in_use.content_hash, f"parameter {name}")
+    def _mirror_table_path(self) -> None:
+        """Set the table_path parameter to the table in use (taken from an announcement),
+        without loading it again: the parameter always names the table in use."""
+        from rclpy.parameter import Parameter
 
-    def _on_announcement(self, msg: String) -> None:
+        self._mirroring_table_path = True
+        try:
+            self.set_parameters([Parameter("table_path", value=str(self.core.solver.path))])
+        finally:
+            self._mirroring_table_path = False
+
+    # -- callbacks ----------------------------------------------------------------------
+    def _on_parameters(self, changes: dict) -> Optional[str]:
+        """Apply checked run-time changes (all of one SetParameters call at once); returns
+        the reason to refuse them (then nothing is changed), or None.
+
+        A ``table_path`` is loaded here, so that one that does not load is refused by
+        SetParameters with the reason (the old table stays in use and the parameter keeps
+        naming it); a change of method, damping or speed range rebuilds the solver of the
+        table in use, and is refused when that fails."""
+        changes = {k: list(v) if isinstance(v, (list, tuple)) else v for k, v in changes.items()}
+        if self._mirroring_table_path and set(changes) == {"table_path"}:
+            return None
+        old = dict(self._p)
+        self._p.update(changes)
+        reason = None
+        if "table_path" in changes:
+            value = changes["table_path"]
+            if not value:
+                if self.core.solver is not None:
+                    reason = (f"parameter table_path = '': the table {self.core.solver.path} is "
+                              f"in use (give another table; none cannot be set)")
+            else:
+                problem = self._load_table(str(value), None, "parameter table_path")
+                if problem:
+                    reason = f"parameter table_path = {value!r}: {problem}"
+        elif any(name in changes for name in _RELOAD) and self.core.solver is not None:
+            in_use = self.core.solver
+            # the solver of the table in use (the table_path parameter names it)
+            problem = self._load_table(str(in_use.path), in_use.content_hash,
+                                       "parameter " + ", ".join(n for n in changes if n in _RELOAD))
+            if problem:
+                named = ", ".join(f"{n} = {changes[n]!r}" for n in changes if n in _RELOAD)
+                reason = f"parameter {named}: {problem}"
+        if reason:
+            self._p.clear()
+            self._p.update(old)
+            return reason
+        if any(name in changes for name in _SETTINGS):
+            self.core.settings = self._settings(self._p)
+        if "stale_timeout" in changes:
+            self.destroy_timer(self._watchdog)
+            self._watchdog = self.create_timer(float(changes["stale_timeout"]) / 2.0,
+                                               self._on_watchdog)
+        return None
+
+    def _on_announcement(self, msg: String, info) -> None:
+        # (two arguments: rclpy hands over the message info, with the publisher's GID)
+        who = announcer(self, self._table_sub.topic_name, info)
         try:
             notice = json.loads(msg.data)
             path, digest = str(notice["path"]), str(notice["content_hash"])
-        except (ValueError, KeyError, TypeError) as exc:
-            self.get_logger().error(f"table announcement {msg.data[:200]!r} rejected: {exc}")
+            wing = notice.get("wing_hash")
+            wing = None if wing is None else str(wing)
+        except (ValueError, KeyError, TypeError, AttributeError) as exc:
+            self.get_logger().error(f"table announcement {msg.data[:200]!r} from "
+                                    f"{who.get('announcer_node', 'unknown')} rejected by "
+                                    f"{self._fqn}: {exc}")
             return
         if digest == self._table_hash:
             return
-        self._load_table(path, digest, "announcement")
+        if self._load_table(path, digest, "announcement", who=who, announced_wing=wing) is None:
+            self._mirror_table_path()
 
     def _on_input(self, name: str, value: float) -> None:
         receive = self.core.receive_ns if self.coalesce else self.core.on_input_ns
@@ -323,6 +495,14 @@ class MonitorNode(Node):
         if answer is not None:
             self._publish(answer)
 
+    def _on_clock_watch(self) -> None:
+        if not self.get_parameter("use_sim_time").value:
+            return      # the system clock does not stop
+        answer = self.core.clock_watch_ns(self._now_ns(), time.monotonic_ns())
+        if answer is not None:
+            self.get_logger().warning(answer.message)
+            self._publish(answer)
+
     def _publish(self, answer) -> None:
         if not self.context.ok():
             return      # shutting down (SIGINT during a long solve): nothing to publish on
@@ -332,12 +512,16 @@ class MonitorNode(Node):
         if "flutter_speed" in values:
             self._pub_speed.publish(Float64(data=float(values["flutter_speed"])))
             self._pub_frequency.publish(Float64(data=float(values["flutter_frequency"])))
+        # the typed answer: stamped with the Mach sample's time exactly, NaN where the
+        # monitor does not stand behind a value
+        self._pub_status.publish(margin_msg(answer, self._fqn))
         diag = DiagnosticArray()
         # Stamped with the receipt time of the input that completed the sample: in a
         # replay on sim time this is the bag time of that input, so outputs match inputs
         # (in int ns all the way: a float in s is hundreds of ns off at epoch times).
         diag.header.stamp = Time(nanoseconds=answer.time_ns).to_msg()
-        diag.status = [answer_to_status(answer)]
+        diag.status = [answer_to_status(answer, name=self._margin_status,
+                                        hardware_id=self._hardware_id)]
         self._pub_diag.publish(diag)
         if answer.level == ERROR and answer.level != self._last_level:
             self.get_logger().warning(answer.message)

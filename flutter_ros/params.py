@@ -24,7 +24,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 
 __all__ = ["ParamSpec", "ParameterValueError", "declare", "check_value", "config_errors",
-           "init_rclpy", "one_line", "TOPIC", "FILE", "OUTPUT"]
+           "init_rclpy", "one_line", "TOPIC", "FILE", "OUTPUT", "TEXT", "HASH", "HASHES"]
 
 #: ``ParamSpec.kind`` of a string that names a ROS 2 topic (relative, private ``~/`` and
 #: ``{node}`` substitutions allowed; checked with rclpy's validators after expansion).
@@ -33,7 +33,23 @@ TOPIC = "topic"
 FILE = "file"
 #: ``ParamSpec.kind`` of the path of a table file to write (:func:`table_build.check_output`).
 OUTPUT = "output"
-_KINDS = ("", TOPIC, FILE, OUTPUT)
+#: ``ParamSpec.kind`` of a free text that goes into messages (one line, no NUL).
+TEXT = "text"
+#: ``ParamSpec.kind`` of a sha256 content hash (64 lowercase hex digits), or empty (none).
+HASH = "hash"
+#: ``ParamSpec.kind`` of a list of sha256 content hashes (``default`` an empty list: the
+#: parameter is declared as a string array without a value, and reads as the empty list).
+HASHES = "hashes"
+_KINDS = ("", TOPIC, FILE, OUTPUT, TEXT, HASH, HASHES)
+_HEX = frozenset("0123456789abcdef")
+
+
+def _hash_problem(value) -> Optional[str]:
+    if not isinstance(value, str):
+        return "must be a string"
+    if len(value) != 64 or not _HEX.issuperset(value):
+        return "not a sha256 content hash (64 lowercase hex digits)"
+    return None
 
 
 class ParameterValueError(ValueError):
@@ -69,7 +85,10 @@ class ParamSpec:
         if self.kind not in _KINDS:
             raise ValueError(f"ParamSpec {self.name}: kind = {self.kind!r}: must be one of "
                              + ", ".join(repr(k) for k in _KINDS))
-        if self.kind and not isinstance(self.default, str):
+        if self.kind == HASHES:
+            if self.default != []:
+                raise ValueError(f"ParamSpec {self.name}: kind {self.kind!r} needs the default []")
+        elif self.kind and not isinstance(self.default, str):
             raise ValueError(f"ParamSpec {self.name}: kind {self.kind!r} needs a str default")
 
     def descriptor(self) -> ParameterDescriptor:
@@ -86,6 +105,12 @@ class ParamSpec:
         elif self.kind == OUTPUT:
             constraints.append("a file name in an existing directory, or under the working "
                                "directory")
+        elif self.kind == HASH:
+            constraints.append("a sha256 content hash (64 lowercase hex digits), or empty")
+        elif self.kind == HASHES:
+            constraints.append("a list of sha256 content hashes; not given: any")
+        elif self.kind == TEXT:
+            constraints.append("one line of text")
         d = ParameterDescriptor(description=text, read_only=self.read_only,
                                 additional_constraints="; ".join(constraints))
         if isinstance(self.default, bool):
@@ -160,6 +185,14 @@ def check_value(spec: ParamSpec, value: Any, *, node_name: str = "node", namespa
     def bad(why: str) -> ParameterValueError:
         return ParameterValueError(f"parameter {spec.name} = {value!r}: {why}")
 
+    if spec.kind == HASHES:
+        if not isinstance(value, (list, tuple)):
+            raise bad("must be a list of strings")
+        for v in value:
+            problem = _hash_problem(v)
+            if problem:
+                raise bad(f"element {v!r}: {problem}")
+        return value
     numbers = list(value) if isinstance(spec.default, list) else [value]
     if isinstance(spec.default, (float, int)) and not isinstance(spec.default, bool) \
             or isinstance(spec.default, list):
@@ -182,6 +215,13 @@ def check_value(spec: ParamSpec, value: Any, *, node_name: str = "node", namespa
         problem = _topic_problem(value, node_name, namespace)
         if problem:
             raise bad(problem)
+    elif spec.kind == HASH:
+        problem = _hash_problem(value) if value else None
+        if problem:
+            raise bad(problem)
+    elif spec.kind == TEXT:
+        if "\n" in value or "\r" in value:
+            raise bad("must be one line")
     elif spec.kind in (FILE, OUTPUT) and value == "":
         if not spec.optional:
             raise bad("must not be empty")
@@ -202,14 +242,26 @@ def check_value(spec: ParamSpec, value: Any, *, node_name: str = "node", namespa
 def declare(node, specs: Sequence[ParamSpec], on_change=None) -> dict[str, Any]:
     """Declare ``specs`` on ``node``; return the validated values by name.
 
-    Raises :class:`ParameterValueError` for a bad start value. ``on_change(name, value)``
-    (optional) is called for each accepted runtime change.
+    Raises :class:`ParameterValueError` for a bad start value. ``on_change(changes)``
+    (optional) is called with the runtime changes of one call that passed the checks ({name:
+    value}, all at once: e.g. speed_min and speed_max together); when it returns a string,
+    the change is refused with that reason (SetParameters unsuccessful), e.g. a
+    ``table_path`` whose table does not load — so a parameter names what is in use.
+    A :data:`HASHES` parameter given no value reads as the empty list.
     """
+    from rclpy.parameter import Parameter
+
     by_name = {s.name: s for s in specs}
     where = {"node_name": node.get_name(), "namespace": node.get_namespace()}
     values = {}
     for spec in specs:
-        value = node.declare_parameter(spec.name, spec.default, spec.descriptor()).value
+        if spec.kind == HASHES:
+            # an empty list has no type rclpy can infer: declared typed, without a value
+            value = node.declare_parameter(spec.name, Parameter.Type.STRING_ARRAY,
+                                           spec.descriptor()).value
+            value = [] if value is None else value
+        else:
+            value = node.declare_parameter(spec.name, spec.default, spec.descriptor()).value
         values[spec.name] = check_value(spec, list(value) if isinstance(spec.default, list)
                                         else value, **where)
 
@@ -219,14 +271,17 @@ def declare(node, specs: Sequence[ParamSpec], on_change=None) -> dict[str, Any]:
             if spec is None:
                 continue
             try:
-                check_value(spec, list(p.value) if isinstance(spec.default, list) else p.value,
+                given = [] if p.value is None and spec.kind == HASHES else p.value
+                check_value(spec, list(given) if isinstance(spec.default, list) else given,
                             at_start=False, **where)
             except ParameterValueError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
         if on_change is not None:
-            for p in params:
-                if p.name in by_name:
-                    on_change(p.name, p.value)
+            changes = {p.name: [] if p.value is None and by_name[p.name].kind == HASHES
+                       else p.value for p in params if p.name in by_name}
+            refused = on_change(changes) if changes else None
+            if refused:
+                return SetParametersResult(successful=False, reason=str(refused))
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(validate)

@@ -20,14 +20,19 @@ from rclpy.node import Node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import String
 
+from flutter_ros.diagnostics import status_name
 from flutter_ros.monitor_node import TABLE_QOS
-from flutter_ros.params import FILE, OUTPUT, TOPIC, ParamSpec, declare
+from flutter_ros.params import FILE, OUTPUT, TEXT, TOPIC, ParamSpec, declare
 from solver_core import defaults
 from solver_core.resources import resolve_user_path
 
 __all__ = ["PrecomputeNode", "PARAMETERS", "main"]
 
-STATUS_NAME = "flutter_precompute: table build"
+#: What the precompute's status is about: its name is ``<node>: table build`` (fully
+#: qualified node name, e.g. ``/left/precompute: table build``).
+STATUS_WHAT = "table build"
+#: The default-named precompute's status name.
+STATUS_NAME = status_name("/precompute", STATUS_WHAT)
 #: Seconds between repeats of the final status (the build's outcome) while the node spins.
 STATUS_PERIOD_S = 1.0
 
@@ -53,8 +58,10 @@ PARAMETERS = [
               kind=OUTPUT),
     ParamSpec("reuse", True, "reuse an existing output made from the same wing and grid",
               read_only=True),
-    ParamSpec("announce_topic", "/flutter/table", "latched announcement topic", read_only=True,
-              kind=TOPIC),
+    ParamSpec("announce_topic", "flutter/table", "latched announcement topic (relative: in the "
+              "node's namespace)", read_only=True, kind=TOPIC),
+    ParamSpec("hardware_id", "", "hardware_id of the /diagnostics statuses; empty: the node's "
+              "name", read_only=True, kind=TEXT),
     ParamSpec("exit_when_done", False, "exit after announcing instead of staying up",
               read_only=True),
 ]
@@ -66,6 +73,14 @@ class PrecomputeNode(Node):
     def __init__(self, **kwargs):
         super().__init__("precompute", **kwargs)
         self._p = declare(self, PARAMETERS)
+        fqn = self.get_fully_qualified_name()
+        if not self._parameter_overrides:
+            self.get_logger().warning(
+                f"no parameters were given for {fqn}: no params-file entry matches its name "
+                f"(use a /**: key, or /**/{self.get_name()}:) and no -p; running on the "
+                f"built-in defaults")
+        self._status_name = status_name(fqn, STATUS_WHAT)
+        self._hardware_id = self._p["hardware_id"] or self.get_name()
         self._diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._announce = self.create_publisher(String, self._p["announce_topic"], TABLE_QOS)
         self._last_report = 0.0
@@ -74,8 +89,8 @@ class PrecomputeNode(Node):
     def _status(self, level, message, **values) -> None:
         msg = DiagnosticArray()
         msg.header.stamp = self.get_clock().now().to_msg()
-        msg.status = [DiagnosticStatus(level=level, name=STATUS_NAME, message=message,
-                                       hardware_id="flutter_ros",
+        msg.status = [DiagnosticStatus(level=level, name=self._status_name, message=message,
+                                       hardware_id=self._hardware_id,
                                        values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])]
         self._diag.publish(msg)
 
@@ -115,7 +130,7 @@ class PrecomputeNode(Node):
         # the outcome; diagnostic updaters repeat their status once a second, so does this
         self._final_status = final
         self.create_timer(STATUS_PERIOD_S, self._repeat_final_status)
-        self.get_logger().info(f"announced {path} on {p['announce_topic']}")
+        self.get_logger().info(f"announced {path} on {self._announce.topic_name}")
         return True
 
     def _repeat_final_status(self) -> None:

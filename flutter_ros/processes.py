@@ -37,15 +37,18 @@ def ros_environment(domain_id: int, base: Optional[Mapping[str, str]] = None) ->
 
 
 def node_command(node: str, params_files: Sequence[str | os.PathLike] = (),
-                 overrides: Mapping[str, object] = (), executable: Optional[str] = None
-                 ) -> list[str]:
+                 overrides: Mapping[str, object] = (), executable: Optional[str] = None,
+                 remaps: Mapping[str, str] = ()) -> list[str]:
     """Command line of node ``node`` ("monitor" or "precompute").
 
     ``executable`` is a path to an installed script (e.g. ``lib/flutter_ros/monitor`` of
-    a colcon install tree); by default the module runs with this interpreter.
+    a colcon install tree); by default the module runs with this interpreter. ``remaps``
+    become ``-r FROM:=TO`` rules (``{"__ns": "/left"}``, ``{"__node": "monitor_left"}``).
     """
     cmd = [executable] if executable else [sys.executable, "-m", f"flutter_ros.{node}_node"]
     cmd.append("--ros-args")
+    for source, target in dict(remaps).items():
+        cmd += ["-r", f"{source}:={target}"]
     for f in params_files:
         cmd += ["--params-file", str(f)]
     for name, value in dict(overrides).items():
@@ -57,12 +60,12 @@ def node_command(node: str, params_files: Sequence[str | os.PathLike] = (),
 
 def start_node(node: str, domain_id: int, params_files: Sequence[str | os.PathLike] = (),
                overrides: Mapping[str, object] = (), *, executable: Optional[str] = None,
-               env: Optional[Mapping[str, str]] = None, log_path: Optional[str | os.PathLike] = None
-               ) -> subprocess.Popen:
+               env: Optional[Mapping[str, str]] = None, log_path: Optional[str | os.PathLike] = None,
+               remaps: Mapping[str, str] = ()) -> subprocess.Popen:
     """Start node ``node`` as a child process; its output goes to ``log_path`` (or DEVNULL)."""
     out = open(log_path, "wb") if log_path else subprocess.DEVNULL
     try:
-        return subprocess.Popen(node_command(node, params_files, overrides, executable),
+        return subprocess.Popen(node_command(node, params_files, overrides, executable, remaps),
                                 env=ros_environment(domain_id, env), stdout=out,
                                 stderr=subprocess.STDOUT, start_new_session=True)
     finally:

@@ -29,9 +29,9 @@ import time
 from collections import defaultdict
 from typing import Optional, Sequence, TextIO
 
-from flutter_ros.bags import (CLOCK, DIAGNOSTIC_ARRAY, FLOAT64, BagError, BagMessage,
-                              air_data_steps, read_bag, write_bag)
-from flutter_ros.diagnostics import STATUS_NAME
+from flutter_ros.bags import (CLOCK, DIAGNOSTIC_ARRAY, FLOAT64, FLUTTER_MARGIN, BagError,
+                              BagMessage, air_data_steps, read_bag, write_bag)
+from flutter_ros.diagnostics import is_margin_status
 from flutter_ros.progress import ProgressLine
 from flutter_ros.stamps import format_ns, split_ns, stamp_ns
 from solver_core.errors import InputError
@@ -42,7 +42,8 @@ INPUT_TOPICS = {"mach": "/air_data/mach", "density": "/air_data/density",
                 "altitude": "/air_data/altitude"}
 #: Output topics in the order their messages are written for one step.
 OUTPUT_TOPICS = (("/flutter/margin", FLOAT64), ("/flutter/speed", FLOAT64),
-                 ("/flutter/frequency", FLOAT64), ("/diagnostics", DIAGNOSTIC_ARRAY))
+                 ("/flutter/frequency", FLOAT64), ("/flutter/status", FLUTTER_MARGIN),
+                 ("/diagnostics", DIAGNOSTIC_ARRAY))
 _PUBLISH_ORDER = ("density", "altitude", "mach")
 
 
@@ -92,6 +93,7 @@ class _Player:
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64
         from diagnostic_msgs.msg import DiagnosticArray
+        from flutter_ros_msgs.msg import FlutterMargin
         from rclpy.serialization import deserialize_message
 
         self._rclpy, self._Clock, self._Float64 = rclpy, Clock, Float64
@@ -107,9 +109,11 @@ class _Player:
         self.input_pubs = {n: node.create_publisher(Float64, t, qos) for n, t in INPUT_TOPICS.items()}
         self.received: dict[str, list[bytes]] = defaultdict(list)
         self.subscriptions = {}
+        classes = {DIAGNOSTIC_ARRAY: DiagnosticArray, FLOAT64: Float64,
+                   FLUTTER_MARGIN: FlutterMargin}
         for topic, msgtype in outputs:
             self.subscriptions[topic] = node.create_subscription(
-                DiagnosticArray if msgtype == DIAGNOSTIC_ARRAY else Float64, topic,
+                classes[msgtype], topic,
                 lambda raw, t=topic: self.received[t].append(raw), qos, raw=True)
         self.diagnostics_sub = self.subscriptions["/diagnostics"]
 
@@ -195,7 +199,7 @@ class _Player:
             diag = self._deserialize(raw, self._DiagnosticArray)
             stamp = stamp_ns(diag.header.stamp)
             for status in diag.status:
-                if status.name != STATUS_NAME:
+                if not is_margin_status(status.name):
                     continue
                 values = {kv.key: kv.value for kv in status.values}
                 # a complete sample is never answered STALE; a STALE status carries the
@@ -235,7 +239,8 @@ class _Player:
         published = values.get("trusted") == "true"
         need = {"/flutter/margin": published and "margin" in values,
                 "/flutter/speed": published and "flutter_speed" in values,
-                "/flutter/frequency": published and "flutter_speed" in values}
+                "/flutter/frequency": published and "flutter_speed" in values,
+                "/flutter/status": True}       # every answer has its FlutterMargin
         return all(len(self.received[t]) > start[t] for t, needed in need.items() if needed)
 
 

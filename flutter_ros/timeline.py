@@ -9,7 +9,7 @@ from typing import Any, Optional
 
 from flutter_ros.bags import DIAGNOSTIC_ARRAY, decode, read_bag
 from solver_core.fileio import atomic_write
-from flutter_ros.diagnostics import STATUS_NAME, level_name, status_values
+from flutter_ros.diagnostics import is_margin_status, level_name, status_values
 
 __all__ = ["Row", "read_timeline", "format_timeline", "plot_timeline"]
 
@@ -35,7 +35,7 @@ def read_timeline(bag: str | os.PathLike) -> list[Row]:
         if m.topic != "/diagnostics" or m.msgtype != DIAGNOSTIC_ARRAY:
             continue
         for status in decode(m).status:
-            if status.name == STATUS_NAME:
+            if is_margin_status(status.name):
                 rows.append(Row(m.timestamp * 1e-9, level_name(status.level), status.message,
                                 status_values(status)))
     return rows

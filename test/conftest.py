@@ -46,13 +46,15 @@ def ros_node_factory(ros_domain, tmp_path, request):
 
     started = []
 
-    def start(node, params_files=(), overrides=(), executable=None, env=None):
+    def start(node, params_files=(), overrides=(), executable=None, env=None, remaps=()):
         log = tmp_path / f"{node}-{len(started)}.log"
         proc = start_node(node, ros_domain, params_files, overrides, executable=executable,
-                          env=env, log_path=log)
+                          env=env, log_path=log, remaps=remaps)
         started.append((proc, log))
         return proc
 
+    start.log_of = lambda proc: next(log.read_text(errors="replace") for p, log in started
+                                     if p is proc)
     start.logs = lambda: "\n".join(f"--- {log.name}\n{log.read_text(errors='replace')}"
                                    for _, log in started if log.exists())
     yield start
@@ -83,28 +85,43 @@ def rclpy_node(ros_domain):
 
 
 class Probe:
-    """Publishes /air_data/* (reliable or best effort) and records /flutter/* and /diagnostics."""
+    """Publishes ``<namespace>/air_data/*`` (reliable or best effort) and records
+    ``<namespace>/flutter/*`` (the Float64 topics and the FlutterMargin of flutter/status)
+    and /diagnostics; :meth:`statuses` are those of the margin status of the monitor
+    ``monitor`` (fully qualified name; default ``<namespace>/monitor``)."""
 
-    def __init__(self, node, reliable: bool = True):
+    def __init__(self, node, reliable: bool = True, namespace: str = "", monitor: str = None):
         from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
         from std_msgs.msg import Float64
 
+        from flutter_ros_msgs.msg import FlutterMargin
+
         self.node = node
         self.Float64 = Float64
-        self.executor = SingleThreadedExecutor(context=node.context)
-        self.executor.add_node(node)
+        self.namespace = namespace.rstrip("/")
+        self.monitor = monitor or f"{self.namespace}/monitor"
+        self.margins = []
+        # several probes on one node (one per namespace) share the node's executor: a node
+        # belongs to one executor only
+        self.executor = node.executor
+        if self.executor is None:
+            self.executor = SingleThreadedExecutor(context=node.context)
+            self.executor.add_node(node)
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE) if reliable \
             else qos_profile_sensor_data
-        self.pubs = {n: node.create_publisher(Float64, f"/air_data/{n}", qos)
+        self.pubs = {n: node.create_publisher(Float64, f"{self.namespace}/air_data/{n}", qos)
                      for n in ("mach", "density", "altitude")}
         self.floats = defaultdict(list)
         self.diagnostics = []
         out_qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         for topic in ("/flutter/margin", "/flutter/speed", "/flutter/frequency"):
-            node.create_subscription(Float64, topic,
+            # recorded under the default names ("/flutter/margin") whatever the namespace
+            node.create_subscription(Float64, self.namespace + topic,
                                      lambda m, t=topic: self.floats[t].append(m.data), out_qos)
+        node.create_subscription(FlutterMargin, f"{self.namespace}/flutter/status",
+                                 lambda m: self.margins.append(m), out_qos)
         node.create_subscription(DiagnosticArray, "/diagnostics",
                                  lambda m: self.diagnostics.append(m), out_qos)
 
@@ -134,10 +151,11 @@ class Probe:
 
     def statuses(self):
         """(level name, key-values, message) of every monitor status received."""
-        from flutter_ros.diagnostics import STATUS_NAME, level_name, status_values
+        from flutter_ros.diagnostics import is_margin_status, level_name, status_values
 
         return [(level_name(s.level), status_values(s), s.message)
-                for d in self.diagnostics for s in d.status if s.name == STATUS_NAME]
+                for d in self.diagnostics for s in d.status
+                if is_margin_status(s.name, self.monitor)]
 
 
 @pytest.fixture

@@ -26,7 +26,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 def params_file(name: str, node: str) -> dict:
     data = parse_yaml((REPO / "config" / name).read_text(), name)   # the strict reader
-    return data[f"/**/{node}"]["ros__parameters"]
+    return data["/**"]["ros__parameters"]      # the key of every node name (issue 16)
 
 
 def node_defaults(module: str) -> dict:
@@ -40,7 +40,9 @@ def test_monitor_params_file_equals_the_node_defaults():
     dangerous), the shipped file names the bundled table so an install answers at once."""
     shipped = params_file("monitor.yaml", "monitor")
     built_in = node_defaults("monitor_node")
-    assert set(shipped) == set(built_in)
+    # accepted_table_hashes: its default, the empty list (any table), has no YAML spelling
+    # rcl's parser takes; the shipped file leaves it out (a comment there names it)
+    assert set(shipped) == set(built_in) - {"accepted_table_hashes"}
     differing = {k for k in shipped if shipped[k] != built_in[k]}
     assert differing == {"table_path"}
     assert built_in["table_path"] == "" and shipped["table_path"].endswith(".npz")

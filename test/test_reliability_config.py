@@ -48,7 +48,7 @@ MISSING_DIR = REPO / "test" / "no_such_directory_here"
 def bad_values(spec):
     """(value, word) pairs that must be refused for ``spec``, derived from its documented
     type, range, choices and kind; ``word`` (or None) must appear in the reason."""
-    from flutter_ros.params import FILE, OUTPUT, TOPIC
+    from flutter_ros.params import FILE, HASH, HASHES, OUTPUT, TEXT, TOPIC
 
     out = []
     if isinstance(spec.default, bool):
@@ -59,6 +59,8 @@ def bad_values(spec):
             out.append(spec.low - max(1e-6, abs(spec.low) * 1e-6))
         if spec.high is not None:
             out.append(spec.high + max(1e-6, abs(spec.high) * 1e-6))
+    elif spec.kind == HASHES:
+        out += ["0" * 64, [math.nan], ["a"], [True], ["0" * 64, "F" * 64]]
     elif isinstance(spec.default, list):
         out += [[math.nan], [1.5, math.inf], ["a"], [True]]
         if spec.low is not None:
@@ -79,6 +81,11 @@ def bad_values(spec):
                   ("f" * 300 + ".npz", "too long")]
         if not spec.optional:
             pairs.append(("", "empty"))
+    elif spec.kind == HASH:
+        pairs += [("abc", "sha256"), ("F" * 64, "sha256"), ("0" * 63, "sha256"),
+                  ("0" * 65, "sha256"), ("g" * 64, "sha256"), ("\x00" * 64, "NUL")]
+    elif spec.kind == TEXT:
+        pairs += [("a\nb", "one line"), ("a\rb", "one line"), ("a\x00b", "NUL")]
     elif spec.kind == OUTPUT:
         pairs += [("", "empty"), (".", "not a file name"), ("..", "not a file name"),
                   (str(REPO / "config"), "directory"), ("/etc/passwd/t.npz", "not a directory"),
@@ -122,9 +129,12 @@ def test_case_count():
 
     assert len(CASES) >= 60, len(CASES)
     topics = [s for _, s in specs() if s.kind == TOPIC]
-    assert len(topics) == 8, [s.name for s in topics]   # 7 of the monitor, 1 of the precompute
+    # 8 of the monitor (table, 3 inputs, 3 Float64 outputs, the FlutterMargin status), 1 of
+    # the precompute
+    assert len(topics) == 9, [s.name for s in topics]
     assert {s.name for _, s in specs() if isinstance(s.default, str) and not s.choices} == {
-        s.name for _, s in specs() if s.kind}, "a string parameter without a kind"
+        s.name for _, s in specs() if s.kind and isinstance(s.default, str)}, \
+        "a string parameter without a kind"
 
 
 def test_runtime_changes_are_checked_for_form_not_on_the_file_system(tmp_path):

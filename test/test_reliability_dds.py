@@ -378,7 +378,8 @@ def test_bad_table_offered_to_a_running_monitor_keeps_the_good_one_and_says_so(
     """A monitor process answering from the bundled table is offered bad tables — by
     announcement on /flutter/table (each fault above, plus the good file under a wrong
     hash) and by setting table_path — and must each time keep its table and put an ERROR
-    'flutter_monitor: table' status on /diagnostics naming the file and what is wrong;
+    '/monitor: table' status on /diagnostics naming the file and what is wrong (a
+    table_path is refused by SetParameters too, with the reason);
     samples are still answered from the good table (its hash), and a good table offered
     last is taken (OK table status)."""
     from rclpy.parameter import Parameter
@@ -402,6 +403,7 @@ def test_bad_table_offered_to_a_running_monitor_keeps_the_good_one_and_says_so(
     client = AsyncParameterClient(probe.node, "monitor")
     assert client.wait_for_services(timeout_sec=60.0)
     density = standard_atmosphere(16000.0)[2]
+    assert TABLE_STATUS_NAME == "/monitor: table"     # <node>: table (issue 16)
 
     def table_statuses():
         return [(level_name(s.level), status_values(s), s.message)
@@ -433,6 +435,12 @@ def test_bad_table_offered_to_a_running_monitor_keeps_the_good_one_and_says_so(
         else:
             future = client.set_parameters([Parameter("table_path", value=str(path))])
             assert probe.wait_until(future.done, 30.0)
+            # issue 16: refused by SetParameters itself, with the reason, so the parameter
+            # keeps naming the table in use
+            result = future.result().results[0]
+            assert not result.successful, name
+            assert result.reason.startswith(f"parameter table_path = {str(path)!r}: "), result.reason
+            assert any(w in result.reason for w in words), (name, result.reason)
         assert probe.wait_until(lambda: len(table_statuses()) > before, 30.0), (name, ros_node_factory.logs())
         level, values, message = table_statuses()[-1]
         assert level == "ERROR", (name, message)
@@ -444,6 +452,7 @@ def test_bad_table_offered_to_a_running_monitor_keeps_the_good_one_and_says_so(
     before = len(table_statuses())
     future = client.set_parameters([Parameter("table_path", value=str(good_copy))])
     assert probe.wait_until(future.done, 30.0)
+    assert future.result().results[0].successful
     assert probe.wait_until(lambda: len(table_statuses()) > before, 60.0)
     level, values, message = table_statuses()[-1]
     assert level == "OK" and values["table_path"] == str(good_copy.resolve()), message

@@ -231,3 +231,111 @@ def test_progress_line_rewrites_one_line_and_blanks_what_a_longer_text_left():
     quiet = io.StringIO()
     ProgressLine(quiet).close()                  # never given a text: writes nothing
     assert out.getvalue().endswith("done\n") and quiet.getvalue() == ""
+
+
+# -- the typed answer flutter_ros_msgs/FlutterMargin (issue 16) ---------------------------
+
+def _answer(level=0, trusted=True, time_ns=1_750_000_000_123_456_789, **values):
+    from flutter_ros.monitor_core import Answer
+
+    return Answer(level=level, message="m", sample=7, time_ns=time_ns,
+                  inputs={"mach": (2.0, time_ns), "density": (0.2929, time_ns - 5),
+                          "altitude": (12400.0, time_ns - 3)},
+                  values=values, table={"table_hash": "ab" * 32}, trusted=trusted)
+
+
+def margin_msg(t_ns, frame_id="/monitor", **changes):
+    """A FlutterMargin bag message: the fields of a found flutter point, then ``changes``."""
+    from flutter_ros.bags import FLUTTER_MARGIN
+    from flutter_ros.margin_msg import margin_fields
+
+    types = typestore().types
+    fields = margin_fields(_answer(time_ns=t_ns, margin=0.144, flutter_speed=675.3,
+                                   flutter_frequency=120.6, critical_mode=1,
+                                   margin_is_lower_bound=False, true_airspeed=590.1))
+    fields.update(changes)
+    sec, nsec = divmod(t_ns, 10**9)
+    msg = types[FLUTTER_MARGIN](header=types["std_msgs/msg/Header"](
+        stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec), frame_id=frame_id),
+        **fields)
+    return BagMessage("/flutter/status", FLUTTER_MARGIN, t_ns, encode(msg, FLUTTER_MARGIN))
+
+
+def test_flutter_margin_type_from_the_msg_text_has_the_generated_hash():
+    """rosbags registers FlutterMargin from the .msg text; its RIHS01 hash equals the one
+    rosidl generated for the built package (share/flutter_ros_msgs/msg/FlutterMargin.json),
+    so bags written by the replay name the same type as rclpy's publishers."""
+    import json
+
+    from flutter_ros.bags import FLUTTER_MARGIN
+    from flutter_ros.margin_msg import msg_path
+
+    generated = json.loads((msg_path().parent / "FlutterMargin.json").read_text())
+    expected = next(h["hash_string"] for h in generated["type_hashes"]
+                    if h["type_name"] == FLUTTER_MARGIN)
+    assert typestore().hash_rihs01(FLUTTER_MARGIN) == expected
+
+
+def test_flutter_margin_from_rclpy_decodes_with_rosbags_exactly():
+    """The monitor's rclpy message (to_msg) read back by rosbags: the stamp in integer ns,
+    every field as the answer holds it; NaN where an untrusted answer has no value."""
+    import math
+
+    from rclpy.serialization import serialize_message
+
+    from flutter_ros.bags import FLUTTER_MARGIN, decode
+    from flutter_ros.margin_msg import to_msg
+    from flutter_ros.stamps import stamp_ns
+
+    t = 1_750_000_000_123_456_789
+    found = _answer(time_ns=t, margin=0.144, flutter_speed=675.3, flutter_frequency=120.6,
+                    critical_mode=1, margin_is_lower_bound=False, divergence_speed=900.0,
+                    true_airspeed=590.1)
+    back = decode(BagMessage("/flutter/status", FLUTTER_MARGIN, t,
+                             bytes(serialize_message(to_msg(found, "/left/monitor")))))
+    assert stamp_ns(back.header.stamp) == t and back.header.frame_id == "/left/monitor"
+    assert (back.margin, back.flutter_speed, back.flutter_frequency, back.critical_mode,
+            back.divergence_speed) == (0.144, 675.3, 120.6, 1, 900.0)
+    assert (back.mach, back.density, back.true_airspeed) == (2.0, 0.2929, 590.1)
+    assert back.trusted and not back.margin_is_lower_bound and back.sample == 7
+    assert back.table_hash == "ab" * 32 and back.level == 0
+    # an ERROR without a trusted answer: no margin, no flutter values, the inputs it judged
+    untrusted = _answer(level=2, trusted=False, time_ns=t, margin=0.5, true_airspeed=590.1)
+    back = decode(BagMessage("/flutter/status", FLUTTER_MARGIN, t,
+                             bytes(serialize_message(to_msg(untrusted, "/monitor")))))
+    assert not back.trusted and back.level == 2 and back.critical_mode == -1
+    assert all(math.isnan(v) for v in (back.margin, back.flutter_speed, back.flutter_frequency,
+                                       back.divergence_speed))
+    assert back.mach == 2.0 and back.density == 0.2929
+    # a STALE answer judged no sample: no Mach or density either
+    stale = _answer(level=3, trusted=False, time_ns=t)
+    back = decode(BagMessage("/flutter/status", FLUTTER_MARGIN, t,
+                             bytes(serialize_message(to_msg(stale, "/monitor")))))
+    assert back.level == 3 and math.isnan(back.mach) and math.isnan(back.density)
+
+
+def test_check_compares_flutter_margin_field_by_field(tmp_path):
+    t = 2_000_000_001
+    golden = write_bag(tmp_path / "golden", [margin_msg(t)])
+    assert compare_bags(write_bag(tmp_path / "same", [margin_msg(t)]), golden) == []
+    cases = {"margin": ({"margin": 0.145}, ".margin: 0.145 != golden 0.144"),
+             "lower bound": ({"margin_is_lower_bound": True}, ".margin_is_lower_bound"),
+             "mode": ({"critical_mode": 2}, ".critical_mode: 2 != golden 1"),
+             "hash": ({"table_hash": "cd" * 32}, ".table_hash"),
+             "nan": ({"flutter_speed": float("nan")}, ".flutter_speed: nan != golden 675.3")}
+    for name, (change, words) in cases.items():
+        diffs = compare_bags(write_bag(tmp_path / name.replace(" ", "_"), [margin_msg(t, **change)]),
+                             golden)
+        assert len(diffs) == 1 and words in diffs[0], (name, diffs)
+    diffs = compare_bags(write_bag(tmp_path / "frame", [margin_msg(t, frame_id="/tail/monitor")]),
+                         golden)
+    assert len(diffs) == 1 and "frame_id: '/tail/monitor' != golden '/monitor'" in diffs[0]
+    # one nanosecond off in the stamp (same bag time): a difference, unless --stamp-tol
+    other = margin_msg(t + 1)
+    shifted = write_bag(tmp_path / "stamp", [BagMessage(other.topic, other.msgtype, t, other.data)])
+    diffs = compare_bags(shifted, golden)
+    assert len(diffs) == 1 and "header.stamp: 2000000002 ns != golden 2000000001 ns" in diffs[0]
+    assert compare_bags(shifted, golden, Tolerances(stamp_tol=1e-9)) == []
+    # within rtol: equal
+    assert compare_bags(write_bag(tmp_path / "close", [margin_msg(t, margin=0.144 * (1 + 1e-9))]),
+                        golden) == []

@@ -115,7 +115,7 @@ def _margin_reference(mach, density, altitude):
 
     params = {}
     for f in REPLAY_PARAMS:
-        params.update(parse_yaml(f.read_text(), str(f))["/**/monitor"]["ros__parameters"])
+        params.update(parse_yaml(f.read_text(), str(f))["/**"]["ros__parameters"])
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         status = flutter_core(["flutter", str(DEFAULT_TABLE), "--mach", repr(mach), "--density",
@@ -176,3 +176,45 @@ def test_silent_density_sensor_gives_stale(replayed):
     assert min(r.time for r in stale) == pytest.approx(gap[0] + 1.0 + 0.3, abs=1e-6)
     after = [r for r in rows if r.time >= gap[1] + 1.0]
     assert after and all(r.level == "OK" for r in after)
+
+
+@pytest.mark.parametrize("name", list(FLIGHTS))
+def test_replay_records_the_typed_answer_and_check_compares_it(replayed, name, tmp_path):
+    """Issue 16: the output bag carries one flutter_ros_msgs/FlutterMargin per answer on
+    /flutter/status, stamped with the Mach sample's bag time (integer ns equal), from
+    /monitor, with the values of the status it goes with (NaN where no margin was
+    published); and --check catches a changed FlutterMargin."""
+    import math
+
+    from flutter_ros.bags import BagMessage, decode, encode, read_bag, write_bag
+    from flutter_ros.diagnostics import status_values
+    from flutter_ros.stamps import stamp_ns
+
+    messages = read_bag(replayed[name])
+    typed = [m for m in messages if m.topic == "/flutter/status"]
+    diags = [m for m in messages if m.topic == "/diagnostics"]
+    machs = {m.timestamp for m in messages if m.topic == "/air_data/mach"}
+    assert typed and len(typed) == len(diags)
+    for t, d in zip(typed, diags):
+        a, status = decode(t), decode(d).status[0]
+        values = status_values(status)
+        assert stamp_ns(a.header.stamp) == stamp_ns(decode(d).header.stamp) == t.timestamp
+        assert t.timestamp in machs and a.header.frame_id == "/monitor"
+        assert a.level == status.level and a.sample == values["sample"]
+        assert a.trusted == values["trusted"]
+        if a.trusted:
+            assert a.margin == values["margin"]
+            assert a.margin_is_lower_bound == values["margin_is_lower_bound"]
+            assert a.table_hash == values["table_hash"]
+        else:
+            assert math.isnan(a.margin)
+    # --check compares it: one margin changed in a copy is one difference
+    i = next(k for k, m in enumerate(messages) if m.topic == "/flutter/status"
+             and decode(m).trusted)
+    changed = decode(messages[i])
+    changed.margin += 1e-3
+    copy = list(messages)
+    copy[i] = BagMessage(messages[i].topic, messages[i].msgtype, messages[i].timestamp,
+                         encode(changed, messages[i].msgtype))
+    diffs = compare_bags(write_bag(tmp_path / "changed", copy), replayed[name])
+    assert len(diffs) == 1 and "/flutter/status" in diffs[0] and ".margin" in diffs[0], diffs

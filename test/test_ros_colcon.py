@@ -5,6 +5,12 @@ AMENT_PREFIX_PATH (share/ament_index/resource_index/packages/flutter_ros) and ru
 <prefix>/lib/flutter_ros/monitor. There is no ros2 CLI on these machines
 (ROS_NOTES.md), so the test does those two steps itself, after sourcing the install
 tree's setup.bash, and checks that a params file changes what the node does.
+
+The install tree holds both packages of the repository: flutter_ros (ament_python, the
+repository's root) and the interface package flutter_ros_msgs (ament_cmake, msgs/; colcon
+stops crawling at the root package, so msgs/ is named as a base path too), built from the
+venv's wheels (repaired by make venv, flutter_ros.build_msgs); the monitor started from the
+tree publishes FlutterMargin with the tree's own type support.
 """
 from __future__ import annotations
 
@@ -27,12 +33,23 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 def install_tree(tmp_path_factory):
     base = tmp_path_factory.mktemp("colcon")
     colcon = Path(sys.executable).parent / "colcon"
+    env = dict(os.environ)
+    # the venv is the underlay (what sourcing /opt/ros/jazzy/setup.bash would give):
+    # ament_cmake, rosidl and std_msgs come from its wheels; rosidl finds its type support
+    # generators through the ament index on AMENT_PREFIX_PATH
+    for var in ("CMAKE_PREFIX_PATH", "AMENT_PREFIX_PATH"):
+        env[var] = os.pathsep.join([sys.prefix] + [
+            p for p in env.get(var, "").split(os.pathsep) if p])
+    start = time.monotonic()
     result = subprocess.run(
         [str(colcon), "--log-base", str(base / "log"), "build", "--base-paths", str(REPO),
-         "--build-base", str(base / "build"), "--install-base", str(base / "install")],
-        cwd=base, capture_output=True, text=True, timeout=300)
+         str(REPO / "msgs"), "--build-base", str(base / "build"), "--install-base",
+         str(base / "install"), "--cmake-args", f"-DPython3_EXECUTABLE={sys.executable}",
+         "-DBUILD_TESTING=OFF"],
+        cwd=base, capture_output=True, text=True, timeout=600, env=env)
     assert result.returncode == 0, result.stdout + result.stderr
-    assert "1 package finished" in result.stdout, result.stdout
+    assert "2 packages finished" in result.stdout, result.stdout
+    print(f"colcon build of flutter_ros and flutter_ros_msgs: {time.monotonic() - start:.1f} s")
     # Source the install tree the way a user does and keep the resulting environment.
     dump = subprocess.run(["bash", "-c", f"source {base / 'install' / 'setup.bash'} && env -0"],
                           capture_output=True, timeout=60, check=True).stdout
@@ -54,6 +71,9 @@ def test_install_tree_layout(install_tree):
     install, env = install_tree
     prefix, monitor = resolve_executable(env, "flutter_ros", "monitor")
     assert prefix == install / "flutter_ros"
+    msgs, _ = resolve_executable(env, "flutter_ros_msgs", "")
+    assert msgs == install / "flutter_ros_msgs"
+    assert (msgs / "share/flutter_ros_msgs/msg/FlutterMargin.msg").is_file()
     assert (prefix / "share/ament_index/resource_index/packages/flutter_ros").is_file()
     for exe in ("monitor", "precompute", "flutter-replay"):
         assert os.access(prefix / "lib/flutter_ros" / exe, os.X_OK), exe
@@ -142,3 +162,27 @@ def test_installed_monitor_answers_with_only_its_installed_params_file(install_t
     assert values["table_hash"] == load_table(prefix / "share/flutter_ros/data/tables/"
                                               "ha145_aluminium_bem.npz").content_hash
     assert probe.floats["/flutter/margin"] and probe.floats["/flutter/margin"][0] == values["margin"]
+    # the typed answer from the install tree's monitor, with the tree's own message package
+    assert probe.wait_until(lambda: any(m.trusted for m in probe.margins), 10.0)
+    typed = next(m for m in probe.margins if m.trusted)
+    assert typed.margin == values["margin"] and typed.header.frame_id == "/monitor"
+
+
+def test_install_tree_message_package_is_the_one_imported(install_tree):
+    """With the tree sourced, Python imports flutter_ros_msgs from the tree (not the venv's
+    copy of make venv), and rosbags' RIHS01 hash of the .msg equals the tree's generated one."""
+    import json
+
+    install, env = install_tree
+    code = ("import flutter_ros_msgs.msg as m, flutter_ros.margin_msg as mm; "
+            "from flutter_ros.bags import typestore; "
+            "print(m.__file__); print(mm.msg_path()); "
+            "print(typestore().hash_rihs01(mm.FLUTTER_MARGIN))")
+    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=install, capture_output=True,
+                         text=True, timeout=120, check=True).stdout.split()
+    module, msg, rihs = out[-3:]
+    tree = install / "flutter_ros_msgs"
+    assert Path(module).is_relative_to(tree) and Path(msg).is_relative_to(tree), out
+    generated = json.loads((tree / "share/flutter_ros_msgs/msg/FlutterMargin.json").read_text())
+    assert rihs == next(h["hash_string"] for h in generated["type_hashes"]
+                        if h["type_name"] == "flutter_ros_msgs/msg/FlutterMargin")

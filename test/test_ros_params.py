@@ -30,7 +30,7 @@ def test_params_files_name_only_declared_parameters_with_valid_values(path, node
     specs = {s.name: s for s in (monitor_node.PARAMETERS if node == "monitor"
                                  else precompute_node.PARAMETERS)}
     data = parse_yaml((REPO / path).read_text(), path)   # the strict reader of user files
-    params = data[f"/**/{node}"]["ros__parameters"]
+    params = data["/**"]["ros__parameters"]     # any node name (renamed nodes, issue 16)
     for name, value in params.items():
         if name == "use_sim_time":
             continue

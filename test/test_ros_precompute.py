@@ -38,7 +38,7 @@ def test_precompute_announces_latched_and_monitor_follows(ros_node_factory, prob
     # "building" statuses may all go out before the probe is discovered, so progress is
     # checked in the log, where every line arrives)
     build = lambda: [s for d in probe.diagnostics for s in d.status  # noqa: E731
-                     if s.name == "flutter_precompute: table build"]
+                     if s.name == "/precompute: table build"]   # <node>: table build
     assert probe.wait_until(lambda: any(s.message.startswith(("built", "reused")) for s in build()),
                             240.0), ros_node_factory.logs()
     assert "15/15 points (M = 2, k = 0.1)" in ros_node_factory.logs()

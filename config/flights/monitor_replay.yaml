@@ -3,7 +3,7 @@
 # bag time on /clock, reliable inputs with a deep queue (lockstep loses nothing), and a
 # staleness timeout that is not a multiple of the flights' 0.1 s sample period, so that no
 # sample's age sits on the boundary (ages are whole ns; exactly the timeout is not stale).
-/**/monitor:
+/**:
   ros__parameters:
     use_sim_time: true
     input_qos: reliable
