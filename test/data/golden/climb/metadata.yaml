@@ -7,11 +7,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 30000000000
-    message_count: 2408
+    message_count: 2709
     path: climb.mcap
     starting_time:
       nanoseconds_since_epoch: 1000000000
-  message_count: 2408
+  message_count: 2709
   relative_file_paths:
   - climb.mcap
   ros_distro: rosbags
@@ -67,6 +67,14 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/Float64
       type_description_hash: 
         RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+  - message_count: 301
+    topic_metadata:
+      name: /flutter/status
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: flutter_ros_msgs/msg/FlutterMargin
+      type_description_hash: 
+        RIHS01_bfbeccbdc9dcaf42d2f71b3de4a3278851dc73dd955dbb4af4377081b6da23a3
   - message_count: 301
     topic_metadata:
       name: /diagnostics
