@@ -54,7 +54,7 @@ def fix_wheel_cmake(prefix: str | os.PathLike) -> list[Path]:
         if "/opt/python/" not in text:
             continue
         new = text
-        for old, replacement in pairs.items():     # numpy's first: it contains the other
+        for old, replacement in pairs.items():
             new = new.replace(old, replacement)
         if new == text:
             continue
