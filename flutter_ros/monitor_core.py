@@ -335,8 +335,7 @@ class MonitorCore:
         under ``stale_timeout``); a gap of more than two timeouts between calls is taken as
         a jump of the clock ahead.
 
-        A time earlier than the last call, the last input or the last answer is a jump
-        back (a bag loop restarting): the previous time line's inputs are dropped as on
+        A time earlier than the last call is a jump back (a bag loop restarting): the previous time line's inputs are dropped as on
         input (:meth:`receive_ns`), and the silence of Mach measured up to the last call
         counts on from the jump — inputs silent before the jump stay STALE after it (at
         the first call), instead of waiting for the new clock to pass the old time line."""
@@ -344,10 +343,11 @@ class MonitorCore:
         timeout = self._timeout_ns()
         if self._start_ns is None:
             self._start_ns = time_ns
-        last_seen = self._last_seen_ns()
+        # only its own previous call tells the watchdog the clock went back: a caller may
+        # tick it a little behind the inputs' receipt times (those are no jump)
+        last_seen = self._last_watch_ns
         if last_seen is not None and time_ns < last_seen:
-            before = self._last_watch_ns if self._last_watch_ns is not None else last_seen
-            silent = max(0, before - self._latest.get("mach", (None, self._start_ns))[1])
+            silent = max(0, last_seen - self._latest.get("mach", (None, self._start_ns))[1])
             self._reset(time_ns)
             self._start_ns = time_ns - silent
             self._jumped_back = (last_seen, time_ns)
@@ -367,9 +367,11 @@ class MonitorCore:
         return self._stale_answer(time_ns, self._stale_inputs(time_ns))
 
     def _last_seen_ns(self) -> Optional[int]:
-        """The latest time of this time line: of an input, an answer or a watchdog call."""
-        return max([t for t in (self._last_watch_ns, self._last_answer_ns) if t is not None]
-                   + [t for _, t in self._latest.values()], default=None)
+        """The latest time of this time line an input must not precede: of an input or a
+        watchdog call (a node calls both with its clock's now, in order)."""
+        return max([t for _, t in self._latest.values()]
+                   + ([self._last_watch_ns] if self._last_watch_ns is not None else []),
+                   default=None)
 
     def clock_watch_ns(self, clock_ns: int, wall_ns: int) -> Optional[Answer]:
         """STALE "clock stalled" when the node clock has stood at ``clock_ns`` for more than

@@ -304,15 +304,17 @@ def test_monitor_node_offered_bad_tables_keeps_its_good_one_and_logs_error(good,
 
         node.get_logger = lambda: Recorder()
         for name, path in bad_tables.items():
+            # (message, message info): rclpy hands the callback both (issue 16: the
+            # announcer is recorded); Jazzy's info has timestamps and sequence numbers
             node._on_announcement(String(data=json.dumps({"path": str(path),
-                                                          "content_hash": "f" * 64})))
+                                                          "content_hash": "f" * 64})), {})
             assert node.core.solver is solver, name
             assert errors and "rejected" in errors[-1] and Path(path).name in errors[-1], (name, errors)
             count = len(errors)
             node.set_parameters([Parameter("table_path", value=str(path))])
             assert node.core.solver is solver, name
             assert len(errors) == count + 1 and Path(path).name in errors[-1], (name, errors)
-        node._on_announcement(String(data="{not json"))
+        node._on_announcement(String(data="{not json"), {})
         assert "announcement" in errors[-1]
         # the good table still answers: a complete sample inside it is not an ERROR of the table
         node.core.on_input("density", 0.3, 1.0)
@@ -344,7 +346,7 @@ def test_monitor_node_offered_a_corrupted_archive_keeps_its_good_one(good, tmp_p
         solver = node.core.solver
         try:
             node._on_announcement(String(data=json.dumps({"path": str(bad),
-                                                          "content_hash": "f" * 64})))
+                                                          "content_hash": "f" * 64})), {})
             assert node.core.solver is solver
         finally:
             node.destroy_node()
