@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg as la
 
-from solver_core.aero.bem.model import BemAeroModel
+from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel
 from solver_core.wing import load_wing
 from timing import median_seconds
 
@@ -34,13 +34,13 @@ def main() -> None:
     wing = load_wing(ROOT / "config/wings/ha145_aluminium.yaml")
     mach, k = 1.3, 0.2
     b = 0.5 * wing.reference_chord
-    BemAeroModel(wing, n_chord=4, n_span=4).operator(mach, k / b)   # JIT warm-up
+    MeanPlaneBemAeroModel(wing, n_chord=4, n_span=4).operator(mach, k / b)   # JIT warm-up
     rows = []
     print(f"15 deg swept wing (ha145), M = {mach}, k = {k} (b = c_ref/2); medians of {args.repeat}")
     print(f"{'elements':>9} {'unknowns':>9} {'diaphragm':>9} {'assembly s':>11} {'solve s':>9} "
           f"{'total s':>8} {'max block':>9} {'dense LU s':>10}")
     for nc, ns in MESHES:
-        model = BemAeroModel(wing, n_chord=nc, n_span=ns)
+        model = MeanPlaneBemAeroModel(wing, n_chord=nc, n_span=ns)
         n = model.points.shape[0]
         w = np.full(n, 0.01 * b)
         wx = np.zeros(n)

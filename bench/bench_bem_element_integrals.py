@@ -8,8 +8,8 @@ import time
 
 import numpy as np
 
-from solver_core.aero.bem.element_integrals import element_influence
-from solver_core.aero.bem.influence_rows import element_influence_numba
+from solver_core.aero.bem.reference.element_integrals import element_influence
+from influence_rows import element_influence_numba
 from timing import median_seconds
 
 CORNERS = np.array([(2, 0, 0), (2, 1, 0), (2, 1, 1), (2, 0, 1)], float)
@@ -44,7 +44,7 @@ if __name__ == "__main__":
 
 def batched():
     """Batched rows on a slightly cambered 20 x 20 element sheet, collocation at the nodes."""
-    from solver_core.aero.bem.influence_rows import influence_matrix_rows
+    from influence_rows import influence_matrix_rows
     nx = ny = 20
     xs, ys = np.linspace(-2.0, 0.0, nx + 1), np.linspace(0.0, 2.0, ny + 1)
     X, Y = np.meshgrid(xs, ys, indexing="ij")

@@ -29,8 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from solver_core.aero.bem.direct.model import DirectBemAeroModel  # noqa: E402
-from solver_core.aero.bem.model import BemAeroModel  # noqa: E402
-from solver_core.aero.bem.pressure import row_lifting_pressure  # noqa: E402
+from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel  # noqa: E402
+from solver_core.aero.bem.common.forces import row_lifting_pressure  # noqa: E402
 from solver_core.validation.exact.rectangular_wing_bending import (  # noqa: E402
     delta_cp_exact, outside_tip_cone)
 from solver_core.wing import (AeroMeshDensity, Material, Planform, StructuralMeshDensity,  # noqa: E402
@@ -82,7 +82,7 @@ def lifting_pressure(formulation: str, n: int):
         # the planform routine takes the upper potential of an antisymmetric solution
         phi = 0.5 * (phi[:plan.n_nodes] - phi[plan.n_nodes:])
     else:
-        model = BemAeroModel(w, thickness=False)
+        model = MeanPlaneBemAeroModel(w, thickness=False)
         plan = model.mesh
         z = b * mode(model.points[:, 1] / w.planform.semispan)
         phi = model.potential(MACH, K, b, z, np.zeros_like(z))[:, 0]

@@ -13,9 +13,9 @@ import pytest
 from scipy.integrate import cubature, quad
 
 from solver_core.errors import InputError
-from solver_core.aero.bem.element_integrals import element_influence
-from solver_core.aero.bem.finite_part import steady_doublet_moments
-from solver_core.aero.bem.kernels import laplace_variable
+from solver_core.aero.bem.reference.element_integrals import element_influence
+from solver_core.aero.bem.reference.finite_part import steady_doublet_moments
+from solver_core.aero.bem.common.kernels import laplace_variable
 
 SIG1 = np.array([-1.0, 1.0, 1.0, -1.0])
 SIG2 = np.array([-1.0, -1.0, 1.0, 1.0])

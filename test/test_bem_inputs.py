@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from solver_core.aero.bem.model import MIN_MACH, BemAeroModel, BemInputError
-from solver_core.aero.bem.surface_mesh import BemMeshError
+from solver_core.aero.bem.mean_plane.model import MIN_MACH, MeanPlaneBemAeroModel, MeanPlaneBemInputError
+from solver_core.aero.bem.common.planform import BemMeshError
 from solver_core.aero.coefficients import CoefficientInputError, oscillatory_coefficients
 from solver_core.cli import main
 from solver_core.errors import InputError
@@ -20,7 +20,7 @@ WING = "config/wings/ha145_aluminium.yaml"
 @pytest.fixture(scope="module")
 def model():
     wing = make_wing(1.0, 1.0, 1.0, n_chord=4, n_span=4)
-    return wing, BemAeroModel(wing, thickness=False)
+    return wing, MeanPlaneBemAeroModel(wing, thickness=False)
 
 
 def _call(model, mach=2.0, k=0.1, b=0.5):
@@ -34,7 +34,7 @@ def _call(model, mach=2.0, k=0.1, b=0.5):
                                          (float("nan"), "mach = nan"),
                                          (float("inf"), "mach = inf")])
 def test_bad_mach(model, mach, match):
-    with pytest.raises(BemInputError, match=match):
+    with pytest.raises(MeanPlaneBemInputError, match=match):
         _call(model[1], mach=mach)
 
 
@@ -42,43 +42,43 @@ def test_bad_mach(model, mach, match):
                                       (float("nan"), "reduced_frequency = nan"),
                                       (float("inf"), "reduced_frequency = inf")])
 def test_bad_reduced_frequency(model, k, match):
-    with pytest.raises(BemInputError, match=match):
+    with pytest.raises(MeanPlaneBemInputError, match=match):
         _call(model[1], k=k)
 
 
 def test_bad_semichord_and_motion_shapes(model):
-    with pytest.raises(BemInputError, match="semichord_ref = 0"):
+    with pytest.raises(MeanPlaneBemInputError, match="semichord_ref = 0"):
         _call(model[1], b=0.0)
     m = model[1]
-    with pytest.raises(BemInputError, match="shapes"):
+    with pytest.raises(MeanPlaneBemInputError, match="shapes"):
         m.force_per_dynamic_pressure(2.0, 0.1, 0.5, np.zeros(3), np.zeros(3))
     n = m.points.shape[0]
-    with pytest.raises(BemInputError, match="non-finite"):
+    with pytest.raises(MeanPlaneBemInputError, match="non-finite"):
         m.force_per_dynamic_pressure(2.0, 0.1, 0.5, np.full(n, np.nan), np.zeros(n))
 
 
 def test_bad_options():
     wing = make_wing(1.0, 1.0, 1.0)
-    with pytest.raises(BemInputError, match="kernel = 'linear'"):
-        BemAeroModel(wing, kernel="linear")
+    with pytest.raises(MeanPlaneBemInputError, match="kernel = 'linear'"):
+        MeanPlaneBemAeroModel(wing, kernel="linear")
     with pytest.raises(BemMeshError, match="n_chord = 0"):
-        BemAeroModel(wing, n_chord=0)
+        MeanPlaneBemAeroModel(wing, n_chord=0)
     with pytest.raises(BemMeshError, match="clustering = 'tanh'"):
-        BemAeroModel(wing, clustering="tanh")
+        MeanPlaneBemAeroModel(wing, clustering="tanh")
     with pytest.raises(CoefficientInputError, match="motion = 'roll'"):
-        oscillatory_coefficients(BemAeroModel(wing, n_chord=2, n_span=2), wing, 2.0, 0.1, "roll")
+        oscillatory_coefficients(MeanPlaneBemAeroModel(wing, n_chord=2, n_span=2), wing, 2.0, 0.1, "roll")
 
 
 def test_thickness_correction_refused_for_subsonic_leading_edge():
     """45° delta at M = 1.3: M cos Λ = 0.92, the eq. 23 bracket has no meaning."""
     wing = make_wing(1.0, 0.0, 1.0, 45.0, n_chord=4, n_span=4)
-    model = BemAeroModel(wing, thickness=True)
+    model = MeanPlaneBemAeroModel(wing, thickness=True)
     with pytest.raises(InputError, match="0.9192"):
         _call(model, mach=1.3)
 
 
 def test_every_error_is_an_input_error():
-    for cls in (BemInputError, BemMeshError, CoefficientInputError):
+    for cls in (MeanPlaneBemInputError, BemMeshError, CoefficientInputError):
         assert issubclass(cls, InputError)
 
 
@@ -130,5 +130,5 @@ def test_cli_contract_fields(capsys):
 def test_subsonic_trailing_edge_is_refused():
     """A trailing edge swept behind the Mach line (here 60° at M = 1.5) would feel its wake."""
     wing = make_wing(1.0, 1.0, 1.0, 60.0, n_chord=4, n_span=4)
-    with pytest.raises(BemInputError, match="subsonic trailing edge"):
-        _call(BemAeroModel(wing, thickness=False), mach=1.5)
+    with pytest.raises(MeanPlaneBemInputError, match="subsonic trailing edge"):
+        _call(MeanPlaneBemAeroModel(wing, thickness=False), mach=1.5)

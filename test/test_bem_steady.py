@@ -13,9 +13,10 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from solver_core.aero.bem.assembly import (_element_source, element_source_reference,
-                                           gauss_rule, source_influence_matrix, PanelSet)
-from solver_core.aero.bem.model import BemAeroModel
+from solver_core.aero.bem.common.panels import PanelSet
+from solver_core.aero.bem.mean_plane.source_influence import (_element_source, element_source_reference,
+                                                             gauss_rule, source_influence_matrix)
+from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel
 from solver_core.aero.coefficients import steady_derivatives
 from solver_core.wing import (AeroMeshDensity, Material, Planform, StructuralMeshDensity,
                               ThicknessDistribution, WingDefinition)
@@ -35,7 +36,7 @@ def make_wing(root, tip, semispan, sweep_deg=0.0, *, tau=0.03, ridge=0.5, n_chor
 
 
 def lift_slope(wing, mach):
-    model = BemAeroModel(wing, thickness=False)
+    model = MeanPlaneBemAeroModel(wing, thickness=False)
     return steady_derivatives(model, wing, mach)["CL_alpha"], model
 
 
@@ -135,7 +136,7 @@ def test_numba_kernel_equals_plain_reference():
 def test_far_field_rule_agrees_with_near_rule():
     """The tensor-Gauss far-field shortcut changes the matrix by < 1e-6 relative."""
     wing = make_wing(1.0, 1.0, 1.0, n_chord=8, n_span=8)
-    model = BemAeroModel(wing, thickness=False)
+    model = MeanPlaneBemAeroModel(wing, thickness=False)
     beta = 1.0
     mesh = model.mesh
     args = (mesh.x / beta, mesh.y, mesh.panels(beta), mesh.n_nodes, 0.7, math.sqrt(2.0))
@@ -158,7 +159,7 @@ def test_planar_source_formula_is_exact_for_uniform_upwash():
 def test_two_dimensional_plate_sections(mach):
     beta = math.sqrt(mach * mach - 1.0)
     wing = make_wing(1.0, 1.0, 2.0, n_chord=6, n_span=8)
-    res = steady_derivatives(BemAeroModel(wing, thickness=False), wing, mach)
+    res = steady_derivatives(MeanPlaneBemAeroModel(wing, thickness=False), wing, mach)
     # Stations whose strip (y ± Δy, Δy = 0.25) is outside the tip Mach cone: y + Δy < s − c/β.
     inboard = [s for s in res["sections"] if s["eta"] * 2.0 + 0.25 < 2.0 - 1.0 / beta - 1e-9]
     assert len(inboard) >= 3
@@ -205,7 +206,7 @@ def test_delta_wing_supersonic_leading_edge(mach, sweep):
 
 def test_diaphragm_system_is_block_triangular_and_solves_like_dense():
     wing = make_wing(1.0, 1.0, 1.0, 15.0, n_chord=8, n_span=8)
-    model = BemAeroModel(wing, thickness=False)
+    model = MeanPlaneBemAeroModel(wing, thickness=False)
     op = model.operator(1.5, 0.4)
     system = op.system
     dense = system.matrix
@@ -234,8 +235,8 @@ def test_delta_wing_subsonic_leading_edge(mach):
 
 def test_source_integral_agrees_with_the_general_element_integrals():
     """Cross-check against the separately written non-planar element integrals
-    (solver_core.aero.bem.element_integrals, eq. 13) on planar elements wholly inside the cone."""
-    element_integrals = pytest.importorskip("solver_core.aero.bem.element_integrals")
+    (solver_core.aero.bem.reference.element_integrals, eq. 13) on planar elements wholly inside the cone."""
+    from solver_core.aero.bem.reference import element_integrals
     rng = np.random.default_rng(11)
     for _ in range(6):
         el = _random_element(rng)
@@ -253,7 +254,8 @@ def test_surface_mesh_geometry():
     """Upper/lower surfaces ±t/2 of the double wedge (closed form), shared edge nodes, ridge on
     a grid line, pointed tip merged, clustering toward the edges, tip diaphragm out to the
     Mach line y = s + c_t/β."""
-    from solver_core.aero.bem.surface_mesh import build_surface_mesh, build_tip_diaphragm
+    from solver_core.aero.bem.common.planform import build_surface_mesh
+    from solver_core.aero.bem.mean_plane.diaphragms import build_tip_diaphragm
 
     tau, ridge = 0.05, 0.4
     wing = make_wing(2.0, 1.0, 3.0, 10.0, tau=tau, ridge=ridge, n_chord=10, n_span=6)
@@ -305,7 +307,7 @@ def _adaptive_column_p1(xs, ys, el, kappa, mach):
 @pytest.mark.parametrize("seed", [4, 5])
 def test_column_element_kernel_matches_adaptive_quadrature(seed):
     """The diaphragm's constant-x-sided elements (Numba kernel) against adaptive quadrature."""
-    from solver_core.aero.bem.assembly import _column_element_source
+    from solver_core.aero.bem.mean_plane.diaphragm_influence import _column_element_source
 
     rng = np.random.default_rng(seed)
     x1 = rng.uniform(-1.0, 0.0)

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from solver_core.aero.bem.model import BemAeroModel
+from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel
 from solver_core.aero.coefficients import steady_derivatives
 from solver_core.aero.piston import piston_coefficients
 from solver_core.aero.thickness import (MIN_NORMAL_MACH, ThicknessInputError,
@@ -27,7 +27,7 @@ from test_bem_steady import make_wing  # noqa: E402 (test dir is on sys.path)
 def test_two_dimensional_double_wedge_drag(mach, tau, ridge):
     beta = math.sqrt(mach * mach - 1.0)
     wing = make_wing(1.0, 1.0, 2.0, tau=tau, ridge=ridge, n_chord=10, n_span=4)
-    model = BemAeroModel(wing, thickness=False)
+    model = MeanPlaneBemAeroModel(wing, thickness=False)
     phi = model.thickness_potential(mach)
     mesh = model.mesh
     row = mesh.node_of[0]                       # the root station: outside the tip Mach cone
@@ -122,7 +122,7 @@ def test_delta_wing_thickness_drag_fig4_against_direct_source_integral():
     # (the paper used 250 elements).
     for n in (8, 16):
         wing = make_wing(1.0, 0.0, 1.0, 45.0, tau=tau, ridge=ridge, n_chord=n, n_span=n)
-        cd = steady_derivatives(BemAeroModel(wing, thickness=False), wing, mach)["CD_thickness"]
+        cd = steady_derivatives(MeanPlaneBemAeroModel(wing, thickness=False), wing, mach)["CD_thickness"]
         assert cd == pytest.approx(reference, rel=1e-3)
 
 
@@ -154,7 +154,7 @@ def test_thickness_factor_moves_centre_of_pressure_forward():
     cl_exact = 4 / beta * 0.5 * ((1 + coef * g) + (1 - coef * g))
     cm_exact = -4 / beta * ((1 + coef * g) * 0.125 + (1 - coef * g) * 0.375)
     wing = make_wing(1.0, 1.0, 2.0, tau=tau, n_chord=8, n_span=4)
-    res = steady_derivatives(BemAeroModel(wing, thickness=True), wing, mach)
+    res = steady_derivatives(MeanPlaneBemAeroModel(wing, thickness=True), wing, mach)
     root = res["sections"][0]
     assert root["cl_alpha"] == pytest.approx(cl_exact, rel=5e-3)
     assert root["cm_alpha"] == pytest.approx(cm_exact, rel=5e-3)

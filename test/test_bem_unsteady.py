@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from scipy import integrate, special
 
-from solver_core.aero.bem.model import BemAeroModel
-from solver_core.aero.bem.pressure import row_lifting_pressure
+from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel
+from solver_core.aero.bem.common.forces import row_lifting_pressure
 from solver_core.aero.coefficients import oscillatory_coefficients, steady_derivatives
 from test_bem_steady import make_wing  # noqa: E402 (test dir is on sys.path)
 
@@ -46,7 +46,7 @@ def test_plunging_wing_inboard_equals_two_dimensional_theory(mach, k):
     c, b = 1.0, 0.5
     beta = math.sqrt(mach * mach - 1.0)
     wing = make_wing(c, c, 2.0 * c / beta, n_chord=20, n_span=4)
-    model = BemAeroModel(wing, thickness=False)
+    model = MeanPlaneBemAeroModel(wing, thickness=False)
     n = model.points.shape[0]
     h = 0.01
     phi = model.potential(mach, k, b, np.full(n, h), np.zeros(n))[:, 0]
@@ -63,7 +63,7 @@ def test_plunging_wing_inboard_equals_two_dimensional_theory(mach, k):
 def test_low_frequency_limit_equals_steady_derivatives():
     mach = 1.6
     wing = make_wing(1.0, 1.0, 1.2, 15.0, n_chord=8, n_span=8)
-    model = BemAeroModel(wing, thickness=False)
+    model = MeanPlaneBemAeroModel(wing, thickness=False)
     steady = steady_derivatives(model, wing, mach)
     k = 1e-4
     pitch = oscillatory_coefficients(model, wing, mach, k, "pitch", 0.0)
@@ -85,7 +85,7 @@ def test_high_mach_approaches_piston_theory(k):
     for mach in (5.0, 8.0, 12.0):
         beta = math.sqrt(mach * mach - 1.0)
         wing = make_wing(c, c, 1.5, n_chord=12, n_span=3)
-        model = BemAeroModel(wing, thickness=False)
+        model = MeanPlaneBemAeroModel(wing, thickness=False)
         res = oscillatory_coefficients(model, wing, mach, k, "pitch", 0.0)
         cl = res["sections"][0]["cl"]
         # Pitch about the LE: w_a/U = −1 − i(k/b)x; c_l = (4/M)(1 + i(k/b)c/2).
@@ -104,7 +104,7 @@ def test_constant_kernel_option_differs_at_high_k_and_not_at_low_k():
     wing = make_wing(c, c, 2.0 / beta, n_chord=10, n_span=4)
     errs = {}
     for kernel in ("exact", "constant"):
-        model = BemAeroModel(wing, thickness=False, kernel=kernel)
+        model = MeanPlaneBemAeroModel(wing, thickness=False, kernel=kernel)
         n = model.points.shape[0]
         phi = model.potential(mach, 1.0, b, np.full(n, 0.01), np.zeros(n))[:, 0]
         root = model.mesh.node_of[0]
@@ -123,7 +123,7 @@ def test_fig5_bending_mode_near_leading_edge_equals_local_strip_theory():
     so ΔC_p equals the 2-D oscillating-plate value for the local amplitude."""
     mach, k, c, b = 1.3, 0.2, 1.0, 0.5
     wing = make_wing(c, c, 1.5 * c, n_chord=20, n_span=10)
-    model = BemAeroModel(wing, thickness=False)
+    model = MeanPlaneBemAeroModel(wing, thickness=False)
     eta = model.points[:, 1] / 1.5
     coeffs = (0.18043, 1.70255, -1.13688, 0.25387)
     z = b * sum(a * eta ** (p + 1) for p, a in enumerate(coeffs))

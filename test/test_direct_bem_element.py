@@ -1,7 +1,7 @@
 """Direct BEM element integrals (solver_core.aero.bem.direct.element) against independent ones.
 
 References, none from this code: the reference path of the element integrals written by
-another engineer (solver_core.aero.bem.element_integrals: iterated cone-aware quadrature,
+another engineer (solver_core.aero.bem.reference.element_integrals: iterated cone-aware quadrature,
 a different parametrisation and finite-part rule); the identity that the finite-part doublet
 integral is the derivative of the convergent source integral with respect to the collocation
 point, P2 = −N'·∇* P1 (METHOD.md §3), evaluated by central differences. The compiled
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from solver_core.aero.bem.direct.element import element_p1_p2, gauss_legendre
-from solver_core.aero.bem.element_integrals import element_influence
+from solver_core.aero.bem.reference.element_integrals import element_influence
 
 RULE = tuple(gauss_legendre(24)) * 2
 

@@ -5,7 +5,7 @@ References from outside the code: the exact 2-D oscillating flat plate in supers
 independently); the steady derivatives (low-k limit); first-order piston theory at high
 Mach number, ΔC_p = −(4/M) w_a/U (the M → ∞ limit of linear theory); and, as the
 independent check the project rules keep it for, the mean-plane source BEM of
-solver_core.aero.bem.model (a different formulation: collocation on z = 0, no doublets,
+solver_core.aero.bem.mean_plane.model (a different formulation: collocation on z = 0, no doublets,
 tip diaphragm), with the difference quantified.
 """
 from __future__ import annotations
@@ -17,7 +17,7 @@ import pytest
 
 from solver_core.validation.exact.oscillating_airfoil_2d import flat_plate_coefficients
 from solver_core.aero.bem.direct.model import DirectBemAeroModel, DirectBemInputError
-from solver_core.aero.bem.model import BemAeroModel
+from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel
 from solver_core.aero.coefficients import oscillatory_coefficients, steady_derivatives
 from solver_core.errors import InputError
 from test_direct_bem_steady import make_wing
@@ -95,7 +95,7 @@ def test_agrees_with_the_mean_plane_method_on_a_thin_wing():
     diffs = {}
     for mesh in ((12, 10), (18, 15)):
         direct = DirectBemAeroModel(wing, thickness=False, n_chord=mesh[0], n_span=mesh[1])
-        planar = BemAeroModel(wing, thickness=False, n_chord=mesh[0], n_span=mesh[1])
+        planar = MeanPlaneBemAeroModel(wing, thickness=False, n_chord=mesh[0], n_span=mesh[1])
         for motion in ("pitch", "plunge"):
             a = oscillatory_coefficients(direct, wing, 1.3, 0.2, motion, 0.5)
             p = oscillatory_coefficients(planar, wing, 1.3, 0.2, motion, 0.5)
@@ -197,7 +197,7 @@ def test_fig5_bending_mode_against_exact_linear_theory():
     method is within 0.85 / 0.25 % (bench/fig5_bending.py, docs/fig5_bending.png).
     Asserted: medians under 12 % and 7 %, and halving from 10 to 20 within a factor 1.6."""
     from solver_core.validation.exact.rectangular_wing_bending import delta_cp_exact, outside_tip_cone
-    from solver_core.aero.bem.pressure import row_lifting_pressure
+    from solver_core.aero.bem.common.forces import row_lifting_pressure
 
     mach, k, b = 1.3, 0.2, 0.5
     coeffs = (0.18043, 1.70255, -1.13688, 0.25387)

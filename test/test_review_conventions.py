@@ -177,7 +177,7 @@ def test_rigid_plate_piston_Q_closed_form_and_signs(mach, k):
 
 @pytest.fixture(scope="module")
 def bem_rect():
-    from solver_core.aero.bem.model import BemAeroModel
+    from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel
     from solver_core.wing import load_wing_dict
     wing = load_wing_dict({
         "name": "review_plate", "units": {"length": "m", "stress": "Pa", "density": "kg/m^3"},
@@ -188,7 +188,7 @@ def bem_rect():
         "structural_mesh": {"n_chord": 4, "n_span": 4},
         "aero_mesh": {"n_chord": 10, "n_span": 8},
     })
-    return BemAeroModel(wing, thickness=False, n_chord=10, n_span=8)
+    return MeanPlaneBemAeroModel(wing, thickness=False, n_chord=10, n_span=8)
 
 
 def test_bem_rigid_motions_sign_and_reduced_frequency_convention(bem_rect):

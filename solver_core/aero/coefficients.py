@@ -87,11 +87,11 @@ def thickness_drag_coefficient(model, wing, mach: float) -> float:
     area = wing.planform.area
     if getattr(model, "method", None) == "bem":
         return model.thickness_drag_per_dynamic_pressure(mach) / area
-    from solver_core.aero.bem.pressure import _gauss_points
-    from solver_core.aero.bem.surface_mesh import build_surface_mesh
+    from solver_core.aero.bem.common.forces import planform_gauss_points
+    from solver_core.aero.bem.common.planform import build_surface_mesh
 
     mesh = build_surface_mesh(wing, max(wing.aero_mesh.n_chord, 24), wing.aero_mesh.n_span)
-    gx, gy, jw, _, _ = _gauss_points(mesh)
+    gx, gy, jw, _, _ = planform_gauss_points(mesh)
     g2 = float(np.sum(np.asarray(wing.half_thickness_slope_x(gx, gy)) ** 2 * jw))
     c1 = mach / math.sqrt(mach * mach - 1.0) if getattr(model, "van_dyke", False) else 1.0
     return 4.0 * c1 * g2 / (mach * area)

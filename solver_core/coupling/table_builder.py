@@ -78,8 +78,8 @@ def make_aero_model(wing, method: str, thickness: bool, **options):
             raise CouplingInputError(
                 f"Q table build: formulation = {formulation!r}: must be one of "
                 f"{', '.join(BEM_FORMULATIONS)}")
-        from solver_core.aero.bem.model import BemAeroModel
-        return BemAeroModel(wing, thickness=thickness, **options)
+        from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel
+        return MeanPlaneBemAeroModel(wing, thickness=thickness, **options)
     if method == "piston":
         from solver_core.aero.piston import PistonAeroModel
         return PistonAeroModel(wing, thickness=thickness, **({"order": 3} | options))

@@ -112,7 +112,7 @@ class AeroVariant:
     options: dict = field(default_factory=dict)
     free_stream_thickness: bool = False
     #: the direct BEM on the closed surface (solver_core.aero.bem.direct, the paper's
-    #: method); False: the mean-plane source BEM (solver_core.aero.bem.model), kept as an
+    #: method); False: the mean-plane source BEM (solver_core.aero.bem.mean_plane.model), kept as an
     #: independent check
     direct: bool = True
 

@@ -27,8 +27,8 @@ def _bem_class(direct: bool = False):
     if direct:
         from solver_core.aero.bem.direct.model import DirectBemAeroModel
         return DirectBemAeroModel
-    from solver_core.aero.bem.model import BemAeroModel
-    return BemAeroModel
+    from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel
+    return MeanPlaneBemAeroModel
 
 
 def free_stream_thickness_bem(wing, *, direct: bool = True, **options):

@@ -32,12 +32,12 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import math
 
-    from solver_core.aero.bem.model import _check_k, _check_mach
+    from solver_core.aero.bem.mean_plane.model import check_reduced_frequency, check_mach
     from solver_core.aero.coefficients import CoefficientInputError, oscillatory_coefficients
     from solver_core.cli import emit_json
 
-    _check_mach(args.mach)
-    _check_k(args.k, 1.0)
+    check_mach(args.mach)
+    check_reduced_frequency(args.k, 1.0)
     if not math.isfinite(args.pivot):
         raise CoefficientInputError(f"--pivot = {args.pivot!r}: must be a finite chord fraction")
     wing, model = build_model(args)

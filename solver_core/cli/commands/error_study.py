@@ -3,7 +3,7 @@
 Prints, per arrangement, the region values of I1..I4 (eqs. 15–16), their sum, the whole
 element (quadrature and corner formula, eq. 17), the relative error of the sum and the
 paper's printed values beside them. The region geometry (the paper's Fig. 2 is not
-available) is described in :mod:`solver_core.aero.bem.error_study`.
+available) is described in :mod:`solver_core.validation.error_study`.
 """
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from solver_core.errors import InputError
     from solver_core.cli import emit_json
-    from solver_core.aero.bem.error_study import error_study
+    from solver_core.validation.error_study import error_study
 
     if not 4 <= args.order <= 64:
         raise InputError(f"--order = {args.order}: must be in 4..64")

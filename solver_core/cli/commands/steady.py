@@ -57,11 +57,11 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from solver_core.aero.bem.model import _check_mach
+    from solver_core.aero.bem.mean_plane.model import check_mach
     from solver_core.aero.coefficients import steady_derivatives
     from solver_core.cli import emit_json
 
-    _check_mach(args.mach)
+    check_mach(args.mach)
     wing, model = build_model(args)
     res = steady_derivatives(model, wing, args.mach)
     out = {"wing": wing.name, "mach": args.mach, "method": model.method,

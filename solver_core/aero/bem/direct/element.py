@@ -1,6 +1,6 @@
 """P1, P2 (eqs. 13–14 with the kernels of eqs. 10–11) of one PLANAR element, fast path.
 
-The element integrals of :mod:`solver_core.aero.bem.element_integrals` are a reference path
+The element integrals of :mod:`solver_core.aero.bem.reference.element_integrals` are a reference path
 (≈10–40 ms per element); the direct BEM evaluates ~10⁶ element/point pairs, so this module
 integrates the same quantities in a form specialised to planar quadrilaterals, compiled with
 Numba. It is checked against that independent reference and against the finite-difference

@@ -12,7 +12,7 @@ The lifting pressure Δp = p_lower − p_upper (docs/NOTATION.md) is
 
 and the nodal forces (eqs. 26–28) F/q = 2 (i (k/b) C + D)(Φ_upper − Φ_lower) with the
 planform matrices C = ∫N F Nᵀ dA, D = ∫N F ∂Nᵀ/∂x dA of
-:func:`solver_core.aero.bem.pressure.force_matrices` (reused: the direct and the mean-plane
+:func:`solver_core.aero.bem.common.forces.force_matrices` (reused: the direct and the mean-plane
 BEM share the planform force points). Forces are net z-forces at the planform nodes; the
 x-components of the surface normals are O(t/c) and dropped, as in eq. 26.
 
@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from solver_core.aero.bem.pressure import force_matrices
+from solver_core.aero.bem.common.forces import force_matrices
 
 __all__ = ["planform_forces", "split_surfaces", "thickness_drag_from_potential",
            "force_matrices"]

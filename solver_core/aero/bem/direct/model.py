@@ -13,8 +13,9 @@ import math
 
 import numpy as np
 
+from solver_core.aero.bem.common.forces import PlanformForces
+from solver_core.aero.bem.common.operator_cache import LruCache, grid_model_check
 from solver_core.aero.bem.direct.influence import assemble
-from solver_core.aero.bem.cache import LruCache, PlanformForces, grid_model_check
 from solver_core.aero.bem.direct.loads import planform_forces, thickness_drag_from_potential
 from solver_core.aero.bem.direct.surface import build_closed_surface
 from solver_core.aero.bem.direct.system import DirectSystem

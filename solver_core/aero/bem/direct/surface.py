@@ -1,6 +1,6 @@
 """Closed surface mesh of the direct BEM: the wing's upper and lower surfaces and tip face.
 
-Built on the planform grid of :func:`solver_core.aero.bem.surface_mesh.build_surface_mesh`
+Built on the planform grid of :func:`solver_core.aero.bem.common.planform.build_surface_mesh`
 (span rows × chord columns, thickness kinks on grid lines, optional cosine chordwise
 clustering), which also supplies the planform force points. Physical coordinates (m):
 
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from solver_core.aero.bem.surface_mesh import BemMeshError, WingSurfaceMesh, build_surface_mesh
+from solver_core.aero.bem.common.planform import BemMeshError, WingSurfaceMesh, build_surface_mesh
 
 __all__ = ["ClosedSurface", "build_closed_surface", "UPPER", "LOWER", "TIP"]
 

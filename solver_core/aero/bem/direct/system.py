@@ -12,7 +12,7 @@ equations of each tip-edge node is replaced by their sum and Φ_u = Φ_l
 Unknowns are sorted by chordwise grid column (:func:`downstream_order`); the matrix is then
 block lower triangular (a point sees nothing downstream of its fore-cone; blocks group the
 nodes that share elements straddling them),
-and :class:`solver_core.aero.bem.solver.BlockTriangularOperator` factorises the diagonal
+and :class:`solver_core.aero.bem.common.linear_solver.BlockTriangularOperator` factorises the diagonal
 blocks and solves by forward substitution: O(N²) plus Σ n_b³.
 """
 from __future__ import annotations
@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from solver_core.aero.bem.solver import BlockTriangularOperator
+from solver_core.aero.bem.common.linear_solver import BlockTriangularOperator
 
 __all__ = ["DirectSystem", "downstream_order"]
 

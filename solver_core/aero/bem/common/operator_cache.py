@@ -1,15 +1,11 @@
-"""What the two BEM models (mean-plane and direct) share around their solves: a small LRU
-cache of assembled operators, and the planform force matrices of eq. 27 with the eq. 23
-thickness factor, cached per Mach number."""
+"""What the two BEM models (mean-plane and direct) share around their operators: a small LRU
+cache of assembled operators, and the memory check that runs before one is assembled."""
 from __future__ import annotations
 
 from collections import OrderedDict
 from typing import Callable, Hashable
 
-from solver_core.aero.bem.pressure import force_matrices
-from solver_core.aero.thickness import wing_pressure_factor
-
-__all__ = ["LruCache", "PlanformForces", "grid_model_check"]
+__all__ = ["LruCache", "grid_model_check"]
 
 
 def grid_model_check(model: str, wing, mesh) -> Callable[[], None]:
@@ -61,23 +57,3 @@ class LruCache:
             import gc
             gc.collect()
             check()
-
-
-class PlanformForces:
-    """Mixin: eq. 23 factor and eq. 27 force matrices on the planform mesh ``force_mesh``.
-
-    Needs ``wing``, ``thickness``, ``gamma`` and ``force_mesh`` on the model."""
-
-    def pressure_factor(self, mach: float):
-        """Callable F(x, y) of eq. 23 (normal Mach number), or None without thickness."""
-        if not self.thickness:
-            return None
-        return wing_pressure_factor(self.wing, mach, gamma=self.gamma)
-
-    def force_matrices(self, mach: float):
-        """(C, D) of eq. 27 on ``force_mesh`` (with the eq. 23 factor at ``mach``), cached."""
-        forces = self.__dict__.setdefault("_forces", {})
-        key = round(float(mach), 12) if self.thickness else None
-        if key not in forces:
-            forces[key] = force_matrices(self.force_mesh, self.pressure_factor(mach))
-        return forces[key]

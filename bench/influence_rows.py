@@ -1,5 +1,10 @@
 """Batched element integrals for the assembly of eq. 18 (Numba kernel + reference path).
 
+A benchmark helper, not part of the product: the Numba port of the reference element
+integrals that bench_bem_element_integrals.py times against them (the direct BEM assembles
+with its own planar-element kernel, solver_core/aero/bem/direct/element.py). Its agreement
+with the reference path is tested in test/test_bench_influence_rows.py.
+
 For collocation points X*_i and bilinear elements with nodal unknowns, eq. 9 reads
 
     4πE_i Φ_i = − Σ_j source[i, j] Ψ'_j + Σ_j doublet[i, j] Φ_j ,
@@ -11,7 +16,7 @@ B = −source. Only elements with some part in the fore-cone of X*_i are integra
 bounding-ball test rejects the others).
 
 The Numba kernel implements the same iterated rule as the reference
-:func:`solver_core.aero.bem.element_integrals.element_influence` (outer ξ2 pieces at the
+:func:`solver_core.aero.bem.reference.element_integrals.element_influence` (outer ξ2 pieces at the
 cone/edge breakpoints with root substitutions, inner lines with root substitutions and
 finite parts, tangency residues). The rare configurations it does not treat — lines
 through or near the cone apex (the collocation point on or next to the element) and
@@ -25,8 +30,8 @@ import numpy as np
 
 from solver_core.numba_cache import njit
 from solver_core.errors import InputError
-from solver_core.aero.bem.element_integrals import check_element, element_influence
-from solver_core.aero.bem.quadrature import gauss_legendre
+from solver_core.aero.bem.reference.element_integrals import check_element, element_influence
+from solver_core.aero.bem.reference.quadrature import gauss_legendre
 
 __all__ = ["InfluenceRows", "influence_matrix_rows", "element_influence_numba"]
 
@@ -408,7 +413,7 @@ def _rows_kernel(nodes, quads, points, S, mach, exact, xg, wg, xo, wo, src, dbl,
 
 
 def _constant_factors(C, X, S, mach):
-    from solver_core.aero.bem.kernels import kernel_k1_k2
+    from solver_core.aero.bem.common.kernels import kernel_k1_k2
     c = C.mean(axis=0) - X
     return kernel_k1_k2(c[0] ** 2 - c[1] ** 2 - c[2] ** 2, c[0], S, mach)
 

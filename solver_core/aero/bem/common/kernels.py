@@ -18,7 +18,8 @@ fore-cone) the retarded exponentials of eq. 7 are e^{−SΘ±} = e^{SMΔX} e^{�
 
 Both are even in R', hence entire functions of R'² = Q: they are evaluated from Q (with
 the principal complex square root) and stay smooth across the Mach cone Q = 0, which is
-what lets the finite-part rules of :mod:`.quadrature` treat them as smooth weights.
+what lets the finite-part rules of :mod:`solver_core.aero.bem.reference.quadrature` treat
+them as smooth weights.
 At S = 0 both equal 2 (the two exponentials of eq. 7 sum to 2).
 """
 from __future__ import annotations

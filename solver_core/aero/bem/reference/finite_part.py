@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from solver_core.errors import InputError
-from solver_core.aero.bem.quadrature import gauss_legendre
+from solver_core.aero.bem.reference.quadrature import gauss_legendre
 
 __all__ = ["corner_function", "steady_doublet_moments"]
 

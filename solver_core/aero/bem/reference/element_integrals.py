@@ -49,8 +49,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from solver_core.errors import InputError
-from solver_core.aero.bem.kernels import kernel_k1_k2
-from solver_core.aero.bem.quadrature import line_rule, outer_rule, real_breakpoints
+from solver_core.aero.bem.common.kernels import kernel_k1_k2
+from solver_core.aero.bem.reference.quadrature import line_rule, outer_rule, real_breakpoints
 
 __all__ = [
     "ElementInfluence", "element_influence", "bilinear_coefficients", "check_element",
@@ -255,7 +255,7 @@ def integrate_element(coeffs, apex, integrand, order=DEFAULT_ORDER, regions=()):
         A, B, C = _sdot(D, D), _sdot(P, D), _sdot(P, P)
         cuts, keep = (), None
         if aux:
-            from solver_core.aero.bem.quadrature import quadratic_roots
+            from solver_core.aero.bem.reference.quadrature import quadratic_roots
             cuts = []
             tests = []
             for pa0, a_inside in aux:
@@ -311,7 +311,7 @@ def element_influence(corners, collocation, *, S=0j, mach=None, kernel="exact",
 
     corners (4, 3) and collocation (3,) in PG coordinates (module docstring for the corner
     order, normal and signs); S the PG Laplace variable (S = i k_l M/β, see
-    :func:`solver_core.aero.bem.kernels.laplace_variable`); ``mach`` is needed when S ≠ 0
+    :func:`solver_core.aero.bem.common.kernels.laplace_variable`); ``mach`` is needed when S ≠ 0
     (the phase e^{SMΔX}); kernel "exact" (K1, K2 varying over the element) or "constant"
     (eq. 12); ``order`` = Gauss points per piece (inner, outer).
     Raises InputError for bad shapes, non-finite input, degenerate or Mach-inclined elements.

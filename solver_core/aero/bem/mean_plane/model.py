@@ -10,7 +10,8 @@ eq. 31: Ψ'_a = i(k/b) w + ∂w/∂x on the wing; off the wing the potential jum
 upwash is unknown on the diaphragms: beside a streamwise tip and ahead of a subsonic leading
 edge). Subsonic trailing edges (wake acting on the wing) are refused. Unknowns: Φ_a at the wing nodes (zero on a
 streamwise tip edge) and Ψ'_a at the diaphragm nodes, ordered by X; the system is block
-lower triangular and solved by block forward substitution (:mod:`.solver`). The half wing
+lower triangular and solved by block forward substitution
+(:mod:`solver_core.aero.bem.common.linear_solver`). The half wing
 is mirrored about y = 0 (symmetric flow, the root plane a wall).
 
 Force points are the wing's planform nodes; the force is eq. 27 with the eq. 23 factor.
@@ -22,18 +23,20 @@ import math
 
 import numpy as np
 
-from solver_core.aero.bem.assembly import (ColumnPanelSet, column_source_influence_matrix,
-                                           source_influence_matrix)
-from solver_core.aero.bem.cache import LruCache, PlanformForces, grid_model_check
-from solver_core.aero.bem.pressure import thickness_drag
-from solver_core.aero.bem.solver import BlockTriangularOperator
-from solver_core.aero.bem.surface_mesh import (build_leading_edge_diaphragm, build_surface_mesh,
-                                               build_tip_diaphragm)
+from solver_core.aero.bem.common.forces import PlanformForces
+from solver_core.aero.bem.common.linear_solver import BlockTriangularOperator
+from solver_core.aero.bem.common.operator_cache import LruCache, grid_model_check
+from solver_core.aero.bem.common.planform import build_surface_mesh
+from solver_core.aero.bem.mean_plane.diaphragm_influence import column_source_influence_matrix
+from solver_core.aero.bem.mean_plane.diaphragms import (ColumnPanelSet, build_leading_edge_diaphragm,
+                                                        build_tip_diaphragm)
+from solver_core.aero.bem.mean_plane.source_influence import source_influence_matrix
+from solver_core.aero.bem.mean_plane.thickness_drag import thickness_drag
 from solver_core.aero.thickness import GAMMA_AIR
 from solver_core.errors import InputError
 from solver_core.numtext import given
 
-__all__ = ["BemAeroModel", "BemInputError", "MIN_MACH", "MAX_MACH", "KERNELS"]
+__all__ = ["MeanPlaneBemAeroModel", "MeanPlaneBemInputError", "MIN_MACH", "MAX_MACH", "KERNELS"]
 
 #: Lowest free-stream Mach number: linear supersonic theory needs β = √(M² − 1) well away
 #: from 0 (perturbations scale with 1/β; below M ≈ 1.05 the flow is transonic and nonlinear).
@@ -44,47 +47,52 @@ KERNELS = ("exact", "constant")
 _CACHE_SIZE = 6
 
 
-class BemInputError(InputError):
+class MeanPlaneBemInputError(InputError):
     """Invalid argument of the BEM model (Mach, k, b, kernel, motion arrays, panel geometry)."""
 
 
-def _check_mach(mach) -> float:
+def check_mach(mach) -> float:
+    """``mach`` as a float if the supersonic BEM can stand behind it (MIN_MACH ≤ M ≤ MAX_MACH);
+    MeanPlaneBemInputError naming the value otherwise (also the CLI's check before a model
+    is built)."""
     if isinstance(mach, bool) or not isinstance(mach, (int, float, np.floating)) \
             or not math.isfinite(mach):
-        raise BemInputError(f"BEM: mach = {mach!r}: must be a finite number")
+        raise MeanPlaneBemInputError(f"BEM: mach = {mach!r}: must be a finite number")
     if mach <= 1.0:
-        raise BemInputError(f"BEM: mach = {given(mach)}: the supersonic BEM needs M > 1 "
-                            f"(subsonic flow is outside this method)")
+        raise MeanPlaneBemInputError(f"BEM: mach = {given(mach)}: the supersonic BEM needs M > 1 "
+                                     f"(subsonic flow is outside this method)")
     if mach < MIN_MACH:
-        raise BemInputError(f"BEM: mach = {given(mach)}: too close to 1 for linear supersonic "
-                            f"theory; must be >= {MIN_MACH}")
+        raise MeanPlaneBemInputError(f"BEM: mach = {given(mach)}: too close to 1 for linear supersonic "
+                                     f"theory; must be >= {MIN_MACH}")
     if mach > MAX_MACH:
-        raise BemInputError(f"BEM: mach = {given(mach)}: must be <= {MAX_MACH}")
+        raise MeanPlaneBemInputError(f"BEM: mach = {given(mach)}: must be <= {MAX_MACH}")
     return float(mach)
 
 
-def _check_k(k, b) -> tuple[float, float]:
+def check_reduced_frequency(k, b) -> tuple[float, float]:
+    """(k, b) as floats: reduced frequency k ≥ 0 and reference semichord b > 0 (m), finite;
+    MeanPlaneBemInputError naming the value otherwise."""
     for name, value in (("reduced_frequency", k), ("semichord_ref", b)):
         if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) \
                 or not math.isfinite(value):
-            raise BemInputError(f"BEM: {name} = {value!r}: must be a finite number")
+            raise MeanPlaneBemInputError(f"BEM: {name} = {value!r}: must be a finite number")
     if k < 0.0:
-        raise BemInputError(f"BEM: reduced_frequency = {given(k)}: must be >= 0")
+        raise MeanPlaneBemInputError(f"BEM: reduced_frequency = {given(k)}: must be >= 0")
     if b <= 0.0:
-        raise BemInputError(f"BEM: semichord_ref = {given(b)}: must be > 0")
+        raise MeanPlaneBemInputError(f"BEM: semichord_ref = {given(b)}: must be > 0")
     return float(k), float(b)
 
 
 class _Operator:
     """Everything that depends on (M, k, b): influence matrices and the factorised system."""
 
-    def __init__(self, model: "BemAeroModel", mach: float, k_over_b: float) -> None:
+    def __init__(self, model: "MeanPlaneBemAeroModel", mach: float, k_over_b: float) -> None:
         mesh = model.mesh
         beta = math.sqrt(mach * mach - 1.0)
         te_sweep = model.wing.planform.trailing_edge_sweep
         if mach * math.cos(te_sweep) <= 1.0:
             # A trailing edge inside the Mach cone lets the wake act on the wing; not modelled.
-            raise BemInputError(
+            raise MeanPlaneBemInputError(
                 f"BEM: mach = {mach:g} with trailing-edge sweep {math.degrees(te_sweep):.2f} deg: "
                 f"M cos(sweep) = {mach * math.cos(te_sweep):.4g} <= 1, a subsonic trailing edge "
                 f"(Mach-inclined to the flow); the wake is not modelled, use a higher Mach number")
@@ -150,7 +158,7 @@ class _Operator:
         return phi
 
 
-class BemAeroModel(PlanformForces):
+class MeanPlaneBemAeroModel(PlanformForces):
     """Supersonic BEM on the wing's aerodynamic mesh (AeroModel interface).
 
     ``thickness`` applies the eq. 23 factor (normal Mach number M cos Λ_LE) to the lifting
@@ -166,7 +174,7 @@ class BemAeroModel(PlanformForces):
                  thickness: bool = True, kernel: str = "exact", clustering: str | None = None,
                  gamma: float = GAMMA_AIR) -> None:
         if kernel not in KERNELS:
-            raise BemInputError(f"BEM: kernel = {kernel!r}: must be one of {', '.join(KERNELS)}")
+            raise MeanPlaneBemInputError(f"BEM: kernel = {kernel!r}: must be one of {', '.join(KERNELS)}")
         self.wing = wing
         self.kernel = kernel
         self.thickness = bool(thickness)
@@ -194,8 +202,8 @@ class BemAeroModel(PlanformForces):
     def potential(self, mach: float, reduced_frequency: float, semichord_ref: float,
                   deflection, slope_x) -> np.ndarray:
         """Φ_a = φ/U (m) at the wing nodes, (n_points, n_cases) complex, for the motions."""
-        mach = _check_mach(mach)
-        k, b = _check_k(reduced_frequency, semichord_ref)
+        mach = check_mach(mach)
+        k, b = check_reduced_frequency(reduced_frequency, semichord_ref)
         w, wx = self._check_motion(deflection, slope_x)
         psi = 1j * (k / b) * w + wx                           # eq. 31 on the mean plane
         return self.operator(mach, k / b).potential(psi, self.mesh.n_nodes)
@@ -216,7 +224,7 @@ class BemAeroModel(PlanformForces):
         At the wing nodes, or at the planform points ``x``, ``y`` (m, arrays) if given:
         Φ_s = −(1/2π) ∫ Ψ'_s/R' dΣ with Ψ'_s = dz_t/dx (eq. 9, symmetric part, mirrored).
         """
-        mach = _check_mach(mach)
+        mach = check_mach(mach)
         beta = math.sqrt(mach * mach - 1.0)
         mesh = self.mesh
         slope = self.wing.half_thickness_slope_x
@@ -252,10 +260,10 @@ class BemAeroModel(PlanformForces):
         wx = np.asarray(slope_x)
         n = self.mesh.n_nodes
         if w.shape != wx.shape or w.ndim not in (1, 2) or w.shape[0] != n:
-            raise BemInputError(f"BEM: deflection/slope_x shapes {w.shape}, {wx.shape}: must both "
-                                f"be ({n},) or ({n}, n_cases)")
+            raise MeanPlaneBemInputError(f"BEM: deflection/slope_x shapes {w.shape}, {wx.shape}: must both "
+                                         f"be ({n},) or ({n}, n_cases)")
         if not (np.all(np.isfinite(w)) and np.all(np.isfinite(wx))):
-            raise BemInputError("BEM: deflection/slope_x contain non-finite values")
+            raise MeanPlaneBemInputError("BEM: deflection/slope_x contain non-finite values")
         w = w.reshape(n, -1).astype(complex)
         wx = wx.reshape(n, -1).astype(complex)
         return w, wx

@@ -33,9 +33,10 @@ import math
 import numpy as np
 from numba import prange
 
+from solver_core.aero.bem.common.panels import PanelSet
 from solver_core.numba_cache import njit
 
-__all__ = ["PanelSet", "ColumnPanelSet", "source_influence_matrix", "column_source_influence_matrix", "element_source_reference", "gauss_rule",
+__all__ = ["source_influence_matrix", "element_source_reference", "gauss_rule",
            "DEFAULT_N_U", "DEFAULT_N_THETA"]
 
 #: Gauss points per u-piece and per θ-interval (checked against adaptive quadrature in the tests).
@@ -51,27 +52,6 @@ def gauss_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
     t, w = np.polynomial.legendre.leggauss(int(n))
     return 0.5 * (t + 1.0), 0.5 * w
 
-
-class PanelSet:
-    """Quadrilateral elements of the mean plane in PG coordinates (arrays of shape (n_el,)).
-
-    ``nodes`` (n_el, 4) are the global indices of the corners in local order.
-    """
-
-    def __init__(self, y1, y2, xf1, xa1, xf2, xa2, nodes):
-        self.y1 = np.ascontiguousarray(y1, float)
-        self.y2 = np.ascontiguousarray(y2, float)
-        self.xf1 = np.ascontiguousarray(xf1, float)
-        self.xa1 = np.ascontiguousarray(xa1, float)
-        self.xf2 = np.ascontiguousarray(xf2, float)
-        self.xa2 = np.ascontiguousarray(xa2, float)
-        self.nodes = np.ascontiguousarray(nodes, np.int64)
-
-    def __len__(self) -> int:
-        return len(self.y1)
-
-    def element(self, e: int) -> tuple[float, ...]:
-        return (self.y1[e], self.y2[e], self.xf1[e], self.xa1[e], self.xf2[e], self.xa2[e])
 
 
 @njit(cache=True)
@@ -352,129 +332,4 @@ def element_source_reference(xs: float, ys: float, element, kappa: float, mach: 
                         * complex(math.cos(kappa * mach * u), -math.sin(kappa * mach * u)))
                 weight = kern * du * (th_hi - th_lo) * w_t
                 out += weight * np.array([(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t])
-    return out
-
-
-# --- elements with two sides of constant X (the tip diaphragm's columns) -------------------
-class ColumnPanelSet:
-    """Quadrilaterals with a fore side at X = x1 and an aft side at X = x2 > x1 (PG, m).
-
-    Lower edge from (x1, ylo1) to (x2, ylo2), upper edge from (x1, yhi1) to (x2, yhi2);
-    corners in local order (x1, ylo1), (x2, ylo2), (x2, yhi2), (x1, yhi1); ``nodes`` (n_el, 4).
-    """
-
-    def __init__(self, x1, x2, ylo1, yhi1, ylo2, yhi2, nodes):
-        self.x1 = np.ascontiguousarray(x1, float)
-        self.x2 = np.ascontiguousarray(x2, float)
-        self.ylo1 = np.ascontiguousarray(ylo1, float)
-        self.yhi1 = np.ascontiguousarray(yhi1, float)
-        self.ylo2 = np.ascontiguousarray(ylo2, float)
-        self.yhi2 = np.ascontiguousarray(yhi2, float)
-        self.nodes = np.ascontiguousarray(nodes, np.int64)
-
-    def __len__(self) -> int:
-        return len(self.x1)
-
-
-@njit(cache=True)
-def _column_element_source(xs, ys, x1, x2, ylo1, yhi1, ylo2, yhi2, kappa, mach, tu, wu, tt, wt,
-                           res):
-    """P1_k (4,) of one constant-X-sided element at (xs, ys) with the exact K1; False if outside."""
-    res[:] = 0.0
-    if xs <= x1:
-        return False
-    hx = x2 - x1
-    bp = np.empty(8)
-    n = 0
-    bp[n] = xs - x2
-    n += 1
-    # The cone X* − X = ±(Y − Y*) against the lower and upper edges Y = y_a + (y_b − y_a) r.
-    for ya, yb in ((ylo1, ylo2), (yhi1, yhi2)):
-        for sign in (1.0, -1.0):
-            den = hx + sign * (yb - ya)
-            if abs(den) > 1e-300:
-                r = (xs - x1 - sign * (ya - ys)) / den
-                if 0.0 < r < 1.0:
-                    bp[n] = xs - (x1 + hx * r)
-                    n += 1
-    u_lo = max(0.0, xs - x2)
-    u_hi = xs - x1
-    pts = np.sort(bp[:n])
-    edges = np.empty(n + 2)
-    m = 0
-    edges[m] = u_lo
-    m += 1
-    for q in range(n):
-        if u_lo < pts[q] < u_hi and pts[q] - edges[m - 1] > 1e-14 * (1.0 + u_hi):
-            edges[m] = pts[q]
-            m += 1
-    edges[m] = u_hi
-    m += 1
-    found = False
-    for piece in range(m - 1):
-        a = edges[piece]
-        b = edges[piece + 1]
-        if b - a <= 0.0:
-            continue
-        for iu in range(tu.shape[0]):
-            tau = tu[iu]
-            u = a + 0.5 * (b - a) * (1.0 - math.cos(math.pi * tau))
-            du = 0.5 * (b - a) * math.pi * math.sin(math.pi * tau) * wu[iu]
-            if u <= 0.0:
-                continue
-            s = min(1.0, max(0.0, (xs - u - x1) / hx))
-            y_lo = ylo1 + s * (ylo2 - ylo1)
-            y_hi = yhi1 + s * (yhi2 - yhi1)
-            lo = max(y_lo, ys - u)
-            hi = min(y_hi, ys + u)
-            if hi <= lo:
-                continue
-            found = True
-            th_lo = math.asin(max(-1.0, min(1.0, (lo - ys) / u)))
-            th_hi = math.asin(max(-1.0, min(1.0, (hi - ys) / u)))
-            dth = th_hi - th_lo
-            phase = complex(math.cos(kappa * mach * u), -math.sin(kappa * mach * u)) * du * dth
-            height = y_hi - y_lo
-            s0 = 0.0
-            s1 = 0.0
-            for it in range(tt.shape[0]):
-                th = th_lo + dth * tt[it]
-                yq = ys + u * math.sin(th)
-                t = 0.5 if height <= 0.0 else min(1.0, max(0.0, (yq - y_lo) / height))
-                kern = 2.0 * math.cos(kappa * u * math.cos(th)) * wt[it]
-                s0 += (1.0 - t) * kern
-                s1 += t * kern
-            res[0] += phase * (1.0 - s) * s0
-            res[1] += phase * s * s0
-            res[2] += phase * s * s1
-            res[3] += phase * (1.0 - s) * s1
-    return found
-
-
-@njit(cache=True, parallel=True)
-def _column_kernel(col_x, col_y, x1, x2, ylo1, yhi1, ylo2, yhi2, nodes, kappa, mach,
-                   tu, wu, tt, wt, out):
-    for i in prange(col_x.shape[0]):
-        res = np.zeros(4, dtype=np.complex128)
-        for e in range(x1.shape[0]):
-            if _column_element_source(col_x[i], col_y[i], x1[e], x2[e], ylo1[e], yhi1[e], ylo2[e],
-                                      yhi2[e], kappa, mach, tu, wu, tt, wt, res):
-                for k in range(4):
-                    out[i, nodes[e, k]] += res[k]
-    return 0
-
-
-def column_source_influence_matrix(col_x, col_y, panels: ColumnPanelSet, n_nodes: int,
-                                   kappa: float, mach: float, *, mirror: bool = True,
-                                   n_u: int = DEFAULT_N_U, n_theta: int = DEFAULT_N_THETA):
-    """As :func:`source_influence_matrix` (exact K1) for constant-X-sided elements."""
-    col_x = np.ascontiguousarray(col_x, float)
-    col_y = np.ascontiguousarray(col_y, float)
-    tu, wu = gauss_rule(n_u)
-    tt, wt = gauss_rule(n_theta)
-    out = np.zeros((col_x.size, int(n_nodes)), complex)
-    for ys in ((col_y, -col_y) if mirror else (col_y,)):
-        _column_kernel(col_x, np.ascontiguousarray(ys), panels.x1, panels.x2, panels.ylo1,
-                       panels.yhi1, panels.ylo2, panels.yhi2, panels.nodes, float(kappa),
-                       float(mach), tu, wu, tt, wt, out)
     return out

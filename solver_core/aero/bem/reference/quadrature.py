@@ -1,7 +1,7 @@
 """Quadrature rules for the supersonic element integrals (plain NumPy reference path).
 
 Every element integral is computed as an iterated integral along the straight lines
-ξ2 = const of the bilinear element (see :mod:`solver_core.aero.bem.element_integrals`).
+ξ2 = const of the bilinear element (see :mod:`solver_core.aero.bem.reference.element_integrals`).
 On such a line the hyperbolic distance squared R'² = Q(t) is a quadratic in t = ξ1,
 
     Q(t) = A t² + 2 B t + C,

@@ -38,10 +38,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from solver_core.aero.bem.element_integrals import (
+from solver_core.aero.bem.reference.element_integrals import (
     bilinear_coefficients, integrate_element,
 )
-from solver_core.aero.bem.finite_part import steady_doublet_moments
+from solver_core.aero.bem.reference.finite_part import steady_doublet_moments
 
 __all__ = ["PAPER_CORNERS", "CORNERS", "COLLOCATION", "ARRANGEMENTS", "PAPER_TABLES",
            "doublet_moments", "error_study"]
@@ -99,7 +99,7 @@ def doublet_moments(corners, collocation, regions=(), order=(20, 20)):
     """(I1, I2, I3, I4) = FP∫ (1, ξ1, ξ2, ξ1ξ2) ∂/∂N'(H/R') dΣ (eqs. 15–16), steady.
 
     ``regions``: (apex, inside) pairs restricting the domain (see
-    :func:`solver_core.aero.bem.element_integrals.integrate_element`). Shape (4,) floats.
+    :func:`solver_core.aero.bem.reference.element_integrals.integrate_element`). Shape (4,) floats.
     """
     coeffs = bilinear_coefficients(corners)
 
