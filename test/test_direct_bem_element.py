@@ -131,24 +131,28 @@ def test_tip_face_family_matches_the_reference_path():
         assert np.abs(P2 - ref.P2).max() <= 1e-5 * np.abs(ref.P2).max()
 
 
-def test_compiled_assembly_matches_the_plain_loop():
-    from solver_core.aero.bem.direct import influence
+@pytest.mark.parametrize("options", [{}, {"conormal_term": True, "convective_coefficient": 0.5}])
+def test_compiled_assembly_matches_the_plain_loop(options):
+    """The compiled loop against its plain twin, with the default formulation and with the
+    conormal term on and another convective coefficient (the two options assembled here)."""
+    from solver_core.aero.bem.direct import DirectBemFormulation, influence
     from solver_core.aero.bem.direct.surface import build_closed_surface
     from test_direct_bem_steady import make_wing
     wing = make_wing(1.0, 0.6, tau=0.04, n_chord=3, n_span=2)
     surface = build_closed_surface(wing)
     S = 0.4j
-    fast = influence.assemble(surface, 1.6, S)
+    formulation = DirectBemFormulation(**options)
+    fast = influence.assemble(surface, 1.6, S, formulation=formulation)
     old = dict(influence.RULES), influence.FAR_RATIO
     try:
         # the twin uses the near rule everywhere: switch the mid and far tiers off
         influence.RULES["mid"] = influence.RULES["near"]
         influence.FAR_RATIO = 1e9
-        fast_same = influence.assemble(surface, 1.6, S)
+        fast_same = influence.assemble(surface, 1.6, S, formulation=formulation)
     finally:
         influence.RULES.update(old[0])
         influence.FAR_RATIO = old[1]
-    slow = influence.assemble_reference(surface, 1.6, S)
+    slow = influence.assemble_reference(surface, 1.6, S, formulation=formulation)
     for a, b in zip(fast_same[:3], slow[:3]):
         assert np.abs(a - b).max() <= 1e-10 * np.abs(b).max()
     # the lower-order mid and far tiers (measured 6e-5 / 4e-4 of max |P2| / |B| on the

@@ -134,6 +134,8 @@ def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float],
         metadata={"transfer": transfer, "n_aero_points": int(np.asarray(model.points).shape[0]),
                   "aero_options": {str(a): v for a, v in (aero_options or {}).items()},
                   "bem_formulation": getattr(model, "formulation", None),
+                  **({"formulation_options": model.formulation_options}
+                     if hasattr(model, "formulation_options") else {}),
                   "structure_source": str(getattr(modal_model, "source", ""))})
 
 

@@ -120,6 +120,7 @@ METADATA_FIELDS: dict[str, Field] = {
     "k_interpolation": Field(("string",), False, ("linear", "cubic")),
     "bem_formulation": Field(("string", "null"), False, ("direct", "mean-plane", None)),
     "aero_options": Field(("object",), False),
+    "formulation_options": Field(("object",), False),
     "transfer": Field(("string",), False),
     "n_aero_points": Field(("integer",), False, low=0),
     "structure_source": Field(("string",), False),

@@ -7,6 +7,8 @@ Hadamard finite part) with the exact frequency-domain kernels (eqs. 10–11), A 
 has the formulation and the derivation of each sign. The mean-plane source method of
 :mod:`solver_core.aero.bem.mean_plane` is kept beside it as an independent check.
 """
-from solver_core.aero.bem.direct.model import DirectBemAeroModel, DirectBemInputError
+from solver_core.aero.bem.direct.errors import DirectBemInputError
+from solver_core.aero.bem.direct.formulation import DirectBemFormulation
+from solver_core.aero.bem.direct.model import DirectBemAeroModel
 
-__all__ = ["DirectBemAeroModel", "DirectBemInputError"]
+__all__ = ["DirectBemAeroModel", "DirectBemInputError", "DirectBemFormulation"]

@@ -20,6 +20,11 @@ Outputs (per Mach and Laplace variable S):
 - ``p2_rowsum`` (n,): Σ_j P2_ij; at S = 0 the interior constant potential gives
   Σ_j P2_ij = −4π E_int = −2π at every smooth collocation point (a check, DIRECT_BEM.md §3).
 
+Two formulation options (:mod:`.formulation`) enter here: the coefficient c of the
+first-order Green term c·S·M·N_X·G·Φ (derived: 2), added to the doublet matrix, and the
+implicit conormal part of the boundary condition, −(M²/β²) N_X Φ_X with Φ_X the chordwise
+difference quotient of the element's nodal potentials (off by default).
+
 Hot loop compiled with Numba (cache=True). :func:`assemble_reference` is the plain loop over
 element pairs in Python, kept to test the compiled loop.
 """
@@ -31,6 +36,7 @@ import numpy as np
 from numba import prange
 
 from solver_core.aero.bem.direct.element import element_p1_p2, element_p1_p2_far, gauss_legendre
+from solver_core.aero.bem.direct.formulation import DEFAULT_FORMULATION
 from solver_core.numba_cache import njit
 
 __all__ = ["assemble", "assemble_reference", "RULES"]
@@ -38,10 +44,6 @@ __all__ = ["assemble", "assemble_reference", "RULES"]
 #: Gauss orders (outer θ, inner τ) for near and mid-distance elements; for far elements
 #: wholly inside the cone a plain tensor rule (first entry) in the element parameters.
 RULES = {"near": (12, 12), "mid": (8, 8), "far": (4, 4)}
-#: Coefficient c of the first-order Green term c·S·M·N_X·G·Φ (docs/DIRECT_BEM.md: c = 2).
-GREEN_X = 2.0
-#: Weight of the implicit conormal term of the boundary condition (1 = included).
-CONORMAL = 0.0
 #: An element counts as far when its centroid is more than this many element sizes away.
 FAR_RATIO = 4.0
 #: A far element's corners must have R'² above this many element sizes² (clear of the cone).
@@ -149,12 +151,15 @@ def _assemble_kernel(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigma,
     return P2m, Bm, rt
 
 
-def assemble(surface, mach: float, S: complex, *, kernel: str = "exact"):
+def assemble(surface, mach: float, S: complex, *, kernel: str = "exact",
+             formulation=DEFAULT_FORMULATION):
     """(P2 (n, n), B (n, n_plan), r_thick (n,), p2_rowsum (n,)) for Mach ``mach`` and PG
     Laplace variable ``S`` (module docstring); all complex except the row sums. Row i is
     collocated at ``surface.collocation()[0][i]`` (the node, or an offset point: see
-    :meth:`ClosedSurface.collocation`). ``kernel`` "exact" (K1, K2 of eqs. 10–11 inside the integrals) or "constant"
-    (eq. 12: the steady integrals times K1, K2 at the element centroid)."""
+    :meth:`ClosedSurface.collocation`). ``kernel`` "exact" (K1, K2 of eqs. 10–11 inside the
+    integrals) or "constant" (eq. 12: the steady integrals times K1, K2 at the element
+    centroid); ``formulation`` a :class:`DirectBemFormulation` (its convective coefficient
+    and conormal term are used here)."""
     beta = math.sqrt(mach * mach - 1.0)
     fr, centroid, size, n_z, psi_thick, n_x = _element_data(surface, beta)
     go, wo, gi, wi, go2, wo2, gi2, wi2, go3, wo3, gi3, wi3 = _rules()
@@ -166,11 +171,17 @@ def assemble(surface, mach: float, S: complex, *, kernel: str = "exact"):
         np.ascontiguousarray(fr["sigma"]), size, n_z, n_x, psi_thick, complex(S), float(mach),
         go, wo, gi, wi, go2, wo2, gi2, wi2, go3, wo3, gi3, wi3, FAR_RATIO, NEAR_RATIO, CONE_MARGIN,
         kernel == "constant",
-        CONORMAL * mach * mach / (beta * beta), GREEN_X)
+        _conormal_weight(formulation, mach, beta), float(formulation.convective_coefficient))
     return P2m, Bm, rt, P2m.sum(axis=1).real
 
 
-def assemble_reference(surface, mach: float, S: complex, *, order=RULES["near"]):
+def _conormal_weight(formulation, mach: float, beta: float) -> float:
+    """Factor M²/β² of the conormal term −(M²/β²) N_X Φ_X when it is kept, else 0."""
+    return (1.0 if formulation.conormal_term else 0.0) * mach * mach / (beta * beta)
+
+
+def assemble_reference(surface, mach: float, S: complex, *, order=RULES["near"],
+                       formulation=DEFAULT_FORMULATION):
     """Plain-Python twin of :func:`assemble` (one rule for every pair, no far shortcut)."""
     beta = math.sqrt(mach * mach - 1.0)
     fr, centroid, size, n_z, psi_thick, n_x = _element_data(surface, beta)
@@ -185,6 +196,8 @@ def assemble_reference(surface, mach: float, S: complex, *, order=RULES["near"])
     P1 = np.zeros(4, complex)
     P2 = np.zeros(4, complex)
     kernel = element_p1_p2.py_func
+    green = float(formulation.convective_coefficient)
+    conormal = _conormal_weight(formulation, mach, beta)
     for i in range(n):
         for ys in (X[i, 1], -X[i, 1]):
             for e in range(surface.n_elements):
@@ -192,8 +205,18 @@ def assemble_reference(surface, mach: float, S: complex, *, order=RULES["near"])
                 H0, p, q = fr["plane"][e]
                 kernel(fr["xw"][e], H0, p, q, fr["sigma"][e], fr["fam"][e], X[i, 0], ws, hs,
                        complex(S), float(mach), go, wo, gi, wi, P1, P2)
-                for k, j in enumerate(surface.elements[e]):
-                    P2m[i, j] += P2[k] + GREEN_X * S * mach * n_x[e] * P1[k]
+                corners = surface.elements[e]
+                for k, j in enumerate(corners):
+                    P2m[i, j] += P2[k] + green * S * mach * n_x[e] * P1[k]
+                    if conormal != 0.0 and fr["fam"][e] == 0:
+                        # Φ_X of corner k's chord line: the difference quotient between the
+                        # element's fore and aft corners on it (corners 0-1 and 3-2)
+                        fore, aft = (0, 1) if k < 2 else (3, 2)
+                        dxe = fr["xw"][e, aft, 0] - fr["xw"][e, fore, 0]
+                        if dxe > 0.0:
+                            cfac = conormal * n_x[e] * P1[k] / dxe
+                            P2m[i, corners[aft]] -= cfac
+                            P2m[i, corners[fore]] += cfac
                     Bm[i, surface.plan_node[j]] -= P1[k] * n_z[e]
                     rt[i] -= P1[k] * psi_thick[e]
     return P2m, Bm, rt, P2m.sum(axis=1).real

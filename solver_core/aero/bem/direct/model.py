@@ -15,16 +15,17 @@ import numpy as np
 
 from solver_core.aero.bem.common.forces import PlanformForces
 from solver_core.aero.bem.common.operator_cache import LruCache, grid_model_check
+from solver_core.aero.bem.direct.errors import DirectBemInputError
+from solver_core.aero.bem.direct.formulation import DEFAULT_FORMULATION, DirectBemFormulation
 from solver_core.aero.bem.direct.influence import assemble
 from solver_core.aero.bem.direct.loads import planform_forces, thickness_drag_from_potential
 from solver_core.aero.bem.direct.surface import build_closed_surface
 from solver_core.aero.bem.direct.system import DirectSystem
 from solver_core.aero.thickness import GAMMA_AIR
-from solver_core.errors import InputError
 from solver_core.numtext import given
 
-__all__ = ["DirectBemAeroModel", "DirectBemInputError", "MIN_MACH", "MAX_MACH",
-           "MAX_PG_SLOPE", "MAX_WARP"]
+__all__ = ["DirectBemAeroModel", "DirectBemInputError", "DirectBemFormulation", "MIN_MACH",
+           "MAX_MACH", "MAX_PG_SLOPE", "MAX_WARP"]
 
 #: Lowest Mach number: linear supersonic theory needs β well away from 0.
 MIN_MACH = 1.05
@@ -40,10 +41,6 @@ MAX_WARP = 0.02
 #: (docs/DIRECT_BEM.md §9); the 0.57 % delta of Table 4 is well clear.
 MIN_THICKNESS_RATIO = 0.002
 _CACHE = 6
-
-
-class DirectBemInputError(InputError):
-    """Invalid argument of the direct BEM (Mach, k, b, kernel, motion arrays, geometry)."""
 
 
 def _number(name, value):
@@ -71,7 +68,11 @@ class DirectBemAeroModel(PlanformForces):
     ``thickness`` applies the eq. 23 factor to the motion pressure (the thickness geometry
     itself is always in the mesh); ``kernel`` "exact" integrates K1, K2 over each element,
     "constant" freezes them at the element centroid (eq. 12). Divisions default to the
-    wing's aero mesh. Raises DirectBemInputError for Mach-inclined or warped elements.
+    wing's aero mesh. The formulation choices ``convective_coefficient``, ``conormal_term``,
+    ``span_collocation``, ``tip_edge_closure`` and ``free_term`` (:mod:`.formulation`;
+    defaults the derived ones) are kept in :attr:`options` and recorded in Q tables
+    (:attr:`formulation_options`). Raises DirectBemInputError for Mach-inclined or warped
+    elements and for options outside their choices.
     """
 
     method = "bem"
@@ -80,15 +81,23 @@ class DirectBemAeroModel(PlanformForces):
 
     def __init__(self, wing, *, n_chord: int | None = None, n_span: int | None = None,
                  thickness: bool = True, kernel: str = "exact", clustering: str | None = None,
-                 gamma: float = GAMMA_AIR) -> None:
+                 gamma: float = GAMMA_AIR,
+                 convective_coefficient: float = DEFAULT_FORMULATION.convective_coefficient,
+                 conormal_term: bool = DEFAULT_FORMULATION.conormal_term,
+                 span_collocation: str = DEFAULT_FORMULATION.span_collocation,
+                 tip_edge_closure: bool = DEFAULT_FORMULATION.tip_edge_closure,
+                 free_term: float = DEFAULT_FORMULATION.free_term) -> None:
         if kernel not in ("exact", "constant"):
             raise DirectBemInputError(f"direct BEM: kernel = {kernel!r}: must be 'exact' or "
                                       f"'constant'")
+        self.options = DirectBemFormulation(convective_coefficient, conormal_term,
+                                            span_collocation, tip_edge_closure, free_term)
         self.wing = wing
         self.kernel = kernel
         self.thickness = bool(thickness)
         self.gamma = float(gamma)
-        self.surface = build_closed_surface(wing, n_chord, n_span, clustering=clustering)
+        self.surface = build_closed_surface(wing, n_chord, n_span, clustering=clustering,
+                                            span_collocation=self.options.span_collocation)
         # the dense matrices, before any is allocated (the mesh itself is small)
         self._resources = grid_model_check("direct", wing, self.surface.plan)
         self._resources()
@@ -97,6 +106,11 @@ class DirectBemAeroModel(PlanformForces):
         self.points = np.column_stack([plan.x, plan.y])
         self._ops = LruCache(_CACHE)
         self._steady: dict = {}
+
+    @property
+    def formulation_options(self) -> dict:
+        """The formulation choices as a Q table records them (metadata "formulation_options")."""
+        return self.options.as_metadata()
 
     # --- geometry checks ----------------------------------------------------------------
     def _check_thickness(self) -> None:
@@ -140,8 +154,9 @@ class DirectBemAeroModel(PlanformForces):
         if key not in self._steady:
             self._check_geometry(mach)
             self._ops.make_room(self._resources)
-            P2, B, rt, _ = assemble(self.surface, mach, 0j, kernel=self.kernel)
-            self._steady[key] = (DirectSystem(self.surface, P2), B, rt)
+            P2, B, rt, _ = assemble(self.surface, mach, 0j, kernel=self.kernel,
+                                    formulation=self.options)
+            self._steady[key] = (DirectSystem(self.surface, P2, self.options), B, rt)
         return self._steady[key]
 
     def operator(self, mach: float, k_over_b: float):
@@ -156,8 +171,9 @@ class DirectBemAeroModel(PlanformForces):
             self._ops.make_room(self._resources)
             beta = math.sqrt(mach * mach - 1.0)
             S = 1j * k_over_b * mach / beta
-            P2, B, _, _ = assemble(self.surface, mach, S, kernel=self.kernel)
-            return DirectSystem(self.surface, P2), B
+            P2, B, _, _ = assemble(self.surface, mach, S, kernel=self.kernel,
+                                   formulation=self.options)
+            return DirectSystem(self.surface, P2, self.options), B
 
         return self._ops.get(key, build)
 

@@ -15,8 +15,9 @@ Nodes. Each planform node carries an upper and a lower surface node, also at the
 and trailing edges where t = 0: the two coincide in space but carry their own potential,
 because a lifting trailing edge has a potential jump (the circulation) that a shared node
 would force to zero. These coincident pairs, the tip-edge nodes and the nodes of the
-leading and trailing edges are flagged ``edge`` (the surface is not smooth there; the free
-term E is then taken from the constant-potential identity, see docs/DIRECT_BEM.md).
+leading and trailing edges are flagged ``edge`` (the surface is not smooth there). The
+integral equation of a node is collocated at a smooth point near it
+(:meth:`ClosedSurface.collocation`), where the free term is E = ½ (docs/DIRECT_BEM.md §3).
 Outward normals: +z upper, −z lower, +y tip face (``sigma`` = ±1 in each element's frame).
 """
 from __future__ import annotations
@@ -26,15 +27,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from solver_core.aero.bem.common.planform import BemMeshError, WingSurfaceMesh, build_surface_mesh
+from solver_core.aero.bem.direct.formulation import DEFAULT_FORMULATION, SPAN_COLLOCATIONS
 
 __all__ = ["ClosedSurface", "build_closed_surface", "UPPER", "LOWER", "TIP"]
 
 UPPER, LOWER, TIP = 0, 1, 2
-
-#: Spanwise place of the collocation points: "midspan" (every row but the root row half
-#: an element inboard of its node line, where the bilinear Φ has no spanwise kink) or
-#: "node" (on the node lines; only the tip row offset). See docs/DIRECT_BEM.md §3.
-SPAN_COLLOCATION = "midspan"
 
 
 @dataclass(frozen=True)
@@ -44,7 +41,9 @@ class ClosedSurface:
     ``nodes`` (n, 3) physical x, y, z (m); ``node_side`` (n,) UPPER/LOWER; ``plan_node`` (n,)
     the planform node below each surface node; ``edge`` (n,) bool (non-smooth points);
     ``elements`` (n_el, 4) node ids in local corner order; ``element_side`` (n_el,)
-    UPPER/LOWER/TIP; ``plan`` the planform mesh (force points, eq. 27 matrices).
+    UPPER/LOWER/TIP; ``plan`` the planform mesh (force points, eq. 27 matrices);
+    ``span_collocation`` where the collocation points of a span row lie, "midspan" or "node"
+    (:meth:`collocation`, the formulation option of the same name).
     """
 
     plan: WingSurfaceMesh
@@ -54,6 +53,7 @@ class ClosedSurface:
     edge: np.ndarray
     elements: np.ndarray
     element_side: np.ndarray
+    span_collocation: str = DEFAULT_FORMULATION.span_collocation
 
     @property
     def n_nodes(self) -> int:
@@ -101,8 +101,9 @@ class ClosedSurface:
         - chordwise: the node's own x, except a trailing-edge node, which goes to ξ1 = 0 of
           its last element (half an element upstream): the upper and lower potentials
           differ at the trailing edge, where E is not defined;
-        - spanwise (``SPAN_COLLOCATION = "midspan"``): ξ2 = 0 of the element inboard of the
-          node (half an element inboard) for every row but the root row. The lift of a thin
+        - spanwise (``span_collocation`` "midspan"): ξ2 = 0 of the element inboard of the
+          node (half an element inboard) for every row but the root row ("node": on the node
+          lines, only the tip row offset). The lift of a thin
           body rests on the hypersingular (doublet) part of the opposite surface's integral,
           and a piecewise-linear Φ with a kink at the collocation point makes that part
           err like h·log(h/t) (measured: −3/−6.5/−9.5 % at 10/3/1 % thickness on an 8 × 8
@@ -123,9 +124,10 @@ class ClosedSurface:
         plan = self.plan
         te = np.zeros(plan.n_nodes, bool)
         te[plan.node_of[:, -1]] = True
-        midspan = SPAN_COLLOCATION == "midspan"
-        if SPAN_COLLOCATION not in ("midspan", "node"):
-            raise ValueError(f"SPAN_COLLOCATION = {SPAN_COLLOCATION!r}: 'midspan' or 'node'")
+        if self.span_collocation not in SPAN_COLLOCATIONS:
+            raise ValueError(f"span_collocation = {self.span_collocation!r}: one of "
+                             f"{', '.join(SPAN_COLLOCATIONS)}")
+        midspan = self.span_collocation == "midspan"
         s1 = np.array([-1.0, 1.0, 1.0, -1.0])
         s2 = np.array([-1.0, -1.0, 1.0, 1.0])
         # a node can be a corner of up to four elements: take the one that offsets it in
@@ -156,8 +158,11 @@ class ClosedSurface:
 
 
 def build_closed_surface(wing, n_chord: int | None = None, n_span: int | None = None, *,
-                         clustering: str | None = None) -> ClosedSurface:
-    """The closed surface of ``wing`` (divisions default to ``wing.aero_mesh``)."""
+                         clustering: str | None = None,
+                         span_collocation: str = DEFAULT_FORMULATION.span_collocation
+                         ) -> ClosedSurface:
+    """The closed surface of ``wing`` (divisions default to ``wing.aero_mesh``), collocated
+    as ``span_collocation`` says ("midspan" or "node", :meth:`ClosedSurface.collocation`)."""
     plan = build_surface_mesh(wing, n_chord, n_span, clustering=clustering)
     n_plan = plan.n_nodes
     t = plan.z_upper - plan.z_lower
@@ -193,4 +198,5 @@ def build_closed_surface(wing, n_chord: int | None = None, n_span: int | None = 
     element_side = np.concatenate(sides)
     if elements.shape[0] == 0:
         raise BemMeshError("direct BEM: the wing has no surface elements")
-    return ClosedSurface(plan, nodes, node_side, plan_node, edge, elements, element_side)
+    return ClosedSurface(plan, nodes, node_side, plan_node, edge, elements, element_side,
+                         span_collocation)

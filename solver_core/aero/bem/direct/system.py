@@ -1,13 +1,13 @@
 """The direct-BEM system A Φ = B Ψ' (eq. 18) ordered downstream and solved block by block.
 
 A = 4πE·W − P2 (eq. 9 moved to one side; P2 includes the first-order Green term, see
-:mod:`.influence`), E = ½ at every collocation point, each a smooth point of the surface
-where W holds the bilinear interpolation weights of the potential
+:mod:`.influence`), E = ½ (the formulation's ``free_term``) at every collocation point, each
+a smooth point of the surface, where W holds the bilinear interpolation weights of the potential
 (:meth:`ClosedSurface.collocation`: half an element inboard of the node line, and half an
 element upstream for trailing-edge nodes). A node whose fore-cone meets no surface (a
 supersonic leading edge) gets Φ = 0 from its equation. At a streamwise tip the pair of
 equations of each tip-edge node is replaced by their sum and Φ_u = Φ_l
-(:func:`tip_edge_rows`).
+(:func:`tip_edge_rows`; the formulation's ``tip_edge_closure``).
 
 Unknowns are sorted by chordwise grid column (:func:`downstream_order`); the matrix is then
 block lower triangular (a point sees nothing downstream of its fore-cone; blocks group the
@@ -22,8 +22,10 @@ import math
 import numpy as np
 
 from solver_core.aero.bem.common.linear_solver import BlockTriangularOperator
+from solver_core.aero.bem.direct.formulation import DEFAULT_FORMULATION
 
-__all__ = ["DirectSystem", "downstream_order"]
+__all__ = ["DirectSystem", "downstream_order", "tip_edge_rows"]
+
 
 def downstream_order(surface) -> np.ndarray:
     """Node order for the block forward substitution: by planform grid column (chordwise
@@ -45,13 +47,9 @@ def downstream_order(surface) -> np.ndarray:
     return np.lexsort((surface.nodes[:, 1], surface.node_side, surface.nodes[:, 0], col))
 
 
-#: Tip-edge closure: True replaces the two equations of each tip-edge node pair of nonzero
-#: thickness by their sum and by Φ_upper = Φ_lower (see :func:`tip_edge_rows`).
-TIP_EDGE_NO_JUMP = True
-
-
-def tip_edge_rows(surface) -> tuple[np.ndarray, np.ndarray] | None:
-    """(upper, lower) node indices of the tip-edge closure, or None (no streamwise tip, or off).
+def tip_edge_rows(surface, closure: bool = True) -> tuple[np.ndarray, np.ndarray] | None:
+    """(upper, lower) node indices of the tip-edge closure, or None (no streamwise tip, or
+    ``closure`` off).
 
     The tip face is one element high: its bilinear potential cannot resolve the flow
     around the edge, which in the thin limit makes the potential jump there vanish like
@@ -65,7 +63,7 @@ def tip_edge_rows(surface) -> tuple[np.ndarray, np.ndarray] | None:
     the trailing-edge pair carries the circulation's jump (measured: imposing no jump there
     too moves the same C_Lα to −2.7 %).
     """
-    if not TIP_EDGE_NO_JUMP or not surface.plan.tip_edge.any():
+    if not closure or not surface.plan.tip_edge.any():
         return None
     n_plan = surface.plan.n_nodes
     thick = surface.nodes[:n_plan, 2] - surface.nodes[n_plan:, 2]
@@ -86,15 +84,17 @@ def _combine_tip_rows(rows: np.ndarray, pairs) -> np.ndarray:
 
 
 class DirectSystem:
-    """Factorised A = diag(4πE) − P2 in downstream order; :meth:`solve` returns Φ (n, m)."""
+    """Factorised A = 4πE·W − P2 in downstream order; :meth:`solve` returns Φ (n, m).
 
-    def __init__(self, surface, P2: np.ndarray, four_pi_e: np.ndarray | None = None) -> None:
+    ``formulation`` (:class:`DirectBemFormulation`) gives the free term E and whether the
+    tip-edge closure is applied."""
+
+    def __init__(self, surface, P2: np.ndarray, formulation=DEFAULT_FORMULATION) -> None:
         _, weights = surface.collocation()
         self.order = downstream_order(surface)
-        if four_pi_e is None:
-            four_pi_e = np.full(surface.n_nodes, 2.0 * math.pi)
+        four_pi_e = np.full(surface.n_nodes, 4.0 * math.pi * formulation.free_term)
         A = four_pi_e[:, None] * weights - P2
-        self.tip_pairs = tip_edge_rows(surface)
+        self.tip_pairs = tip_edge_rows(surface, formulation.tip_edge_closure)
         if self.tip_pairs is not None:
             A = _combine_tip_rows(A, self.tip_pairs)
             upper, lower = self.tip_pairs
