@@ -23,6 +23,7 @@ from std_msgs.msg import String
 from flutter_ros.monitor_node import TABLE_QOS
 from flutter_ros.params import FILE, OUTPUT, TOPIC, ParamSpec, declare
 from solver_core import defaults
+from solver_core.aero.registry import BEM_FORMULATIONS, DEFAULT_BEM_FORMULATION, DEFAULT_METHOD, METHODS
 from solver_core.resources import resolve_user_path
 
 __all__ = ["PrecomputeNode", "PARAMETERS", "main"]
@@ -40,9 +41,9 @@ PARAMETERS = [
                      0.7, 1.0, 1.5],
               "reduced frequencies k = omega b_ref / V of the table", unit="1", low=0.0,
               high=10.0, read_only=True),
-    ParamSpec("method", "bem", "aerodynamic method", choices=("bem", "piston"), read_only=True),
-    ParamSpec("bem_formulation", "direct", "with method bem: the paper's direct BEM on the "
-              "real surfaces, or the mean-plane source BEM", choices=("direct", "mean-plane"),
+    ParamSpec("method", DEFAULT_METHOD, "aerodynamic method", choices=METHODS, read_only=True),
+    ParamSpec("bem_formulation", DEFAULT_BEM_FORMULATION, "with method bem: the paper's direct "
+              "BEM on the real surfaces, or the mean-plane source BEM", choices=BEM_FORMULATIONS,
               read_only=True),
     ParamSpec("thickness", True, "thickness correction on", read_only=True),
     ParamSpec("n_modes", defaults.N_MODES, "number of structural modes", unit="modes", low=1, high=60,

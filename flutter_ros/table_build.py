@@ -23,6 +23,7 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from solver_core import defaults
+from solver_core.aero.registry import DEFAULT_BEM_FORMULATION, DEFAULT_METHOD
 from solver_core.output_paths import OutputPathError, check_output as check_output_path
 
 __all__ = ["TableRequest", "build_or_reuse", "matches_request", "announcement", "check_output",
@@ -36,12 +37,12 @@ class TableRequest:
     wing: str
     machs: Sequence[float]
     ks: Sequence[float]
-    method: str = "bem"
+    method: str = DEFAULT_METHOD
     thickness: bool = True
     n_modes: int = defaults.N_MODES
     aero_mesh: Optional[tuple[int, int]] = None
     #: with method "bem": "direct" (the paper's closed-surface BEM) or "mean-plane"
-    bem_formulation: str = "direct"
+    bem_formulation: str = DEFAULT_BEM_FORMULATION
 
 
 def table_formulation(table) -> Optional[str]:

@@ -16,13 +16,12 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from solver_core.aero.registry import AERO_MODELS, BEM_FORMULATIONS, DEFAULT_BEM_FORMULATION, METHODS
 from solver_core.coupling.generalized_forces import generalized_forces
 from solver_core.coupling.shape_transfer import CouplingInputError, modes_at_points
 from solver_core.numtext import given
 
 __all__ = ["build_qtable", "make_aero_model", "METHODS", "BEM_FORMULATIONS", "check_grid", "piston_modal_Q0_Q1"]
-
-METHODS = ("bem", "piston")
 
 #: progress(done, total, mach, k, elapsed_s) after each (M, k) point.
 Progress = Callable[[int, int, float, float, float], None]
@@ -58,33 +57,21 @@ def check_grid(name: str, values: Sequence[float], *, minimum: float, strict_min
     return arr
 
 
-#: BEM formulations: "direct" (the paper's eqs. 7–18 on the real upper and lower surfaces,
-#: the default) and "mean-plane" (thin-wing source collocation on z = 0, kept as an
-#: independent check; faster).
-BEM_FORMULATIONS = ("direct", "mean-plane")
-DEFAULT_BEM_FORMULATION = "direct"
-
-
 def make_aero_model(wing, method: str, thickness: bool, **options):
-    """The aerodynamic model of ``method`` for ``wing``: BEM (``options["formulation"]``
-    one of :data:`BEM_FORMULATIONS`, default "direct") or piston theory (third-order,
-    Ashley–Zartarian coefficients unless ``options`` say otherwise)."""
-    if method == "bem":
-        formulation = options.pop("formulation", DEFAULT_BEM_FORMULATION)
-        if formulation == "direct":
-            from solver_core.aero.bem.direct import DirectBemAeroModel
-            return DirectBemAeroModel(wing, thickness=thickness, **options)
-        if formulation != "mean-plane":
-            raise CouplingInputError(
-                f"Q table build: formulation = {formulation!r}: must be one of "
-                f"{', '.join(BEM_FORMULATIONS)}")
-        from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel
-        return MeanPlaneBemAeroModel(wing, thickness=thickness, **options)
-    if method == "piston":
-        from solver_core.aero.piston import PistonAeroModel
-        return PistonAeroModel(wing, thickness=thickness, **({"order": 3} | options))
-    raise CouplingInputError(
-        f"Q table build: method = {method!r}: must be one of {', '.join(METHODS)}")
+    """The aerodynamic model of ``method`` for ``wing`` (:mod:`solver_core.aero.registry`):
+    BEM (``options["formulation"]`` one of :data:`BEM_FORMULATIONS`, default "direct") or
+    piston theory (third-order, Ashley–Zartarian coefficients unless ``options`` say
+    otherwise: the registry's table defaults); the other ``options`` go to the model."""
+    if method not in METHODS:
+        raise CouplingInputError(
+            f"Q table build: method = {method!r}: must be one of {', '.join(METHODS)}")
+    formulation = options.pop("formulation", DEFAULT_BEM_FORMULATION) if method == "bem" else None
+    if method == "bem" and formulation not in BEM_FORMULATIONS:
+        raise CouplingInputError(
+            f"Q table build: formulation = {formulation!r}: must be one of "
+            f"{', '.join(BEM_FORMULATIONS)}")
+    entry = AERO_MODELS[method, formulation]
+    return entry.model_class()(wing, thickness=thickness, **(entry.table_defaults | options))
 
 
 def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float], *,

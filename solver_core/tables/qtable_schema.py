@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from solver_core.aero.registry import BEM_FORMULATIONS, TABLE_METHODS
 from solver_core.errors import InputError
 
 __all__ = ["TableError", "FORMAT_VERSION", "AERO_METHODS", "Field", "Member", "HEADER_FIELDS",
@@ -44,8 +45,8 @@ class TableError(InputError):
 
 #: Version of the on-disk layout; loading refuses any other (docs/QTABLE_FORMAT.md, version policy).
 FORMAT_VERSION = 1
-#: The aerodynamic methods a table may come from.
-AERO_METHODS = ("bem", "piston", "nastran")
+#: The aerodynamic methods a table may come from (:data:`solver_core.aero.registry.TABLE_METHODS`).
+AERO_METHODS = TABLE_METHODS
 #: Reference semichord b_ref, m: 0.1 mm (a small wind-tunnel panel is ~100 times larger) to
 #: 1 km (wing chords are tens of metres at most). Outside, k = ω·b/V and the solvers' speeds
 #: lose meaning long before they overflow (b = 1e300 did overflow).
@@ -118,7 +119,7 @@ HEADER_FIELDS: dict[str, Field] = {
 METADATA_FIELDS: dict[str, Field] = {
     "regime": Field(("string",), False, ("subsonic", "supersonic", "mixed")),
     "k_interpolation": Field(("string",), False, ("linear", "cubic")),
-    "bem_formulation": Field(("string", "null"), False, ("direct", "mean-plane", None)),
+    "bem_formulation": Field(("string", "null"), False, (*BEM_FORMULATIONS, None)),
     "aero_options": Field(("object",), False),
     "formulation_options": Field(("object",), False),
     "transfer": Field(("string",), False),

@@ -111,30 +111,30 @@ class AeroVariant:
     thickness: bool
     options: dict = field(default_factory=dict)
     free_stream_thickness: bool = False
-    #: the direct BEM on the closed surface (solver_core.aero.bem.direct, the paper's
-    #: method); False: the mean-plane source BEM (solver_core.aero.bem.mean_plane.model), kept as an
-    #: independent check
-    direct: bool = True
+    #: with method "bem", the formulation (solver_core.aero.registry): "direct", the closed
+    #: surface (the paper's method), or "mean-plane", the source BEM kept as an
+    #: independent check; None for the others
+    formulation: str | None = None
 
 
 VARIANTS: tuple[AeroVariant, ...] = (
-    AeroVariant("bem_thick", "BEM + thickness (eq. 23, M_n = M cos Λ)", "bem", True),
+    AeroVariant("bem_thick", "BEM + thickness (eq. 23, M_n = M cos Λ)", "bem", True,
+                formulation="direct"),
     AeroVariant("bem_thick_fs", "BEM + thickness (eq. 23 at free-stream M)", "bem", True,
-                free_stream_thickness=True),
-    AeroVariant("bem", "BEM, no eq. 23 factor", "bem", False),
+                free_stream_thickness=True, formulation="direct"),
+    AeroVariant("bem", "BEM, no eq. 23 factor", "bem", False, formulation="direct"),
     AeroVariant("mp_thick", "Mean-plane BEM (check) + thickness (eq. 23 at M_n)", "bem", True,
-                direct=False),
+                formulation="mean-plane"),
     AeroVariant("mp_thick_fs", "Mean-plane BEM (check) + thickness (eq. 23 at M)", "bem", True,
-                free_stream_thickness=True, direct=False),
-    AeroVariant("mp", "Mean-plane BEM (check), no thickness", "bem", False, direct=False),
-    AeroVariant("piston1", "Piston 1st order, no thickness", "piston", False, {"order": 1},
-                direct=False),
+                free_stream_thickness=True, formulation="mean-plane"),
+    AeroVariant("mp", "Mean-plane BEM (check), no thickness", "bem", False,
+                formulation="mean-plane"),
+    AeroVariant("piston1", "Piston 1st order, no thickness", "piston", False, {"order": 1}),
     AeroVariant("piston1_thick", "Piston 1st order + thickness (C2 = (γ+1)/4)", "piston", True,
-                {"order": 1}, direct=False),
-    AeroVariant("piston3_thick", "Piston 3rd order + thickness", "piston", True, {"order": 3},
-                direct=False),
+                {"order": 1}),
+    AeroVariant("piston3_thick", "Piston 3rd order + thickness", "piston", True, {"order": 3}),
     AeroVariant("piston_vd_thick", "Piston Van Dyke C1, C2 + thickness", "piston", True,
-                {"order": 1, "van_dyke": True}, direct=False),
+                {"order": 1, "van_dyke": True}),
 )
 
 

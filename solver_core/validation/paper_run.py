@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
+from solver_core.aero.registry import model_class
 from solver_core.errors import InputError
 from solver_core.units import FOOT
 from solver_core.validation.paper_cases import (DEFAULT_VARIANTS, PAPER_CASES, SOLVERS,
@@ -23,17 +24,9 @@ from solver_core.validation.paper_cases import wings_dir as default_wings_dir
 __all__ = ["CaseResult", "run_paper_tables", "free_stream_thickness_bem"]
 
 
-def _bem_class(direct: bool = False):
-    if direct:
-        from solver_core.aero.bem.direct.model import DirectBemAeroModel
-        return DirectBemAeroModel
-    from solver_core.aero.bem.mean_plane.model import MeanPlaneBemAeroModel
-    return MeanPlaneBemAeroModel
-
-
-def free_stream_thickness_bem(wing, *, direct: bool = True, **options):
-    """A BEM (the direct one, or the mean-plane one with ``direct=False``) whose eq. 23
-    factor uses the free-stream Mach number.
+def free_stream_thickness_bem(wing, *, formulation: str = "direct", **options):
+    """A BEM (``formulation`` "direct" or "mean-plane", :mod:`solver_core.aero.registry`)
+    whose eq. 23 factor uses the free-stream Mach number.
 
     The paper's rule (normal Mach number, after eq. 23) has no meaning on a subsonic
     leading edge (45° delta at M = 1.3: M cos Λ = 0.92), where the paper still reports a
@@ -42,7 +35,7 @@ def free_stream_thickness_bem(wing, *, direct: bool = True, **options):
     """
     from solver_core.aero.thickness import thickness_coefficient
 
-    class _Model(_bem_class(direct)):
+    class _Model(model_class("bem", formulation)):
         def pressure_factor(self, mach):
             if not self.thickness:
                 return None
@@ -91,16 +84,14 @@ def _select(items, names, what):
 
 
 def _aero_model(wing, variant: AeroVariant, aero_mesh):
+    """The variant's model (its class from :mod:`solver_core.aero.registry`, the variant's
+    own options: a piston variant says its order)."""
     mesh = {} if aero_mesh is None else {"n_chord": aero_mesh[0], "n_span": aero_mesh[1]}
-    if variant.method == "bem":
-        if variant.free_stream_thickness:
-            return free_stream_thickness_bem(wing, direct=variant.direct,
-                                             thickness=variant.thickness, **mesh,
-                                             **variant.options)
-        return _bem_class(variant.direct)(wing, thickness=variant.thickness, **mesh,
-                                          **variant.options)
-    from solver_core.aero.piston import PistonAeroModel
-    return PistonAeroModel(wing, thickness=variant.thickness, **mesh, **variant.options)
+    if variant.free_stream_thickness:
+        return free_stream_thickness_bem(wing, formulation=variant.formulation,
+                                         thickness=variant.thickness, **mesh, **variant.options)
+    return model_class(variant.method, variant.formulation)(wing, thickness=variant.thickness,
+                                                             **mesh, **variant.options)
 
 
 def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str] | None = None,
@@ -175,7 +166,9 @@ def run_paper_tables(cases: Sequence[str] | None = None, variants: Sequence[str]
             start = time.perf_counter()
             try:
                 model = _aero_model(wing, variant, aero_mesh)
-                table = build_qtable(wing, modal, [case.mach] if variant.direct else machs, ks,
+                # a direct-BEM table at the case's Mach only (the slow one, ≈ 5–13 s each)
+                one_mach = variant.formulation == "direct"
+                table = build_qtable(wing, modal, [case.mach] if one_mach else machs, ks,
                                      method=variant.method,
                                      thickness=variant.thickness, n_modes=n_modes,
                                      aero_model=model)

@@ -31,12 +31,14 @@ DEFAULT_WING_K = (0.0, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8)
 
 def add_source_arguments(parser) -> None:
     """The TABLE|WING.yaml argument and the options of building a table from a wing."""
+    from solver_core.aero.registry import DEFAULT_METHOD, METHODS
+
     parser.add_argument("source", metavar="TABLE|WING.yaml",
                         help="Q table (.npz, from `qtable` or `import-nastran`) or wing definition")
     parser.add_argument("--modes", type=int, default=defaults.N_MODES, metavar="N",
                         help=f"wing files: modes retained (default {defaults.N_MODES})")
-    parser.add_argument("--aero", choices=("bem", "piston"), default="bem",
-                        help="wing files: aerodynamic model of the table (default bem)")
+    parser.add_argument("--aero", choices=METHODS, default=DEFAULT_METHOD,
+                        help=f"wing files: aerodynamic model of the table (default {DEFAULT_METHOD})")
     parser.add_argument("--no-thickness", action="store_true",
                         help="wing files: switch off the thickness correction")
     from solver_core.cli.commands.qtable import add_formulation_argument
@@ -80,12 +82,10 @@ def load_source(args, machs):
     require_regular_file(path, what="table or wing file")
     if path.suffix.lower() not in (".yaml", ".yml"):
         return QTableInterpolator(load_table(path))
-    try:
-        from solver_core.coupling.table_builder import build_qtable
-        from solver_core.structure.wing_model import wing_modes
-        from solver_core.wing import load_wing
-    except ImportError as exc:  # pragma: no cover - depends on the rest of the chain
-        raise InputError(f"{args.source}: building a table from a wing needs {exc.name}") from None
+    from solver_core.coupling.table_builder import build_qtable
+    from solver_core.structure.wing_model import wing_modes
+    from solver_core.wing import load_wing
+
     if args.modes < 1:
         raise InputError(f"--modes = {args.modes}: must be >= 1")
     wing = load_wing(path)

@@ -24,23 +24,28 @@ from solver_core.defaults import N_MODES as DEFAULT_MODES
 
 
 def add_formulation_argument(parser) -> None:
-    """``--bem-formulation direct|mean-plane`` (shared by steady, aero, qtable, flutter)."""
-    parser.add_argument("--bem-formulation", choices=("direct", "mean-plane"),
-                        default="direct",
+    """``--bem-formulation direct|mean-plane`` (shared by steady, aero, qtable, flutter;
+    the choices of :mod:`solver_core.aero.registry`)."""
+    from solver_core.aero.registry import BEM_FORMULATIONS, DEFAULT_BEM_FORMULATION
+
+    parser.add_argument("--bem-formulation", choices=BEM_FORMULATIONS,
+                        default=DEFAULT_BEM_FORMULATION,
                         help="with the BEM: the paper's direct BEM on the real upper and lower "
                              "surfaces (default) or the mean-plane thin-wing source BEM (an "
                              "independent check, faster; docs/BEM.md, docs/DIRECT_BEM.md)")
 
 
 def add_arguments(parser) -> None:
+    from solver_core.aero.registry import DEFAULT_METHOD, METHODS
+
     parser.add_argument("wing", metavar="WING.yaml", help="wing definition file")
     parser.add_argument("--mach", type=real_argument, nargs="+", required=True, metavar="M",
                         help="Mach numbers (> 1, increasing)")
     parser.add_argument("--k", type=real_argument, nargs="+", required=True, metavar="K",
                         help="reduced frequencies k = ω·b/V, b = half the reference chord "
                              "(>= 0, increasing, at least two)")
-    parser.add_argument("--method", choices=("bem", "piston"), default="bem",
-                        help="aerodynamic model (default: bem)")
+    parser.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD,
+                        help=f"aerodynamic model (default: {DEFAULT_METHOD})")
     add_formulation_argument(parser)
     parser.add_argument("--no-thickness", action="store_true",
                         help="switch off the thickness correction (eq. 23 / piston terms)")

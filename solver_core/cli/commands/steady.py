@@ -19,9 +19,11 @@ INPUTS = {"wing": "wing file"}
 
 def add_model_arguments(parser) -> None:
     """Options shared with ``aero``: wing, Mach, method, thickness, mesh, JSON."""
+    from solver_core.aero.registry import DEFAULT_METHOD, METHODS
+
     parser.add_argument("wing", metavar="WING.yaml", help="wing definition")
     parser.add_argument("--mach", type=real_argument, required=True, metavar="M", help="Mach number (> 1)")
-    parser.add_argument("--method", choices=("bem", "piston"), default="bem",
+    parser.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD,
                         help="aerodynamic model: the paper's BEM (default) or piston theory")
     parser.add_argument("--no-thickness", action="store_true",
                         help="switch off the thickness correction (eq. 23 / piston thickness terms)")
@@ -33,23 +35,17 @@ def add_model_arguments(parser) -> None:
 
 
 def build_model(args):
-    """(wing, model) for the parsed arguments; a clear error if piston theory is missing."""
-    from solver_core.errors import InputError
+    """(wing, model) for the parsed arguments: the model class of ``--method`` (and
+    ``--bem-formulation``) in :mod:`solver_core.aero.registry`, with the class's own
+    defaults — for piston theory first order, not the third order a Q table gets."""
+    from solver_core.aero.registry import model_class
     from solver_core.wing import load_wing
 
     wing = load_wing(args.wing)
-    thickness = not args.no_thickness
-    if args.method == "bem":
-        from solver_core.coupling.table_builder import make_aero_model
-
-        return wing, make_aero_model(wing, "bem", thickness, n_chord=args.n_chord,
-                                     n_span=args.n_span, formulation=args.bem_formulation)
-    try:
-        from solver_core.aero.piston import PistonAeroModel
-    except ImportError as exc:  # pragma: no cover - present in this tree
-        raise InputError(f"--method piston: piston theory is not available ({exc})") from exc
-    return wing, PistonAeroModel(wing, thickness=thickness, n_chord=args.n_chord,
-                                 n_span=args.n_span)
+    formulation = args.bem_formulation if args.method == "bem" else None
+    model = model_class(args.method, formulation)
+    return wing, model(wing, thickness=not args.no_thickness, n_chord=args.n_chord,
+                       n_span=args.n_span)
 
 
 def add_arguments(parser) -> None:
