@@ -33,20 +33,18 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.time import Time
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
-                       qos_profile_sensor_data)
 from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Float64, String
 
 from flutter_ros.diagnostics import HARDWARE_ID, answer_to_status, warming_up_status
 from flutter_ros.monitor_core import ERROR, INPUTS, OK, MonitorCore, MonitorSettings
 from flutter_ros.params import FILE, TOPIC, ParamSpec, declare
+from flutter_ros.qos import INPUT_QOS_KINDS, OUTPUT_QOS, TABLE_QOS, input_qos
 from flutter_ros.status_beat import StatusBeat
 from solver_core import defaults
 from solver_core.resources import resolve_user_path
 
-__all__ = ["MonitorNode", "PARAMETERS", "main", "input_qos", "TABLE_QOS", "TABLE_STATUS_NAME",
-           "spin", "MAX_DRAIN_SECONDS"]
+__all__ = ["MonitorNode", "PARAMETERS", "main", "TABLE_STATUS_NAME", "spin", "MAX_DRAIN_SECONDS"]
 
 #: Longest wall time (s) :func:`spin` keeps taking waiting inputs before it solves the
 #: pending sample anyway (inputs arriving faster than they can even be paired would
@@ -70,7 +68,7 @@ PARAMETERS = [
     ParamSpec("altitude_topic", "/air_data/altitude", "geometric altitude input (std_msgs/Float64)",
               unit="m", read_only=True, kind=TOPIC),
     ParamSpec("input_qos", "sensor_data", "QoS of the inputs: sensor_data (best effort, depth 5) "
-              "for live telemetry, reliable for replay", choices=("sensor_data", "reliable"),
+              "for live telemetry, reliable for replay", choices=INPUT_QOS_KINDS,
               read_only=True),
     ParamSpec("input_depth", 100, "queue depth of reliable inputs", unit="messages", low=1,
               high=100000, read_only=True),
@@ -98,24 +96,6 @@ PARAMETERS = [
               "to every mode", unit="1", low=0.0, high=0.5),
 ]
 
-#: Latched announcements: a monitor started after the precompute still gets the table.
-TABLE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                       reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-_OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE)
-
-
-def input_qos(kind: str, depth: int) -> QoSProfile:
-    """Sensor-data QoS (best effort, depth 5) or reliable with ``depth`` (volatile)."""
-    if kind == "sensor_data":
-        return qos_profile_sensor_data
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
-
-
 def _default_atmosphere(altitude: float):
     from solver_core.flutter import standard_atmosphere
 
@@ -136,10 +116,10 @@ class MonitorNode(Node):
         now = self._now()
         self.core = MonitorCore(None, self._settings(self._p), _default_atmosphere,
                                 start_time=None if now == 0.0 else now)
-        self._pub_margin = self.create_publisher(Float64, self._p["margin_topic"], _OUTPUT_QOS)
-        self._pub_frequency = self.create_publisher(Float64, self._p["frequency_topic"], _OUTPUT_QOS)
-        self._pub_speed = self.create_publisher(Float64, self._p["speed_topic"], _OUTPUT_QOS)
-        self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", _OUTPUT_QOS)
+        self._pub_margin = self.create_publisher(Float64, self._p["margin_topic"], OUTPUT_QOS)
+        self._pub_frequency = self.create_publisher(Float64, self._p["frequency_topic"], OUTPUT_QOS)
+        self._pub_speed = self.create_publisher(Float64, self._p["speed_topic"], OUTPUT_QOS)
+        self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
         if self._p["table_path"]:
             if self._says_warming_up():
                 # at once, before the table is even read (the warm-up repeats it)

@@ -20,8 +20,8 @@ from rclpy.node import Node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import String
 
-from flutter_ros.monitor_node import TABLE_QOS
 from flutter_ros.params import FILE, OUTPUT, TOPIC, ParamSpec, declare
+from flutter_ros.qos import TABLE_QOS
 from solver_core import defaults
 from solver_core.aero.registry import BEM_FORMULATIONS, DEFAULT_BEM_FORMULATION, DEFAULT_METHOD, METHODS
 from solver_core.resources import resolve_user_path

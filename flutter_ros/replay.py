@@ -88,7 +88,7 @@ class _Player:
     def __init__(self, node, outputs):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from flutter_ros.qos import reliable_qos
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64
         from diagnostic_msgs.msg import DiagnosticArray
@@ -99,9 +99,8 @@ class _Player:
         self.node = node
         self.executor = SingleThreadedExecutor(context=node.context)
         self.executor.add_node(node)
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE)
+        # reliable, as the monitor's outputs and its inputs with input_qos reliable
+        qos = reliable_qos(1000)
         self.mach_lag = 0.002
         self.clock_pub = node.create_publisher(Clock, "/clock", qos)
         self.input_pubs = {n: node.create_publisher(Float64, t, qos) for n, t in INPUT_TOPICS.items()}

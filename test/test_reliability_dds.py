@@ -387,7 +387,8 @@ def test_bad_table_offered_to_a_running_monitor_keeps_the_good_one_and_says_so(
 
     from flutter_ros.diagnostics import level_name, status_values
     from flutter_ros.make_flights import DEFAULT_TABLE
-    from flutter_ros.monitor_node import TABLE_QOS, TABLE_STATUS_NAME
+    from flutter_ros.monitor_node import TABLE_STATUS_NAME
+    from flutter_ros.qos import TABLE_QOS
     from flutter_ros.processes import PACKAGE_ROOT
     from solver_core.flutter import standard_atmosphere
     from solver_core.tables import load_table

@@ -26,7 +26,7 @@ def _ask(probe, mach=1.6, density=0.3, altitude=11000.0, timeout=300.0):
 def test_precompute_announces_latched_and_monitor_follows(ros_node_factory, probe, tmp_path):
     from std_msgs.msg import String
 
-    from flutter_ros.monitor_node import TABLE_QOS
+    from flutter_ros.qos import TABLE_QOS
     from solver_core.tables import load_table
 
     output = tmp_path / "small_table.npz"
