@@ -29,8 +29,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from solver_core.flutter import PkSolver, find_flutter, update_flutter
-from solver_core.flutter.pk import PkState, _damping
-from solver_core.flutter.pk_reference import pk_roots_reference
+from solver_core.flutter.eigen_iteration import pk_roots_eigen
+from solver_core.flutter.pk import PkState, pk_damping
 from solver_core.flutter.tracking import match_modes
 from solver_core.tables import QTable, QTableInterpolator
 from solver_core.validation.exact import dowell_panel
@@ -55,10 +55,10 @@ def median_ms(fn, repeat):
 
 def numpy_roots(solver, speed, prev):
     """Classical p-k in numpy at ``speed`` from ``prev`` (PkState), re-paired by MAC."""
-    s, k, it, st, vec = pk_roots_reference(solver.M, solver.B, solver.K, solver.structural_damping,
-                                           solver.slice, solver.density, solver.semichord, speed,
-                                           prev.s if prev is not None else solver.structural_start()[0])
-    state = PkState(speed, s, k, _damping(s), np.abs(s.imag) / (2 * np.pi), st, it, vec)
+    s, k, it, st, vec = pk_roots_eigen(solver.M, solver.B, solver.K, solver.structural_damping,
+                                       solver.slice, solver.density, solver.semichord, speed,
+                                       prev.s if prev is not None else solver.structural_start()[0])
+    state = PkState(speed, s, k, pk_damping(s), np.abs(s.imag) / (2 * np.pi), st, it, vec)
     if prev is not None:
         order, _ = match_modes(prev.vectors, vec)
         state = state.permuted(order)

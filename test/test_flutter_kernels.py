@@ -2,8 +2,10 @@
 import numpy as np
 import pytest
 
-from solver_core.flutter import _kernels
-from solver_core.flutter.pk_reference import pk_newton_reference, pk_roots_reference
+from solver_core.flutter import flutter_newton, pk_newton
+from solver_core.flutter.eigen_iteration import pk_roots_eigen
+from solver_core.flutter.k_spline import spline_eval
+from solver_core.flutter.pk_newton import pk_newton_numpy
 from solver_core.flutter.tracking import mac_matrix
 from solver_core.tables import QTable, QTableInterpolator
 
@@ -25,7 +27,7 @@ def random_case(n, seed):
 def test_spline_kernel_matches_the_slice():
     sl, *_ = random_case(4, 0)
     for k in (0.0, 0.37, 1.0, 1.999):
-        re, imk, dre, dimk = _kernels.spline_eval(sl.k_grid, sl.coef_real, sl.coef_imag_over_k, k)
+        re, imk, dre, dimk = spline_eval(sl.k_grid, sl.coef_real, sl.coef_imag_over_k, k)
         ref_re, ref_imk = sl.parts(k)
         np.testing.assert_allclose(re, ref_re, rtol=1e-13, atol=1e-15)
         np.testing.assert_allclose(imk, ref_imk, rtol=1e-13, atol=1e-15)
@@ -39,19 +41,19 @@ def test_spline_kernel_matches_the_slice():
 def test_newton_kernel_matches_numpy_twin_and_eigen_iteration(n, seed, g_s):
     sl, M, B, K = random_case(n, seed)
     rho, b, v0, v1 = 0.5, 0.5, 60.0, 63.0
-    s0, k0, _, st0, vec0 = pk_roots_reference(M, B, K, g_s, sl, rho, b, v0,
-                                              1j * np.sqrt(np.diag(K)), tol_k=1e-10)
+    s0, k0, _, st0, vec0 = pk_roots_eigen(M, B, K, g_s, sl, rho, b, v0,
+                                          1j * np.sqrt(np.diag(K)), tol_k=1e-10)
     assert np.all(st0 == 0)
     out = [np.empty(n, complex), np.empty(n), np.zeros(n, np.int64), np.zeros(n, np.int64),
            np.empty((n, n), complex)]
-    _kernels.pk_newton_kernel(M, B, K, g_s, sl.k_grid, sl.coef_real, sl.coef_imag_over_k, rho, b, v1,
-                              s0, vec0, np.arange(n), 1e-10, 50, *out)
-    ref = pk_newton_reference(M, B, K, g_s, sl, rho, b, v1, s0, vec0, tol_k=1e-10)
+    pk_newton.pk_newton_kernel(M, B, K, g_s, sl.k_grid, sl.coef_real, sl.coef_imag_over_k, rho, b, v1,
+                               s0, vec0, np.arange(n), 1e-10, 50, *out)
+    ref = pk_newton_numpy(M, B, K, g_s, sl, rho, b, v1, s0, vec0, tol_k=1e-10)
     np.testing.assert_allclose(out[0], ref[0], rtol=1e-9)
     np.testing.assert_array_equal(out[3], ref[3])
     assert np.all(np.diag(mac_matrix(out[4], ref[4])) > 1 - 1e-9)
     # both equal the classical eigenvalue iteration at the new speed, continued from v0
-    eig = pk_roots_reference(M, B, K, g_s, sl, rho, b, v1, s0, tol_k=1e-10)
+    eig = pk_roots_eigen(M, B, K, g_s, sl, rho, b, v1, s0, tol_k=1e-10)
     np.testing.assert_allclose(out[0], eig[0], rtol=1e-7)
 
 
@@ -64,8 +66,8 @@ def test_monitor_warm_up_calls_each_kernel_with_one_array_layout(monkeypatch):
     from flutter_ros.table_solver import TableSolver
 
     layouts = {}
-    for name in ("pk_newton_kernel", "flutter_newton_kernel"):
-        kernel = getattr(_kernels, name)
+    for module, name in ((pk_newton, "pk_newton_kernel"), (flutter_newton, "flutter_newton_kernel")):
+        kernel = getattr(module, name)
 
         def spy(*args, _kernel=kernel, _name=name):
             layouts.setdefault(_name, set()).add(tuple(
@@ -73,7 +75,7 @@ def test_monitor_warm_up_calls_each_kernel_with_one_array_layout(monkeypatch):
                 if isinstance(a, np.ndarray)))
             return _kernel(*args)
 
-        monkeypatch.setattr(_kernels, name, spy)
+        monkeypatch.setattr(module, name, spy)
     TableSolver(DEFAULT_TABLE, structural_damping=0.03, speed_range=(100.0, 2000.0)).warm_up()
     assert set(layouts) == {"pk_newton_kernel", "flutter_newton_kernel"}
     for name, seen in layouts.items():

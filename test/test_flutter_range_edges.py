@@ -94,7 +94,7 @@ def test_hump_between_sweep_speeds_is_found_by_the_probe():
     ks = np.linspace(0.01, 1.0, 400)
     table = _bump_table(h, ks, damping)
     from solver_core.flutter import PkSolver
-    from solver_core.flutter.flutter_point import pk_sweep
+    from solver_core.flutter.sweep import pk_sweep
     sweep = pk_sweep(PkSolver(table, 0.0, 1.0), speeds)
     assert all(np.all(s.damping[np.isfinite(s.damping)] < 0) for s in sweep)   # the grid misses it
     res = find_flutter(table, 0.0, 1.0, speed_range=(15.0, 500.0))

@@ -3,7 +3,7 @@ sorting by frequency would swap them."""
 import numpy as np
 
 from solver_core.flutter import PkSolver
-from solver_core.flutter.flutter_point import pk_sweep
+from solver_core.flutter.sweep import pk_sweep
 from solver_core.flutter.tracking import mac_matrix, match_modes
 from solver_core.tables import QTable
 

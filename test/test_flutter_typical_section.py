@@ -167,13 +167,13 @@ def test_bad_flight_input(table, kwargs, error, match):
 
 
 def test_flutter_newton_kernel_converges_to_the_closed_form_from_five_percent_off(table):
-    from solver_core.flutter import _kernels
+    from solver_core.flutter import flutter_newton
     v_ref, f_ref = closed_form_flutter(3.0, 0.4)
     sl = QTableInterpolator(table).slice(3.0)
     M, K = table.modal_mass, table.modal_stiffness
     out = np.empty(6)
     xi0 = np.array([0.3, 1.0 + 0.2j])
-    _kernels.flutter_newton_kernel(M, np.zeros((2, 2)), K, 0.0, sl.k_grid, sl.coef_real,
+    flutter_newton.flutter_newton_kernel(M, np.zeros((2, 2)), K, 0.0, sl.k_grid, sl.coef_real,
                                    sl.coef_imag_over_k, 0.4, B, 1.05 * v_ref, 0.95 * 2 * np.pi * f_ref,
                                    xi0, 1e-12, 30, out)
     assert out[5] == 0

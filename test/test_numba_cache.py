@@ -208,7 +208,9 @@ def test_every_cached_kernel_of_the_package_uses_the_fingerprint():
 
     decorated = sum(len(re.findall(r"^@njit\(.*cache=True", p.read_text(), re.M))
                     for p in (REPO / "solver_core").rglob("*.py"))
-    assert decorated >= 25
+    # a floor, so that a regex matching nothing cannot pass (28 kernels once; 21 since the
+    # reference path's Numba port, 9 kernels, moved to bench/influence_rows.py)
+    assert decorated >= 20
     kernels = {}
     for module in _package_modules():
         for value in vars(module).values():
@@ -221,5 +223,5 @@ def test_every_cached_kernel_of_the_package_uses_the_fingerprint():
     for name, kernel in cached.items():
         assert isinstance(kernel._cache, FingerprintedCache), name
         assert Path(kernel.stats.cache_path).is_relative_to(entry), name
-    assert Path(kernels["solver_core.flutter._kernels.pk_newton_kernel"].stats.cache_path) == \
+    assert Path(kernels["solver_core.flutter.pk_newton.pk_newton_kernel"].stats.cache_path) == \
         entry / "flutter"

@@ -33,15 +33,24 @@ from scipy.optimize import brentq
 
 from solver_core.errors import InputError
 from solver_core.flutter.divergence import divergence_speeds
+from solver_core.flutter.modal_system import ModalSystem, as_interpolator, check_flight
 from solver_core.flutter.neutral import NEUTRAL_DAMPING, is_neutral, is_unstable
-from solver_core.flutter.pk import PkSolver, as_interpolator, check_flight
 from solver_core.flutter.result import FlutterResult
+from solver_core.flutter.speed_range import check_speed_range, default_speed_range
 from solver_core.flutter.tracking import coalescence_partners, match_modes
 
 __all__ = ["k_method_eigen", "find_flutter_k", "N_K", "ROOT_RESIDUAL"]
 
 #: Number of reduced frequencies of the K-method sweep.
 N_K = 120
+#: The sweep's k range: from K_SWEEP_TOP × the k of the highest in-vacuo mode at the
+#: range's lowest speed down to K_SWEEP_BOTTOM × the k of the lowest mode at its highest
+#: speed (the branches' frequencies move with the airspeed, so the margins let every branch
+#: reach the range's ends), within the table and above K_SWEEP_MIN_RATIO × the top k
+#: (a table starting at k = 0 has no log-spaced bottom).
+K_SWEEP_TOP = 1.5
+K_SWEEP_BOTTOM = 0.5
+K_SWEEP_MIN_RATIO = 1e-6
 
 #: Largest |g − g_s| accepted at a K-method root: brentq (xtol 1e-14 in k) closes a true
 #: crossing to far less, even on the √ onset of g just after a coalescence; more means it
@@ -74,28 +83,26 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
     The k sweep spans the table's k range limited to the speeds of ``speed_range`` (default
     as for p-k, :func:`default_speed_range`), log-spaced, from high k (low speed) down.
     """
-    from solver_core.flutter.flutter_point import _check_range, default_speed_range
-
     mach, density, g_s = check_flight(mach, density, structural_damping)
-    solver = PkSolver(as_interpolator(source), mach, density, structural_damping=g_s)
-    lo, hi = default_speed_range(solver) if speed_range is None else _check_range(speed_range)
-    omega = np.abs(solver.structural_start()[0].imag)
-    stiff = np.linalg.eigvalsh(0.5 * (solver.K + solver.K.T))
+    system = ModalSystem(as_interpolator(source), mach)
+    lo, hi = default_speed_range(system) if speed_range is None else check_speed_range(speed_range)
+    omega = np.abs(system.structural_start()[0].imag)
+    stiff = np.linalg.eigvalsh(0.5 * (system.K + system.K.T))
     n_rigid = int(np.sum(stiff <= _RIGID_TOL * max(np.abs(stiff).max(), np.finfo(float).tiny)))
-    if n_rigid == solver.n:
+    if n_rigid == system.n:
         raise InputError(f"K method: modal_stiffness has no elastic (nonzero-stiffness) mode "
-                         f"({solver.n} rigid-body modes): there is no harmonic branch to follow; use p-k")
-    b, sl = solver.semichord, solver.slice
+                         f"({system.n} rigid-body modes): there is no harmonic branch to follow; use p-k")
+    b, sl = system.semichord, system.slice
     k_lo, k_hi = float(sl.k_grid[0]), float(sl.k_grid[-1])
-    k_top = min(k_hi, 1.5 * b * omega.max() / lo)
-    k_bottom = max(k_lo, 0.5 * b * omega[omega > 0].min() / hi, 1e-6 * k_top)
+    k_top = min(k_hi, K_SWEEP_TOP * b * omega.max() / lo)
+    k_bottom = max(k_lo, K_SWEEP_BOTTOM * b * omega[omega > 0].min() / hi, K_SWEEP_MIN_RATIO * k_top)
     ks = np.geomspace(k_top, k_bottom, int(n_k))
-    divergence = [v for v in divergence_speeds(solver.K, sl, density) if lo <= v <= hi]
+    divergence = [v for v in divergence_speeds(system.K, sl, density) if lo <= v <= hi]
     base = dict(method="k", mach=mach, density=density, structural_damping=g_s, speed_range=(lo, hi),
                 divergence_speed=float(divergence[0]) if divergence else None)
-    args = (sl, solver.M, solver.K, density, b)
+    args = (sl, system.M, system.K, density, b)
     note = (" (the table's viscous modal_damping B is ignored by the K method; use p-k)"
-            if np.any(solver.B != 0) else "")
+            if np.any(system.B != 0) else "")
     if n_rigid:
         note += (f" ({n_rigid} rigid-body (zero-stiffness) mode(s): no harmonic solution, their "
                  "stability is not assessed by the K method; use p-k)")
@@ -108,7 +115,7 @@ def find_flutter_k(source, mach, density, *, structural_damping=0.0, speed_range
         order, _ = match_modes(prev[4], cur[4])
         cur = tuple(a[order] if a.ndim == 1 else a[:, order] for a in cur)
         entry += _unstable_entries(cur, prev, lo, hi, g_s)
-        for r in range(solver.n):
+        for r in range(system.n):
             g0, g1 = prev[2][r], cur[2][r]
             # along a branch V need not grow as k falls (V-g loops): the crossing counts anyway
             if not (np.isfinite(g0) and np.isfinite(g1)) or is_unstable(g0, g_s) or not is_unstable(g1, g_s):

@@ -14,8 +14,9 @@ from scipy.optimize import brentq
 
 from solver_core.errors import ConvergenceError
 from solver_core.flutter.atmosphere import standard_atmosphere
-from solver_core.flutter.flutter_point import default_speed_range, find_flutter
-from solver_core.flutter.pk import PkSolver, as_interpolator
+from solver_core.flutter.flutter_point import find_flutter
+from solver_core.flutter.modal_system import ModalSystem, as_interpolator
+from solver_core.flutter.speed_range import default_speed_range
 
 __all__ = ["MatchedResult", "matched_flutter"]
 
@@ -55,7 +56,7 @@ def matched_flutter(source, altitude_m: float, *, method: str = "pk",
                 method=method)
 
     def solve(mach):
-        lo, hi = default_speed_range(PkSolver(interp, mach, rho))
+        lo, hi = default_speed_range(ModalSystem(interp, mach))
         hi = max(hi, 1.5 * mach * a)
         return find_flutter(interp, mach, rho, method=method, structural_damping=structural_damping,
                             speed_range=(min(lo, 0.5 * max(mach, 1e-3) * a), hi))

@@ -23,14 +23,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from solver_core.errors import InputError
-from solver_core.flutter.flutter_point import (
-    _check_range,
-    default_speed_range,
-    find_flutter,
-    pk_sweep,
-)
-from solver_core.flutter.pk import PkSolver, as_interpolator
+from solver_core.flutter.flutter_point import find_flutter
+from solver_core.flutter.modal_system import ModalSystem, as_interpolator
+from solver_core.flutter.pk import PkSolver
 from solver_core.flutter.result import FlutterResult
+from solver_core.flutter.speed_range import check_speed_range, default_speed_range
+from solver_core.flutter.sweep import pk_sweep
 
 __all__ = ["VgDiagram", "vg_diagram", "table_speed_span", "vg_speed_range", "damping_limits",
            "frequency_limits", "DAMPING_BAND", "INSTABILITY_MARGIN", "AXIS_PAD"]
@@ -59,7 +57,7 @@ class VgDiagram:
     speed_source: str
 
 
-def table_speed_span(solver: PkSolver) -> tuple[float, float]:
+def table_speed_span(solver: ModalSystem) -> tuple[float, float]:
     """(b·ω_min/k_max, b·ω_max/k_max) m/s over the elastic (ω > 0) in-vacuo modes."""
     omega = np.abs(solver.structural_start()[0].imag)
     omega = omega[omega > 0]
@@ -69,7 +67,7 @@ def table_speed_span(solver: PkSolver) -> tuple[float, float]:
     return float(solver.semichord * omega.min() / k_max), float(solver.semichord * omega.max() / k_max)
 
 
-def vg_speed_range(solver: PkSolver, first_instability: float | None) -> tuple[tuple[float, float], str]:
+def vg_speed_range(solver: ModalSystem, first_instability: float | None) -> tuple[tuple[float, float], str]:
     """Default (lo, hi) m/s of the diagram (module docstring) and where hi came from."""
     lo, hi = table_speed_span(solver)
     source = "b·ω_min/k_max .. b·ω_max/k_max of the table"
@@ -126,7 +124,7 @@ def vg_diagram(source, mach: float, density: float, *, structural_damping: float
         flutter = find_flutter(interp, mach, density, structural_damping=structural_damping)
         (lo, hi), speed_source = vg_speed_range(solver, _first_instability(flutter))
     else:
-        lo, hi = _check_range(speed_range)
+        lo, hi = check_speed_range(speed_range)
         flutter = find_flutter(interp, mach, density, structural_damping=structural_damping,
                                speed_range=(lo, hi))
         speed_source = "given"

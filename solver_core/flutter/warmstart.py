@@ -1,6 +1,6 @@
 """Warm-start update of a known flutter point after a small change of Mach and density.
 
-Newton on the g = 0 flutter equations (:func:`._kernels.flutter_newton_kernel`): unknowns
+Newton on the g = 0 flutter equations (:func:`.flutter_newton.flutter_newton_kernel`): unknowns
 V, ω and the complex mode ξ, equations F(iω, V) ξ = 0 and ξ₀ᴴ ξ = 1 — the p-k root at its
 neutral point. The answer is accepted only when all of these hold, else the full search of
 :func:`find_flutter` runs and the result says why:
@@ -11,8 +11,8 @@ neutral point. The answer is accepted only when all of these hold, else the full
   max_drift_density (relative);
 * the other roots were clear of instability during the previous sweep (largest damping
   <= −hump_clearance), so no hump mode can have crossed below the new point unseen;
-* Newton converges, k stays in the table, the mode still correlates (MAC >= 0.9) with the
-  previous one and the speed moved by less than max_speed_change;
+* Newton converges, k stays in the table, the mode still correlates (MAC >= MIN_MODE_MAC)
+  with the previous one and the speed moved by less than max_speed_change;
 * the other roots, continued to the new point, are stable (g < 0) and none within
   hump_clearance / 2 of zero has moved toward instability since the previous point.
 """
@@ -21,16 +21,29 @@ from __future__ import annotations
 import numpy as np
 
 from solver_core.errors import InputError
-from solver_core.flutter import _kernels
+from solver_core.flutter import flutter_newton, pk_newton
 from solver_core.flutter.divergence import divergence_speeds
-from solver_core.flutter.flutter_point import find_flutter
-from solver_core.flutter.pk import PkState, _damping, as_interpolator, check_flight
+from solver_core.flutter.flutter_point import COALESCENCE_PARTNER_RTOL, find_flutter
+from solver_core.flutter.modal_system import as_interpolator, check_flight
+from solver_core.flutter.neutral import NEUTRAL_DAMPING
+from solver_core.flutter.pk import TOL_K, PkState, pk_damping
 from solver_core.flutter.result import FlutterResult
+from solver_core.flutter.root_status import NEGLIGIBLE_RTOL, OK
 
 __all__ = ["update_flutter"]
 
+#: Newton on the neutral-point equations: residual tolerance (relative to max|K|·|ξ|) and
+#: step cap.
 NEWTON_TOL = 1e-10
 NEWTON_MAX_ITER = 12
+#: The new flutter mode must correlate with the previous one at least this well (MAC), or
+#: Newton has jumped to another mode's neutral point.
+MIN_MODE_MAC = 0.9
+#: Newton steps the other roots get when they are continued to the new point (a short
+#: continuation from the previous point's roots, to see whether one has turned unstable).
+OTHER_ROOTS_NEWTON_STEPS = 2
+#: Another root with g at or above −STABLE_MARGIN at the new point is not clearly stable.
+STABLE_MARGIN = 1e-6
 
 
 def update_flutter(source, mach: float, density: float, *, previous: FlutterResult,
@@ -92,12 +105,13 @@ def _newton(interp, mach, density, g_s, prev, hump_clearance, max_speed_change, 
     b = interp.semichord_ref
     xi0 = np.ascontiguousarray(state.vectors[:, r])
     out = np.empty(6)
-    xi = _kernels.flutter_newton_kernel(M, B, K, g_s, sl.k_grid, sl.coef_real, sl.coef_imag_over_k,
-                                        density, b, prev.flutter_speed, 2 * np.pi * prev.flutter_frequency,
-                                        xi0, NEWTON_TOL, NEWTON_MAX_ITER, out)
+    xi = flutter_newton.flutter_newton_kernel(
+        M, B, K, g_s, sl.k_grid, sl.coef_real, sl.coef_imag_over_k, density, b,
+        prev.flutter_speed, 2 * np.pi * prev.flutter_frequency, xi0, NEWTON_TOL, NEWTON_MAX_ITER,
+        out)
     speed, omega, k, iterations, residual, status = out
-    if status != 0:
-        return None, ("Newton left the table" if status == 2 else
+    if status != flutter_newton.CONVERGED:
+        return None, ("Newton left the table" if status == flutter_newton.LEFT_TABLE else
                       f"Newton did not converge (residual {residual:.3g})")
     lo, hi = speed_range
     if not (lo <= speed <= hi):
@@ -105,10 +119,10 @@ def _newton(interp, mach, density, g_s, prev, hump_clearance, max_speed_change, 
     if abs(speed / prev.flutter_speed - 1) > max_speed_change:
         return None, f"flutter speed moved by {abs(speed / prev.flutter_speed - 1):.3g}"
     mac = abs(np.vdot(xi0, xi)) ** 2 / (np.vdot(xi0, xi0).real * np.vdot(xi, xi).real)
-    if mac < 0.9:
+    if mac < MIN_MODE_MAC:
         return None, f"flutter mode changed (MAC {mac:.3f})"
-    # the critical root's coalescence partner (within 5 % of it) belongs to the same crossing
-    near = np.abs(state.s - state.s[r]) <= 0.05 * np.abs(state.s[r])
+    # the critical root's coalescence partner belongs to the same crossing
+    near = np.abs(state.s - state.s[r]) <= COALESCENCE_PARTNER_RTOL * np.abs(state.s[r])
     others = np.array([j for j in range(state.s.size) if not near[j]], dtype=np.int64)
     n = state.s.size
     s, kk = state.s.copy(), state.k.copy()
@@ -117,21 +131,23 @@ def _newton(interp, mach, density, g_s, prev, hump_clearance, max_speed_change, 
     if others.size:
         # C order as pk.py passes them: another layout is another compiled (and cached)
         # variant of the kernel, seconds of a cold start
-        _kernels.pk_newton_kernel(M, B, K, g_s, sl.k_grid, sl.coef_real, sl.coef_imag_over_k, density,
-                                  b, speed, state.s, np.ascontiguousarray(state.vectors), others,
-                                  1e-4, 2, s, kk, it, st, vec)
-        g_other = _damping(s[others])
-        if not np.all(np.isfinite(g_other) | (np.abs(s[others].imag) <= 1e-9 * np.abs(s[others]))):
+        pk_newton.pk_newton_kernel(M, B, K, g_s, sl.k_grid, sl.coef_real, sl.coef_imag_over_k,
+                                   density, b, speed, state.s, np.ascontiguousarray(state.vectors),
+                                   others, TOL_K, OTHER_ROOTS_NEWTON_STEPS, s, kk, it, st, vec)
+        g_other = pk_damping(s[others])
+        if not np.all(np.isfinite(g_other)
+                      | (np.abs(s[others].imag) <= NEGLIGIBLE_RTOL * np.abs(s[others]))):
             return None, "another root could not be continued"
-        if np.any(g_other >= -1e-6):
+        if np.any(g_other >= -STABLE_MARGIN):
             return None, f"another root has g = {np.nanmax(g_other):.4g} >= 0 at the new point"
-        rising = (g_other > -0.5 * hump_clearance) & (g_other > state.damping[others] + 1e-9)
+        # within half the hump clearance of zero and rising by more than round-off
+        rising = (g_other > -0.5 * hump_clearance) & (g_other > state.damping[others] + NEUTRAL_DAMPING)
         if np.any(rising):
             return None, (f"another root approaches instability (g = {g_other[rising].max():.4g}, "
                           "rising)")
-    s[r], kk[r], vec[:, r], st[r] = 1j * omega, k, xi / np.linalg.norm(xi), 0
+    s[r], kk[r], vec[:, r], st[r] = 1j * omega, k, xi / np.linalg.norm(xi), OK
     divergence = [v for v in divergence_speeds(K, sl, density) if lo <= v <= hi]
-    new_state = PkState(speed, s, kk, _damping(s), np.abs(s.imag) / (2 * np.pi), st, it, vec)
+    new_state = PkState(speed, s, kk, pk_damping(s), np.abs(s.imag) / (2 * np.pi), st, it, vec)
     return FlutterResult(
         float(speed), float(omega / (2 * np.pi)), r, float(k),
         float(divergence[0]) if divergence else None, converged=True,

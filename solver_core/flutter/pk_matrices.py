@@ -1,0 +1,51 @@
+"""The matrices of the p-k flutter equation, formed in one place (docs/FLUTTER.md, p-k method).
+
+Written for the modal force f = q·Q(M, k)·ξ and e^{st} (Hassig; Rodden & Johnson, MSC
+Nastran Aeroelastic User's Guide, PK method, with Q = Q^R + iQ^I):
+
+    T(s) ξ = [M s² + C s + K̃] ξ = 0,
+    C = B − (ρ b V / 2)·Q^I(k)/k + (g_s/ω)·K,    K̃ = K − ½ρV²·Q^R(k),    ω = |Im s|,
+
+k = b·ω/V. The structural damping g_s enters as the equivalent viscous term g_s K/ω: on a
+neutral root (s = iω) it is the hysteretic i·g_s·K of the equation of motion
+M ξ̈ + B ξ̇ + K(1 + i g_s) ξ = qQξ exactly, so the p-k, the K method and the warm start's
+neutral-point Newton all solve the same equation there; away from it the p-k damping g(V)
+with g_s > 0 is the viscous-equivalent one (docs/REVIEW_CONVENTIONS.md §A7). A root with
+ω ≤ NEGLIGIBLE_RTOL·|s| (non-oscillatory) gets no structural term.
+
+Every user — the compiled Newton continuation (:mod:`.pk_newton`), the neutral-point Newton
+of the warm start (:mod:`.flutter_newton`), their numpy twins and the eigenvalue iteration
+(:mod:`.eigen_iteration`) — forms the matrices with these two functions: compiled inside the
+kernels, and on the numpy paths their Python source (``.py_func``) on numpy arrays, the same
+arithmetic without a compilation.
+
+SI: M, B, K (n, n) modal mass, damping, stiffness; g_s structural damping; rho density
+(kg/m³), b reference semichord (m), V true airspeed (m/s); s (rad/s); q_re, q_imk the Mach
+slice's Q^R(k) and Q^I(k)/k at the root's k (:class:`solver_core.tables.MachSlice`).
+"""
+from __future__ import annotations
+
+from solver_core.flutter.root_status import NEGLIGIBLE_RTOL
+from solver_core.numba_cache import njit
+
+__all__ = ["pk_matrices", "pk_dynamic_matrix"]
+
+
+@njit(cache=True)
+def pk_matrices(B, K, g_s, rho, b, V, s, q_re, q_imk):
+    """(C, K̃) of the p-k equation (module docstring), each (n, n) real: the damping
+    B − (ρbV/2)·Q^I/k + (g_s/ω)·K and the stiffness K − ½ρV²·Q^R at root ``s``."""
+    omega = abs(s.imag)
+    g_over_omega = g_s / omega if (g_s > 0.0 and omega > NEGLIGIBLE_RTOL * abs(s)) else 0.0
+    damping = B - 0.5 * rho * b * V * q_imk + g_over_omega * K
+    stiffness = K - 0.5 * rho * V * V * q_re
+    return damping, stiffness
+
+
+@njit(cache=True)
+def pk_dynamic_matrix(M, damping, stiffness, s):
+    """(T, ∂T/∂s) (n, n) complex: T(s) = M s² + C s + K̃ and its derivative 2 s M + C with
+    C, K̃ held (k fixed) — what the Newton continuation of a root differentiates."""
+    T = M * (s * s) + damping * s + stiffness
+    dT_ds = 2.0 * s * M + damping
+    return T, dT_ds
