@@ -118,6 +118,26 @@ def test_no_import_cycle(graph):
     assert _cycles(pruned) == []
 
 
+#: The chain of docs/ARCHITECTURE.md, in the order data flows.
+CHAIN = ("solver_core.wing", "solver_core.structure", "solver_core.aero", "solver_core.coupling",
+         "solver_core.tables", "solver_core.flutter", "flutter_ros")
+#: Imports against the chain the architecture allows: the table builder fills a QTable.
+AGAINST_THE_CHAIN = {("solver_core.coupling.table_builder", "solver_core.tables"),
+                     ("solver_core.coupling.table_builder", "solver_core.tables.qtable_schema")}
+
+
+def _stage(name: str):
+    return next((i for i, s in enumerate(CHAIN) if name == s or name.startswith(s + ".")), None)
+
+
+def test_imports_follow_the_chain(graph):
+    """wing → structure → aero → coupling → tables → flutter → nodes: no module imports one
+    further down the chain (the table builder's QTable aside)."""
+    against = sorted((v, w) for v, ws in graph.items() for w in ws
+                     if _stage(v) is not None and _stage(w) is not None and _stage(w) > _stage(v))
+    assert [e for e in against if e not in AGAINST_THE_CHAIN] == []
+
+
 def _is_reference(name: str) -> bool:
     return any("reference" in part for part in name.split("."))
 
