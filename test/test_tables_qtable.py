@@ -120,7 +120,8 @@ def test_file_that_is_not_a_table(tmp_path):
     np.savez(other, x=np.ones(3))
     with pytest.raises(TableError, match="missing mach, reduced_frequency"):
         load_table(other)
-    with pytest.raises(TableError, match="does not exist"):
+    # the words of every other input (solver_core/input_paths.py, since ed92786)
+    with pytest.raises(TableError, match="absent.npz: not found"):
         load_table(tmp_path / "absent.npz")
 
 
