@@ -3,7 +3,7 @@
 A benchmark helper, not part of the product: the Numba port of the reference element
 integrals that bench_bem_element_integrals.py times against them (the direct BEM assembles
 with its own planar-element kernel, solver_core/aero/bem/direct/element.py). Its agreement
-with the reference path is tested in test/test_bench_influence_rows.py.
+with the reference path is tested by the suite (test_bench_influence_rows.py).
 
 For collocation points X*_i and bilinear elements with nodal unknowns, eq. 9 reads
 
