@@ -199,7 +199,7 @@ def test_a_rogue_announcement_of_another_wing_is_refused(ros_node_factory, probe
     from std_msgs.msg import String
 
     from flutter_ros.diagnostics import level_name, status_values
-    from flutter_ros.monitor_node import TABLE_QOS
+    from flutter_ros.qos import TABLE_QOS
     from flutter_ros.table_build import announcement
     from solver_core.flutter import standard_atmosphere
     from solver_core.tables import load_table

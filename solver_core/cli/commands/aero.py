@@ -32,15 +32,15 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import math
 
-    from solver_core.aero.bem.model import _check_k, _check_mach
+    from solver_core.aero.bem.mean_plane.model import check_mach, check_reduced_frequency
     from solver_core.aero.coefficients import (PIVOT_RANGE, CoefficientInputError,
                                                oscillatory_coefficients)
     from solver_core.numtext import given
     from solver_core.tables.qtable_schema import GRID_RANGES
     from solver_core.cli import emit_json
 
-    _check_mach(args.mach)
-    _check_k(args.k, 1.0)
+    check_mach(args.mach)
+    check_reduced_frequency(args.k, 1.0)
     k_max = GRID_RANGES["reduced_frequency"][1]
     if args.k > k_max:
         # the reduced frequencies a Q table may hold (docs/QTABLE_FORMAT.md); 1.8e308 overflowed
