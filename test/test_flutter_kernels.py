@@ -57,6 +57,24 @@ def test_newton_kernel_matches_numpy_twin_and_eigen_iteration(n, seed, g_s):
     np.testing.assert_allclose(out[0], eig[0], rtol=1e-7)
 
 
+@pytest.mark.parametrize("n, seed, g_s", [(3, 1, 0.0), (5, 2, 0.03), (8, 3, 0.01)])
+def test_warm_start_matrix_is_the_pk_matrix_at_a_neutral_root(n, seed, g_s):
+    """The warm start writes F(iω, V) out in its own order of operations (flutter_newton.py,
+    kept so its answers stay bit-identical to those before issue 11); it is the p-k matrix
+    T(iω) of pk_matrices.py to round-off, the structural term (g_s/ω)K·iω = i g_s K."""
+    from solver_core.flutter.pk_matrices import pk_dynamic_matrix, pk_matrices
+
+    sl, M, B, K = random_case(n, seed)
+    rho, b = 0.5, 0.5
+    for V, om in ((60.0, 20.0), (63.0, 95.0), (400.0, 150.0)):
+        q_re, q_imk = sl.parts(b * om / V)
+        T = pk_dynamic_matrix(M, *pk_matrices(B, K, g_s, rho, b, V, 1j * om, q_re, q_imk), 1j * om)[0]
+        scale = max(np.abs(K).max(), om * om * np.abs(M).max())
+        for F in (flutter_newton.neutral_matrix(M, B, K, g_s, rho, b, V, om, q_re, q_imk),
+                  flutter_newton.neutral_matrix.py_func(M, B, K, g_s, rho, b, V, om, q_re, q_imk)):
+            assert np.abs(F - T).max() <= 1e-13 * scale
+
+
 def test_monitor_warm_up_calls_each_kernel_with_one_array_layout(monkeypatch):
     """Numba compiles a kernel once per argument type, memory layout included: the p-k
     kernel called with C-ordered eigenvectors by pk.py and F-ordered ones by warmstart.py

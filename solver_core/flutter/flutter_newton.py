@@ -6,7 +6,18 @@ i·g_s·K) the point (V, ω, ξ) solves
 
     F(iω, V) ξ = T(iω) ξ = 0,    ξ0ᴴ ξ = 1,
 
-2n + 2 real equations in V, ω (real) and ξ (complex n), k = bω/V. Newton with the analytic
+2n + 2 real equations in V, ω (real) and ξ (complex n), k = bω/V.
+
+F is written out here (:func:`neutral_matrix`) rather than formed by
+:func:`.pk_matrices.pk_matrices`:
+
+    F(iω, V) = −ω² M + iω (B − ½ρbV·Q^I(k)/k) + (1 + i g_s) K − ½ρV²·Q^R(k),
+
+which is T(iω) term for term, in the warm start's own order of floating-point operations
+(the one it had before issue 11). Through the shared function the sums associate
+differently and the answers move in the last bits (up to 2.3e-13 in the golden bags);
+kept so, the warm start — the monitor's per-sample answer — stays bit-identical.
+test_flutter_kernels.py holds F to T(iω) of pk_matrices to round-off. Newton with the analytic
 Jacobian (dQ/dk from the spline, :func:`.k_spline.spline_eval`) continues a flutter point to
 a nearby Mach number and density (:func:`solver_core.flutter.update_flutter`, docs/FLUTTER.md
 "Warm start").
@@ -17,14 +28,23 @@ import numpy as np
 
 from solver_core.flutter.dense_solve import solve_small
 from solver_core.flutter.k_spline import spline_eval
-from solver_core.flutter.pk_matrices import pk_dynamic_matrix, pk_matrices
 from solver_core.flutter.root_status import TABLE_EDGE_RTOL
 from solver_core.numba_cache import njit
 
-__all__ = ["flutter_newton_kernel", "CONVERGED", "NOT_CONVERGED", "LEFT_TABLE"]
+__all__ = ["flutter_newton_kernel", "neutral_matrix", "CONVERGED", "NOT_CONVERGED", "LEFT_TABLE"]
 
 #: Status codes of :func:`flutter_newton_kernel` (``out[5]``).
 CONVERGED, NOT_CONVERGED, LEFT_TABLE = 0, 1, 2
+
+
+@njit(cache=True)
+def neutral_matrix(M, B, K, g_s, rho, b, V, om, q_re, q_imk):
+    """F(iω, V) (n, n) complex, T(iω) of the p-k equation written out in the warm start's own
+    order of operations (module docstring; not through :func:`.pk_matrices.pk_matrices`, so
+    that the warm start's answers stay bit-identical to those before issue 11)."""
+    s = 1j * om
+    return -om * om * M + s * (B - 0.5 * rho * b * V * q_imk) + K * (1.0 + 1j * g_s) \
+        - 0.5 * rho * V * V * q_re
 
 
 @njit(cache=True)
@@ -56,10 +76,9 @@ def flutter_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V0, omega0, 
             break
         q_re, q_imk, dq_re, dq_imk = spline_eval(k_grid, c_re, c_im, k)
         s = 1j * om
-        damping, stiffness = pk_matrices(B, K, g_s, rho, b, V, s, q_re, q_imk)
-        F = pk_dynamic_matrix(M, damping, stiffness, s)[0]
-        # the derivatives of F at s = iω, k = bω/V; there the structural term (g_s/ω)K·s
-        # is i·g_s·K, independent of ω and V, so it has no part in them
+        F = neutral_matrix(M, B, K, g_s, rho, b, V, om, q_re, q_imk)
+        # the derivatives of F at s = iω, k = bω/V; there the structural term i·g_s·K is
+        # independent of ω and V, so it has no part in them
         dk_dom = b / V
         dk_dV = -b * om / (V * V)
         dF_dk = -s * 0.5 * rho * b * V * dq_imk - 0.5 * rho * V * V * dq_re

@@ -13,11 +13,13 @@ neutral-point Newton all solve the same equation there; away from it the p-k dam
 with g_s > 0 is the viscous-equivalent one (docs/REVIEW_CONVENTIONS.md §A7). A root with
 ω ≤ NEGLIGIBLE_RTOL·|s| (non-oscillatory) gets no structural term.
 
-Every user — the compiled Newton continuation (:mod:`.pk_newton`), the neutral-point Newton
-of the warm start (:mod:`.flutter_newton`), their numpy twins and the eigenvalue iteration
-(:mod:`.eigen_iteration`) — forms the matrices with these two functions: compiled inside the
-kernels, and on the numpy paths their Python source (``.py_func``) on numpy arrays, the same
-arithmetic without a compilation.
+The compiled Newton continuation (:mod:`.pk_newton`), its numpy twin and the eigenvalue
+iteration (:mod:`.eigen_iteration`) form the matrices with these two functions: compiled
+inside the kernel, and on the numpy paths their Python source (``.py_func``) on numpy
+arrays, the same arithmetic without a compilation. The one exception is the neutral-point
+Newton of the warm start (:mod:`.flutter_newton`): it writes the same equation at s = iω
+out in its own order of floating-point operations, so that its answers stay bit-identical
+to those before issue 11 (test_flutter_kernels.py holds the two to round-off).
 
 SI: M, B, K (n, n) modal mass, damping, stiffness; g_s structural damping; rho density
 (kg/m³), b reference semichord (m), V true airspeed (m/s); s (rad/s); q_re, q_imk the Mach
