@@ -68,7 +68,8 @@ def test_warm_start_matrix_is_the_pk_matrix_at_a_neutral_root(n, seed, g_s):
     rho, b = 0.5, 0.5
     for V, om in ((60.0, 20.0), (63.0, 95.0), (400.0, 150.0)):
         q_re, q_imk = sl.parts(b * om / V)
-        T = pk_dynamic_matrix(M, *pk_matrices(B, K, g_s, rho, b, V, 1j * om, q_re, q_imk), 1j * om)[0]
+        T = pk_dynamic_matrix(M, *pk_matrices(B, K, g_s, rho, b, V, 0.5 * rho * V * V, 1j * om, q_re,
+                                               q_imk), 1j * om)[0]
         scale = max(np.abs(K).max(), om * om * np.abs(M).max())
         for F in (flutter_newton.neutral_matrix(M, B, K, g_s, rho, b, V, om, q_re, q_imk),
                   flutter_newton.neutral_matrix.py_func(M, B, K, g_s, rho, b, V, om, q_re, q_imk)):

@@ -36,7 +36,8 @@ def null_vector(F: np.ndarray) -> np.ndarray:
 def _matrices(B, K, g_s, mach_slice, rho, b, V, k, s):
     """(C, K̃) of the p-k equation at (k, s), the spline read at k (≥ the table's lowest)."""
     q_re, q_imk = mach_slice.parts(max(k, mach_slice.k_grid[0]))
-    return pk_matrices.py_func(B, K, g_s, rho, b, V, s, q_re, q_imk)
+    # the dynamic pressure in the numpy paths' order (pk_matrices)
+    return pk_matrices.py_func(B, K, g_s, rho, b, V, 0.5 * rho * V**2, s, q_re, q_imk)
 
 
 def pk_roots_eigen(mass, damping, stiffness, structural_damping, mach_slice: MachSlice,

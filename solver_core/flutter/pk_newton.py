@@ -49,6 +49,7 @@ def pk_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V, s_start, vec_s
     n = M.shape[0]
     k_lo = k_grid[0]
     k_hi = k_grid[-1]
+    q = 0.5 * rho * V * V      # the dynamic pressure in this kernel's order (pk_matrices)
     T_ext = np.zeros((n + 1, n + 1), dtype=np.complex128)
     q_re = np.empty((n, n))
     q_imk = np.empty((n, n))
@@ -77,7 +78,7 @@ def pk_newton_kernel(M, B, K, g_s, k_grid, c_re, c_im, rho, b, V, s_start, vec_s
                     break
                 k_eval = max(k, k_lo)
                 spline_values_into(k_grid, c_re, c_im, k_eval, q_re, q_imk)
-                damping, stiffness = pk_matrices(B, K, g_s, rho, b, V, s, q_re, q_imk)
+                damping, stiffness = pk_matrices(B, K, g_s, rho, b, V, q, s, q_re, q_imk)
                 T, dT_ds = pk_dynamic_matrix(M, damping, stiffness, s)
                 for i in range(n):
                     acc_t = 0j
@@ -179,7 +180,9 @@ def _newton_root(M, B, K, g_s, mach_slice, density, semichord, speed, s, x, tol_
             status = ABOVE_TABLE
             break
         q_re, q_imk = mach_slice.parts(max(k, k_lo))
-        damp, stiff = pk_matrices.py_func(B, K, g_s, density, semichord, speed, s, q_re, q_imk)
+        # the dynamic pressure in the numpy paths' order (pk_matrices)
+        damp, stiff = pk_matrices.py_func(B, K, g_s, density, semichord, speed,
+                                          0.5 * density * speed**2, s, q_re, q_imk)
         T, dT_ds = pk_dynamic_matrix.py_func(M, damp, stiff, s)
         bordered = np.block([[T, (dT_ds @ x)[:, None]], [c[None, :], np.zeros((1, 1))]])
         d = np.linalg.solve(bordered, np.concatenate([-(T @ x), [1.0 - c @ x]]))
