@@ -158,11 +158,17 @@ def test_a_renamed_monitor_answers_from_the_same_params_file(ros_node_factory, p
                                         for p in probe.pubs.values()), 120.0)
     probe.spin(0.3)
     before = (len(probe.statuses()), len(renamed.statuses()))
+
+    def answers(monitor_probe, start):
+        # the watchdog's STALE statuses answer no sample: on a loaded machine a monitor
+        # that waited a minute for its peer's start-up publishes them while the sample flies
+        return [s for s in monitor_probe.statuses()[start:] if s[0] != "STALE"]
+
     probe.send(2.0, density, 12400.0)       # both subscribe /air_data/*
-    assert probe.wait_until(lambda: len(probe.statuses()) > before[0]
-                            and len(renamed.statuses()) > before[1], 120.0)
-    _, default_values, default_message = probe.statuses()[-1]
-    level, values, message = renamed.statuses()[-1]
+    assert probe.wait_until(lambda: answers(probe, before[0]) and answers(renamed, before[1]),
+                            120.0)
+    _, default_values, default_message = answers(probe, before[0])[-1]
+    level, values, message = answers(renamed, before[1])[-1]
     assert message == default_message
     for key in ("margin", "flutter_speed", "flutter_frequency", "table_hash", "lowest_damping"):
         assert values[key] == default_values[key], key
