@@ -66,18 +66,18 @@ def test_the_line_numbers_used_below(lines):
 OUT_OF_RANGE = [
     # overflow tracebacks before
     ("PSHELL", "PSHELL  1       1       1.+300  1               1",
-     PSHELL_LINE, "PSHELL 1: T = 1.+300: 2.54e+298 m is outside the physical range 0 or 1e-06 to 1 m"),
+     PSHELL_LINE, "PSHELL 1: T = 1.+300: 2.54e+298 m is outside the physical range 0 or [1e-06, 1] m"),
     ("MAT1", "MAT1    1       9.2+300         .3      0.097464",
-     MAT1_LINE, "MAT1 1: E = 9.2+300: 6.343e+304 Pa is outside the physical range 1000 to 1e+13 Pa"),
+     MAT1_LINE, "MAT1 1: E = 9.2+300: 6.343e+304 Pa is outside the physical range [1000, 1e+13] Pa"),
     # exit 0 with infinite frequencies and NaN modal masses before
     ("PARAM   WTMASS", "PARAM   WTMASS  0.0",
-     WTMASS_LINE, "PARAM WTMASS: V1 = 0.0: 0 is outside the physical range 1e-06 to 1e+06"),
+     WTMASS_LINE, "PARAM WTMASS: V1 = 0.0: 0 is outside the physical range [1e-06, 1e+06]"),
     # accepted before (read as "blank": PSHELL T)
     ("+M00000", "+M00000                 0.0     0.0     -.041   .041",
-     CQUAD4_1, "CQUAD4 1: T3 = -.041: -0.001041 m is outside the physical range 0 or 1e-06 to 1 m"),
+     CQUAD4_1, "CQUAD4 1: T3 = -.041: -0.001041 m is outside the physical range 0 or [1e-06, 1] m"),
     # RuntimeWarnings, then 'CQUAD4 28: area = nan m^2' without the file, before
     ("GRID    40", "GRID    40              3.55099 5.5251  1.+300",
-     GRID40_LINE, "GRID 40: X3 = 1.+300: 2.54e+298 m is outside the physical range -1000 to 1000 m"),
+     GRID40_LINE, "GRID 40: X3 = 1.+300: 2.54e+298 m is outside the physical range [-1000, 1000] m"),
     ("GRID    40", "GRID    40              3.55099 5.5251  1.+999",
      GRID40_LINE, "GRID 40: X3 = 1.+999: beyond the range of a double"),
     ("GRID    40", "GRID    40              nan     5.5251  0.0",
@@ -95,7 +95,7 @@ OUT_OF_RANGE = [
     ("MAT1", "MAT1    1       9.2418+63.4993+6        ",
      MAT1_LINE, "MAT1 1: RHO = (blank): required for modes"),
     ("PSHELL", "PSHELL  1       1       .041    1       0.0     1",
-     PSHELL_LINE, "PSHELL 1: 12I/T**3 = 0.0: 0 is outside the physical range 0.001 to 1000"),
+     PSHELL_LINE, "PSHELL 1: 12I/T**3 = 0.0: 0 is outside the physical range [0.001, 1000]"),
     ("PSHELL", "PSHELL  1       1       .041    1               1               -1.",
      PSHELL_LINE, "PSHELL 1: NSM = -1.: -703.1 kg/m² (× PARAM WTMASS .0025901) is outside"),
     ("+M00000", "+M00000         2       0.0     0.0     .041    .041",
@@ -127,7 +127,7 @@ def test_a_value_outside_its_range_is_refused_naming_file_line_card_field_and_te
 @pytest.mark.parametrize("card, message", [
     # 0 Hz for the first mode before
     ("CONM2   500     40              1.+300", "CONM2 500: M = 1.+300: 4.536e+299 kg (× PARAM WTMASS "
-                                             ".0025901) is outside the physical range 0 to 1e+06 kg"),
+                                             ".0025901) is outside the physical range [0, 1e+06] kg"),
     ("CONM2   500     40              1.-4    1.+6", "CONM2 500: X1 = 1.+6: 2.54e+04 m is outside"),
     ("CONM2   500     40              1.-4\n        -1.", "CONM2 500: I11..I33 = -1. (blank) (blank) "
                                                       "(blank) (blank) (blank): not an inertia"),

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from solver_core.physical_range import PhysicalRange
 from solver_core.wing import WingError, load_wing
 
 REPO = Path(__file__).resolve().parents[1]
@@ -232,7 +233,7 @@ def test_zero_hz_modes_of_a_degenerate_clamped_wing_are_refused(tmp_path, capsys
     from solver_core import cli
     from solver_core.wing import ranges
 
-    wide = ranges.Range(-90.0, 90.0, "deg", "lifted for this test", open_high=True)
+    wide = PhysicalRange(-90.0, 90.0, "deg", "lifted for this test", open_high=True)
     monkeypatch.setitem(ranges.RANGES, "planform.leading_edge_sweep_deg", wide)
     monkeypatch.setitem(ranges.RANGES, "planform.trailing_edge_sweep_deg", wide)
     path = write(tmp_path, wing_text("leading_edge_sweep_deg: 15.0",

@@ -7,10 +7,10 @@ first field is field 9 (small field) — the positions pyNastran's ``to_fields``
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from solver_core.physical_range import PhysicalRange
 
 __all__ = ["SUPPORTED_CARDS", "IGNORED_CARDS", "IGNORED_PARAMS", "FIELDS", "RANGES",
-           "ID_SPACES", "Range", "MAX_DECK_BYTES", "MAX_INCLUDE_DEPTH", "MIN_ELEMENT_SIZE_M",
+           "ID_SPACES", "MAX_DECK_BYTES", "MAX_INCLUDE_DEPTH", "MIN_ELEMENT_SIZE_M",
            "MIN_AREA_RATIO", "MAX_THRU_SPAN"]
 
 #: Cards that build the structural model.
@@ -76,45 +76,28 @@ ID_SPACES = {"GRID": "GRID", "CQUAD4": "element", "CTRIA3": "element", "CONM2": 
              "PSHELL": "property", "MAT1": "material"}
 
 
-@dataclass(frozen=True)
-class Range:
-    """A physical range in SI: ``low`` <= value <= ``high`` (``zero_allowed``: 0 too)."""
-
-    low: float
-    high: float
-    unit: str
-    why: str
-    zero_allowed: bool = False
-
-    def holds(self, value: float) -> bool:
-        return (self.zero_allowed and value == 0.0) or self.low <= value <= self.high
-
-    def text(self) -> str:
-        unit = f" {self.unit}" if self.unit else ""
-        zero = "0 or " if self.zero_allowed else ""
-        return f"{zero}{self.low:g} to {self.high:g}{unit}"
-
-
-_LENGTH = Range(-1e3, 1e3, "m", "a wing lies within 1 km of its deck's origin")
-_THICKNESS = Range(1e-6, 1.0, "m", "a plate from 1 µm to 1 m thick; 0 at a bevelled edge",
-                   zero_allowed=True)
-_MODULUS = Range(1e3, 1e13, "Pa", "from gels (1e3 Pa) to above diamond (1.2e12 Pa)")
-_INERTIA = Range(-1e9, 1e9, "kg·m²", "1e6 kg at 30 m")
+_LENGTH = PhysicalRange(-1e3, 1e3, "m", "a wing lies within 1 km of its deck's origin")
+_THICKNESS = PhysicalRange(1e-6, 1.0, "m", "a plate from 1 µm to 1 m thick; 0 at a bevelled "
+                           "edge", zero_allowed=True)
+_MODULUS = PhysicalRange(1e3, 1e13, "Pa", "from gels (1e3 Pa) to above diamond (1.2e12 Pa)")
+_INERTIA = PhysicalRange(-1e9, 1e9, "kg·m²", "1e6 kg at 30 m")
 
 #: Physical range of every value the import reads, in SI after the deck's units and WTMASS.
-RANGES: dict[tuple[str, str], Range] = {
+RANGES: dict[tuple[str, str], PhysicalRange] = {
     ("GRID", "X"): _LENGTH,
     ("CQUAD4", "T"): _THICKNESS, ("CTRIA3", "T"): _THICKNESS, ("PSHELL", "T"): _THICKNESS,
-    ("PSHELL", "12I/T**3"): Range(1e-3, 1e3, "", "the ratio of a plate's bending inertia to a "
-                                  "solid plate's: 1 solid, up to a few hundred for sandwiches"),
-    ("PSHELL", "NSM"): Range(0.0, 1e4, "kg/m²", "10 t of fuel or equipment on each m²"),
+    ("PSHELL", "12I/T**3"): PhysicalRange(
+        1e-3, 1e3, "", "the ratio of a plate's bending inertia to a solid plate's: 1 solid, up "
+        "to a few hundred for sandwiches"),
+    ("PSHELL", "NSM"): PhysicalRange(0.0, 1e4, "kg/m²", "10 t of fuel or equipment on each m²"),
     ("MAT1", "E"): _MODULUS, ("MAT1", "G"): _MODULUS,
-    ("MAT1", "RHO"): Range(0.1, 1e5, "kg/m³", "from the lightest aerogels to above osmium "
-                           "(22.6e3 kg/m³)"),
-    ("CONM2", "M"): Range(0.0, 1e6, "kg", "up to 1000 t on one grid"),
+    ("MAT1", "RHO"): PhysicalRange(0.1, 1e5, "kg/m³", "from the lightest aerogels to above "
+                                   "osmium (22.6e3 kg/m³)"),
+    ("CONM2", "M"): PhysicalRange(0.0, 1e6, "kg", "up to 1000 t on one grid"),
     ("CONM2", "X"): _LENGTH,
     ("CONM2", "I"): _INERTIA,
-    ("PARAM", "WTMASS"): Range(1e-6, 1e6, "", "1, 1/g in in/s² (0.00259), ft/s², m/s², mm/s²"),
+    ("PARAM", "WTMASS"): PhysicalRange(1e-6, 1e6, "", "1, 1/g in in/s² (0.00259), ft/s², m/s², "
+                                       "mm/s²"),
 }
 
 #: Largest deck accepted (with its INCLUDE files), bytes. Measured: a 300 × 300 plate deck

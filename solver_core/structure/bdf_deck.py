@@ -36,10 +36,11 @@ from pathlib import Path
 
 from solver_core.input_file import InputFileError, read_input_bytes
 from solver_core.resource_estimate import require, structure_estimate
+from solver_core.physical_range import PhysicalRange
 from solver_core.numtext import NumberTextError, read_fortran_real
 from solver_core.structure.bdf_cards import (FIELDS, ID_SPACES, IGNORED_CARDS, IGNORED_PARAMS,
                                              MAX_DECK_BYTES, MAX_INCLUDE_DEPTH, MAX_THRU_SPAN,
-                                             SUPPORTED_CARDS, Range)
+                                             SUPPORTED_CARDS)
 from solver_core.structure.errors import BdfImportError
 
 __all__ = ["Card", "Deck", "read_deck"]
@@ -79,11 +80,11 @@ class Card:
         text = self.text(index)
         return _number(text) if text else default
 
-    def check(self, index: int, field: str, value_si: float, rng: Range, *, note: str = "") -> float:
+    def check(self, index: int, field: str, value_si: float, rng: PhysicalRange, *, note: str = "") -> float:
         """``value_si`` (the SI value of field ``index``) when it lies in ``rng``; else refuse
         naming the field as written, ``note`` (what else entered the SI value, e.g. WTMASS)
         and the range."""
-        if not rng.holds(value_si):
+        if not rng.contains(value_si):
             unit = f" {rng.unit}" if rng.unit else ""
             self.fail(field, self.text(index), f"{value_si:.4g}{unit}{note} is outside the physical "
                                                f"range {rng.text()} ({rng.why})")

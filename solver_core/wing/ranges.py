@@ -11,10 +11,11 @@ materials, wide enough for wind-tunnel models and full-size aircraft alike.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Mapping
 
-__all__ = ["Range", "RANGES", "range_problem", "MIN_CHORD_SEGMENT", "MAX_SWEEP_DEG"]
+from ..physical_range import PhysicalRange
+
+__all__ = ["RANGES", "range_problem", "MIN_CHORD_SEGMENT", "MAX_SWEEP_DEG"]
 
 #: Largest leading- and trailing-edge sweep (deg): the mesh's grid lines follow the edges,
 #: so the plate and aerodynamic elements are sheared by the sweep; at 89.9999° the plate
@@ -26,52 +27,33 @@ MAX_SWEEP_DEG = 80.0
 MIN_CHORD_SEGMENT = 1.0e-3
 
 
-@dataclass(frozen=True)
-class Range:
-    """Closed interval [low, high] in SI ``unit``; ``open_high`` makes it [low, high)."""
-
-    low: float
-    high: float
-    unit: str
-    why: str
-    open_high: bool = False
-
-    def contains(self, value: float) -> bool:
-        return self.low <= value < self.high if self.open_high else self.low <= value <= self.high
-
-    def text(self) -> str:
-        close = ")" if self.open_high else "]"
-        unit = f" {self.unit}" if self.unit else ""
-        return f"[{self.low:g}, {self.high:g}{close}{unit}"
-
-
 _LENGTH_WHY = "a wing from 1 mm to 100 m"
-RANGES: Mapping[str, Range] = {
-    "planform.root_chord": Range(1e-3, 100.0, "m", _LENGTH_WHY),
+RANGES: Mapping[str, PhysicalRange] = {
+    "planform.root_chord": PhysicalRange(1e-3, 100.0, "m", _LENGTH_WHY),
     # 0 (a pointed tip) or at least 1/1000 of the root chord: see range_problem
-    "planform.tip_chord": Range(0.0, 100.0, "m", _LENGTH_WHY),
-    "planform.semispan": Range(1e-3, 100.0, "m", _LENGTH_WHY),
-    "planform.leading_edge_sweep_deg": Range(0.0, MAX_SWEEP_DEG, "deg",
-                                             "sheared elements degenerate beyond it"),
-    "planform.trailing_edge_sweep_deg": Range(-MAX_SWEEP_DEG, MAX_SWEEP_DEG, "deg",
-                                              "sheared elements degenerate beyond it"),
+    "planform.tip_chord": PhysicalRange(0.0, 100.0, "m", _LENGTH_WHY),
+    "planform.semispan": PhysicalRange(1e-3, 100.0, "m", _LENGTH_WHY),
+    "planform.leading_edge_sweep_deg": PhysicalRange(0.0, MAX_SWEEP_DEG, "deg",
+                                                     "sheared elements degenerate beyond it"),
+    "planform.trailing_edge_sweep_deg": PhysicalRange(-MAX_SWEEP_DEG, MAX_SWEEP_DEG, "deg",
+                                                      "sheared elements degenerate beyond it"),
     #: tip chord / root chord (taper ratio) when the tip is not pointed
-    "planform.taper_ratio": Range(1e-3, 10.0, "", "chords a thousand times apart make "
-                                                  "sliver elements at one end"),
+    "planform.taper_ratio": PhysicalRange(1e-3, 10.0, "", "chords a thousand times apart make "
+                                          "sliver elements at one end"),
     #: semispan / root chord
-    "planform.slenderness": Range(1e-2, 1e3, "", "elements of any mesh in range would be "
-                                                 "slivers"),
-    "reference_chord": Range(1e-3, 100.0, "m", _LENGTH_WHY),
+    "planform.slenderness": PhysicalRange(1e-2, 1e3, "", "elements of any mesh in range would "
+                                          "be slivers"),
+    "reference_chord": PhysicalRange(1e-3, 100.0, "m", _LENGTH_WHY),
     #: thickness / root chord (plate) or thickness / local chord (the ratio kinds)
-    "thickness.thickness_ratio": Range(1e-4, 0.5, "", "a foil of 1/10000 of the chord up "
-                                       "to a thick section", open_high=True),
+    "thickness.thickness_ratio": PhysicalRange(1e-4, 0.5, "", "a foil of 1/10000 of the chord "
+                                               "up to a thick section", open_high=True),
     #: chord fraction of the crest (double wedge, biconvex): a crest at 4.9e-324 chord made
     #: the slope of the section overflow
-    "thickness.max_thickness_position": Range(0.01, 0.99, "", "a crest within 1 % of an edge "
-                                              "is no section"),
-    "material.youngs_modulus": Range(1e6, 1.5e12, "Pa", "soft elastomers to diamond"),
-    "material.shear_modulus": Range(3e5, 1.5e12, "Pa", "soft elastomers to diamond"),
-    "material.density": Range(10.0, 25000.0, "kg/m^3", "rigid foams to osmium"),
+    "thickness.max_thickness_position": PhysicalRange(0.01, 0.99, "", "a crest within 1 % of "
+                                                      "an edge is no section"),
+    "material.youngs_modulus": PhysicalRange(1e6, 1.5e12, "Pa", "soft elastomers to diamond"),
+    "material.shear_modulus": PhysicalRange(3e5, 1.5e12, "Pa", "soft elastomers to diamond"),
+    "material.density": PhysicalRange(10.0, 25000.0, "kg/m^3", "rigid foams to osmium"),
 }
 
 
