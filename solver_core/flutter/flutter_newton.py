@@ -15,7 +15,8 @@ F is written out here (:func:`neutral_matrix`) rather than formed by
 
 which is T(iω) term for term, in the warm start's own order of floating-point operations
 (the one it had before issue 11). Through the shared function the sums associate
-differently and the answers move in the last bits (up to 2.3e-13 in the golden bags);
+differently and the answers move in the last bits (the flutter frequency of a warm-start
+chain by an ulp);
 kept so, the warm start — the monitor's per-sample answer — stays bit-identical.
 test_flutter_kernels.py holds F to T(iω) of pk_matrices to round-off. Newton with the analytic
 Jacobian (dQ/dk from the spline, :func:`.k_spline.spline_eval`) continues a flutter point to
