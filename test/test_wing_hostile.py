@@ -193,8 +193,19 @@ ABSURD = [
      "must be in [1e+06, 1.5e+12] Pa"),
     ("max_thickness: 0.041", "max_thickness: 1e-300", "thickness.max_thickness",
      "max_thickness / planform.root_chord = 4.83e-301: must be in [0.0001, 0.5)"),
-    ("leading_edge_bevel: 0.125", "leading_edge_bevel: 1e-11", "thickness",
-     "chord breaks at 0 and 1e-11"),
+    ("leading_edge_bevel: 0.125", "leading_edge_bevel: 1e-11", "thickness.leading_edge_bevel",
+     "the leading edge bevel is 1e-11 of the root chord: must be 0 (no bevel) or at least "
+     "0.001, or the elements on it are slivers"),
+    # the fuzz campaign's (third 100,000-case run): the bevel's end rounded onto the trailing
+    # edge, so no chord-break rule saw it, and its slope t / bevel overflowed (warning, exit 0)
+    ("trailing_edge_bevel: 0.125", "trailing_edge_bevel: 5e-324",
+     "thickness.trailing_edge_bevel", "the trailing edge bevel is 4.94e-324 of the root chord"),
+    # 1e-300 in normal to a 15° edge on a 2.07055 in root chord: 1e-300 / cos 15° / 2.07055
+    ("leading_edge_bevel: 0.125", "leading_edge_bevel_width: 1e-300",
+     "thickness.leading_edge_bevel_width", "the leading edge bevel is 5e-301 of the root "
+     "chord: must be 0 (no bevel) or at least 0.001"),
+    ("trailing_edge_bevel: 0.125", "trailing_edge_bevel: 0.8745", "thickness",
+     "chord breaks at 0.125 and 0.1255"),
     ("patches: [[0.0625, 0.1875]", "patches: [[0.0625, 0.1250000001]", "root_condition.patches",
      "chord breaks at 0.125 and 0.125 (thickness kinks, root patch ends, the edges) are 1e-10 "
      "of the chord apart: must be at least 0.001"),

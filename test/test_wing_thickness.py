@@ -170,3 +170,18 @@ def test_direct_construction_checks_parameters():
     with pytest.raises(WingError, match=r"thickness\.max_thickness = -0\.01"):
         ThicknessDistribution("biconvex", -0.01,
                               {"thickness_ratio": 0.02, "max_thickness_position": 0.5})
+
+
+@pytest.mark.parametrize("kind, parameters, message", [
+    ("plate", {"leading_edge_bevel": 0.0, "trailing_edge_bevel": 5e-324,
+               "leading_edge_bevel_width": 0.0, "trailing_edge_bevel_width": 0.0},
+     r"thickness\.trailing_edge_bevel = 5e-324: must be 0 \(no bevel\) or at least 0\.001"),
+    ("hexagonal", {"thickness_ratio": 0.03, "flat_start": 1e-20, "flat_end": 0.5},
+     r"thickness\.flat_start = 1e-20: the ramps before and after the flat top"),
+])
+def test_direct_construction_refuses_ramps_narrower_than_a_chord_segment(kind, parameters,
+                                                                         message):
+    """A definition built in code keeps the loader's rule: 5e-324 of the chord made the
+    ramp's slope t / length overflow."""
+    with pytest.raises(WingError, match=message):
+        ThicknessDistribution(kind, 0.01, parameters)

@@ -169,6 +169,11 @@ THICKNESS_CASES = [
      "thickness.flat_start = 0: must be in (0, 1)"),
     ({"kind": "hexagonal", "thickness_ratio": 0.03, "flat_start": 0.2},
      "thickness.flat_end: required field is missing"),
+    # the ramps are chord segments: 5e-324 rounded onto the edge and overflowed the slope
+    ({"kind": "hexagonal", "thickness_ratio": 0.03, "flat_start": 5e-324, "flat_end": 0.4},
+     "thickness.flat_start = 5e-324: must be at least 0.001 (the front ramp"),
+    ({"kind": "hexagonal", "thickness_ratio": 0.03, "flat_start": 0.2, "flat_end": 0.9995},
+     "thickness.flat_end = 0.9995: must be at most 1 - 0.001 (the rear ramp"),
     ({"kind": "biconvex", "thickness_ratio": 0.03, "flat_start": 0.2},
      "thickness.flat_start: unknown field"),
     ({"kind": "plate", "max_thickness": 0.04, "thickness_ratio": 0.02},

@@ -248,6 +248,14 @@ def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDist
             streamwise = width * length
             if measure == "normal_to_edge":
                 streamwise /= math.cos(sweep)
+            # A bevel is a chord segment of its own: 5e-324 of the chord passed every other
+            # check (its end rounds onto the edge) and its slope t / bevel overflowed.
+            extent = fraction + streamwise / root
+            sec.check(width_key if sec.has(width_key) else frac_key,
+                      extent == 0.0 or extent >= MIN_CHORD_SEGMENT,
+                      f"the {edge.replace('_', ' ')} bevel is {extent:.3g} of the root chord: "
+                      f"must be 0 (no bevel) or at least {MIN_CHORD_SEGMENT:g}, or the "
+                      "elements on it are slivers")
             params[frac_key], params[width_key] = fraction, streamwise
         if params["leading_edge_bevel"] + params["trailing_edge_bevel"] > 1.0:
             sec.fail("trailing_edge_bevel", "leading_edge_bevel + trailing_edge_bevel must "
@@ -279,6 +287,13 @@ def _thickness(top: Section, planform: Planform, length: float) -> ThicknessDist
         sec.check("flat_start", 0.0 < start < 1.0, "must be in (0, 1) (a chord fraction)")
         end = sec.number("flat_end")
         sec.check("flat_end", start <= end < 1.0, "must be in [flat_start, 1)")
+        # the ramps before and after the flat top are chord segments (see the bevels)
+        sec.check("flat_start", start >= MIN_CHORD_SEGMENT,
+                  f"must be at least {MIN_CHORD_SEGMENT:g} (the front ramp is a chord segment; "
+                  "a narrower one is a sliver)")
+        sec.check("flat_end", 1.0 - end >= MIN_CHORD_SEGMENT,
+                  f"must be at most 1 - {MIN_CHORD_SEGMENT:g} (the rear ramp is a chord "
+                  "segment; a narrower one is a sliver)")
         params.update(flat_start=start, flat_end=end)
     else:
         position = sec.number("max_thickness_position", 0.5)

@@ -33,7 +33,7 @@ from typing import Mapping
 import numpy as np
 
 from solver_core.wing.errors import require
-from solver_core.wing.ranges import range_problem
+from solver_core.wing.ranges import MIN_CHORD_SEGMENT, range_problem
 
 __all__ = ["ThicknessDistribution", "THICKNESS_PARAMETERS"]
 
@@ -105,6 +105,10 @@ class ThicknessDistribution:
             require(p["leading_edge_bevel"] + p["trailing_edge_bevel"] <= 1.0,
                     "thickness.trailing_edge_bevel", p["trailing_edge_bevel"],
                     "leading_edge_bevel + trailing_edge_bevel must be <= 1")
+            for name in ("leading_edge_bevel", "trailing_edge_bevel"):
+                require(p[name] == 0.0 or p[name] >= MIN_CHORD_SEGMENT, f"thickness.{name}",
+                        p[name], f"must be 0 (no bevel) or at least {MIN_CHORD_SEGMENT:g} "
+                                 "(a chord segment)")
             return
         require(0.0 < p["thickness_ratio"] < 0.5, "thickness.thickness_ratio",
                 p["thickness_ratio"], "must be in (0, 0.5)")
@@ -113,6 +117,10 @@ class ThicknessDistribution:
                     "must be in (0, 1)")
             require(p["flat_start"] <= p["flat_end"] < 1.0, "thickness.flat_end",
                     p["flat_end"], "must be in [flat_start, 1)")
+            require(p["flat_start"] >= MIN_CHORD_SEGMENT
+                    and 1.0 - p["flat_end"] >= MIN_CHORD_SEGMENT, "thickness.flat_start",
+                    p["flat_start"], f"the ramps before and after the flat top must each be "
+                                     f"at least {MIN_CHORD_SEGMENT:g} of the chord")
         else:
             why = range_problem("thickness.max_thickness_position", p["max_thickness_position"])
             require(why is None, "thickness.max_thickness_position", p["max_thickness_position"],
