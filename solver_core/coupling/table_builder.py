@@ -17,7 +17,8 @@ from typing import Callable, Sequence
 import numpy as np
 
 from solver_core.aero.registry import AERO_MODELS, BEM_FORMULATIONS, DEFAULT_BEM_FORMULATION, METHODS
-from solver_core.coupling.generalized_forces import generalized_forces
+from solver_core.coupling.generalized_forces import (generalized_forces,
+                                                     generalized_forces_at_frequencies)
 from solver_core.coupling.shape_transfer import CouplingInputError, modes_at_points
 from solver_core.numtext import given
 
@@ -103,9 +104,14 @@ def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float],
     b_ref = 0.5 * float(wing.reference_chord)
     q = np.zeros((mach.size, k.size, n, n), dtype=complex)
     total, start = mach.size * k.size, time.perf_counter()
+    # the direct BEM assembles all k of one Mach number in one pass; other models per k
+    batched = hasattr(model, "forces_at_frequencies")
     for i, m in enumerate(mach):
+        if batched:
+            q[i] = generalized_forces_at_frequencies(model, modes, float(m), k, b_ref)
         for j, kk in enumerate(k):
-            q[i, j] = generalized_forces(model, modes, float(m), float(kk), b_ref)
+            if not batched:
+                q[i, j] = generalized_forces(model, modes, float(m), float(kk), b_ref)
             if progress is not None:
                 progress(i * k.size + j + 1, total, float(m), float(kk),
                          time.perf_counter() - start)

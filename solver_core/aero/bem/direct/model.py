@@ -6,6 +6,12 @@ For one wing: the closed surface (:mod:`.surface`); per Mach number the steady s
 solved for the nodal potentials of the upper and lower surfaces, and forces at the planform
 nodes by eqs. 26–28 with the eq. 23 factor (see :mod:`.loads` and docs/DIRECT_BEM.md).
 PG length unit ℓ = 1 m, so S = i (k/b) M/β (b in m) and Φ = φ/U in m.
+
+Assembly: :func:`.influence_k.assemble_frequencies` (one pass over the element pairs for
+any number of reduced frequencies of one Mach number; :meth:`forces_at_frequencies` uses it
+for a table's whole k vector, :meth:`operator` for one k); ``reference_assembly=True`` takes
+:func:`.influence.assemble` (one S per pass, complex kernels: the reference path the
+batched one is tested against) for every operator instead.
 """
 from __future__ import annotations
 
@@ -18,6 +24,8 @@ from solver_core.aero.bem.common.operator_cache import LruCache, grid_model_chec
 from solver_core.aero.bem.direct.errors import DirectBemInputError
 from solver_core.aero.bem.direct.formulation import DEFAULT_FORMULATION, DirectBemFormulation
 from solver_core.aero.bem.direct.influence import assemble
+from solver_core.aero.bem.direct.influence_k import (assemble_frequencies, bytes_per_frequency,
+                                                     harmonic_s)
 from solver_core.aero.bem.direct.loads import planform_forces, thickness_drag_from_potential
 from solver_core.aero.bem.direct.surface import build_closed_surface
 from solver_core.aero.bem.direct.system import DirectSystem
@@ -86,12 +94,22 @@ class DirectBemAeroModel(PlanformForces):
                  conormal_term: bool = DEFAULT_FORMULATION.conormal_term,
                  span_collocation: str = DEFAULT_FORMULATION.span_collocation,
                  tip_edge_closure: bool = DEFAULT_FORMULATION.tip_edge_closure,
-                 free_term: float = DEFAULT_FORMULATION.free_term) -> None:
+                 free_term: float = DEFAULT_FORMULATION.free_term,
+                 reference_assembly: bool = False, threads: int | None = None) -> None:
         if kernel not in ("exact", "constant"):
             raise DirectBemInputError(f"direct BEM: kernel = {kernel!r}: must be 'exact' or "
                                       f"'constant'")
         self.options = DirectBemFormulation(convective_coefficient, conormal_term,
                                             span_collocation, tip_edge_closure, free_term)
+        if not isinstance(reference_assembly, bool):
+            raise DirectBemInputError(f"direct BEM: reference_assembly = {reference_assembly!r}: "
+                                      "must be True or False")
+        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
+                                    or threads < 1):
+            raise DirectBemInputError(f"direct BEM: threads = {threads!r}: must be a whole "
+                                      "number >= 1")
+        self.reference_assembly = reference_assembly
+        self.threads = threads
         self.wing = wing
         self.kernel = kernel
         self.thickness = bool(thickness)
@@ -148,15 +166,26 @@ class DirectBemAeroModel(PlanformForces):
                 f"must be <= {MAX_WARP} (refine the mesh)")
 
     # --- cached pieces ------------------------------------------------------------------
+    def _assemble(self, mach: float, k_over_b):
+        """(P2, B, r_thick) stacked over ``k_over_b`` (1/m) at ``mach``, by the batched pass or,
+        with ``reference_assembly``, by the reference path one k at a time."""
+        s = harmonic_s(mach, k_over_b)
+        if self.reference_assembly:
+            parts = [assemble(self.surface, mach, 1j * float(sj), kernel=self.kernel,
+                              formulation=self.options) for sj in s]
+            return tuple(np.stack([part[m] for part in parts]) for m in range(3))
+        P2, B, rt, _ = assemble_frequencies(self.surface, mach, s, kernel=self.kernel,
+                                            formulation=self.options, threads=self.threads)
+        return P2, B, rt
+
     def steady(self, mach: float):
         """(system, B, r_thick) of the steady problem at ``mach``."""
         key = round(mach, 12)
         if key not in self._steady:
             self._check_geometry(mach)
             self._ops.make_room(self._resources)
-            P2, B, rt, _ = assemble(self.surface, mach, 0j, kernel=self.kernel,
-                                    formulation=self.options)
-            self._steady[key] = (DirectSystem(self.surface, P2, self.options), B, rt)
+            P2, B, rt = self._assemble(mach, [0.0])
+            self._steady[key] = (DirectSystem(self.surface, P2[0], self.options), B[0], rt[0])
         return self._steady[key]
 
     def operator(self, mach: float, k_over_b: float):
@@ -169,13 +198,64 @@ class DirectBemAeroModel(PlanformForces):
         def build():
             self._check_geometry(mach)
             self._ops.make_room(self._resources)
-            beta = math.sqrt(mach * mach - 1.0)
-            S = 1j * k_over_b * mach / beta
-            P2, B, _, _ = assemble(self.surface, mach, S, kernel=self.kernel,
-                                   formulation=self.options)
-            return DirectSystem(self.surface, P2, self.options), B
+            P2, B, _ = self._assemble(mach, [k_over_b])
+            return DirectSystem(self.surface, P2[0], self.options), B[0]
 
         return self._ops.get(key, build)
+
+    def frequencies_per_pass(self, n_k: int) -> int:
+        """How many reduced frequencies one assembly pass holds at once: all ``n_k`` when
+        their matrices (:func:`.influence_k.bytes_per_frequency` each) fit in half of the
+        memory left beside one operator's estimate, else fewer (at least one)."""
+        from solver_core.resource_estimate import available_memory, direct_bem_estimate
+
+        free, _ = available_memory()
+        one = direct_bem_estimate(self.surface.plan.n_nodes).bytes
+        fit = int(0.5 * (free - one) // bytes_per_frequency(self.surface))
+        return max(1, min(int(n_k), fit))
+
+    def forces_at_frequencies(self, mach, reduced_frequencies, semichord_ref, deflection,
+                              slope_x) -> np.ndarray:
+        """Net z-force / q (m²) at the planform force points for every reduced frequency k of
+        ``reduced_frequencies`` at one Mach number: (n_k, n_points, n_cases) complex, entry j
+        what :meth:`force_per_dynamic_pressure` gives at k_j (same checks). The influence
+        matrices of all k come from one assembly pass (in chunks of
+        :meth:`frequencies_per_pass`); each k is factorised and solved on its own and not
+        cached (a steady k = 0 fills the steady cache, which the thickness drag shares)."""
+        mach = check_mach(mach)
+        b = _number("semichord_ref", semichord_ref)
+        if b <= 0.0:
+            raise DirectBemInputError(f"direct BEM: semichord_ref = {given(semichord_ref)}: must be > 0")
+        ks = [_number("reduced_frequency", k) for k in np.ravel(reduced_frequencies)]
+        for k, shown in zip(ks, np.ravel(reduced_frequencies)):
+            if k < 0.0:
+                raise DirectBemInputError(f"direct BEM: reduced_frequency = {given(shown)}: "
+                                          "must be >= 0")
+        w, wx = self._check_motion(deflection, slope_x)
+        matrices = self.force_matrices(mach)
+        out = np.empty((len(ks), self.points.shape[0], w.shape[1]), complex)
+        self._check_geometry(mach)
+        todo = [j for j, k in enumerate(ks)
+                if not (k == 0.0 and round(mach, 12) in self._steady)]
+        per_pass = self.frequencies_per_pass(len(todo))
+        for j in set(range(len(ks))) - set(todo):
+            system, B, _ = self.steady(mach)
+            out[j] = self._motion_forces(system, B, ks[j] / b, w, wx, matrices)
+        for start in range(0, len(todo), per_pass):
+            chunk = todo[start:start + per_pass]
+            self._ops.make_room(self._resources)
+            P2, B, rt = self._assemble(mach, [ks[j] / b for j in chunk])
+            for m, j in enumerate(chunk):
+                system = DirectSystem(self.surface, P2[m], self.options)
+                if ks[j] == 0.0:
+                    self._steady[round(mach, 12)] = (system, B[m], rt[m])
+                out[j] = self._motion_forces(system, B[m], ks[j] / b, w, wx, matrices)
+            del P2, B, rt
+        return out
+
+    def _motion_forces(self, system, B, k_over_b, w, wx, matrices):
+        phi = system.solve(B @ (1j * k_over_b * w + wx))      # eq. 31 per unit N_Z
+        return planform_forces(self.surface, phi, k_over_b, matrices)
 
     @property
     def force_mesh(self):
