@@ -185,3 +185,29 @@ def test_bundled_table_rebuilt_gives_the_same_flutter_answers(tmp_path):
                 assert rb.flutter_speed == pytest.approx(ra.flutter_speed, rel=1e-9)
                 assert rb.flutter_frequency == pytest.approx(ra.flutter_frequency,
                                                                 rel=1e-9)
+
+
+def test_cli_threads_do_not_change_the_table(tmp_path, capsys):
+    """`flutter-core qtable --threads 1` and `--threads <all>` write the same table (content
+    hash); `--threads 0` is one line, status 2."""
+    import numba
+
+    from solver_core import cli
+    from solver_core.tables import load_table
+
+    previous = numba.get_num_threads()
+    common = ["qtable", str(WING), "--mach", "1.5", "--k", "0", "0.4", "--modes", "2",
+              "--aero-mesh", "4", "3", "--quiet"]
+    try:
+        hashes = []
+        for threads in (1, numba.config.NUMBA_NUM_THREADS):
+            out = tmp_path / f"t{threads}.npz"
+            assert cli.main(common + ["--threads", str(threads), "-o", str(out)]) == 0
+            hashes.append(load_table(out).content_hash)
+        assert hashes[0] == hashes[1]
+        assert cli.main(common + ["--threads", "0", "-o", str(tmp_path / "bad.npz")]) == 2
+        err = capsys.readouterr().err
+        assert "--threads = 0" in err and "Traceback" not in err
+        assert not (tmp_path / "bad.npz").exists()
+    finally:
+        numba.set_num_threads(previous)

@@ -1,12 +1,14 @@
 """``flutter-core qtable``: build the Q(M, k) table of a wing and write it atomically.
 
     flutter-core qtable WING.yaml --mach 1.2 1.3 1.4 --k 0 0.1 0.2 0.4 \\
-        [--method bem|piston] [--no-thickness] [--modes N] -o TABLE.npz
+        [--method bem|piston] [--no-thickness] [--modes N] [--threads N] -o TABLE.npz
 
 Structure: the wing's plate model and its first N natural modes; aerodynamics: the BEM
 (default) or piston theory on the wing's aerodynamic mesh; coupling: the infinite plate
-spline (``--transfer direct`` uses the plate's shape functions instead). Progress goes
-to stderr; the table is written through :func:`solver_core.tables.save_table`.
+spline (``--transfer direct`` uses the plate's shape functions instead). The direct BEM
+assembles all k of a Mach number in one pass (docs/DIRECT_BEM.md §8) on ``--threads``
+threads. Progress goes to stderr; the table is written through
+:func:`solver_core.tables.save_table`.
 """
 from __future__ import annotations
 
@@ -63,6 +65,9 @@ def add_arguments(parser) -> None:
                         help="piston theory: Van Dyke's C1 = M/β, C2 coefficients")
     parser.add_argument("-o", "--output", required=True, metavar="TABLE",
                         help="output table file (.npz)")
+    parser.add_argument("--threads", type=int, metavar="N",
+                        help="threads of the direct BEM's assembly (default: Numba's, all "
+                             "cores or NUMBA_NUM_THREADS); the table does not depend on it")
     parser.add_argument("--quiet", action="store_true", help="no progress display")
 
 
@@ -95,6 +100,14 @@ def run(args) -> int:
 
     if args.modes < 1:
         raise InputError(f"--modes = {args.modes}: must be >= 1")
+    if args.threads is not None:
+        import numba
+
+        most = numba.config.NUMBA_NUM_THREADS
+        if not 1 <= args.threads <= most:
+            raise InputError(f"--threads = {args.threads}: must be between 1 and {most} "
+                             "(NUMBA_NUM_THREADS)")
+        numba.set_num_threads(args.threads)
     # refuse a bad grid before the structural solve, not after it
     check_grid("mach", args.mach, minimum=1.0, strict_min=True, min_count=1)
     check_grid("reduced_frequency", args.k, minimum=0.0, strict_min=False, min_count=2)

@@ -15,6 +15,7 @@ import numpy as np
 import scipy.linalg as la
 
 from solver_core.errors import FlutterCoreError
+from solver_core.numba_cache import njit
 
 __all__ = ["causal_blocks", "BlockTriangularOperator", "SingularSystemError"]
 
@@ -29,14 +30,18 @@ def causal_blocks(matrix: np.ndarray, *, tol: float = 0.0) -> np.ndarray:
     Entries with |A_ij| <= tol·max|A| count as zero. Each block [s, e) is the smallest
     range starting at s that contains every column a row of it reaches.
     """
-    a = np.abs(np.asarray(matrix))
-    n = a.shape[0]
-    thresh = tol * (a.max() if a.size else 0.0)
-    nz = a > thresh
-    # Last nonzero column of each row (at least the diagonal).
-    rev = nz[:, ::-1]
-    reach = np.where(nz.any(axis=1), n - 1 - np.argmax(rev, axis=1), 0)
-    reach = np.maximum(reach, np.arange(n))
+    matrix = np.asarray(matrix)
+    n = matrix.shape[0]
+    if tol == 0.0:
+        # last nonzero column of each row (at least the diagonal), one compiled scan
+        reach = _row_reach(np.ascontiguousarray(matrix))
+    else:
+        a = np.abs(matrix)
+        thresh = tol * (a.max() if a.size else 0.0)
+        nz = a > thresh
+        rev = nz[:, ::-1]
+        reach = np.where(nz.any(axis=1), n - 1 - np.argmax(rev, axis=1), 0)
+        reach = np.maximum(reach, np.arange(n))
     bounds = [0]
     start = 0
     while start < n:
@@ -50,24 +55,41 @@ def causal_blocks(matrix: np.ndarray, *, tol: float = 0.0) -> np.ndarray:
     return np.asarray(bounds, np.int64)
 
 
+@njit(cache=True)
+def _row_reach(matrix):
+    """Per row i: the last column j >= i with matrix[i, j] != 0 (i when there is none)."""
+    n = matrix.shape[0]
+    reach = np.empty(n, np.int64)
+    for i in range(n):
+        r = i
+        for j in range(n - 1, i, -1):
+            if matrix[i, j] != 0:
+                r = j
+                break
+        reach[i] = r
+    return reach
+
+
 class BlockTriangularOperator:
     """A (n, n) block lower-triangular matrix, factorised block by block.
 
     ``matrix`` must already be ordered (sorted by X); ``bounds`` from :func:`causal_blocks`.
-    Entries above the diagonal blocks are ignored (they are zero by causality; the
-    constructor checks that their size is below ``check_tol`` relative to max|A|).
+    Entries above the diagonal blocks are ignored (they are zero by causality; with given
+    ``bounds`` the constructor checks that their size is below ``check_tol`` relative to
+    max|A|; the bounds it finds itself leave only exact zeros there, so it does not).
     """
 
     def __init__(self, matrix: np.ndarray, bounds: np.ndarray | None = None,
                  *, check_tol: float = 1e-12) -> None:
         self.matrix = np.asarray(matrix)
         n = self.matrix.shape[0]
-        self.bounds = causal_blocks(self.matrix) if bounds is None else np.asarray(bounds)
-        scale = float(np.abs(self.matrix).max()) if n else 1.0
+        given = bounds is not None
+        self.bounds = np.asarray(bounds) if given else causal_blocks(self.matrix)
+        scale = float(np.abs(self.matrix).max()) if n and given else 1.0
         self._lu = []
         for s, e in zip(self.bounds[:-1], self.bounds[1:]):
             above = self.matrix[s:e, e:]
-            if above.size and np.abs(above).max() > check_tol * scale:
+            if given and above.size and np.abs(above).max() > check_tol * scale:
                 raise SingularSystemError(
                     f"BEM system rows {s}..{e - 1} reach downstream unknowns "
                     f"(|A| = {np.abs(above).max():.3e}): ordering is not causal")

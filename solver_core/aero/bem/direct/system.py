@@ -73,6 +73,19 @@ def tip_edge_rows(surface, closure: bool = True) -> tuple[np.ndarray, np.ndarray
     return upper, upper + n_plan
 
 
+def _weight_entries(surface):
+    """(rows, cols, values) of the nonzero collocation weights W (a few per row), kept on the
+    surface after the first call (the dense W is what :meth:`ClosedSurface.collocation`
+    gives)."""
+    cached = surface.__dict__.get("_weight_entries_cache")
+    if cached is None:
+        _, weights = surface.collocation()
+        rows, cols = np.nonzero(weights)
+        cached = (rows, cols, weights[rows, cols])
+        object.__setattr__(surface, "_weight_entries_cache", cached)       # frozen dataclass
+    return cached
+
+
 def _combine_tip_rows(rows: np.ndarray, pairs) -> np.ndarray:
     """Rows (n, m) of equations or right-hand sides with the tip-edge closure applied (a copy):
     row u += row l, row l = 0 (its condition is set separately on the matrix)."""
@@ -90,19 +103,26 @@ class DirectSystem:
     tip-edge closure is applied."""
 
     def __init__(self, surface, P2: np.ndarray, formulation=DEFAULT_FORMULATION) -> None:
-        _, weights = surface.collocation()
+        # A = 4πE·W − P2, built directly in downstream order: −P2 gathered once, the few
+        # interpolation weights of each row added, the tip-edge rows combined in place
+        # (the same numbers, entry by entry, as forming A and then reordering it)
         self.order = downstream_order(surface)
-        four_pi_e = np.full(surface.n_nodes, 4.0 * math.pi * formulation.free_term)
-        A = four_pi_e[:, None] * weights - P2
+        n = surface.n_nodes
+        position = np.empty(n, np.int64)
+        position[self.order] = np.arange(n)
+        Ao = P2[np.ix_(self.order, self.order)]
+        np.negative(Ao, out=Ao)
+        rows, cols, values = _weight_entries(surface)
+        Ao[position[rows], position[cols]] += 4.0 * math.pi * formulation.free_term * values
         self.tip_pairs = tip_edge_rows(surface, formulation.tip_edge_closure)
         if self.tip_pairs is not None:
-            A = _combine_tip_rows(A, self.tip_pairs)
-            upper, lower = self.tip_pairs
-            A[lower, upper] = 1.0
-            A[lower, lower] = -1.0
-        Ao = np.ascontiguousarray(A[np.ix_(self.order, self.order)])
+            upper, lower = (position[i] for i in self.tip_pairs)
+            Ao[upper] += Ao[lower]
+            Ao[lower] = 0.0
+            Ao[lower, upper] = 1.0
+            Ao[lower, lower] = -1.0
         self.op = BlockTriangularOperator(Ao)
-        self.n = surface.n_nodes
+        self.n = n
 
     @property
     def block_sizes(self) -> np.ndarray:

@@ -1,0 +1,144 @@
+"""Q-table speed (issue 12): one assembly pass per Mach number against one per (M, k).
+
+    .venv/bin/python bench/bench_qtable.py [--repeat N] [--skip-reference-table]
+
+On the bundled wing (config/wings/ha145_aluminium.yaml, 10 modes, the precompute node's
+15 reduced frequencies, its 18 × 24 aerodynamic mesh), every figure the median wall time of
+``--repeat`` runs in this process, kernels compiled beforehand, with the machine's load
+average printed beside it, and every ratio formed from figures of this same run:
+
+1. one Mach number (1.3), aerodynamic part of a table (model built fresh each run, so
+   nothing is cached: assembly, factorisation, solves, generalized forces): all 15 k
+   against one k (k = 0.2), by the batched pass and by the reference path (one S per pass,
+   ``reference_assembly=True``, which is what every table used before); also the batched
+   15 k on one thread against the default thread count;
+2. one (M, k) = (1.3, 0.2) at ~2,000 surface elements (24 × 41 mesh): assembly,
+   factorisation and one solve, batched against reference;
+3. the bundled 11 × 15 table as the precompute node builds it (structure, spline, all
+   Mach numbers; ``build_or_reuse`` with reuse off), batched, and by the reference path
+   unless ``--skip-reference-table`` (it takes minutes).
+
+Targets (issue 12): 15 k ≤ 2 × one k; one (M, k) at 2,000 elements ≤ 1.5 s incl. the solve;
+the 11 × 15 table ≤ 60 s on 2 cores (goal 30 s).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from solver_core.aero.bem.direct import DirectBemAeroModel
+from solver_core.coupling.generalized_forces import generalized_forces_at_frequencies
+from solver_core.coupling.shape_transfer import modes_at_points
+from solver_core.structure.wing_model import wing_modes
+from solver_core.wing import load_wing
+from timing import median_seconds
+
+ROOT = Path(__file__).resolve().parents[1]
+WING = ROOT / "config/wings/ha145_aluminium.yaml"
+KS = (0.0, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5)
+MACH = 1.3
+ONE_K = 0.2
+BIG_MESH = (24, 41)
+
+
+def load() -> str:
+    return "load average " + " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def one_mach(wing, modal, ks, repeat, **options) -> float:
+    """Median seconds of the aerodynamic part of one Mach number's table row."""
+    b = 0.5 * wing.reference_chord
+
+    def run():
+        model = DirectBemAeroModel(wing, **options)
+        modes = modes_at_points(modal, model.points, n_modes=10)
+        return generalized_forces_at_frequencies(model, modes, MACH, ks, b)
+    return median_seconds(run, repeat)[0]
+
+
+def big_case(wing, repeat, **options) -> float:
+    """Median seconds of one (M, k) at ~2,000 elements: assembly, factorisation, one solve."""
+    b = 0.5 * wing.reference_chord
+
+    def run():
+        model = DirectBemAeroModel(wing, n_chord=BIG_MESH[0], n_span=BIG_MESH[1], **options)
+        n = model.points.shape[0]
+        return model.force_per_dynamic_pressure(MACH, ONE_K, b, np.ones(n), np.zeros(n))
+    return median_seconds(run, repeat)[0]
+
+
+def bundled_table(repeat, reference: bool) -> float:
+    from flutter_ros.make_flights import DEFAULT_TABLE_REQUEST
+    from flutter_ros.table_build import build_or_reuse
+    from solver_core.coupling import table_builder
+
+    original = table_builder.make_aero_model
+
+    def make(wing, method, thickness, **options):
+        return original(wing, method, thickness, **options, reference_assembly=True)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        def run():
+            if reference:
+                table_builder.make_aero_model = make
+            try:
+                return build_or_reuse(DEFAULT_TABLE_REQUEST(), Path(tmp) / "t.npz",
+                                      reuse=False)
+            finally:
+                table_builder.make_aero_model = original
+        return median_seconds(run, repeat)[0]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--skip-reference-table", action="store_true",
+                    help="do not build the 11 x 15 table by the reference path (minutes)")
+    args = ap.parse_args()
+    wing = load_wing(WING)
+    modal = wing_modes(wing, 10)
+    threads = numba.get_num_threads()
+    print(f"bench_qtable: {wing.name}, M = {MACH}, {len(KS)} k, {threads} Numba threads, "
+          f"median of {args.repeat}; start {load()}")
+    small = load_wing(WING)
+    one_mach(small, modal, [0.0, ONE_K], 1, n_chord=3, n_span=2)          # compile
+    one_mach(small, modal, [ONE_K], 1, n_chord=3, n_span=2, reference_assembly=True)
+
+    t15 = one_mach(wing, modal, KS, args.repeat)
+    t1 = one_mach(wing, modal, [ONE_K], args.repeat)
+    r15 = one_mach(wing, modal, KS, max(1, args.repeat // 2), reference_assembly=True)
+    r1 = one_mach(wing, modal, [ONE_K], args.repeat, reference_assembly=True)
+    t15_one = one_mach(wing, modal, KS, args.repeat, threads=1)
+    print(f"1. one Mach number, aerodynamic part ({load()}):")
+    print(f"   batched:   15 k {t15:7.2f} s   1 k {t1:6.2f} s   15 k / 1 k = {t15 / t1:5.2f} "
+          f"(target <= 2)")
+    print(f"   reference: 15 k {r15:7.2f} s   1 k {r1:6.2f} s   15 k / 1 k = {r15 / r1:5.2f}")
+    print(f"   batched 15 k / reference 1 k = {t15 / r1:5.2f};  reference 15 k / batched 15 k "
+          f"= {r15 / t15:5.2f}")
+    print(f"   batched 15 k on 1 thread {t15_one:6.2f} s: {threads} threads are "
+          f"{t15_one / t15:4.2f} x faster")
+
+    tb = big_case(wing, args.repeat)
+    rb = big_case(wing, max(1, args.repeat // 2), reference_assembly=True)
+    print(f"2. one (M, k) at ~2,000 elements {BIG_MESH}, incl. factorisation and solve "
+          f"({load()}):")
+    print(f"   batched {tb:6.2f} s (target <= 1.5 s)   reference {rb:6.2f} s   "
+          f"ratio {rb / tb:4.2f}")
+
+    tt = bundled_table(args.repeat, reference=False)
+    line = f"   batched {tt:6.1f} s (target <= 60 s, goal 30 s)"
+    if not args.skip_reference_table:
+        rt = bundled_table(1, reference=True)
+        line += f"   reference {rt:6.1f} s   ratio {rt / tt:4.2f}"
+    print(f"3. bundled 11 x 15 table, structure to file, {threads} threads ({load()}):")
+    print(line)
+    print(f"bench_qtable: end {load()}; {os.cpu_count()} cores")
+
+
+if __name__ == "__main__":
+    main()
