@@ -353,6 +353,14 @@ def element_p1_p2_lines_k(xw, H0, p, q, sigma, fam, xs, ws, hs, s, M, gx_out, gw
             if not cut:
                 Flo = -u_lo / (rho2 * math.sqrt(u_lo * u_lo - rho2))
             dxr = x_r - xs
+            if fam == 0:
+                sl = (W - xw[0, 1]) / (xw[3, 1] - xw[0, 1])
+                lxf = xw[0, 0] + (xw[3, 0] - xw[0, 0]) * sl
+                lxa = xw[1, 0] + (xw[2, 0] - xw[1, 0]) * sl
+                e2 = 2.0 * sl - 1.0
+                lwidth = lxa - lxf
+                m2 = 1.0 - e2
+                p2 = 1.0 + e2
             w1f = wW * J / sa
             wdf = wW / sa
             npiece = 1 + int((t_hi - t_lo) / 2.5)
@@ -381,7 +389,15 @@ def element_p1_p2_lines_k(xw, H0, p, q, sigma, fam, xs, ws, hs, s, M, gx_out, gw
                     u = rho * math.cosh(tau)
                     sh = math.sinh(tau)
                     X = xs + c - u / sa
-                    _shape(fam, xw, X, W, f)
+                    if fam == 0:
+                        # element._shape with its W-dependent part hoisted out of the line
+                        e1 = 2.0 * (X - lxf) / lwidth - 1.0 if lwidth != 0.0 else 0.0
+                        f[0] = 0.25 * (1.0 - e1) * m2
+                        f[1] = 0.25 * (1.0 + e1) * m2
+                        f[2] = 0.25 * (1.0 + e1) * p2
+                        f[3] = 0.25 * (1.0 - e1) * p2
+                    else:
+                        _shape(fam, xw, X, W, f)
                     work[0, nq] = rho * sh
                     work[1, nq] = X - xs
                     work[2, nq] = w1f * wt
