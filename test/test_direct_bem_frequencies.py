@@ -52,7 +52,7 @@ def _element_case(xw, plane, point, s_values, mach=1.4, sigma=1.0, fam=0, order=
     P2 = np.zeros((nk, 4), complex)
     scratch = [np.zeros((nk, 4), complex) for _ in range(3)]
     element_p1_p2_k(xw, H0, p, q, sigma, fam, *point, np.asarray(s_values, float), mach,
-                    g, w, g, w, P1, P2, work_array(), *scratch)
+                    g, w, g, w, P1, P2, work_array(nk), *scratch)
     for j, s in enumerate(s_values):
         R1 = np.zeros(4, complex)
         R2 = np.zeros(4, complex)

@@ -14,9 +14,10 @@ S = i s (harmonic motion, s = (k/b) M/β real, docs/DIRECT_BEM.md §1) the kerne
 the cone of a line W = const is 2 f(X_r) e^{i s M (X_r − X*)}.
 
 Layout. The quadrature points of all lines of an element are written once into a scratch
-array ``work`` (WORK_ROWS × POINTS_PER_CHUNK: R', ΔX, the two weights with the line's
-factors folded in, the four shape functions, the line's f(X_r) and X_r − X*), one extra
-point per line carrying the closed-form finite-part term g(ρ)[F(u_hi) − F(u_lo)]; then
+array ``work`` (POINTS_PER_CHUNK columns: R', ΔX, the two weights with the line's factors
+folded in, the four shape functions, the line's f(X_r) and its index), one extra point per
+line carrying the closed-form finite-part term g(ρ)[F(u_hi) − F(u_lo)], and per line
+X_r − X* and its cone value 2 e^{i s_j M (X_r − X*)} for every s_j (:func:`_line_values`); then
 :func:`_sums_cone` (or :func:`_sums_plain` for the far tensor rule) forms the sums over the
 points for each s_j. Those loops hold no branch and no call (the sines and cosines are
 :func:`solver_core.aero.bem.common.trig.sincos`), so the compiler vectorises them over the
@@ -41,20 +42,23 @@ __all__ = ["element_p1_p2_k", "element_p1_p2_lines_k", "element_p1_p2_far_k", "w
 
 #: Quadrature points held in the scratch array before their sums are formed.
 POINTS_PER_CHUNK = 256
-#: Rows of the scratch array: R', ΔX, weight of P1, weight of P2, f (4), f(X_r) (4), X_r − X*.
-WORK_ROWS = 13
+#: Rows of the scratch array before the per-frequency rows: per point R', ΔX, weight of P1,
+#: weight of P2, f (4), f(X_r) (4), the index of its line; per line X_r − X*.
+WORK_ROWS = 14
 
 
-def work_array() -> np.ndarray:
-    """Scratch array (WORK_ROWS, POINTS_PER_CHUNK) of the kernels of this module (the caller
-    allocates one per collocation point, not one per element)."""
-    return np.zeros((WORK_ROWS, POINTS_PER_CHUNK))
+def work_array(nk: int) -> np.ndarray:
+    """Scratch array (WORK_ROWS + 2 nk, POINTS_PER_CHUNK) of the kernels of this module for
+    ``nk`` frequencies (rows WORK_ROWS + 2j, + 2j + 1: the cone value 2 e^{i s_j M (X_r − X*)}
+    of each line); the caller allocates one per collocation point, not one per element."""
+    return np.zeros((WORK_ROWS + 2 * max(int(nk), 1), POINTS_PER_CHUNK))
 
 
 @njit(cache=True, fastmath={"reassoc"})
 def _sums_cone(nq, work, s, M, P1, P2):
     """P1[j] += Σ_q w1_q f_q K1_j(q), P2[j] += Σ_q w2_q (f_q K2_j(q) − f_r,q g_j(q)) over the
-    points q < nq of ``work`` (module docstring), g_j = 2 e^{i s_j M (X_r − X*)}."""
+    points q < nq of ``work`` (module docstring), g_j = 2 e^{i s_j M (X_r − X*)} of the
+    point's line, read from the rows :func:`_line_values` filled."""
     for j in range(s.shape[0]):
         sj = s[j]
         smj = sj * M
@@ -78,7 +82,6 @@ def _sums_cone(nq, work, s, M, P1, P2):
             ar = sj * work[0, q]
             sn_a, cs_a = sincos(ar)
             sn_b, cs_b = sincos(smj * work[1, q])
-            sn_r, cs_r = sincos(smj * work[12, q])
             c2 = 2.0 * cs_a
             d2 = c2 + 2.0 * ar * sn_a
             wt = work[2, q]
@@ -87,8 +90,9 @@ def _sums_cone(nq, work, s, M, P1, P2):
             k1i = wt * c2 * sn_b
             k2r = d2 * cs_b
             k2i = d2 * sn_b
-            gr = 2.0 * cs_r
-            gi = 2.0 * sn_r
+            line = int(work[12, q])
+            gr = work[WORK_ROWS + 2 * j, line]
+            gi = work[WORK_ROWS + 2 * j + 1, line]
             f0 = work[4, q]
             f1 = work[5, q]
             f2 = work[6, q]
@@ -123,10 +127,22 @@ def _sums_cone(nq, work, s, M, P1, P2):
         P2[j, 3] += complex(d3r, d3i)
 
 
+@njit(cache=True)
+def _line_values(nl, work, s, M):
+    """For the lines l < nl of a chunk: 2 e^{i s_j M (X_r − X*)} (row 13 holds X_r − X*) into
+    rows WORK_ROWS + 2j (real part) and WORK_ROWS + 2j + 1 (imaginary part)."""
+    for j in range(s.shape[0]):
+        smj = s[j] * M
+        for line in range(nl):
+            sn, cs = sincos(smj * work[13, line])
+            work[WORK_ROWS + 2 * j, line] = 2.0 * cs
+            work[WORK_ROWS + 2 * j + 1, line] = 2.0 * sn
+
+
 @njit(cache=True, fastmath={"reassoc"})
 def _sums_plain(nq, work, s, M, P1, P2):
     """P1[j] += Σ_q w1_q f_q K1_j(q), P2[j] += Σ_q w2_q f_q K2_j(q) over the points q < nq
-    of ``work`` (no cone term: rows 8–12 unused)."""
+    of ``work`` (no cone term: rows 8–13 unused)."""
     for j in range(s.shape[0]):
         sj = s[j]
         smj = sj * M
@@ -312,6 +328,7 @@ def element_p1_p2_lines_k(xw, H0, p, q, sigma, fam, xs, ws, hs, s, M, gx_out, gw
     n_in = gx_in.shape[0]
     cap = work.shape[1]
     nq = 0
+    nl = 0
     span = whi - wlo
     prev = wlo
     for ib in range(nb):
@@ -365,10 +382,18 @@ def element_p1_p2_lines_k(xw, H0, p, q, sigma, fam, xs, ws, hs, s, M, gx_out, gw
             wdf = wW / sa
             npiece = 1 + int((t_hi - t_lo) / 2.5)
             hp = 0.5 * (t_hi - t_lo) / npiece
+            line = -1
             for ip in range(-1, npiece):
                 if nq + n_in > cap:
+                    _line_values(nl, work, s, M)
                     _sums_cone(nq, work, s, M, P1, P2)
                     nq = 0
+                    nl = 0
+                    line = -1
+                if line < 0:
+                    work[13, nl] = dxr
+                    line = nl
+                    nl += 1
                 if ip < 0:
                     # the closed-form part at the cone: g(ρ)[F(u_hi) − F(u_lo)] as a point
                     # with f = 0 and weight −(Fhi − Flo)
@@ -379,7 +404,7 @@ def element_p1_p2_lines_k(xw, H0, p, q, sigma, fam, xs, ws, hs, s, M, gx_out, gw
                     for k in range(4):
                         work[4 + k, nq] = 0.0
                         work[8 + k, nq] = fr[k]
-                    work[12, nq] = dxr
+                    work[12, nq] = line
                     nq += 1
                     continue
                 tm = t_lo + (2 * ip + 1) * hp
@@ -405,9 +430,10 @@ def element_p1_p2_lines_k(xw, H0, p, q, sigma, fam, xs, ws, hs, s, M, gx_out, gw
                     for k in range(4):
                         work[4 + k, nq] = f[k]
                         work[8 + k, nq] = fr[k]
-                    work[12, nq] = dxr
+                    work[12, nq] = line
                     nq += 1
     if nq > 0:
+        _line_values(nl, work, s, M)
         _sums_cone(nq, work, s, M, P1, P2)
     n_x = -sigma * p / J
     for j in range(nk):

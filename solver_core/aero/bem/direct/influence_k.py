@@ -74,7 +74,7 @@ def _assemble_kernel_k(X, elements, plan_node, n_plan, xw, plane, hax, fam, sigm
         u1 = np.zeros((1, 4), dtype=np.complex128)
         u2 = np.zeros((1, 4), dtype=np.complex128)
         ud = np.zeros((1, 4), dtype=np.complex128)
-        work = np.zeros((WORK_ROWS, POINTS_PER_CHUNK))
+        work = np.zeros((WORK_ROWS + 2 * nk, POINTS_PER_CHUNK))
         for mirror in range(2):
             xs = X[i, 0]
             ys = X[i, 1] if mirror == 0 else -X[i, 1]
