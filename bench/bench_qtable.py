@@ -14,7 +14,10 @@ average printed beside it, and every ratio formed from figures of this same run:
    15 k on one thread against the default thread count;
 2. one (M, k) = (1.3, 0.2) at ~2,000 surface elements (24 × 41 mesh): assembly,
    factorisation and one solve, batched against reference;
-3. the bundled 11 × 15 table as the precompute node builds it (structure, spline, all
+3. growth (issue 12, part 3): the aerodynamic part against the number of k at one Mach
+   number (1, 2, 4, 8, 15 of the table's largest k) and against the number of Mach numbers
+   (1, 2, 4, all 15 k), one run each;
+4. the bundled 11 × 15 table as the precompute node builds it (structure, spline, all
    Mach numbers; ``build_or_reuse`` with reuse off), batched, and by the reference path
    unless ``--skip-reference-table`` (it takes minutes).
 
@@ -50,14 +53,15 @@ def load() -> str:
     return "load average " + " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
-def one_mach(wing, modal, ks, repeat, **options) -> float:
-    """Median seconds of the aerodynamic part of one Mach number's table row."""
+def one_mach(wing, modal, ks, repeat, machs=(MACH,), **options) -> float:
+    """Median seconds of the aerodynamic part of the table rows of ``machs`` (one Mach
+    number unless told otherwise)."""
     b = 0.5 * wing.reference_chord
 
     def run():
         model = DirectBemAeroModel(wing, **options)
         modes = modes_at_points(modal, model.points, n_modes=10)
-        return generalized_forces_at_frequencies(model, modes, MACH, ks, b)
+        return [generalized_forces_at_frequencies(model, modes, m, ks, b) for m in machs]
     return median_seconds(run, repeat)[0]
 
 
@@ -130,12 +134,22 @@ def main() -> None:
     print(f"   batched {tb:6.2f} s (target <= 1.5 s)   reference {rb:6.2f} s   "
           f"ratio {rb / tb:4.2f}")
 
+    print(f"3. growth, aerodynamic part, batched ({load()}):")
+    counts = (1, 2, 4, 8, 15)
+    times = [one_mach(wing, modal, KS[-n:] if n < len(KS) else KS, 1) for n in counts]
+    print("   n_k at M = 1.3:   " + "  ".join(f"{n} k {x:5.2f} s" for n, x in zip(counts, times))
+          + f"   (15 k / 1 k = {times[-1] / times[0]:4.2f})")
+    machs = (1.3, 1.6, 2.2, 3.0)
+    times = [one_mach(wing, modal, KS, 1, machs=machs[:n]) for n in (1, 2, 4)]
+    print("   n_mach, 15 k:     " + "  ".join(f"{n} M {x:5.2f} s" for n, x in zip((1, 2, 4), times))
+          + f"   (per Mach {times[0]:4.2f} / {times[1] / 2:4.2f} / {times[2] / 4:4.2f} s)")
+
     tt = bundled_table(args.repeat, reference=False)
     line = f"   batched {tt:6.1f} s (target <= 60 s, goal 30 s)"
     if not args.skip_reference_table:
         rt = bundled_table(1, reference=True)
         line += f"   reference {rt:6.1f} s   ratio {rt / tt:4.2f}"
-    print(f"3. bundled 11 x 15 table, structure to file, {threads} threads ({load()}):")
+    print(f"4. bundled 11 x 15 table, structure to file, {threads} threads ({load()}):")
     print(line)
     print(f"bench_qtable: end {load()}; {os.cpu_count()} cores")
 

@@ -43,8 +43,9 @@ __all__ = ["element_p1_p2_k", "element_p1_p2_lines_k", "element_p1_p2_far_k", "w
 #: Quadrature points held in the scratch array before their sums are formed.
 POINTS_PER_CHUNK = 256
 #: Rows of the scratch array before the per-frequency rows: per point R', ΔX, weight of P1,
-#: weight of P2, f (4), f(X_r) (4), the index of its line; per line X_r − X*.
-WORK_ROWS = 14
+#: weight of P2, f (4), f(X_r) (4), the index of its line; per line X_r − X*; per outer
+#: Gauss point cos θ, sin θ.
+WORK_ROWS = 16
 
 
 def work_array(nk: int) -> np.ndarray:
@@ -142,7 +143,7 @@ def _line_values(nl, work, s, M):
 @njit(cache=True, fastmath={"reassoc"})
 def _sums_plain(nq, work, s, M, P1, P2):
     """P1[j] += Σ_q w1_q f_q K1_j(q), P2[j] += Σ_q w2_q f_q K2_j(q) over the points q < nq
-    of ``work`` (no cone term: rows 8–13 unused)."""
+    of ``work`` (no cone term: rows 8–15 unused)."""
     for j in range(s.shape[0]):
         sj = s[j]
         smj = sj * M
@@ -329,6 +330,10 @@ def element_p1_p2_lines_k(xw, H0, p, q, sigma, fam, xs, ws, hs, s, M, gx_out, gw
     cap = work.shape[1]
     nq = 0
     nl = 0
+    for io in range(n_out):
+        th = 0.5 * math.pi * (gx_out[io] + 1.0)
+        work[14, io] = math.cos(th)
+        work[15, io] = math.sin(th)
     span = whi - wlo
     prev = wlo
     for ib in range(nb):
@@ -344,9 +349,8 @@ def element_p1_p2_lines_k(xw, H0, p, q, sigma, fam, xs, ws, hs, s, M, gx_out, gw
         half = 0.5 * (w1 - w0)
         mid = 0.5 * (w1 + w0)
         for io in range(n_out):
-            th = 0.5 * math.pi * (gx_out[io] + 1.0)
-            W = mid - half * math.cos(th)
-            wW = gw_out[io] * 0.5 * math.pi * half * math.sin(th)
+            W = mid - half * work[14, io]
+            wW = gw_out[io] * 0.5 * math.pi * half * work[15, io]
             xf, xa, ok = _chord(xw, W)
             if not ok:
                 continue
