@@ -103,6 +103,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--skip-reference-table", action="store_true",
                     help="do not build the 11 x 15 table by the reference path (minutes)")
+    ap.add_argument("--sections", type=int, nargs="+", default=[1, 2, 3, 4],
+                    metavar="N", help="which of the four figures to measure (default all)")
     args = ap.parse_args()
     wing = load_wing(WING)
     modal = wing_modes(wing, 10)
@@ -113,11 +115,23 @@ def main() -> None:
     one_mach(small, modal, [0.0, ONE_K], 1, n_chord=3, n_span=2)          # compile
     one_mach(small, modal, [ONE_K], 1, n_chord=3, n_span=2, reference_assembly=True)
 
-    t15 = one_mach(wing, modal, KS, args.repeat)
-    t1 = one_mach(wing, modal, [ONE_K], args.repeat)
-    r15 = one_mach(wing, modal, KS, max(1, args.repeat // 2), reference_assembly=True)
-    r1 = one_mach(wing, modal, [ONE_K], args.repeat, reference_assembly=True)
-    t15_one = one_mach(wing, modal, KS, args.repeat, threads=1)
+    if 1 in args.sections:
+        section_one(wing, modal, args.repeat, threads)
+    if 2 in args.sections:
+        section_two(wing, args.repeat)
+    if 3 in args.sections:
+        section_three(wing, modal)
+    if 4 in args.sections:
+        section_four(args.repeat, args.skip_reference_table, threads)
+    print(f"bench_qtable: end {load()}; {os.cpu_count()} cores")
+
+
+def section_one(wing, modal, repeat, threads) -> None:
+    t15 = one_mach(wing, modal, KS, repeat)
+    t1 = one_mach(wing, modal, [ONE_K], repeat)
+    r15 = one_mach(wing, modal, KS, max(1, repeat // 2), reference_assembly=True)
+    r1 = one_mach(wing, modal, [ONE_K], repeat, reference_assembly=True)
+    t15_one = one_mach(wing, modal, KS, repeat, threads=1)
     print(f"1. one Mach number, aerodynamic part ({load()}):")
     print(f"   batched:   15 k {t15:7.2f} s   1 k {t1:6.2f} s   15 k / 1 k = {t15 / t1:5.2f} "
           f"(target <= 2)")
@@ -127,13 +141,17 @@ def main() -> None:
     print(f"   batched 15 k on 1 thread {t15_one:6.2f} s: {threads} threads are "
           f"{t15_one / t15:4.2f} x faster")
 
-    tb = big_case(wing, args.repeat)
-    rb = big_case(wing, max(1, args.repeat // 2), reference_assembly=True)
+
+def section_two(wing, repeat) -> None:
+    tb = big_case(wing, repeat)
+    rb = big_case(wing, max(1, repeat // 2), reference_assembly=True)
     print(f"2. one (M, k) at ~2,000 elements {BIG_MESH}, incl. factorisation and solve "
           f"({load()}):")
     print(f"   batched {tb:6.2f} s (target <= 1.5 s)   reference {rb:6.2f} s   "
           f"ratio {rb / tb:4.2f}")
 
+
+def section_three(wing, modal) -> None:
     print(f"3. growth, aerodynamic part, batched ({load()}):")
     counts = (1, 2, 4, 8, 15)
     times = [one_mach(wing, modal, KS[-n:] if n < len(KS) else KS, 1) for n in counts]
@@ -144,14 +162,15 @@ def main() -> None:
     print("   n_mach, 15 k:     " + "  ".join(f"{n} M {x:5.2f} s" for n, x in zip((1, 2, 4), times))
           + f"   (per Mach {times[0]:4.2f} / {times[1] / 2:4.2f} / {times[2] / 4:4.2f} s)")
 
-    tt = bundled_table(args.repeat, reference=False)
+
+def section_four(repeat, skip_reference, threads) -> None:
+    tt = bundled_table(repeat, reference=False)
     line = f"   batched {tt:6.1f} s (target <= 60 s, goal 30 s)"
-    if not args.skip_reference_table:
+    if not skip_reference:
         rt = bundled_table(1, reference=True)
         line += f"   reference {rt:6.1f} s   ratio {rt / tt:4.2f}"
     print(f"4. bundled 11 x 15 table, structure to file, {threads} threads ({load()}):")
     print(line)
-    print(f"bench_qtable: end {load()}; {os.cpu_count()} cores")
 
 
 if __name__ == "__main__":
