@@ -152,39 +152,52 @@ def test_forces_at_frequencies_equal_one_k_at_a_time():
         assert np.abs(batch[j] - ref).max() <= 1e-12 * np.abs(ref).max()
 
 
-@pytest.mark.slow
-@pytest.mark.timeout(1200)
-def test_bundled_table_rebuilt_gives_the_same_flutter_answers(tmp_path):
-    """The bundled table rebuilt now (the precompute node's request, one pass per Mach)
-    against the shipped file, built by the one-S path: Q within 1e-11 of each M, k block's
-    largest entry, and the flutter speed and frequency at every table Mach number and
-    three densities within 1e-9."""
-    from flutter_ros.make_flights import DEFAULT_TABLE, DEFAULT_TABLE_REQUEST
-    from flutter_ros.table_build import build_or_reuse
-    from solver_core import defaults
-    from solver_core.flutter import find_flutter
-    from solver_core.tables import QTableInterpolator, load_table
+@pytest.fixture(scope="module")
+def bundled():
+    """The shipped table, the wing and its 10 modes as the precompute node computes them."""
+    from flutter_ros.make_flights import DEFAULT_TABLE
+    from solver_core.structure.wing_model import wing_modes
+    from solver_core.tables import load_table
 
-    shipped = load_table(DEFAULT_TABLE)
-    rebuilt, _, reused = build_or_reuse(DEFAULT_TABLE_REQUEST(), tmp_path / "t.npz",
-                                        reuse=False)
-    assert not reused
-    assert np.array_equal(rebuilt.mach, shipped.mach)
-    assert np.array_equal(rebuilt.reduced_frequency, shipped.reduced_frequency)
-    scale = np.abs(shipped.Q).max(axis=(2, 3), keepdims=True)
-    assert np.all(np.abs(rebuilt.Q - shipped.Q) <= 1e-11 * scale)
+    wing = load_wing(WING)
+    return load_table(DEFAULT_TABLE), wing, wing_modes(wing, 10)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("index", range(11))
+def test_bundled_table_rebuilt_gives_the_same_flutter_answers(bundled, index):
+    """Each Mach row of the bundled table rebuilt now (the precompute node's settings, one
+    pass for its 15 k) against the shipped file, built by the one-S path before this code
+    existed: Q within 1e-11 of each (M, k) block's largest entry, and — with the row put in
+    place of the shipped one (the Mach spline passes through its knots, so at a table Mach
+    number only that row counts) — the flutter speed and frequency at that Mach number and
+    three densities within 1e-9."""
+    import dataclasses
+
+    from solver_core import defaults
+    from solver_core.coupling.table_builder import build_qtable
+    from solver_core.flutter import find_flutter
+    from solver_core.tables import QTableInterpolator
+
+    shipped, wing, modal = bundled
+    mach = float(shipped.mach[index])
+    row = build_qtable(wing, modal, [mach], shipped.reduced_frequency, n_modes=10,
+                       aero_options={"formulation": "direct"}).Q[0]
+    scale = np.abs(shipped.Q[index]).max(axis=(1, 2), keepdims=True)
+    assert np.all(np.abs(row - shipped.Q[index]) <= 1e-11 * scale)
+    q = shipped.Q.copy()
+    q[index] = row
+    rebuilt = dataclasses.replace(shipped, Q=q)
     a, b = QTableInterpolator(shipped), QTableInterpolator(rebuilt)
-    for mach in shipped.mach:
-        for density in (0.1, 0.2929, 0.6):
-            kw = dict(structural_damping=defaults.STRUCTURAL_DAMPING,
-                      speed_range=(defaults.SPEED_MIN, defaults.SPEED_MAX))
-            ra = find_flutter(a, float(mach), density, **kw)
-            rb = find_flutter(b, float(mach), density, **kw)
-            assert (ra.flutter_speed is None) == (rb.flutter_speed is None)
-            if ra.flutter_speed is not None:
-                assert rb.flutter_speed == pytest.approx(ra.flutter_speed, rel=1e-9)
-                assert rb.flutter_frequency == pytest.approx(ra.flutter_frequency,
-                                                                rel=1e-9)
+    kw = dict(structural_damping=defaults.STRUCTURAL_DAMPING,
+              speed_range=(defaults.SPEED_MIN, defaults.SPEED_MAX))
+    for density in (0.1, 0.2929, 0.6):
+        ra = find_flutter(a, mach, density, **kw)
+        rb = find_flutter(b, mach, density, **kw)
+        assert (ra.flutter_speed is None) == (rb.flutter_speed is None)
+        if ra.flutter_speed is not None:
+            assert rb.flutter_speed == pytest.approx(ra.flutter_speed, rel=1e-9)
+            assert rb.flutter_frequency == pytest.approx(ra.flutter_frequency, rel=1e-9)
 
 
 def test_cli_threads_do_not_change_the_table(tmp_path, capsys):
