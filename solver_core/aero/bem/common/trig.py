@@ -11,10 +11,12 @@ the reduced argument kept as a head y0 and a tail y1, and the kernels __kernel_s
 __kernel_cos (k_sin.c, k_cos.c: degree-13 and degree-14 minimax polynomials, the tail and the
 1 − x²/2 step carried with their rounding errors), the quadrant chosen by arithmetic selects.
 The BEM's matrices are sensitive to the last bit of the kernels (the thin-body balance,
-docs/DIRECT_BEM.md §8): a sine of one unit in the last place (Cephes' reduction with π/4 in
-three parts) moved Q entries of a table by up to 1.5e-12 of themselves, this one by no more
-than the C library's does. Checked against numpy for |x| ≤ MAX_ARGUMENT
-(test/test_direct_bem_frequencies.py); callers use it below :data:`MAX_ARGUMENT` only.
+docs/DIRECT_BEM.md §8a): against the one-S reference path, a sine of one unit in the last
+place (Cephes' reduction with π/4 in three parts) moved Q entries of a table by up to
+1.5e-12 of themselves, this one by 5.6e-13 (the C library's own sin and cos in the same
+loops: 4.8e-13). It equals the C library's result for ~93 % of arguments and is within one
+unit in the last place of it for |x| ≤ MAX_ARGUMENT (test/test_direct_bem_frequencies.py);
+callers use it below :data:`MAX_ARGUMENT` only.
 """
 from __future__ import annotations
 
