@@ -224,3 +224,18 @@ def test_cli_threads_do_not_change_the_table(tmp_path, capsys):
         assert not (tmp_path / "bad.npz").exists()
     finally:
         numba.set_num_threads(previous)
+
+
+def test_beyond_the_vectorised_sine_range_the_reference_path_assembles(monkeypatch):
+    """Arguments s·R' beyond trig.MAX_ARGUMENT (here lowered so that a small case reaches
+    it): each s is assembled by influence.assemble, so the result is the reference's."""
+    from solver_core.aero.bem.direct import influence_k
+
+    surface = _small_surface(4, 3)
+    s = harmonic_s(1.8, np.array([0.5, 6.0]))
+    assert influence_k.max_trig_argument(surface, 1.8, s) > 1.0
+    monkeypatch.setattr(influence_k, "MAX_ARGUMENT", 1.0)
+    batch = influence_k.assemble_frequencies(surface, 1.8, s)
+    for j, sj in enumerate(s):
+        for a, b in zip(batch, influence.assemble(surface, 1.8, 1j * sj)):
+            assert np.array_equal(a[j], b)
