@@ -126,6 +126,30 @@ def test_case_control_spc_of_a_set_the_deck_does_not_have_is_refused(tmp_path):
         load_bdf(deck)
 
 
+def test_an_spc_set_holding_only_grids_no_element_connects_is_refused(tmp_path):
+    """A deck whose root elements are gone (cut, damaged: the fuzz campaign's find) still
+    constrains the root GRIDs, which now carry nothing: the plate was solved free, three 0 Hz
+    modes with exit 0. Refused; with one root element left the constraint holds."""
+    from solver_core.structure.errors import BdfImportError
+
+    deck = write_deck(tmp_path / "plate.bdf", 2)
+    text = deck.read_text()
+    root_elements = ["CQUAD4  1       1       1       2       5       4       ",
+                     "CQUAD4  2       1       2       3       6       5       "]
+    assert all(line in text for line in root_elements)
+    cut = tmp_path / "cut.bdf"
+    cut.write_text("".join(line for line in text.splitlines(keepends=True)
+                           if not any(line.startswith(r) for r in root_elements)))
+    with pytest.raises(BdfImportError, match=r"^cut\.bdf: SPC set 7 constrains only GRIDs no "
+                                             r"element connects \(1, 2, 3\): it holds nothing"):
+        load_bdf(cut)
+    one_left = tmp_path / "one_left.bdf"
+    one_left.write_text("".join(line for line in text.splitlines(keepends=True)
+                                if not line.startswith(root_elements[0])))
+    # GRIDs 2 and 3 still carry element 2: clamped there, no rigid-body mode
+    assert solve_modes(load_bdf(one_left), 3).omega.min() > 1.0
+
+
 @pytest.mark.parametrize("components", ["", "0"])
 def test_spc1_with_no_grid_components_is_refused_not_solved_free(tmp_path, components):
     """Nastran's SPC1 C: digits 1-6 for GRIDs, blank or 0 only for scalar points. A blank C
@@ -140,3 +164,86 @@ def test_spc1_with_no_grid_components_is_refused_not_solved_free(tmp_path, compo
     with pytest.raises(BdfImportError, match=r"SPC1 7: C = .*(required: the degrees of freedom|"
                                              r"must be the degrees of freedom of a GRID)"):
         load_bdf(deck)
+
+
+# The fuzz campaign's deck (a swept triangle-element wing, 3 x 6 grids): GRID 16 moved from
+# x = 7.501065 in to 1024 in, so two triangles become slivers ~140 times longer than wide.
+FAR_GRID_DECK = (
+    "SOL 103\n"
+    "CEND\n"
+    "SPC = 1\n"
+    "METHOD = 10\n"
+    "BEGIN BULK\n"
+    "GRID    1               0.      0.      0.\n"
+    "GRID    2               1.0000050.      0.\n"
+    "GRID    3               2.00001 0.      0.\n"
+    "GRID    4               1.5002133.0975380.\n"
+    "GRID    5               2.4835513.0975380.\n"
+    "GRID    6               3.4668893.0975380.\n"
+    "GRID    7               3.0004266.1950750.\n"
+    "GRID    8               3.9670976.1950750.\n"
+    "GRID    9               4.9337696.1950750.\n"
+    "GRID    10              4.5006399.2926130.\n"
+    "GRID    11              5.4506449.2926130.\n"
+    "GRID    12              6.4006489.2926130.\n"
+    "GRID    13              6.00085212.390150.\n"
+    "GRID    14              6.93419 12.390150.\n"
+    "GRID    15              7.86752812.390150.\n"
+    "GRID    16              1024.0  15.487690.\n"
+    "GRID    17              8.41773615.487690.\n"
+    "GRID    18              9.33440715.487690.\n"
+    "GRID    19              9.00127818.585230.\n"
+    "GRID    20              9.90128218.585230.\n"
+    "GRID    21              10.8012918.585230.\n"
+    "CTRIA3  1       1       1       2       5\n"
+    "CTRIA3  2       1       1       5       4\n"
+    "CTRIA3  3       1       2       3       6\n"
+    "CTRIA3  4       1       2       6       5\n"
+    "CTRIA3  5       1       4       5       8\n"
+    "CTRIA3  6       1       4       8       7\n"
+    "CTRIA3  7       1       5       6       9\n"
+    "CTRIA3  8       1       5       9       8\n"
+    "CTRIA3  9       1       7       8       11\n"
+    "CTRIA3  10      1       7       11      10\n"
+    "CTRIA3  11      1       8       9       12\n"
+    "CTRIA3  12      1       8       12      11\n"
+    "CTRIA3  13      1       10      11      14\n"
+    "CTRIA3  14      1       10      14      13\n"
+    "CTRIA3  15      1       11      12      15\n"
+    "CTRIA3  16      1       11      15      14\n"
+    "CTRIA3  17      1       13      14      17\n"
+    "CTRIA3  18      1       13      17      16\n"
+    "CTRIA3  19      1       14      15      18\n"
+    "CTRIA3  20      1       14      18      17\n"
+    "CTRIA3  21      1       16      17      20\n"
+    "CTRIA3  22      1       16      20      19\n"
+    "CTRIA3  23      1       17      18      21\n"
+    "CTRIA3  24      1       17      21      20\n"
+    "PSHELL  1       1       0.12    1\n"
+    "MAT1    1       2.635+7 1.0135+7        0.211259\n"
+    "PARAM   WTMASS  0.00259\n"
+    "SPC1    1       123456  1       2       3\n"
+    "EIGR    10      MGIV                            4\n"
+    "ENDDATA\n"
+)
+
+
+def test_modes_whose_frequency_and_modal_stiffness_disagree_are_refused(tmp_path):
+    """For an exact eigenpair ω² equals the Rayleigh quotient φᵀKφ of the mass-normalised
+    shape. Here the solver's backward error passed its bound (taken against ‖K‖), yet mode 2
+    gave 0.954 Hz beside a modal stiffness (2π·0.9531 Hz)²: 3.5e-4 apart, printed with exit
+    0. Such modes are refused; the bundled models agree to better than 1e-8."""
+    from solver_core.errors import ConvergenceError
+
+    deck = tmp_path / "far.bdf"
+    deck.write_text(FAR_GRID_DECK)
+    with pytest.raises(ConvergenceError, match=r"^far\.bdf \(sha256 \w+\): modes: mode 2 has "
+                                               r"ω² = 35\.9\d* rad²/s² from the eigensolver but "
+                                               r"35\.89\d* from its shape"):
+        solve_modes(load_bdf(deck), 3)
+    # the same deck with the GRID where it was: modes, frequency and stiffness consistent
+    deck.write_text(FAR_GRID_DECK.replace("GRID    16              1024.0  ",
+                                          "GRID    16              7.501065"))
+    modal = solve_modes(load_bdf(deck), 3)
+    omega2 = (2 * np.pi * modal.frequencies_hz) ** 2
+    assert np.allclose(modal.modal_stiffness.diagonal(), omega2, rtol=1e-8, atol=0.0)

@@ -177,7 +177,8 @@ def load_bdf(path: str | os.PathLike, *, units_system: str = "lbf-in-s",
             card = deck.card(model.elements[element_ids[e]].type, element_ids[e])
             raise BdfImportError(f"{card.where}: {card.name} {card.id}: zero thickness at every corner")
 
-    for spc in _spc_cards(model, label):
+    spc_cards = _spc_cards(model, label)
+    for spc in spc_cards:
         if spc.type == "SPC":
             for g, comps, enforced in zip(spc.node_ids, spc.components, spc.enforced):
                 if enforced not in (None, 0.0):
@@ -187,6 +188,7 @@ def load_bdf(path: str | os.PathLike, *, units_system: str = "lbf-in-s",
         else:
             for g in spc.node_ids:
                 constrained[node_index(g, f"SPC1 {spc.conid}"), _components(spc.components)] = True
+    _check_constraints_hold(label, spc_cards, constrained, elements, grid_ids)
 
     return PlateModel(
         node_ids=grid_ids, node_xyz=xyz, elements=elements, element_ids=element_ids,
@@ -198,6 +200,26 @@ def load_bdf(path: str | os.PathLike, *, units_system: str = "lbf-in-s",
         bending_thickness=bending_thickness,
         source=f"{Path(path).name} (sha256 {file_digest(path)})",
     )
+
+
+def _check_constraints_hold(label: str, spc_cards, constrained, elements, grid_ids) -> None:
+    """Refuse an applied SPC set none of whose GRIDs any element connects: such a set holds
+    nothing, and the plate would be solved free (rigid-body modes at 0 Hz, exit 0) although the
+    deck asks for it to be held; a deck cut or damaged so that its elements at the root are
+    gone reads so (issue 15's fuzz campaign). Nastran, too, would solve it free."""
+    if not spc_cards or not constrained.any():
+        return
+    connected = np.zeros(len(grid_ids), dtype=bool)
+    connected[elements[elements >= 0]] = True
+    held = constrained.any(axis=1)
+    if (held & connected).any():
+        return
+    sets = sorted({int(spc.conid) for spc in spc_cards})
+    grids = [int(g) for g in grid_ids[held]]
+    shown = ", ".join(map(str, grids[:8])) + (f", … ({len(grids)} in all)" if len(grids) > 8 else "")
+    raise BdfImportError(f"{label}: SPC set {', '.join(map(str, sets))} constrains only GRIDs no "
+                         f"element connects ({shown}): it holds nothing, and the structure "
+                         "would be solved free")
 
 
 def _components(text) -> list[int]:
