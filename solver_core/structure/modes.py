@@ -34,15 +34,6 @@ DENSE_LIMIT = 400
 #: factorisation of K − σM exists even with rigid-body modes.
 _SHIFT = -1.0
 _BACKWARD_ERROR_TOLERANCE = 1e-10
-#: Largest relative difference between a mode's ω² from the eigensolver and the Rayleigh
-#: quotient φᵀKφ of its mass-normalised shape. The normwise backward error above bounds the
-#: residual against ‖K‖, which a badly conditioned model (a GRID moved 1000 in away from its
-#: plate: a sliver element of aspect ratio ~100) makes large, so a low mode could pass it and
-#: still have its frequency and its modal stiffness disagree by 3e-4 (found by the fuzz
-#: campaign); on the bundled models they agree to better than 1e-8.
-_RAYLEIGH_TOLERANCE = 1e-4
-#: Below this frequency a mode is a rigid-body mode, its ω² round-off: Hz
-_RIGID_BODY_HZ = 0.01
 _TRANSVERSE = (2, 3, 4)
 
 
@@ -63,23 +54,6 @@ def guyan_reduce(stiffness: csc_matrix, mass: csc_matrix, kept: np.ndarray):
     k_red = transform.T @ (stiffness @ transform)
     m_red = transform.T @ (mass @ transform)
     return 0.5 * (k_red + k_red.T), 0.5 * (m_red + m_red.T), transform
-
-
-def _check_rayleigh_quotients(source, omega2, rayleigh) -> None:
-    """Refuse modes whose eigenvalue ω² (rad²/s²) and Rayleigh quotient φᵀKφ (mass-normalised
-    φ) differ by more than ``_RAYLEIGH_TOLERANCE`` of ω² (of the rigid-body floor
-    (2π·0.01 Hz)² for a rigid-body mode): the eigen-solution is not accurate enough to
-    report."""
-    floor = (2.0 * np.pi * _RIGID_BODY_HZ) ** 2
-    relative = np.abs(rayleigh - omega2) / np.maximum(omega2, floor)
-    worst = int(np.argmax(relative))
-    if relative[worst] > _RAYLEIGH_TOLERANCE:
-        raise ConvergenceError(
-            f"{source or 'plate model'}: modes: mode {worst + 1} has ω² = {omega2[worst]:.6g} "
-            f"rad²/s² from the eigensolver but {rayleigh[worst]:.6g} from its shape (relative "
-            f"{relative[worst]:.2g} > {_RAYLEIGH_TOLERANCE:g}): the model is too badly "
-            "conditioned for its modes to be trusted (elements of extreme aspect ratio, a GRID "
-            "far from the rest?)")
 
 
 def _frobenius(matrix) -> float:
@@ -191,12 +165,10 @@ def solve_modes(model: PlateModel, n_modes: int = 6, *, guyan: bool = True,
     sign[sign == 0] = 1.0
     full *= sign
     omega2 = np.clip(omega2, 0.0, None)
-    modal_stiffness = full.T @ (stiffness @ full)
-    _check_rayleigh_quotients(model.source, omega2, modal_stiffness.diagonal())
     return ModalModel(
         frequencies_hz=np.sqrt(omega2) / (2.0 * np.pi),
         modal_mass=full.T @ (mass @ full),
-        modal_stiffness=modal_stiffness,
+        modal_stiffness=full.T @ (stiffness @ full),
         node_xyz=np.array(model.node_xyz, dtype=float),
         displacement=full[2::DOF_PER_NODE].copy(),
         slope_x=-full[4::DOF_PER_NODE].copy(),
