@@ -13,6 +13,7 @@ increase, an unknown option.
 from __future__ import annotations
 
 import math
+import re
 
 from hypothesis import strategies as st
 
@@ -205,6 +206,15 @@ def _options(draw, command: str) -> tuple[list, list, list, dict, list]:
     return argv, [wing], rules, {"table": "q.npz"}, ["q.npz"]
 
 
+def droppable_options(argv: list[str]) -> list[int]:
+    """Positions in ``argv`` of the options a case may drop: option names, never a value that
+    looks like one ("--1" is a drawn Mach number: dropped as an option, its broken rule stayed
+    expected, run 5's false wrong_number), and not --json (the checks read it), --quiet, nor
+    steady/aero's --method piston (the default is the BEM: seconds a case)."""
+    return [i for i, a in enumerate(argv) if re.fullmatch(r"-o|--[a-z][a-z-]*", a)
+            and a not in ("--json", "--quiet", "--method")]
+
+
 COMMANDS = ("flutter", "modes", "steady", "import-nastran", "vg", "matched", "aero", "qtable", "modes_deck")
 #: options without a default, per command (import-nastran: --refc or --semichord, whichever is given)
 REQUIRED = {"flutter": ("--mach", "--density"), "vg": ("--mach", "--density", "--csv"),
@@ -220,10 +230,7 @@ def arg_cases(draw) -> Case:
     label = " ".join(argv)[:160]
     how = draw(st.sampled_from(("none", "none", "none", "drop", "unknown", "no_value", "extra", "dash")))
     if how == "drop":
-        # not --json (the checks read it), --quiet, nor steady/aero's --method piston (the
-        # default is the BEM: seconds a case)
-        options = [i for i, a in enumerate(argv) if (a.startswith("--") or a == "-o")
-                   and a not in ("--json", "--quiet", "--method")]
+        options = droppable_options(argv)
         if options:
             i = draw(st.sampled_from(options))
             dropped = argv[i]

@@ -398,7 +398,11 @@ def wing_cases(draw) -> Case:
             label = f"{repeat} x 4 kB of comment lines after a valid wing"
         labels.append(label)
         broken.append(rule)
-    thin = not any(lbl.startswith("thickness") for lbl in labels)
+    # the generators draw t/c <= 6 %; a damaged thickness or planform field, or damaged
+    # bytes, may leave a thick section that loads (run 5: a deleted digit of root_chord
+    # made t/c 0.32, whose C_Malpha > 0 was no wrong number)
+    thin = mode != "text" and not any(lbl.startswith(("thickness", "planform", "units"))
+                                      for lbl in labels)
     name = draw(st.sampled_from(("wing.yaml", "wing.yaml", "w.yml", "WING.YAML")))
     if repeat == 1:
         node = Node(f"in/{name}", data=text)

@@ -258,3 +258,14 @@ def test_a_defect_is_counted_once_whatever_its_numbers_and_paths(tmp_path):
     assert tally.signatures["traceback"] == {"npz: KeyError: #": 2, "npz: TypeError: x": 1}
     assert [p.name for p in (tmp_path / "traceback").iterdir()] == ["npz-1"]   # one per class here
     assert tally.bad == 3 and tally.total == 4 and "2 distinct" in tally.report(["npz"])
+
+
+def test_a_dropped_option_is_an_option_name_never_a_value():
+    """Run 5 dropped the drawn Mach number "--1" as if it were an option, kept the rule it broke
+    and reported exit 0 as a wrong number: only option names may be dropped."""
+    from fuzz_args import droppable_options
+
+    argv = ["qtable", "../in/wing.yaml", "--mach", "1.5", "--1", "--k", "-1e-9", "0.2", "--method",
+            "piston", "--modes", "-0", "--quiet", "-o", "q.npz", "--aero-mesh", "2", "5", "--json"]
+    assert [argv[i] for i in droppable_options(argv)] == ["--mach", "--k", "--modes", "-o",
+                                                          "--aero-mesh"]

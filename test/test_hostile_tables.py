@@ -689,3 +689,41 @@ def test_mesh_overrides_keep_to_the_wing_files_aero_mesh_range(capsys, command, 
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.endswith(f"{option} = {value}: must be an integer in [1, 400]"), err
+
+
+@pytest.mark.parametrize("command, option, counts", [
+    ("qtable", "--aero-mesh", ("100000", "2")), ("qtable", "--aero-mesh", ("4", "0")),
+    ("paper-tables", "--aero-mesh", ("401", "4")), ("paper-tables", "--struct-mesh", ("2", "1001"))])
+def test_mesh_options_keep_to_the_wing_files_mesh_range(capsys, tmp_path, command, option, counts):
+    """docs/WING_SCHEMA.md: aero_mesh divisions in [1, 400], structural_mesh in [1, 1000];
+    ``qtable --method piston --aero-mesh 100000 2`` built 200,000 panels past the fuzz
+    campaign's 10 s limit (run 5) before this bound; refused before any solve, no file left."""
+    from solver_core.cli import main
+    from solver_core.resources import config_path
+
+    out = tmp_path / "q.npz"
+    if command == "qtable":
+        argv = ["qtable", str(config_path("wings", "ha145_aluminium.yaml")), "--mach", "1.5", "2",
+                "--k", "0", "0.2", "--method", "piston", "--modes", "2", "--quiet", "-o", str(out),
+                option, *counts]
+    else:
+        argv = ["paper-tables", option, *counts]
+    assert main(argv) == 2
+    high = 1000 if option == "--struct-mesh" else 400
+    err = capsys.readouterr().err.strip()
+    assert err.endswith(f"{option} = {' '.join(counts)}: both counts must be integers in "
+                        f"[1, {high}]"), err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_piston_theory_keeps_its_mesh_to_the_wing_files_range():
+    """The library bound, for callers past the command line (a precompute node's aero_mesh)."""
+    from solver_core.aero.piston import PistonAeroModel, PistonInputError
+    from solver_core.resources import config_path
+    from solver_core.wing import load_wing
+
+    wing = load_wing(config_path("wings", "ha145_aluminium.yaml"))
+    with pytest.raises(PistonInputError, match=r"n_span = 401: must be an integer in \[1, 400\]"):
+        PistonAeroModel(wing, n_span=401)
+    with pytest.raises(PistonInputError, match=r"n_chord = 0: must be an integer in \[1, 400\]"):
+        PistonAeroModel(wing, n_chord=0)

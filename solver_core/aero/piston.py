@@ -163,8 +163,16 @@ class PistonAeroModel:
                 f"piston theory: incidence = {incidence!r} rad: must be finite, |α| < 0.5")
         if wing is not None:
             from solver_core.resource_estimate import check_grid_model
+            from solver_core.wing.definition import MAX_AERO_DIVISIONS
             nc = n_chord if n_chord is not None else wing.aero_mesh.n_chord
             ns = n_span if n_span is not None else wing.aero_mesh.n_span
+            for name, value in (("n_chord", nc), ("n_span", ns)):
+                # the wing file's bound: an override (a precompute's aero_mesh, qtable's
+                # --aero-mesh) is no way around it
+                if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
+                        or not 1 <= value <= MAX_AERO_DIVISIONS:
+                    raise PistonInputError(f"piston theory mesh: {name} = {value!r}: must be an "
+                                           f"integer in [1, {MAX_AERO_DIVISIONS}]")
             if isinstance(nc, int) and isinstance(ns, int) and min(nc, ns) >= 1:
                 # before the mesh and its matrices are allocated
                 check_grid_model("piston", nc, ns, source=getattr(wing, "source_path", ""))
@@ -180,14 +188,30 @@ class PistonAeroModel:
         slope = half_thickness_slope_x if (self.thickness and half_thickness_slope_x) else None
         one = lambda x, y: np.ones_like(x)
         fs = [one]
+        #: (least, greatest) half-thickness slope g at the quadrature points: the range over
+        #: which pressure_matrix checks the bracket B stays positive
+        self.slope_range = (0.0, 0.0)
         if slope is not None:
-            fs += [lambda x, y: np.asarray(slope(x, y), float),
-                   lambda x, y: np.asarray(slope(x, y), float) ** 2]
+            sampled = {}
+
+            def g_at(x, y):
+                # the g and g² weights are evaluated at the same points: compute g once
+                if sampled.get("x") is not x:
+                    sampled["x"], sampled["g"] = x, np.asarray(slope(x, y), float)
+                return sampled["g"]
+
+            fs += [g_at, lambda x, y: g_at(x, y) ** 2]
         # B is a quadratic in g with Mach-dependent coefficients, so three Mach-free
         # matrices ∫N Nᵀ, ∫N g Nᵀ, ∫N g² Nᵀ serve every Mach number.
         mats = weighted_mass_matrices(self.points, self.quads, fs)
         self._c_one = mats[0]
         self._c_g, self._c_gg = (mats[1], mats[2]) if slope is not None else (None, None)
+        if slope is not None and sampled.get("g") is not None and sampled["g"].size:
+            g = sampled["g"]
+            if not np.all(np.isfinite(g)):
+                raise PistonInputError("piston theory: the wing's thickness slope is not finite "
+                                       "at every quadrature point")
+            self.slope_range = (float(g.min()), float(g.max()))
 
     def pressure_matrix(self, mach: float) -> sp.csr_matrix:
         """C_B = ∫ N B Nᵀ dA (m²), sparse (n_points, n_points), at Mach ``mach``."""
@@ -200,10 +224,35 @@ class PistonAeroModel:
         mat = b0 * self._c_one
         if self._c_g is not None:
             b1 = 2 * c2 * mach + (6 * c3 * mach**2 * alpha if (half and self.order == 3) else 0)
+            b2 = 3 * c3 * mach**2 if self.order == 3 else 0.0
+            self._check_bracket(mach, b0, b1, b2)
             mat = mat + b1 * self._c_g
             if self.order == 3:
-                mat = mat + 3 * c3 * mach**2 * self._c_gg
+                mat = mat + b2 * self._c_gg
         return (0.5 if half else 1.0) * mat
+
+    def _check_bracket(self, mach: float, b0: float, b1: float, b2: float) -> None:
+        """Refuse a Mach number at which B = b0 + b1·g + b2·g² is ≤ 0 somewhere on the wing.
+
+        B is the local piston stiffness: the pressure a surface's downwash raises. The exact
+        simple-wave piston keeps it positive (down to a vacuum); the first-order bracket
+        1 + ((γ+1)/2)·M·g turns negative on an aft slope g < −2/((γ+1)M), where its series in
+        M·g is long past its range, and the wing there would be pulled by its own motion
+        (found by the fuzz campaign: a chord-fraction bevel on a pointed tip, slope growing
+        toward the tip, gave negative outboard lift slopes and exit 0)."""
+        g_low, g_high = self.slope_range
+        candidates = [g_low, g_high]
+        if b2 > 0.0 and g_low < -b1 / (2.0 * b2) < g_high:
+            candidates.append(-b1 / (2.0 * b2))
+        values = [b0 + b1 * g + b2 * g * g for g in candidates]
+        worst = int(np.argmin(values))
+        if values[worst] <= 0.0:
+            raise PistonInputError(
+                f"piston theory at Mach {mach:g} (order {self.order}): the wing's half-thickness "
+                f"slope reaches dz/dx = {candidates[worst]:.4g}, where the pressure bracket B is "
+                f"{values[worst]:.3g} <= 0 (the series in M·dz/dx is past its range: the surface "
+                "would be pulled by its own motion); use a thinner section or a wider bevel, "
+                "piston order 3, or the BEM")
 
     def force_per_dynamic_pressure(self, mach, reduced_frequency, semichord_ref,
                                    deflection, slope_x):

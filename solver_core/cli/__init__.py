@@ -34,7 +34,7 @@ from typing import Any, Sequence
 from solver_core import __version__
 from solver_core.errors import FlutterCoreError
 
-__all__ = ["main", "build_parser", "emit_json", "to_jsonable", "real_argument"]
+__all__ = ["main", "build_parser", "emit_json", "to_jsonable", "real_argument", "check_mesh_counts"]
 
 
 def _command_modules():
@@ -56,6 +56,17 @@ def real_argument(text: str):
         return read_decimal(text)
     except NumberTextError as exc:
         raise argparse.ArgumentTypeError(f"{text!r}: {exc}") from None
+
+
+def check_mesh_counts(option: str, counts, high: int) -> None:
+    """Refuse mesh division counts (``--aero-mesh NC NS``) outside [1, ``high``], naming the
+    option: the same bound the wing file's mesh has, so an override is no way around it
+    (``--aero-mesh 100000 2`` of piston theory ran past the fuzz campaign's time limit)."""
+    from solver_core.errors import InputError
+
+    if counts is not None and not all(1 <= int(c) <= high for c in counts):
+        raise InputError(f"{option} = {' '.join(str(c) for c in counts)}: both counts must be "
+                         f"integers in [1, {high}]")
 
 
 def build_parser() -> argparse.ArgumentParser:

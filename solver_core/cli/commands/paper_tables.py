@@ -74,17 +74,16 @@ def _write_json(path: str, payload) -> None:
 
 
 def run(args) -> int:
-    from solver_core.cli import emit_json
+    from solver_core.cli import check_mesh_counts, emit_json
     from solver_core.errors import InputError
+    from solver_core.wing.definition import MAX_AERO_DIVISIONS, MAX_DIVISIONS
     from solver_core.validation import (format_paper_table, format_si_table, run_paper_tables,
                                         thickness_effects)
 
     if args.modes < 1:
         raise InputError(f"--modes = {args.modes}: must be >= 1")
-    for name in ("aero_mesh", "struct_mesh"):
-        mesh = getattr(args, name)
-        if mesh is not None and min(mesh) < 1:
-            raise InputError(f"--{name.replace('_', '-')} = {mesh}: both counts must be >= 1")
+    check_mesh_counts("--aero-mesh", args.aero_mesh, MAX_AERO_DIVISIONS)
+    check_mesh_counts("--struct-mesh", args.struct_mesh, MAX_DIVISIONS)
     start = time.perf_counter()
     results = []
     for structure in args.structure:

@@ -10,7 +10,7 @@ to stderr; the table is written through :func:`solver_core.tables.save_table`.
 """
 from __future__ import annotations
 
-from solver_core.cli import real_argument
+from solver_core.cli import check_mesh_counts, real_argument
 
 import sys
 import time
@@ -92,10 +92,12 @@ def run(args) -> int:
     from solver_core.errors import InputError
     from solver_core.tables import save_table
     from solver_core.wing import load_wing
+    from solver_core.wing.definition import MAX_AERO_DIVISIONS
 
     if args.modes < 1:
         raise InputError(f"--modes = {args.modes}: must be >= 1")
-    # refuse a bad grid before the structural solve, not after it
+    # refuse a bad grid or mesh before the structural solve, not after it
+    check_mesh_counts("--aero-mesh", args.aero_mesh, MAX_AERO_DIVISIONS)
     check_grid("mach", args.mach, minimum=1.0, strict_min=True, min_count=1)
     check_grid("reduced_frequency", args.k, minimum=0.0, strict_min=False, min_count=2)
     from solver_core.structure.wing_model import wing_modes
@@ -106,8 +108,6 @@ def run(args) -> int:
     options = ({"order": args.piston_order, "van_dyke": args.van_dyke}
                if args.method == "piston" else {"formulation": args.bem_formulation})
     if args.aero_mesh is not None:
-        if min(args.aero_mesh) < 1:
-            raise InputError(f"--aero-mesh = {args.aero_mesh}: both counts must be >= 1")
         options |= {"n_chord": args.aero_mesh[0], "n_span": args.aero_mesh[1]}
     if not args.quiet:
         print(f"qtable: {wing.name}: {args.modes} modes "
