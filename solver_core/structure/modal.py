@@ -53,6 +53,9 @@ class ModalModel:
     elements (e, 4): node indices of the shell elements (−1 in column 3 for a
       triangle), used by :meth:`sample`.
     source: where the structure came from (file path and content hash).
+    zero_energy_omega2: ω² (rad²/s²) at or below which a mode is a zero-energy motion at
+      this model's precision (:data:`solver_core.structure.modes.ZERO_ENERGY_RATIO` times
+      ‖K‖/‖M‖ of the solved eigenproblem); None for modes read from a file.
     """
 
     frequencies_hz: np.ndarray
@@ -64,6 +67,7 @@ class ModalModel:
     slope_y: np.ndarray
     elements: np.ndarray
     source: str = ""
+    zero_energy_omega2: float | None = None
 
     @property
     def n_modes(self) -> int:

@@ -26,7 +26,8 @@ from solver_core.structure.errors import StructureInputError
 from solver_core.structure.modal import ModalModel
 from solver_core.structure.plate_model import DOF_PER_NODE, PlateModel
 
-__all__ = ["solve_modes", "guyan_reduce", "DENSE_LIMIT"]
+__all__ = ["solve_modes", "guyan_reduce", "check_supported_modes", "DENSE_LIMIT",
+           "ZERO_ENERGY_RATIO"]
 
 #: Problems with at most this many DOF are solved densely (exact, no iteration).
 DENSE_LIMIT = 400
@@ -34,6 +35,12 @@ DENSE_LIMIT = 400
 #: factorisation of K − σM exists even with rigid-body modes.
 _SHIFT = -1.0
 _BACKWARD_ERROR_TOLERANCE = 1e-10
+#: ω² / (‖K‖_F/‖M‖_F) at or below which a mode is a zero-energy motion (a rigid-body mode or
+#: a mechanism), not a vibration. Measured: a mechanism's computed ω² is 1e-17..3e-16 of the
+#: ratio (round-off); the first bending mode of the HA145 plate is 8e-8 of it on an 8 x 8
+#: mesh and falls as 1/n² with n divisions (2.7e-10 at 128 x 128), so 5e-12 at the
+#: 1000 x 1000 a wing file allows: two decades above this bound, three below it.
+ZERO_ENERGY_RATIO = 1e-13
 _TRANSVERSE = (2, 3, 4)
 
 
@@ -175,4 +182,34 @@ def solve_modes(model: PlateModel, n_modes: int = 6, *, guyan: bool = True,
         slope_y=full[3::DOF_PER_NODE].copy(),
         elements=np.array(model.elements),
         source=model.source,
+        zero_energy_omega2=ZERO_ENERGY_RATIO * k_norm / m_norm if m_norm > 0.0 else None,
     )
+
+
+def check_supported_modes(modal: ModalModel, source: str) -> None:
+    """Refuse zero-energy modes of a structure its supports hold (a deck with SPCs).
+
+    A supported wing has no rigid-body mode. The eigensolver resolves ω² to about
+    ε·‖K‖/‖M‖ absolute, so a mode at or below ``modal.zero_energy_omega2`` (450 times that)
+    is zero as far as this model can tell: a motion no element resists (the fuzz campaign,
+    run 5: a deck cut down to one root CTRIA3 that holds the rest by one shared GRID answered
+    0 Hz with exit 0), or a part whose stiffness and mass are so far from the rest's that its
+    frequency is lost in round-off (run 4: a GRID moved to x = 1024 in; its 0.004 Hz mode is
+    below this model's 0.4 Hz zero, and the next mode's ω² and Rayleigh quotient differed by
+    3.5e-4, as ε‖K‖/‖M‖ / ω² predicts). A free deck (no SPC) keeps its rigid-body modes.
+    """
+    bound = modal.zero_energy_omega2
+    if bound is None:
+        return
+    omega2 = (2.0 * np.pi * np.asarray(modal.frequencies_hz, dtype=float)) ** 2
+    zero = np.flatnonzero(omega2 <= bound)
+    if zero.size:
+        listed = ", ".join(f"{f:.6g}" for f in modal.frequencies_hz)
+        raise StructureInputError(
+            f"{source}: natural frequencies {listed} Hz: mode {zero[0] + 1} is no vibration "
+            f"(omega^2 = {omega2[zero[0]]:.3g} rad^2/s^2, at most {bound:.3g}, what round-off "
+            "leaves of zero in this model) although the SPCs hold the deck: a motion that "
+            "strains no element (a part attached by one GRID, a missing element, a triangle held "
+            "at one corner only), or a part so much softer or heavier than the rest (a GRID far "
+            "from the others) that its frequency is lost in round-off")
+

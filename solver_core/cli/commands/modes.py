@@ -66,6 +66,9 @@ def run(args) -> int:
     if kind == "wing":        # a clamped wing has no 0 Hz mode: such a "mode" is no result
         from solver_core.structure.wing_model import check_cantilever_frequencies
         check_cantilever_frequencies(modal, args.model)
+    elif model.constrained.any():     # a deck its SPCs hold: no rigid-body mode either
+        from solver_core.structure.modes import check_supported_modes
+        check_supported_modes(modal, args.model)
     unit_mass = modal.unit_deflection_mass()
     if args.write_modes:
         save_modes(modal, args.write_modes)
