@@ -255,6 +255,24 @@ def test_zero_hz_modes_of_a_degenerate_clamped_wing_are_refused(tmp_path, capsys
     assert "mode 1 is not a finite frequency > 0" in err and "\n" not in err
 
 
+def test_a_single_mode_below_the_models_zero_is_refused():
+    """With one mode the ratio to the largest has nothing to compare with: a tiny positive
+    ω² (round-off above a clipped 0) passed it; the model's own zero refuses it."""
+    import dataclasses
+
+    import numpy as np
+
+    from solver_core.structure.errors import StructureInputError
+    from solver_core.structure.wing_model import check_cantilever_frequencies, wing_modes
+
+    modal = wing_modes(load_wing(REPO / "config" / "wings" / "ha145_aluminium.yaml"), 1)
+    bound = modal.zero_energy_omega2
+    tiny = dataclasses.replace(modal, frequencies_hz=np.array([np.sqrt(0.5 * bound) / (2 * np.pi)]))
+    with pytest.raises(StructureInputError, match="mode 1 is not a finite frequency > 0"):
+        check_cantilever_frequencies(tiny, "w.yaml")
+    check_cantilever_frequencies(modal, "w.yaml")
+
+
 def test_the_check_accepts_the_bundled_wings_modes():
     """The bundled wing's modes (all well above 0 Hz) pass the result check."""
     from solver_core.structure.wing_model import wing_modes
