@@ -4,20 +4,26 @@ samples answered and dropped.
     .venv/bin/python bench/bench_monitor.py [--duration 60] [--rate 100] [--table T]
                                             [--no-matched-point] [--qos reliable|sensor_data]
                                             [--mach-lag 0] [--warmup 10] [--stale-timeout 1]
+                                            [--load N] [-p NAME:=VALUE ...] [--monitor-tree DIR]
 
 Starts the monitor as a separate process (loopback only, own ROS_DOMAIN_ID) on a 10-mode
 table (default: the bundled BEM table of the HA145 aluminium wing), feeds it density,
 altitude and Mach at ``--rate`` Hz for ``--duration`` s of a slow constant-altitude
 acceleration (each Mach value distinct, so every answer names its sample), and prints:
 
-- latency from publishing a sample's Mach value to receiving its DiagnosticArray, p50/p99/max
-  (answered samples only)
+- latency from publishing a sample's Mach value to receiving its answer, the typed
+  FlutterMargin on ``/flutter/status`` (one per answer), p50/p99/max (answered samples
+  only), as ratios to the in-process baseline, and the share of the samples sent that
+  were answered within their period (1/``--rate``); the same to the sample's
+  ``/diagnostics`` status where the monitor publishes one per answer (before issue 18, or
+  ``-p diagnostics_period:=0.0``), and the rate of ``/diagnostics`` messages
 - samples sent, answered (seen here), dropped as the monitor's own diagnostics count them
   (``dropped_samples``, read off the watchdog status that follows the end of the feed, when
   everything has settled), compared with sent − answered; values that never reached the
   monitor (sent − ``samples_received``) and answers lost on the way back
 - CPU share of the monitor process and of this feeder (utime + stime over wall time; 1.0 =
-  one core) during the feed
+  one core) during the feed, and of the ``--load`` burners
+- the load average (``os.getloadavg``) before the run and at the end of the feed
 - resident memory of the monitor before the feed, after ``--warmup`` s of it, the largest
   and at the end; the growth after warm-up (target < 10 MB)
 - the baseline measured in the same run: MonitorCore alone in this process on the same
@@ -26,6 +32,16 @@ acceleration (each Mach value distinct, so every answer names its sample), and p
 Targets (issue 5): p99 <= 10 ms at 100 Hz, no lost samples in reliable mode, memory flat.
 Issue 6 (load): at 1 kHz the monitor cannot solve every sample (about 1 ms each in-process);
 it must not crash, must keep memory flat, and must count every sample it drops.
+Issue 18 (fast path): 100 Hz quiet p50 <= 1.5 ms, p99 <= 3 ms, nothing dropped; 100 Hz with
+``--load 1`` (one process keeping a core busy) p99 <= 10 ms and >= 99.9 % of the samples
+answered within their period; 400 Hz keeps up or drops only superseded samples, memory
+flat; monitor CPU share at 100 Hz below 0.35 of a core.
+
+``--load N`` starts N CPU burners (``python -c 'while True: pass'``) before the baseline and
+stops them by their PIDs at the end. ``-p NAME:=VALUE`` passes a parameter to the monitor
+(e.g. ``-p diagnostics_period:=0.0``, ``-p executor:=events``; repeatable).
+``--monitor-tree DIR`` runs the monitor of another checkout (its ``flutter_ros`` first on
+the monitor's PYTHONPATH; e.g. the commit before a change, for before/after figures).
 """
 from __future__ import annotations
 
@@ -62,6 +78,10 @@ def _percentile(values, q):
         return float("nan")
     ordered = sorted(values)
     return ordered[min(len(ordered) - 1, int(round(q / 100.0 * (len(ordered) - 1))))]
+
+
+def _loads(averages) -> str:
+    return "/".join(f"{x:.2f}" for x in averages)
 
 
 def _flight(n, rate):
@@ -113,6 +133,11 @@ def main(argv=None) -> int:
     parser.add_argument("--stale-timeout", type=float, default=1.0,
                         help="the monitor's stale_timeout, s (default 1): its watchdog status "
                              "after the feed carries the settled counts")
+    parser.add_argument("--load", type=int, default=0,
+                        help="CPU burner processes to run during the whole measurement (default 0)")
+    parser.add_argument("-p", dest="monitor_params", action="append", default=[],
+                        metavar="NAME:=VALUE", help="a monitor parameter (repeatable)")
+    parser.add_argument("--monitor-tree", help="run the monitor from this source tree")
     parser.add_argument("--trace", help="write sample, sent (s from the feed start), latency "
                         "(ms, empty: dropped) per sample to this CSV file")
     args = parser.parse_args(argv)
@@ -124,11 +149,50 @@ def main(argv=None) -> int:
         except OutputPathError as exc:
             parser.error(str(exc))
 
+    extra = {}
+    for item in args.monitor_params:
+        name, sep, value = item.partition(":=")
+        if not sep or not name:
+            parser.error(f"-p {item!r}: expected NAME:=VALUE")
+        extra[name] = _param_value(value)
+    burners = [_start_burner() for _ in range(max(0, args.load))]
+    try:
+        return _run(args, extra, burners)
+    finally:
+        for b in burners:      # by PID, each one this script started
+            b.kill()
+            b.wait()
+
+
+def _param_value(text: str):
+    """A -p value as the monitor's YAML would read it: bool, int, float, else the string."""
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _start_burner():
+    """One process that keeps a core busy until killed."""
+    import subprocess
+
+    return subprocess.Popen([sys.executable, "-S", "-c", "while True: pass"],
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+
+
+def _run(args, extra, burners) -> int:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
     from diagnostic_msgs.msg import DiagnosticArray
+    from flutter_ros_msgs.msg import FlutterMargin
     from std_msgs.msg import Float64
 
     from flutter_ros.diagnostics import STATUS_NAME, level_name
@@ -139,7 +203,8 @@ def main(argv=None) -> int:
     params = {"table_path": args.table, "input_qos": args.qos, "input_depth": 10000,
               "stale_timeout": args.stale_timeout, "matched_point": args.matched_point,
               "structural_damping": 0.03, "speed_min": 100.0, "speed_max": 2000.0}
-    load0 = Path("/proc/loadavg").read_text().split()[0]
+    params.update(extra)
+    load0 = os.getloadavg()
     n = int(round(args.duration * args.rate))
     samples = _flight(n, args.rate)
     modes = load_table(args.table).n_modes
@@ -148,7 +213,13 @@ def main(argv=None) -> int:
     domain = free_domain_id(os.getpid() + 37)
     os.environ.update(ros_environment(domain))
     log = Path("/tmp") / f"bench_monitor_{os.getpid()}.log"
-    proc = start_node("monitor", domain, [REPO / "config/monitor.yaml"], params, log_path=log)
+    env = None
+    if args.monitor_tree:
+        tree = str(Path(args.monitor_tree).resolve())
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            [tree] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    proc = start_node("monitor", domain, [REPO / "config/monitor.yaml"], params, log_path=log,
+                      env=env)
     context = rclpy.context.Context()
     rclpy.init(args=[], context=context)
     node = Node("bench_monitor_feeder", context=context)
@@ -159,27 +230,36 @@ def main(argv=None) -> int:
     pubs = {k: node.create_publisher(Float64, f"/air_data/{k}", qos)
             for k in ("density", "altitude", "mach")}
     sent_at: dict[str, float] = {}
-    latency: dict[str, float] = {}
-    seen = {"answers": 0, "stale": 0, "twice": 0}   # stale: STALE statuses during the feed
+    latency: dict[str, float] = {}        # Mach -> FlutterMargin on /flutter/status
+    diag_latency: dict[str, float] = {}   # Mach -> its /diagnostics status, when there is one
+    seen = {"answers": 0, "stale": 0, "twice": 0,   # stale: STALE answers during the feed
+            "diag_feed": 0}                          # /diagnostics messages during the feed
     counts: dict[str, int] = {}       # the monitor's counts, from its latest status
     phase = ["before"]                # before, feed, after (the feed)
 
+    def on_answer(msg):
+        now = time.perf_counter()
+        if msg.level == FlutterMargin.STALE:
+            # the watchdog (or an incomplete sample): no sample's answer to time
+            seen["stale"] += phase[0] == "feed"
+            return
+        seen["answers"] += 1
+        key = repr(float(msg.mach))
+        if key in latency:
+            seen["twice"] += 1
+        elif key in sent_at:
+            latency[key] = now - sent_at[key]
+
     def on_diag(msg):
         now = time.perf_counter()
+        seen["diag_feed"] += phase[0] == "feed"
         for s in msg.status:
             if s.name != STATUS_NAME:
                 continue
             values = {kv.key: kv.value for kv in s.values}
-            if level_name(s.level) == "STALE":
-                # the watchdog (or an incomplete sample): no sample's answer to time
-                seen["stale"] += phase[0] == "feed"
-            else:
-                seen["answers"] += 1
-                key = values.get("input_mach")
-                if key in latency:
-                    seen["twice"] += 1
-                elif key in sent_at:
-                    latency[key] = now - sent_at[key]
+            key = values.get("input_mach")
+            if level_name(s.level) != "STALE" and key in sent_at and key not in diag_latency:
+                diag_latency[key] = now - sent_at[key]
             if values.get("samples_received", "").isdigit():
                 fresh = {k: int(v) for k, v in values.items()
                          if k.startswith(("samples_", "dropped_")) and v.isdigit()}
@@ -189,20 +269,22 @@ def main(argv=None) -> int:
                     counts["stale_after_feed"] = int(phase[0] == "after"
                                                      and level_name(s.level) == "STALE")
 
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag,
-                             QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE))
+    out_qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, out_qos)
+    status_sub = node.create_subscription(FlutterMargin, "/flutter/status", on_answer, out_qos)
     rss_trace = []
     try:
         end = time.monotonic() + 60.0
         while time.monotonic() < end and not (
                 all(p.get_subscription_count() for p in pubs.values())
-                and node.count_publishers("/diagnostics")):
+                and node.count_publishers("/diagnostics") and status_sub.get_publisher_count()):
             executor.spin_once(timeout_sec=0.05)
         deadline = time.monotonic() + 2.0
         while time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
         rss0 = _proc_rss_mb(proc.pid)
         cpu0, own0, wall0 = _proc_cpu_seconds(proc.pid), _proc_cpu_seconds(os.getpid()), time.monotonic()
+        burn0 = sum(_proc_cpu_seconds(b.pid) for b in burners)
         period = 1.0 / args.rate
         phase[0] = "feed"
         t0 = time.perf_counter()
@@ -230,6 +312,8 @@ def main(argv=None) -> int:
         wall = time.monotonic() - wall0
         cpu = (_proc_cpu_seconds(proc.pid) - cpu0) / wall
         own = (_proc_cpu_seconds(os.getpid()) - own0) / wall
+        burn = (sum(_proc_cpu_seconds(b.pid) for b in burners) - burn0) / wall
+        load1 = os.getloadavg()
         phase[0] = "after"
         # settle: every sample answered or counted; the watchdog status that follows the
         # end of the feed (stale_timeout later) carries the final counts
@@ -245,6 +329,7 @@ def main(argv=None) -> int:
         clean_shared_memory()
 
     lat_ms = [v * 1e3 for v in latency.values()]
+    diag_ms = [v * 1e3 for v in diag_latency.values()]
     if args.trace:
         from solver_core.fileio import atomic_write
 
@@ -258,14 +343,27 @@ def main(argv=None) -> int:
 
         atomic_write(args.trace, write_trace)
     base_ms = [v * 1e3 for v in base]
+    b50, b99 = statistics.median(base_ms), _percentile(base_ms, 99)
+    p50, p99 = _percentile(lat_ms, 50), _percentile(lat_ms, 99)
     answered = len(latency)
+    period_ms = 1e3 / args.rate
+    in_period = sum(v <= period_ms for v in lat_ms)
     print(f"bench_monitor: {modes}-mode table {Path(args.table).name}, {args.rate:g} Hz for "
           f"{args.duration:g} s ({n} samples, fed in {feed_wall:.1f} s), QoS {args.qos}, "
-          f"matched point {'on' if args.matched_point else 'off'}, Mach lag {args.mach_lag * 1e3:g} ms; "
-          f"load average before {load0}")
-    print(f"  latency Mach -> diagnostics (answered samples): p50 {_percentile(lat_ms, 50):.2f} ms, "
-          f"p99 {_percentile(lat_ms, 99):.2f} ms, max {max(lat_ms, default=float('nan')):.2f} ms "
-          f"(target p99 <= 10 ms at 100 Hz)")
+          f"matched point {'on' if args.matched_point else 'off'}, Mach lag {args.mach_lag * 1e3:g} ms, "
+          f"--load {len(burners)}; monitor parameters {extra or 'as config/monitor.yaml'}"
+          f"{'; monitor from ' + args.monitor_tree if args.monitor_tree else ''}")
+    print(f"  load average (1/5/15 min) before {_loads(load0)}, at the end of the feed "
+          f"{_loads(load1)}")
+    print(f"  latency Mach -> answer (FlutterMargin on /flutter/status, answered samples): "
+          f"p50 {p50:.2f} ms, p99 {p99:.2f} ms, max {max(lat_ms, default=float('nan')):.2f} ms; "
+          f"= {p50 / b50:.2f} x / {p99 / b99:.2f} x the baseline's p50 / p99")
+    print(f"  answered within the period ({period_ms:g} ms): {in_period} of {n} sent "
+          f"({100.0 * in_period / n:.2f} %)")
+    print(f"  /diagnostics: {seen['diag_feed']} messages during the feed "
+          f"({seen['diag_feed'] / feed_wall:.1f} per s); per-sample statuses {len(diag_ms)}"
+          + (f", latency Mach -> status p50 {_percentile(diag_ms, 50):.2f} ms, p99 "
+             f"{_percentile(diag_ms, 99):.2f} ms, max {max(diag_ms):.2f} ms" if diag_ms else ""))
     dropped = counts.get("dropped_samples")
     print(f"  samples: sent {n}, answered {answered} (seen here), sent - answered {n - answered}; "
           f"the monitor's diagnostics{'' if counts.get('stale_after_feed') else ' (NOT settled)'}: "
@@ -277,8 +375,9 @@ def main(argv=None) -> int:
         print(f"  check: dropped {dropped} {'==' if dropped == n - answered else '!='} sent - "
               f"answered {n - answered}; never reached the monitor {unseen}; answers lost on "
               f"the way back {counts['samples_answered'] - answered}; answered twice "
-              f"{seen['twice']}; STALE statuses during the feed {seen['stale']}")
-    print(f"  CPU share during the feed: monitor {cpu:.2f}, feeder {own:.2f} of one core")
+              f"{seen['twice']}; STALE answers during the feed {seen['stale']}")
+    print(f"  CPU share during the feed: monitor {cpu:.3f}, feeder {own:.2f}, burners {burn:.2f} "
+          f"of one core")
     warm = [r for t, r in rss_trace if t >= args.warmup] or [rss_trace[-1][1]] if rss_trace else []
     rss_w = warm[0] if warm else float("nan")
     print(f"  monitor RSS: {rss0:.1f} MB before the feed, {rss_w:.1f} MB after {args.warmup:g} s "
@@ -286,9 +385,8 @@ def main(argv=None) -> int:
           f"growth after warm-up {rss1 - rss_w:+.1f} MB (target < 10 MB)")
     print(f"  monitor process {'alive' if alive else 'DIED'} at the end; exit status {code} "
           f"after SIGINT")
-    print(f"  baseline (MonitorCore in-process, no DDS, first {len(base)} samples): "
-          f"p50 {statistics.median(base_ms):.2f} ms, p99 {_percentile(base_ms, 99):.2f} ms; "
-          f"DDS p50 / baseline p50 = {_percentile(lat_ms, 50) / statistics.median(base_ms):.2f}")
+    print(f"  baseline (MonitorCore in-process, no DDS, first {len(base)} samples, same load): "
+          f"p50 {b50:.2f} ms, p99 {b99:.2f} ms")
     return 0
 
 
