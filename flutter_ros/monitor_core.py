@@ -303,6 +303,25 @@ class MonitorCore:
         self._incomplete += 1
         return None
 
+    def receive_sample_ns(self, mach: float, density: float, altitude: float,
+                          time_ns: int) -> Optional[Answer]:
+        """Record one stamped air-data sample — Mach, density (kg/m³) and altitude (m)
+        measured together, received at ``time_ns`` (int ns) — deferring the solve: the
+        three values as if received in pairing order at that time, so it closes a complete
+        sample (pending for :meth:`solve_pending`). Returns what :meth:`receive_ns` returns
+        for its Mach value."""
+        self.receive_ns("density", density, time_ns)
+        self.receive_ns("altitude", altitude, time_ns)
+        return self.receive_ns("mach", mach, time_ns)
+
+    def on_sample_ns(self, mach: float, density: float, altitude: float,
+                     time_ns: int) -> Optional[Answer]:
+        """:meth:`receive_sample_ns`, then solve at once: the answer of the sample."""
+        answer = self.receive_sample_ns(mach, density, altitude, time_ns)
+        if answer is not None:
+            return answer
+        return self.solve_pending()
+
     def solve_pending(self) -> Optional[Answer]:
         """The answer of the pending sample (judged with the inputs it closed with, stamped
         with its Mach time), or None when no sample is pending."""

@@ -619,3 +619,26 @@ def test_a_clock_that_stands_still_while_samples_are_answered_is_not_stalled():
     for i in range(1, 6):
         feed(core, 2.0, 0.3, 9000.0, 7.0)                        # answered at the same time
         assert core.clock_watch_ns(clock, wall + i * 900_000_000) is None
+
+
+def test_a_stamped_sample_is_one_complete_sample_answered_as_the_three_topics_are():
+    """Issue 18: Mach, density and altitude in one message close one complete sample at
+    once, even right after an incomplete three-topic cycle, and are answered exactly as the
+    same values sent on the three topics at the same time."""
+    ts = TypicalSection()
+    three, one = make(ts), make(ts)
+    t_ns = 200_000_000
+    by_topics = feed(three, 2.0, 0.25, 11000.0, t_ns / 1e9)
+    # a Mach alone first: incomplete, not stale yet (0.1 s < stale_timeout) -> no answer
+    assert one.on_input("mach", 2.1, 0.1) is None
+    stamped = one.on_sample_ns(2.0, 0.25, 11000.0, t_ns)
+    assert stamped.sample == 1 and stamped.time_ns == t_ns
+    assert stamped.inputs == by_topics.inputs
+    assert stamped.values == by_topics.values and stamped.level == by_topics.level
+    assert counts(one) == (2, 1, 0, 1)      # received, answered, superseded, incomplete
+    # deferred: pending until solved, and a newer one supersedes it
+    assert one.receive_sample_ns(2.0, 0.25, 11000.0, t_ns + 10_000_000) is None
+    assert one.receive_sample_ns(2.01, 0.25, 11000.0, t_ns + 20_000_000) is None
+    answer = one.solve_pending()
+    assert answer.inputs["mach"] == (2.01, t_ns + 20_000_000)
+    assert counts(one) == (4, 2, 1, 1)

@@ -11,6 +11,7 @@ find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/FlutterMargin.msg"
+  "msg/AirData.msg"
   DEPENDENCIES std_msgs
 )
 

@@ -4,7 +4,8 @@
   <name>flutter_ros_msgs</name>
   <version>0.1.0</version>
   <description>Messages of the flutter_ros monitor: FlutterMargin, the typed, stamped answer to
-    one air-data sample (published on flutter/status).</description>
+    one air-data sample (published on flutter/status); AirData, one stamped air-data sample
+    (Mach, density, altitude together; the monitor's air_data/sample input).</description>
   <maintainer email="flutter-ros@example.org">flutter_ros maintainers</maintainer>
   <license>Apache-2.0</license>
 
