@@ -15,6 +15,7 @@
     mach_topic: air_data/mach
     density_topic: air_data/density      # [kg/m^3]
     altitude_topic: air_data/altitude    # [m], geometric, for the standard-atmosphere speed of sound
+    air_data_topic: air_data/sample      # flutter_ros_msgs/AirData: Mach, density, altitude in one stamped message
     input_qos: sensor_data         # sensor_data (best effort, depth 5) | reliable
     input_depth: 100               # [messages] queue depth of reliable inputs
     margin_topic: flutter/margin
@@ -36,3 +37,11 @@
                                    #     after the node clock stood still this long
     expected_wing_hash: ""         # pin: wing_hash tables must be made from; empty: any
                                    #     (accepted_table_hashes: [hash, ...] pins the tables too)
+    diagnostics_period: 1.0        # [s] margin status on /diagnostics this often (node clock) and
+                                   #     at once on a change of level or table; 0: every answer
+                                   #     (the per-sample answer is flutter/status, FlutterMargin)
+    executor: single_threaded      # single_threaded | events (rclpy.experimental.EventsExecutor)
+    gc_freeze: true                # gc.freeze() after start-up: no collection walks the start-up heap
+    cpu_affinity: ""               # CPUs of every monitor thread (e.g. "1", "0,2-3"); empty: any
+    realtime_priority: 0           # SCHED_FIFO priority 1-99 of every monitor thread where
+                                   #     permitted (CAP_SYS_NICE / RLIMIT_RTPRIO); 0: off

@@ -24,8 +24,8 @@ from typing import Any, Optional
 
 from flutter_ros.monitor_core import STALE, Answer
 
-__all__ = ["FLUTTER_MARGIN", "FIELDS", "margin_fields", "to_msg", "msg_path", "msg_text",
-           "register"]
+__all__ = ["FLUTTER_MARGIN", "FIELDS", "margin_fields", "to_msg", "fill_msg", "msg_path",
+           "msg_text", "register"]
 
 FLUTTER_MARGIN = "flutter_ros_msgs/msg/FlutterMargin"
 _PACKAGE = "flutter_ros_msgs"
@@ -81,6 +81,18 @@ def to_msg(answer: Answer, frame_id: str):
 
     msg = FlutterMargin(**margin_fields(answer))
     msg.header.stamp = Time(nanoseconds=answer.time_ns).to_msg()
+    msg.header.frame_id = frame_id
+    return msg
+
+
+def fill_msg(msg, answer: Answer, frame_id: str):
+    """``msg`` (an rclpy FlutterMargin, reused from answer to answer) filled with ``answer``
+    as :func:`to_msg` would build it; returns ``msg``."""
+    from flutter_ros.stamps import split_ns
+
+    for name, value in margin_fields(answer).items():
+        setattr(msg, name, value)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = split_ns(answer.time_ns)
     msg.header.frame_id = frame_id
     return msg
 

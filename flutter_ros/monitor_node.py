@@ -1,14 +1,17 @@
 """``monitor`` node: live air data in, flutter margin out (``ros2 run flutter_ros monitor``).
 
 Subscribes ``mach_topic``, ``density_topic`` (kg/m³) and ``altitude_topic`` (m), all
-std_msgs/Float64; pairs them into samples and judges each with
+std_msgs/Float64, and ``air_data_topic`` (flutter_ros_msgs/AirData: the three together, one
+message one sample); pairs the three topics into samples and judges each with
 :class:`flutter_ros.monitor_core.MonitorCore` over the Q table from ``table_path`` or from
 the latest announcement on ``table_topic``; publishes std_msgs/Float64 on
 ``margin_topic``, ``frequency_topic`` (Hz), ``speed_topic`` (m/s) — only values it can
 stand behind —, one flutter_ros_msgs/FlutterMargin per answer on ``status_topic`` (stamped
-with the Mach sample's time exactly, frame_id the node's fully qualified name) and one
-stamped diagnostic_msgs/DiagnosticArray per answer on ``/diagnostics`` (status
-``<node>: flutter margin``). Every default topic name is relative, so ``-r __ns:=/left``
+with the Mach sample's time exactly, frame_id the node's fully qualified name: the
+per-sample answer) and a stamped diagnostic_msgs/DiagnosticArray on ``/diagnostics``
+(status ``<node>: flutter margin``) every ``diagnostics_period`` s (default 1 s, what ROS
+tools expect) and at once on every change of level or table
+(:mod:`flutter_ros.diagnostics_period`). Every default topic name is relative, so ``-r __ns:=/left``
 alone moves inputs, outputs and table announcements into ``/left``. Pairing, levels, QoS,
 several monitors: docs/ROS.md.
 
@@ -21,6 +24,7 @@ executor (``rclpy.spin``) the node solves every sample as it closes.
 from __future__ import annotations
 
 import contextlib
+import gc
 import json
 import os
 import sys
@@ -40,25 +44,32 @@ from rclpy.node import Node
 from rclpy.time import Time
 from rclpy.clock import Clock, ClockType
 from diagnostic_msgs.msg import DiagnosticArray
-from flutter_ros_msgs.msg import FlutterMargin
+from flutter_ros_msgs.msg import AirData, FlutterMargin
 from std_msgs.msg import Float64, String
 
 from flutter_ros.diagnostics import MARGIN, TABLE, answer_to_status, status_name, warming_up_status
-from flutter_ros.margin_msg import to_msg as margin_msg
+from flutter_ros.diagnostics_period import DiagnosticsPeriod
+from flutter_ros.margin_msg import fill_msg as fill_margin_msg
 from flutter_ros.monitor_core import ERROR, OK, MonitorCore, MonitorSettings
-from flutter_ros.params import FILE, HASH, HASHES, TEXT, TOPIC, ParamSpec, declare, one_line
+from flutter_ros.params import (FILE, HASH, HASHES, TEXT, TOPIC, ParameterValueError, ParamSpec,
+                                declare, one_line)
+from flutter_ros import scheduling
 from flutter_ros.qos import INPUT_QOS_KINDS, OUTPUT_QOS, TABLE_QOS, input_qos
 from flutter_ros.status_beat import StatusBeat
 from solver_core import defaults
 from solver_core.resources import resolve_user_path
 
 __all__ = ["MonitorNode", "PARAMETERS", "main", "TABLE_STATUS_NAME", "spin", "MAX_DRAIN_SECONDS",
-           "announcer"]
+           "announcer", "EXECUTORS", "make_executor"]
 
 #: Longest wall time (s) :func:`spin` keeps taking waiting inputs before it solves the
 #: pending sample anyway (inputs arriving faster than they can even be paired would
 #: otherwise starve the solver).
 MAX_DRAIN_SECONDS = 0.02
+
+#: The executors :func:`spin` can use (parameter ``executor``): rclpy's
+#: SingleThreadedExecutor, or the EventsExecutor of ``rclpy.experimental``.
+EXECUTORS = ("single_threaded", "events")
 
 #: Name of the default-named monitor's /diagnostics status about the table (``<node>:
 #: table`` for any other): ERROR when an offered table is refused (naming the file, why,
@@ -77,6 +88,9 @@ PARAMETERS = [
               unit="kg/m^3", read_only=True, kind=TOPIC),
     ParamSpec("altitude_topic", "air_data/altitude", "geometric altitude input (std_msgs/Float64)",
               unit="m", read_only=True, kind=TOPIC),
+    ParamSpec("air_data_topic", "air_data/sample", "stamped air-data input, Mach, density and "
+              "altitude in one message (flutter_ros_msgs/AirData): one message, one sample",
+              read_only=True, kind=TOPIC),
     ParamSpec("input_qos", "sensor_data", "QoS of the inputs: sensor_data (best effort, depth 5) "
               "for live telemetry, reliable for replay", choices=INPUT_QOS_KINDS,
               read_only=True),
@@ -116,6 +130,18 @@ PARAMETERS = [
               kind=HASH),
     ParamSpec("accepted_table_hashes", [], "content hashes of the tables that may be loaded; "
               "not given: any", read_only=True, kind=HASHES),
+    ParamSpec("diagnostics_period", 1.0, "period of the margin status on /diagnostics (node "
+              "clock; at once on a change of level or table); 0: with every answer",
+              unit="s", low=0.0, high=3600.0, read_only=True),
+    ParamSpec("executor", "single_threaded", "rclpy executor that spins the node",
+              choices=EXECUTORS, read_only=True),
+    ParamSpec("gc_freeze", True, "after start-up, move every object into the garbage "
+              "collector's permanent generation (gc.freeze), so that no collection on the "
+              "sample path walks the start-up heap", read_only=True),
+    ParamSpec("cpu_affinity", "", "CPUs the monitor's threads may run on (e.g. 1, 0,2-3); "
+              "empty: any", read_only=True, kind=TEXT),
+    ParamSpec("realtime_priority", 0, "SCHED_FIFO priority of the monitor's threads where "
+              "permitted (1-99); 0: the normal scheduler", low=0, high=99, read_only=True),
 ]
 
 #: Parameters whose run-time change rebuilds the solver of the table in use.
@@ -177,8 +203,15 @@ class MonitorNode(Node):
                 f"no parameters were given for {self._fqn}: no params-file entry matches its "
                 f"name (use a /**: key, or /**/{self.get_name()}:) and no -p; running on the "
                 f"built-in defaults (table_path empty)")
+        try:
+            scheduling.cpu_set(self._p["cpu_affinity"])
+        except ValueError as exc:
+            raise ParameterValueError(f"parameter cpu_affinity = {self._p['cpu_affinity']!r}: "
+                                      f"{exc}") from None
         self._table_hash = None
         self._last_level = None
+        self._diag_period = DiagnosticsPeriod(self._p["diagnostics_period"])
+        self._latest_answer = None      # the last answer, repeated by the heartbeat
         self._mirroring_table_path = False
         #: True while :func:`spin` drives the node: inputs are paired at once, solving waits
         #: until no input is waiting (False: every sample is solved as it closes).
@@ -191,6 +224,9 @@ class MonitorNode(Node):
         self._pub_speed = self.create_publisher(Float64, self._p["speed_topic"], OUTPUT_QOS)
         self._pub_status = self.create_publisher(FlutterMargin, self._p["status_topic"], OUTPUT_QOS)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
+        # built once, filled per answer: nothing on the sample path allocates a message
+        self._out_margin, self._out_speed, self._out_frequency = Float64(), Float64(), Float64()
+        self._out_status = FlutterMargin()
         if self._p["table_path"]:
             if self._says_warming_up():
                 # at once, before the table is even read (the warm-up repeats it)
@@ -208,11 +244,22 @@ class MonitorNode(Node):
             self._inputs.append((name, self.create_subscription(
                 Float64, self._p[f"{name}_topic"], lambda msg, n=name: self._on_input(n, msg.data),
                 qos)))
+        # the stamped input: one message is one complete sample (after the three, so that
+        # a round of take_waiting_inputs keeps the pairing order)
+        self._air_data = self.create_subscription(AirData, self._p["air_data_topic"],
+                                                  self._on_air_data, qos)
         self._watchdog = self.create_timer(self._p["stale_timeout"] / 2.0, self._on_watchdog)
         # /clock stopping stops the watchdog (a timer on the node clock): a wall-clock timer
         # says so (only on sim time; the system clock does not stop)
         self._clock_watch = self.create_timer(self._p["clock_timeout"] / 4.0, self._on_clock_watch,
                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # the margin status repeated when no answer came for a period (wall clock; not on
+        # sim time, where a replay's /diagnostics must depend on bag time alone)
+        self._heartbeat = None
+        if self._diag_period.period_ns:
+            self._heartbeat = self.create_timer(self._p["diagnostics_period"] / 2.0,
+                                                self._on_heartbeat,
+                                                clock=Clock(clock_type=ClockType.STEADY_TIME))
         # inputs never heard from are judged from now, when the subscriptions exist (the
         # table load and warm-up above take seconds)
         now = self._now_ns()
@@ -222,7 +269,7 @@ class MonitorNode(Node):
         # the names the subscriptions and publishers actually have (remaps, namespace)
         self.get_logger().info(
             f"{self._fqn} monitoring {', '.join(by_name[n].topic_name for n in ('mach', 'density', 'altitude'))} "
-            f"({self._p['input_qos']}); publishing "
+            f"or {self._air_data.topic_name} ({self._p['input_qos']}); publishing "
             f"{', '.join(p.topic_name for p in (self._pub_margin, self._pub_frequency, self._pub_speed, self._pub_status, self._pub_diag))}; "
             f"table announcements from {self._table_sub.topic_name}; flutter_ros from "
             f"{Path(flutter_ros.__file__).parent}")
@@ -447,6 +494,12 @@ class MonitorNode(Node):
         if answer is not None:
             self._publish(answer)
 
+    def _on_air_data(self, msg) -> None:
+        receive = self.core.receive_sample_ns if self.coalesce else self.core.on_sample_ns
+        answer = receive(msg.mach, msg.density, msg.altitude, self._now_ns())
+        if answer is not None:
+            self._publish(answer)
+
     def solve_pending(self) -> None:
         """Solve and publish the pending sample, if any (see :func:`spin`)."""
         answer = self.core.solve_pending()
@@ -456,8 +509,8 @@ class MonitorNode(Node):
     def take_waiting_inputs(self, deadline: float) -> int:
         """Take the input messages waiting in the subscriptions' queues and pair them, as
         the executor does from one wait — one message per input per round, density,
-        altitude, Mach — round after round until none is left or ``time.monotonic()``
-        passes ``deadline``. Returns the number of messages taken."""
+        altitude, Mach, then the stamped air data — round after round until none is left
+        or ``time.monotonic()`` passes ``deadline``. Returns the number of messages taken."""
         taken, more = 0, True
         while more and time.monotonic() < deadline and self.context.ok():
             more = False
@@ -467,6 +520,12 @@ class MonitorNode(Node):
                 if got is not None:
                     more, taken = True, taken + 1
                     self._on_input(name, got[0].data)
+            sub = self._air_data
+            with sub.handle:
+                got = sub.handle.take_message(sub.msg_type, sub.raw)
+            if got is not None:
+                more, taken = True, taken + 1
+                self._on_air_data(got[0])
         return taken
 
     def _on_watchdog(self) -> None:
@@ -483,31 +542,81 @@ class MonitorNode(Node):
         answer = self.core.clock_watch_ns(self._now_ns(), time.monotonic_ns())
         if answer is not None:
             self.get_logger().warning(answer.message)
-            self._publish(answer)
+            # the node clock stands: its period cannot pass, the wall clock's does
+            self._publish(answer, wall_clock=True)
 
-    def _publish(self, answer) -> None:
+    def _on_heartbeat(self) -> None:
+        """Repeat the latest margin status (current counts, stamped now) when nothing went
+        out on /diagnostics for ``diagnostics_period`` s of wall time (not on sim time)."""
+        answer = self._latest_answer
+        if answer is None or self.get_parameter("use_sim_time").value \
+                or not self._diag_period.repeat_due(time.monotonic_ns()):
+            return
+        from dataclasses import replace
+
+        self._publish_diagnostics(replace(answer, counts=self.core.counts()), self._now_ns())
+
+    def _publish(self, answer, wall_clock: bool = False) -> None:
+        """Publish ``answer``: its trusted values on the Float64 topics, its FlutterMargin,
+        and its margin status on /diagnostics when :class:`DiagnosticsPeriod` says it is
+        due (``wall_clock``: also when the period has passed on the wall clock)."""
         if not self.context.ok():
             return      # shutting down (SIGINT during a long solve): nothing to publish on
         values = answer.values if answer.trusted else {}
         if "margin" in values:
-            self._pub_margin.publish(Float64(data=float(values["margin"])))
+            self._out_margin.data = float(values["margin"])
+            self._pub_margin.publish(self._out_margin)
         if "flutter_speed" in values:
-            self._pub_speed.publish(Float64(data=float(values["flutter_speed"])))
-            self._pub_frequency.publish(Float64(data=float(values["flutter_frequency"])))
+            self._out_speed.data = float(values["flutter_speed"])
+            self._out_frequency.data = float(values["flutter_frequency"])
+            self._pub_speed.publish(self._out_speed)
+            self._pub_frequency.publish(self._out_frequency)
         # the typed answer: stamped with the Mach sample's time exactly, NaN where the
         # monitor does not stand behind a value
-        self._pub_status.publish(margin_msg(answer, self._fqn))
-        diag = DiagnosticArray()
-        # Stamped with the receipt time of the input that completed the sample: in a
-        # replay on sim time this is the bag time of that input, so outputs match inputs
-        # (in int ns all the way: a float in s is hundreds of ns off at epoch times).
-        diag.header.stamp = Time(nanoseconds=answer.time_ns).to_msg()
-        diag.status = [answer_to_status(answer, name=self._margin_status,
-                                        hardware_id=self._hardware_id)]
-        self._pub_diag.publish(diag)
+        self._pub_status.publish(fill_margin_msg(self._out_status, answer, self._fqn))
+        self._latest_answer = answer
+        if self._diag_period.due(answer.time_ns, answer.level, self._table_hash) or (
+                wall_clock and self._diag_period.repeat_due(time.monotonic_ns())):
+            # Stamped with the receipt time of the input that completed the sample: in a
+            # replay on sim time this is the bag time of that input, so outputs match
+            # inputs (in int ns all the way: a float in s is hundreds of ns off at epoch
+            # times); after the typed answer, whose latency it would add to (a recorder
+            # waiting for the typed answer files a late status under its stamp: replay).
+            self._publish_diagnostics(answer, answer.time_ns)
         if answer.level == ERROR and answer.level != self._last_level:
             self.get_logger().warning(answer.message)
         self._last_level = answer.level
+
+    def _publish_diagnostics(self, answer, stamp_ns: int) -> None:
+        """The margin status of ``answer`` on /diagnostics, stamped ``stamp_ns``."""
+        diag = DiagnosticArray()
+        diag.header.stamp = Time(nanoseconds=stamp_ns).to_msg()
+        diag.status = [answer_to_status(answer, name=self._margin_status,
+                                        hardware_id=self._hardware_id)]
+        self._pub_diag.publish(diag)
+        self._diag_period.published(stamp_ns, answer.level, self._table_hash,
+                                    time.monotonic_ns())
+
+    def settle(self) -> None:
+        """Once started and warmed up, before spinning: apply ``cpu_affinity`` and
+        ``realtime_priority`` to every thread (:mod:`flutter_ros.scheduling`), and with
+        ``gc_freeze`` move the start-up heap into the collector's permanent generation."""
+        for line in scheduling.apply(self._p["cpu_affinity"], self._p["realtime_priority"]):
+            self.get_logger().info(line)
+        if self._p["gc_freeze"]:
+            gc.collect()
+            gc.freeze()
+            self.get_logger().info(f"gc.freeze(): {gc.get_freeze_count()} start-up objects "
+                                   f"kept out of every collection")
+
+
+def make_executor(kind: str, context):
+    """The executor named ``kind`` (:data:`EXECUTORS`) in ``context``."""
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor(context=context)
+    return SingleThreadedExecutor(context=context)
 
 
 def spin(node: MonitorNode, executor=None) -> None:
@@ -520,7 +629,7 @@ def spin(node: MonitorNode, executor=None) -> None:
     counted by the core. Under no load nothing is waiting and every sample is solved.
     """
     if executor is None:
-        executor = SingleThreadedExecutor(context=node.context)
+        executor = make_executor(node.get_parameter("executor").value, node.context)
         executor.add_node(node)
     node.coalesce = True
     # The executor keeps the ready list of its last wait across spin_once calls made with
@@ -528,6 +637,10 @@ def spin(node: MonitorNode, executor=None) -> None:
     # take a Mach before the density that is now first in line), so the next call uses the
     # other of two equivalent "wait forever" timeouts, which starts a fresh wait.
     forever = (None, -1.0)
+    if not isinstance(executor, SingleThreadedExecutor):
+        # the EventsExecutor's spin_once(None) and spin_once(-1) do not block: they
+        # busy-looped a core at 100 % here; a finite timeout waits for the next event
+        forever = (1.0, 1.0)
     turn = 0
     try:
         while node.context.ok():
@@ -553,6 +666,7 @@ def main(args=None) -> int:
     node = None
     try:
         node = MonitorNode()
+        node.settle()
         spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

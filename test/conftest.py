@@ -5,7 +5,11 @@
   ``rclpy.init``; Fast DDS shared memory is cleaned when the session ends.
 - ``ros_node_factory``: starts flutter_ros nodes as separate processes in that domain and
   stops (SIGINT, then SIGKILL) every one of them after the test, printing their log on
-  failure.
+  failure. A monitor it starts publishes its margin status on /diagnostics with every
+  answer (``diagnostics_period`` 0, as before issue 18), unless the test gives that
+  parameter: these tests read the statuses of single samples (their messages, counts and
+  keys). The default period (1 s) is tested by test_ros_diagnostics_period.py and the
+  golden replays.
 - ``rclpy_node``: an rclpy node in its own context in this process, for probing topics.
 - ``probe``: a :class:`Probe` on that node: publishes air data, records the monitor's outputs.
 """
@@ -47,6 +51,8 @@ def ros_node_factory(ros_domain, tmp_path, request):
     started = []
 
     def start(node, params_files=(), overrides=(), executable=None, env=None, remaps=()):
+        if node == "monitor":
+            overrides = {"diagnostics_period": 0.0, **dict(overrides)}
         log = tmp_path / f"{node}-{len(started)}.log"
         proc = start_node(node, ros_domain, params_files, overrides, executable=executable,
                           env=env, log_path=log, remaps=remaps)
