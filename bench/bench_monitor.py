@@ -5,6 +5,7 @@ samples answered and dropped.
                                             [--no-matched-point] [--qos reliable|sensor_data]
                                             [--mach-lag 0] [--warmup 10] [--stale-timeout 1]
                                             [--load N] [-p NAME:=VALUE ...] [--monitor-tree DIR]
+                                            [--stamped]
 
 Starts the monitor as a separate process (loopback only, own ROS_DOMAIN_ID) on a 10-mode
 table (default: the bundled BEM table of the HA145 aluminium wing), feeds it density,
@@ -40,6 +41,8 @@ flat; monitor CPU share at 100 Hz below 0.35 of a core.
 ``--load N`` starts N CPU burners (``python -c 'while True: pass'``) before the baseline and
 stops them by their PIDs at the end. ``-p NAME:=VALUE`` passes a parameter to the monitor
 (e.g. ``-p diagnostics_period:=0.0``, ``-p executor:=events``; repeatable).
+``--stamped`` feeds one flutter_ros_msgs/AirData per sample on ``/air_data/sample``
+(Mach, density and altitude together) instead of the three Float64 topics.
 ``--monitor-tree DIR`` runs the monitor of another checkout (its ``flutter_ros`` first on
 the monitor's PYTHONPATH; e.g. the commit before a change, for before/after figures).
 """
@@ -138,6 +141,8 @@ def main(argv=None) -> int:
     parser.add_argument("-p", dest="monitor_params", action="append", default=[],
                         metavar="NAME:=VALUE", help="a monitor parameter (repeatable)")
     parser.add_argument("--monitor-tree", help="run the monitor from this source tree")
+    parser.add_argument("--stamped", action="store_true",
+                        help="feed the stamped AirData input instead of the three Float64 topics")
     parser.add_argument("--trace", help="write sample, sent (s from the feed start), latency "
                         "(ms, empty: dropped) per sample to this CSV file")
     args = parser.parse_args(argv)
@@ -154,7 +159,7 @@ def main(argv=None) -> int:
         name, sep, value = item.partition(":=")
         if not sep or not name:
             parser.error(f"-p {item!r}: expected NAME:=VALUE")
-        extra[name] = _param_value(value)
+        extra[name] = _param_value(name, value)
     burners = [_start_burner() for _ in range(max(0, args.load))]
     try:
         return _run(args, extra, burners)
@@ -164,8 +169,14 @@ def main(argv=None) -> int:
             b.wait()
 
 
-def _param_value(text: str):
-    """A -p value as the monitor's YAML would read it: bool, int, float, else the string."""
+def _param_value(name: str, text: str):
+    """A -p value of the type of the monitor's parameter ``name`` (bool, int, float, str)."""
+    from flutter_ros.monitor_node import PARAMETERS
+
+    spec = {s.name: s for s in PARAMETERS}.get(name)
+    if spec is not None and isinstance(spec.default, str):
+        # rcl reads a -p value as YAML ("1" would be an integer): quoted, it is the string
+        return "'" + text.replace("'", "''") + "'"
     low = text.lower()
     if low in ("true", "false"):
         return low == "true"
@@ -227,8 +238,14 @@ def _run(args, extra, burners) -> int:
     executor.add_node(node)
     qos = (QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
            if args.qos == "reliable" else qos_profile_sensor_data)
-    pubs = {k: node.create_publisher(Float64, f"/air_data/{k}", qos)
-            for k in ("density", "altitude", "mach")}
+    if args.stamped:
+        from flutter_ros_msgs.msg import AirData
+
+        pubs = {"sample": node.create_publisher(AirData, "/air_data/sample", qos)}
+        air = AirData()
+    else:
+        pubs = {k: node.create_publisher(Float64, f"/air_data/{k}", qos)
+                for k in ("density", "altitude", "mach")}
     sent_at: dict[str, float] = {}
     latency: dict[str, float] = {}        # Mach -> FlutterMargin on /flutter/status
     diag_latency: dict[str, float] = {}   # Mach -> its /diagnostics status, when there is one
@@ -296,14 +313,21 @@ def _run(args, extra, burners) -> int:
                 if left <= 0:
                     break
                 executor.spin_once(timeout_sec=min(left, 0.002))
-            pubs["density"].publish(Float64(data=rho))
-            pubs["altitude"].publish(Float64(data=h))
-            lag_end = time.perf_counter() + args.mach_lag
-            while time.perf_counter() < lag_end:
-                executor.spin_once(timeout_sec=max(0.0, min(lag_end - time.perf_counter(), 0.001)))
             key = repr(float(m))
-            sent_at[key] = time.perf_counter()
-            pubs["mach"].publish(Float64(data=float(m)))
+            if args.stamped:
+                air.header.stamp = node.get_clock().now().to_msg()
+                air.mach, air.density, air.altitude = float(m), rho, h
+                sent_at[key] = time.perf_counter()
+                pubs["sample"].publish(air)
+            else:
+                pubs["density"].publish(Float64(data=rho))
+                pubs["altitude"].publish(Float64(data=h))
+                lag_end = time.perf_counter() + args.mach_lag
+                while time.perf_counter() < lag_end:
+                    executor.spin_once(timeout_sec=max(0.0, min(lag_end - time.perf_counter(),
+                                                                0.001)))
+                sent_at[key] = time.perf_counter()
+                pubs["mach"].publish(Float64(data=float(m)))
             executor.spin_once(timeout_sec=0.0)
             if sent_at[key] >= next_rss:
                 rss_trace.append((sent_at[key] - t0, _proc_rss_mb(proc.pid)))
@@ -350,7 +374,8 @@ def _run(args, extra, burners) -> int:
     in_period = sum(v <= period_ms for v in lat_ms)
     print(f"bench_monitor: {modes}-mode table {Path(args.table).name}, {args.rate:g} Hz for "
           f"{args.duration:g} s ({n} samples, fed in {feed_wall:.1f} s), QoS {args.qos}, "
-          f"matched point {'on' if args.matched_point else 'off'}, Mach lag {args.mach_lag * 1e3:g} ms, "
+          f"matched point {'on' if args.matched_point else 'off'}, "
+          f"{'stamped AirData input' if args.stamped else f'Mach lag {args.mach_lag * 1e3:g} ms'}, "
           f"--load {len(burners)}; monitor parameters {extra or 'as config/monitor.yaml'}"
           f"{'; monitor from ' + args.monitor_tree if args.monitor_tree else ''}")
     print(f"  load average (1/5/15 min) before {_loads(load0)}, at the end of the feed "
@@ -363,7 +388,8 @@ def _run(args, extra, burners) -> int:
     print(f"  /diagnostics: {seen['diag_feed']} messages during the feed "
           f"({seen['diag_feed'] / feed_wall:.1f} per s); per-sample statuses {len(diag_ms)}"
           + (f", latency Mach -> status p50 {_percentile(diag_ms, 50):.2f} ms, p99 "
-             f"{_percentile(diag_ms, 99):.2f} ms, max {max(diag_ms):.2f} ms" if diag_ms else ""))
+             f"{_percentile(diag_ms, 99):.2f} ms, max {max(diag_ms):.2f} ms"
+             if len(diag_ms) > answered // 2 else ""))
     dropped = counts.get("dropped_samples")
     print(f"  samples: sent {n}, answered {answered} (seen here), sent - answered {n - answered}; "
           f"the monitor's diagnostics{'' if counts.get('stale_after_feed') else ' (NOT settled)'}: "

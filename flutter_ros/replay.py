@@ -7,8 +7,9 @@ Replay reads the air-data topics of IN_BAG (rosbag2, mcap or sqlite3), groups th
 steps of equal bag time and, for each step, publishes ``/clock`` = the step's bag time,
 then the step's values (density, altitude, Mach) through real rclpy publishers (reliable).
 In lockstep (default) it then waits for the monitor's answer to that step — the
-DiagnosticArray stamped with the step's time, and the margin / speed / frequency messages
-that answer says were published — before the next step; a step that cannot complete a
+FlutterMargin on /flutter/status stamped with the step's time (the per-sample answer;
+/diagnostics carries the margin status about once a second), and the margin / speed /
+frequency messages that answer says were published — before the next step; a step that cannot complete a
 sample (a sensor missing) waits at most ``--partial-wait`` s for a STALE answer. Every
 message on the output topics is recorded with the bag time of the step it answers, in a
 fixed topic order, together with the input messages, into OUT_BAG (written to a temp
@@ -31,7 +32,6 @@ from typing import Optional, Sequence, TextIO
 
 from flutter_ros.bags import (CLOCK, DIAGNOSTIC_ARRAY, FLOAT64, FLUTTER_MARGIN, BagError,
                               BagMessage, air_data_steps, read_bag, write_bag)
-from flutter_ros.diagnostics import is_margin_status
 from flutter_ros.progress import ProgressLine
 from flutter_ros.stamps import format_ns, split_ns, stamp_ns
 from solver_core.errors import InputError
@@ -115,6 +115,7 @@ class _Player:
                 classes[msgtype], topic,
                 lambda raw, t=topic: self.received[t].append(raw), qos, raw=True)
         self.diagnostics_sub = self.subscriptions["/diagnostics"]
+        self._FlutterMargin = FlutterMargin
 
     def spin_for(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -184,46 +185,43 @@ class _Player:
 
     def answer_for(self, start: dict[str, int], step_ns: Optional[int],
                    after_sample: Optional[int], published: Optional[set] = None):
-        """Key-values of the monitor status received since ``start`` that answers the step.
+        """The monitor's answer (a FlutterMargin on /flutter/status) received since
+        ``start`` that answers the step, or None.
 
         A complete step (``after_sample`` = the last answered sample number, -1 at first)
-        is answered by a status with a higher sample number (and, on sim time, stamped
-        with the step's time, exactly in int ns); a partial step by any status so stamped.
-        Raises :class:`_ForeignStamp` for a status that answers a sample but is stamped
-        with none of the bag times in ``published`` (the times sent on /clock so far): the
-        monitor is on another clock. (A stamp of an earlier step is a late answer, not
-        that.)
+        is answered by a non-STALE answer with a higher sample number (and, on sim time,
+        stamped with the step's time, exactly in int ns); a partial step by any answer so
+        stamped. Raises :class:`_ForeignStamp` for an answer to a sample stamped with none
+        of the bag times in ``published`` (the times sent on /clock so far): the monitor
+        is on another clock. (A stamp of an earlier step is a late answer, not that.)
         """
-        for raw in self.received["/diagnostics"][start["/diagnostics"]:]:
-            diag = self._deserialize(raw, self._DiagnosticArray)
-            stamp = stamp_ns(diag.header.stamp)
-            for status in diag.status:
-                if not is_margin_status(status.name):
-                    continue
-                values = {kv.key: kv.value for kv in status.values}
-                # a complete sample is never answered STALE; a STALE status carries the
-                # number of the last complete sample, which may already exceed -1
-                answers_sample = after_sample is not None and values.get("level") != "STALE" \
-                    and values.get("sample", "").isdigit() and int(values["sample"]) > after_sample
-                if step_ns is None:
-                    if answers_sample:
-                        return values
-                elif stamp == step_ns:
-                    if after_sample is None or answers_sample:
-                        return values
-                elif answers_sample and published is not None and stamp not in published:
-                    raise _ForeignStamp(stamp, values["sample"])
+        for raw in self.received["/flutter/status"][start["/flutter/status"]:]:
+            answer = self._deserialize(raw, self._FlutterMargin)
+            stamp = stamp_ns(answer.header.stamp)
+            # a complete sample is never answered STALE; a STALE answer carries the number
+            # of the last complete sample, which may already exceed -1
+            answers_sample = after_sample is not None \
+                and answer.level != self._FlutterMargin.STALE and answer.sample > after_sample
+            if step_ns is None:
+                if answers_sample:
+                    return answer
+            elif stamp == step_ns:
+                if after_sample is None or answers_sample:
+                    return answer
+            elif answers_sample and published is not None and stamp not in published:
+                raise _ForeignStamp(stamp, str(answer.sample))
         return None
 
     def heard_from_monitor(self, start: dict[str, int]) -> bool:
-        """True if anything came on /diagnostics since ``start`` (a sign of life)."""
-        return len(self.received["/diagnostics"]) > start["/diagnostics"]
+        """True if anything came on /flutter/status or /diagnostics since ``start`` (a
+        sign of life)."""
+        return any(len(self.received[t]) > start[t] for t in ("/flutter/status", "/diagnostics"))
 
     def silence_message(self, index: int, step, silence: float) -> str:
         """One line saying that nothing came back for ``silence`` s after step ``index``,
         with what is probably wrong."""
-        head = (f"step {index} (t = {format_ns(step.timestamp)} s): nothing on /diagnostics "
-                f"for {silence:g} s (--silence-timeout)")
+        head = (f"step {index} (t = {format_ns(step.timestamp)} s): nothing on /flutter/status "
+                f"or /diagnostics for {silence:g} s (--silence-timeout)")
         if self.diagnostics_sub.get_publisher_count() == 0:
             return (f"{head} and no /diagnostics publisher matched any more: has the monitor "
                     f"exited, or does it publish with a QoS other than reliable?")
@@ -234,12 +232,13 @@ class _Player:
                 f"announced at run time is being loaded: raise --silence-timeout), or are its "
                 f"inputs remapped? It must run with {MONITOR_SETUP}")
 
-    def companions_done(self, start, values) -> bool:
-        published = values.get("trusted") == "true"
-        need = {"/flutter/margin": published and "margin" in values,
-                "/flutter/speed": published and "flutter_speed" in values,
-                "/flutter/frequency": published and "flutter_speed" in values,
-                "/flutter/status": True}       # every answer has its FlutterMargin
+    def companions_done(self, start, answer) -> bool:
+        """True once the Float64 values ``answer`` says were published have come (the
+        monitor publishes them before the FlutterMargin; NaN in it: not published)."""
+        trusted = answer.trusted
+        need = {"/flutter/margin": trusted and not math.isnan(answer.margin),
+                "/flutter/speed": trusted and not math.isnan(answer.flutter_speed),
+                "/flutter/frequency": trusted and not math.isnan(answer.flutter_speed)}
         return all(len(self.received[t]) > start[t] for t, needed in need.items() if needed)
 
 
@@ -291,8 +290,20 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
         def flush(timestamp):
             for topic, msgtype in OUTPUT_TOPICS:
                 for raw in player.received[topic][recorded[topic]:]:
-                    written.append(BagMessage(topic, msgtype, timestamp, bytes(raw)))
+                    written.append(BagMessage(topic, msgtype, bag_time(topic, raw, timestamp),
+                                              bytes(raw)))
                 recorded[topic] = len(player.received[topic])
+
+        def bag_time(topic, raw, timestamp):
+            """The bag time of the step a message answers: ``timestamp`` (the step being
+            flushed), except for a /diagnostics array stamped with the time of a step sent
+            earlier. The lockstep waits for the FlutterMargin of a step, not for its
+            /diagnostics array (there is one about every second): one that arrives after
+            the replay has moved on is recorded at its own step all the same."""
+            if topic != "/diagnostics":
+                return timestamp
+            stamp = stamp_ns(player._deserialize(raw, player._DiagnosticArray).header.stamp)
+            return stamp if stamp in published and stamp <= timestamp else timestamp
 
         published: set[int] = set()       # bag times sent on /clock so far
         bag_range = (steps[0].timestamp, steps[-1].timestamp)
@@ -333,16 +344,16 @@ def replay(in_bag, out_bag, *, storage: str = "mcap", overwrite: bool = False,
                 else:
                     answered += 1
                     if complete:
-                        last_sample = int(values["sample"])
+                        last_sample = int(values.sample)
             else:
                 player.spin_for(0.0)
             flush(step.timestamp)
             if line is not None:
                 line.update(_progress_text(i + 1, len(steps), step.timestamp, answered
                                            if mode == "lockstep" else None, player))
-        if mode == "rate":
-            player.spin_for(0.5)     # answers still in flight
-            flush(steps[-1].timestamp)
+        # answers still in flight (rate mode), the last step's /diagnostics array (lockstep)
+        player.spin_for(0.5 if mode == "rate" else 0.2)
+        flush(steps[-1].timestamp)
         if line is not None:
             line.update(_progress_text(len(steps), len(steps), steps[-1].timestamp, answered
                                        if mode == "lockstep" else None, player), force=True)
@@ -367,7 +378,7 @@ def _progress_text(sent: int, total: int, step_ns: int, answered: Optional[int],
     """The progress line: steps sent, samples answered (lockstep) or monitor statuses
     received (rate: nothing is matched to a step), bag time of the last step."""
     got = (f"{answered} answered" if answered is not None
-           else f"{len(player.received['/diagnostics'])} statuses received")
+           else f"{len(player.received['/flutter/status'])} answers received")
     return f"flutter-replay: {sent}/{total} steps sent, {got}, bag time {format_ns(step_ns)} s"
 
 

@@ -1,4 +1,10 @@
-"""The monitor's answers in a replayed output bag as a timeline (rows, text table, plot)."""
+"""The monitor's answers in a replayed output bag as a timeline (rows, text table, plot).
+
+One row per answer, from the typed answers (FlutterMargin on /flutter/status, one per
+answer) joined with the inputs of the same bag time (the altitude is not in the answer);
+where the monitor also published that sample's margin status on /diagnostics (about once
+a second, and at every change of level or table) the row has its message and every key
+of it as well (lowest damping, matched point, ...)."""
 from __future__ import annotations
 
 import math
@@ -7,16 +13,22 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
 
-from flutter_ros.bags import DIAGNOSTIC_ARRAY, decode, read_bag
+from flutter_ros.bags import DIAGNOSTIC_ARRAY, FLUTTER_MARGIN, decode, read_bag
 from solver_core.fileio import atomic_write
 from flutter_ros.diagnostics import is_margin_status, level_name, status_values
+from flutter_ros.monitor_core import LEVEL_NAMES
+from flutter_ros.stamps import stamp_ns
 
 __all__ = ["Row", "read_timeline", "format_timeline", "plot_timeline"]
 
 
 @dataclass(frozen=True)
 class Row:
-    """One monitor answer: bag time (s), level, message and all decoded key-values."""
+    """One monitor answer: bag time (s), level, message ('' when the sample's status was
+    not published on /diagnostics) and its values: ``input_mach``, ``input_density``,
+    ``input_altitude``, ``sample``, ``trusted`` and the trusted ones of margin,
+    margin_is_lower_bound, flutter_speed, flutter_frequency, critical_mode,
+    divergence_speed, true_airspeed — plus every key of the status when there is one."""
 
     time: float
     level: str
@@ -29,15 +41,46 @@ class Row:
 
 
 def read_timeline(bag: str | os.PathLike) -> list[Row]:
-    """Every monitor status on /diagnostics of ``bag``, in order."""
+    """Every answer of the monitor in ``bag`` (FlutterMargin on /flutter/status), in order."""
+    messages = read_bag(bag)
+    inputs: dict[str, dict[int, float]] = {}
+    statuses: dict[tuple[int, int], Any] = {}     # (stamp ns, sample) -> margin status
+    for m in messages:
+        if m.topic.startswith("/air_data/"):
+            inputs.setdefault(m.topic.rsplit("/", 1)[1], {})[m.timestamp] = decode(m).data
+        elif m.topic == "/diagnostics" and m.msgtype == DIAGNOSTIC_ARRAY:
+            diag = decode(m)
+            for status in diag.status:
+                values = status_values(status)
+                if is_margin_status(status.name) and "sample" in values:
+                    statuses.setdefault((stamp_ns(diag.header.stamp), values["sample"]),
+                                        status)
     rows = []
-    for m in read_bag(bag):
-        if m.topic != "/diagnostics" or m.msgtype != DIAGNOSTIC_ARRAY:
+    for m in messages:
+        if m.topic != "/flutter/status" or m.msgtype != FLUTTER_MARGIN:
             continue
-        for status in decode(m).status:
-            if is_margin_status(status.name):
-                rows.append(Row(m.timestamp * 1e-9, level_name(status.level), status.message,
-                                status_values(status)))
+        a = decode(m)
+        stamp = stamp_ns(a.header.stamp)
+        values: dict[str, Any] = {"sample": int(a.sample), "trusted": bool(a.trusted)}
+        for name in ("mach", "density", "altitude"):
+            given = inputs.get(name, {}).get(stamp)
+            if given is not None:
+                values[f"input_{name}"] = float(given)
+        for name in ("margin", "flutter_speed", "flutter_frequency", "divergence_speed",
+                     "true_airspeed"):
+            value = float(getattr(a, name))
+            if not math.isnan(value):
+                values[name] = value
+        if a.trusted and "margin" in values:
+            values["margin_is_lower_bound"] = bool(a.margin_is_lower_bound)
+        if a.critical_mode >= 0:
+            values["critical_mode"] = int(a.critical_mode)
+        status = statuses.get((stamp, int(a.sample)))
+        message = ""
+        if status is not None and level_name(status.level) == LEVEL_NAMES[a.level]:
+            values.update(status_values(status))
+            message = status.message
+        rows.append(Row(m.timestamp * 1e-9, LEVEL_NAMES[a.level], message, values))
     return rows
 
 
@@ -75,8 +118,9 @@ def plot_timeline(rows: list[Row], path: str | os.PathLike, title: str = "") -> 
     nan = float("nan")
     ax1.plot(t, [r.get("margin") if r.get("margin") is not None else nan for r in rows],
              "k.-", ms=3, label="margin V_f/V - 1")
+    # the matched point is in the margin statuses only (about one a second)
     ax1.plot(t, [r.get("matched_margin") if r.get("matched_margin") is not None else nan
-                 for r in rows], "b--", lw=1, label="matched-point margin")
+                 for r in rows], "b.", ms=4, label="matched-point margin")
     ax1.axhline(0.15, color="orange", lw=1, ls=":", label="warning 0.15")
     ax1.axhline(0.0, color="red", lw=1, ls=":")
     ax1.set_ylabel("margin")

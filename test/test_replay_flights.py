@@ -144,7 +144,19 @@ def test_acceleration_goes_ok_warn_error_at_the_threshold_crossings(replayed):
     levels = [r.level for r in rows]
     changes = [lv for k, lv in enumerate(levels) if k == 0 or levels[k - 1] != lv]
     assert changes == ["OK", "WARN", "ERROR"]
-    for r in rows:      # each level where its margin and damping put it
+    for r in rows:      # each level where its margin puts it (the margin is in every answer)
+        m = r.get("margin")
+        if m <= 0.0:
+            assert r.level == "ERROR"
+        elif m < 0.15:
+            assert r.level in ("WARN", "ERROR")
+    # the damping is in the margin statuses (/diagnostics: about one a second of bag time,
+    # and every change of level at once): there, each level where margin and damping put it
+    with_status = [r for r in rows if r.message]
+    assert {r.time for r in with_status} >= {rows[k].time for k in range(len(rows))
+                                            if k == 0 or levels[k - 1] != levels[k]}
+    assert len(with_status) >= 27
+    for r in with_status:
         m, g = r.get("margin"), r.get("lowest_damping")
         assert (r.level == "ERROR") == (m <= 0.0 or g < 0.0)
         assert (r.level == "WARN") == (not r.level == "ERROR" and (m < 0.15 or g < 0.03))
@@ -157,7 +169,11 @@ def test_leaving_the_table_gives_error_and_no_margin(replayed):
     outside = [r for r in rows if r.get("input_mach") > 3.0]
     inside = [r for r in rows if r.get("input_mach") <= 3.0]
     assert outside and inside
-    assert all(r.level == "ERROR" and "outside the table" in r.message for r in outside)
+    assert all(r.level == "ERROR" for r in outside)
+    # the message is in the margin statuses: the first ERROR at once, then once a second
+    said = [r for r in outside if r.message]
+    assert said and said[0] is outside[0]
+    assert all("outside the table" in r.message for r in said)
     assert all("margin" not in r.values and "flutter_speed" not in r.values for r in outside)
     assert all(r.level != "ERROR" for r in inside)
     # and nothing was published on /flutter/margin for those samples
@@ -169,7 +185,8 @@ def test_silent_density_sensor_gives_stale(replayed):
     rows = read_timeline(replayed["density_dropout"])
     gap = FLIGHTS["density_dropout"].density_gap     # flight time; bag time is +1 s
     stale = [r for r in rows if r.level == "STALE"]
-    assert stale and all("density" in r.message for r in stale)
+    said = [r for r in stale if r.message]       # the margin statuses of these answers
+    assert said and said[0] is stale[0] and all("density" in r.message for r in said)
     assert all(gap[0] + 1.0 < r.time < gap[1] + 1.0 for r in stale)
     assert all("margin" not in r.values for r in stale)
     # stale from the first sample after the timeout (0.35 s, config/flights) on
@@ -183,7 +200,9 @@ def test_replay_records_the_typed_answer_and_check_compares_it(replayed, name, t
     """Issue 16: the output bag carries one flutter_ros_msgs/FlutterMargin per answer on
     /flutter/status, stamped with the Mach sample's bag time (integer ns equal), from
     /monitor, with the values of the status it goes with (NaN where no margin was
-    published); and --check catches a changed FlutterMargin."""
+    published); and --check catches a changed FlutterMargin. Issue 18: /diagnostics has
+    the margin status of about one answer a second of bag time (and every change of
+    level), each the status of a typed answer of the same stamp and sample."""
     import math
 
     from flutter_ros.bags import BagMessage, decode, encode, read_bag, write_bag
@@ -194,10 +213,14 @@ def test_replay_records_the_typed_answer_and_check_compares_it(replayed, name, t
     typed = [m for m in messages if m.topic == "/flutter/status"]
     diags = [m for m in messages if m.topic == "/diagnostics"]
     machs = {m.timestamp for m in messages if m.topic == "/air_data/mach"}
-    assert typed and len(typed) == len(diags)
-    for t, d in zip(typed, diags):
-        a, status = decode(t), decode(d).status[0]
+    seconds = (typed[-1].timestamp - typed[0].timestamp) / 1e9
+    assert typed and seconds <= len(diags) < len(typed) / 3
+    by_stamp = {m.timestamp: m for m in typed}
+    for d in diags:
+        status = decode(d).status[0]
         values = status_values(status)
+        t = by_stamp[d.timestamp]
+        a = decode(t)
         assert stamp_ns(a.header.stamp) == stamp_ns(decode(d).header.stamp) == t.timestamp
         assert t.timestamp in machs and a.header.frame_id == "/monitor"
         assert a.level == status.level and a.sample == values["sample"]
