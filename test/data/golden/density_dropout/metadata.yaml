@@ -7,11 +7,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 12000000000
-    message_count: 963
+    message_count: 858
     path: density_dropout.mcap
     starting_time:
       nanoseconds_since_epoch: 1000000000
-  message_count: 963
+  message_count: 858
   relative_file_paths:
   - density_dropout.mcap
   ros_distro: rosbags
@@ -75,7 +75,7 @@ rosbag2_bagfile_information:
       type: flutter_ros_msgs/msg/FlutterMargin
       type_description_hash: 
         RIHS01_bfbeccbdc9dcaf42d2f71b3de4a3278851dc73dd955dbb4af4377081b6da23a3
-  - message_count: 118
+  - message_count: 13
     topic_metadata:
       name: /diagnostics
       offered_qos_profiles: []
