@@ -21,7 +21,7 @@ from __future__ import annotations
 import os
 from typing import Optional
 
-__all__ = ["parse_cpu_list", "apply", "thread_ids"]
+__all__ = ["parse_cpu_list", "cpu_set", "apply", "thread_ids"]
 
 
 def parse_cpu_list(text: str) -> set[int]:
@@ -44,6 +44,18 @@ def parse_cpu_list(text: str) -> set[int]:
     return cpus
 
 
+def cpu_set(cpu_affinity: str) -> Optional[set[int]]:
+    """The CPUs of ``cpu_affinity`` (None: empty, any CPU). ValueError for a list that does
+    not parse or names no CPU of this machine."""
+    if not cpu_affinity.strip():
+        return None
+    cpus = parse_cpu_list(cpu_affinity)
+    count = os.cpu_count() or 1
+    if not cpus & (os.sched_getaffinity(0) | set(range(count))):
+        raise ValueError(f"{cpu_affinity!r}: names no CPU of this machine (0-{count - 1})")
+    return cpus
+
+
 def thread_ids() -> list[int]:
     """The ids of this process' threads (``/proc/self/task``)."""
     try:
@@ -57,13 +69,9 @@ def apply(cpu_affinity: str, realtime_priority: int) -> list[str]:
     one line each (for the node's log). ValueError for a CPU list that does not parse or
     names no CPU of this machine."""
     said: list[str] = []
-    cpus: Optional[set[int]] = parse_cpu_list(cpu_affinity) if cpu_affinity.strip() else None
+    cpus = cpu_set(cpu_affinity)
     threads = thread_ids()
     if cpus is not None:
-        usable = os.sched_getaffinity(0) | set(range(os.cpu_count() or 1))
-        if not cpus & usable:
-            raise ValueError(f"{cpu_affinity!r}: names no CPU of this machine "
-                             f"(0-{(os.cpu_count() or 1) - 1})")
         done = _each(threads, lambda tid: os.sched_setaffinity(tid, cpus))
         said.append(f"cpu_affinity {cpu_affinity}: {done}")
     if realtime_priority > 0:
