@@ -129,9 +129,9 @@ def test_case_count():
 
     assert len(CASES) >= 60, len(CASES)
     topics = [s for _, s in specs() if s.kind == TOPIC]
-    # 8 of the monitor (table, 3 inputs, 3 Float64 outputs, the FlutterMargin status), 1 of
-    # the precompute
-    assert len(topics) == 9, [s.name for s in topics]
+    # 9 of the monitor (table, 3 inputs, the stamped AirData input, 3 Float64 outputs, the
+    # FlutterMargin status), 1 of the precompute
+    assert len(topics) == 10, [s.name for s in topics]
     assert {s.name for _, s in specs() if isinstance(s.default, str) and not s.choices} == {
         s.name for _, s in specs() if s.kind and isinstance(s.default, str)}, \
         "a string parameter without a kind"

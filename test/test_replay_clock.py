@@ -126,7 +126,8 @@ def test_a_matched_monitor_that_never_answers_is_reported_after_the_silence_time
     assert run.returncode == 1, run.stdout + run.stderr
     [line] = replay_lines(run)
     assert line.startswith("flutter-replay: failed: step 0 (t = 1750000000.123456789 s): "
-                           "nothing on /diagnostics for 2 s (--silence-timeout) although the "
+                           "nothing on /flutter/status or /diagnostics for 2 s (--silence-timeout) "
+                           "although the "
                            "monitor is matched"), line
     assert "use_sim_time:=true" in line
     assert endpoints

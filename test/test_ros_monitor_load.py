@@ -107,10 +107,15 @@ def test_node_wiring_of_the_counts_in_process(ros_domain, tmp_path):
         def publish(self, msg):
             self.statuses += [(s.name, status_values(s)) for s in msg.status]
 
+    from rclpy.parameter import Parameter
+
     context = rclpy.context.Context()
     rclpy.init(args=[], context=context)
     try:
-        node = MonitorNode(context=context)
+        # every answer's status on /diagnostics (the default period would publish the
+        # second ERROR "no table" a second later only)
+        node = MonitorNode(context=context, parameter_overrides=[
+            Parameter("diagnostics_period", value=0.0)])
         node._pub_diag = recorder = Recorder()
 
         def cycle(mach, density=0.3):
