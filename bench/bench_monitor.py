@@ -224,13 +224,18 @@ def _run(args, extra, burners) -> int:
     domain = free_domain_id(os.getpid() + 37)
     os.environ.update(ros_environment(domain))
     log = Path("/tmp") / f"bench_monitor_{os.getpid()}.log"
-    env = None
+    launcher = None
     if args.monitor_tree:
+        # the venv's editable install puts this tree first on sys.path, ahead of
+        # PYTHONPATH: a launcher puts the other tree before it
         tree = str(Path(args.monitor_tree).resolve())
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-            [tree] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+        launcher = Path("/tmp") / f"bench_monitor_{os.getpid()}_launcher.sh"
+        code = (f"import sys; sys.path.insert(0, {tree!r}); "
+                f"from flutter_ros.monitor_node import main; sys.exit(main())")
+        launcher.write_text(f"#!/bin/sh\nexec {sys.executable} -c \"{code}\" \"$@\"\n")
+        launcher.chmod(0o755)
     proc = start_node("monitor", domain, [REPO / "config/monitor.yaml"], params, log_path=log,
-                      env=env)
+                      executable=str(launcher) if launcher else None)
     context = rclpy.context.Context()
     rclpy.init(args=[], context=context)
     node = Node("bench_monitor_feeder", context=context)
@@ -378,6 +383,9 @@ def _run(args, extra, burners) -> int:
           f"{'stamped AirData input' if args.stamped else f'Mach lag {args.mach_lag * 1e3:g} ms'}, "
           f"--load {len(burners)}; monitor parameters {extra or 'as config/monitor.yaml'}"
           f"{'; monitor from ' + args.monitor_tree if args.monitor_tree else ''}")
+    ran = [line.split("flutter_ros from", 1)[1].strip() for line in
+           log.read_text(errors="replace").splitlines() if "flutter_ros from" in line]
+    print(f"  monitor's flutter_ros: {ran[0] if ran else '(not in its log)'}")
     print(f"  load average (1/5/15 min) before {_loads(load0)}, at the end of the feed "
           f"{_loads(load1)}")
     print(f"  latency Mach -> answer (FlutterMargin on /flutter/status, answered samples): "
