@@ -41,6 +41,8 @@ flat; monitor CPU share at 100 Hz below 0.35 of a core.
 ``--load N`` starts N CPU burners (``python -c 'while True: pass'``) before the baseline and
 stops them by their PIDs at the end. ``-p NAME:=VALUE`` passes a parameter to the monitor
 (e.g. ``-p diagnostics_period:=0.0``, ``-p executor:=events``; repeatable).
+``--feeder-priority N`` puts this feeder under SCHED_FIFO (where permitted): on a busy
+machine the latency is then the monitor's, not the feeder's own wait for a core.
 ``--stamped`` feeds one flutter_ros_msgs/AirData per sample on ``/air_data/sample``
 (Mach, density and altitude together) instead of the three Float64 topics.
 ``--monitor-tree DIR`` runs the monitor of another checkout (its ``flutter_ros`` first on
@@ -141,6 +143,10 @@ def main(argv=None) -> int:
     parser.add_argument("-p", dest="monitor_params", action="append", default=[],
                         metavar="NAME:=VALUE", help="a monitor parameter (repeatable)")
     parser.add_argument("--monitor-tree", help="run the monitor from this source tree")
+    parser.add_argument("--feeder-priority", type=int, default=0,
+                        help="SCHED_FIFO priority of this feeder's threads (0: normal), so that on "
+                             "a busy machine the figures are the monitor's, not the feeder's "
+                             "waits for a core")
     parser.add_argument("--stamped", action="store_true",
                         help="feed the stamped AirData input instead of the three Float64 topics")
     parser.add_argument("--trace", help="write sample, sent (s from the feed start), latency "
@@ -295,6 +301,11 @@ def _run(args, extra, burners) -> int:
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, out_qos)
     status_sub = node.create_subscription(FlutterMargin, "/flutter/status", on_answer, out_qos)
     rss_trace = []
+    feeder_rt = []
+    if args.feeder_priority:
+        from flutter_ros.scheduling import apply as apply_scheduling
+
+        feeder_rt = apply_scheduling("", args.feeder_priority)
     try:
         end = time.monotonic() + 60.0
         while time.monotonic() < end and not (
@@ -385,7 +396,8 @@ def _run(args, extra, burners) -> int:
           f"{'; monitor from ' + args.monitor_tree if args.monitor_tree else ''}")
     ran = [line.split("flutter_ros from", 1)[1].strip() for line in
            log.read_text(errors="replace").splitlines() if "flutter_ros from" in line]
-    print(f"  monitor's flutter_ros: {ran[0] if ran else '(not in its log)'}")
+    print(f"  monitor's flutter_ros: {ran[0] if ran else '(not in its log)'}"
+          + (f"; feeder {'; '.join(feeder_rt)}" if feeder_rt else ""))
     print(f"  load average (1/5/15 min) before {_loads(load0)}, at the end of the feed "
           f"{_loads(load1)}")
     print(f"  latency Mach -> answer (FlutterMargin on /flutter/status, answered samples): "
