@@ -7,8 +7,8 @@
   stops (SIGINT, then SIGKILL) every one of them after the test, printing their log on
   failure. A monitor it starts publishes its margin status on /diagnostics with every
   answer (``diagnostics_period`` 0, as before issue 18), unless the test gives that
-  parameter: these tests read the statuses of single samples (their messages, counts and
-  keys). The default period (1 s) is tested by test_ros_diagnostics_period.py and the
+  parameter or ``test_defaults=False``: these tests read the statuses of single samples
+  (their messages, counts and keys). The default period (1 s) is tested by test_ros_diagnostics_period.py and the
   golden replays.
 - ``rclpy_node``: an rclpy node in its own context in this process, for probing topics.
 - ``probe``: a :class:`Probe` on that node: publishes air data, records the monitor's outputs.
@@ -50,8 +50,11 @@ def ros_node_factory(ros_domain, tmp_path, request):
 
     started = []
 
-    def start(node, params_files=(), overrides=(), executable=None, env=None, remaps=()):
-        if node == "monitor":
+    def start(node, params_files=(), overrides=(), executable=None, env=None, remaps=(),
+              test_defaults=True):
+        # test_defaults=False: exactly the parameters given (a test of what a node does when
+        # no parameter reaches it)
+        if node == "monitor" and test_defaults:
             overrides = {"diagnostics_period": 0.0, **dict(overrides)}
         log = tmp_path / f"{node}-{len(started)}.log"
         proc = start_node(node, ros_domain, params_files, overrides, executable=executable,

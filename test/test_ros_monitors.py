@@ -183,7 +183,7 @@ def test_a_renamed_monitor_says_when_no_parameters_were_given_for_it(ros_node_fa
     only_default = tmp_path / "only_default.yaml"
     only_default.write_text("/**/monitor:\n  ros__parameters:\n    warn_margin: 0.2\n")
     proc = ros_node_factory("monitor", params_files=[only_default],
-                            remaps={"__node": "monitor_left"})
+                            remaps={"__node": "monitor_left"}, test_defaults=False)
     deadline = time.monotonic() + 120.0
     while time.monotonic() < deadline and "monitoring" not in ros_node_factory.log_of(proc):
         time.sleep(0.2)      # waiting for a log file to be written: no DDS to wait on
