@@ -163,19 +163,17 @@ class PistonAeroModel:
                 f"piston theory: incidence = {incidence!r} rad: must be finite, |α| < 0.5")
         if wing is not None:
             from solver_core.resource_estimate import check_grid_model
-            from solver_core.wing.definition import MAX_AERO_DIVISIONS
+            from solver_core.wing.definition import MAX_AERO_DIVISIONS, is_division_count
             nc = n_chord if n_chord is not None else wing.aero_mesh.n_chord
             ns = n_span if n_span is not None else wing.aero_mesh.n_span
             for name, value in (("n_chord", nc), ("n_span", ns)):
                 # the wing file's bound: an override (a precompute's aero_mesh, qtable's
                 # --aero-mesh) is no way around it
-                if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
-                        or not 1 <= value <= MAX_AERO_DIVISIONS:
+                if not is_division_count(value, MAX_AERO_DIVISIONS):
                     raise PistonInputError(f"piston theory mesh: {name} = {value!r}: must be an "
                                            f"integer in [1, {MAX_AERO_DIVISIONS}]")
-            if isinstance(nc, int) and isinstance(ns, int) and min(nc, ns) >= 1:
-                # before the mesh and its matrices are allocated
-                check_grid_model("piston", nc, ns, source=getattr(wing, "source_path", ""))
+            # before the mesh and its matrices are allocated
+            check_grid_model("piston", int(nc), int(ns), source=getattr(wing, "source_path", ""))
             node_xy, quads = wing_planform_mesh(wing, n_chord, n_span)
             half_thickness_slope_x = wing.half_thickness_slope_x
         elif node_xy is None or quads is None:

@@ -61,16 +61,16 @@ def wing_pressure_factor(wing, mach: float, *, gamma: float = GAMMA_AIR):
     slope = wing.half_thickness_slope_x
 
     def factor(x, y):
-        f = 1.0 + coef * np.asarray(slope(x, y), dtype=float)
+        g = np.asarray(slope(x, y), dtype=float)
+        f = 1.0 + coef * g
         if f.size and not (np.all(np.isfinite(f)) and f.min() > 0.0):
             # the bracket is the first term of a series in coef·dz/dx: where it reaches zero
             # the series is long past its range and the pressure would change sign
             worst = int(np.argmin(np.where(np.isfinite(f), f, -np.inf)))
-            g = float(np.asarray(slope(x, y), dtype=float).ravel()[worst])
             raise ThicknessInputError(
                 f"thickness correction at Mach {given(mach)}: the eq. 23 bracket 1 + {coef:.4g}·dz/dx "
                 f"is {float(f.ravel()[worst]):.3g} <= 0 where the half-thickness slope dz/dx = "
-                f"{g:.4g} (a pressure of the wrong sign); use a thinner section or a wider "
+                f"{float(g.ravel()[worst]):.4g} (a pressure of the wrong sign); use a thinner section or a wider "
                 "bevel, a higher Mach number, or switch the thickness correction off")
         return f
 

@@ -26,7 +26,7 @@ from solver_core.structure.errors import StructureInputError
 from solver_core.structure.modal import ModalModel
 from solver_core.structure.plate_model import DOF_PER_NODE, PlateModel
 
-__all__ = ["solve_modes", "guyan_reduce", "check_supported_modes", "DENSE_LIMIT",
+__all__ = ["solve_modes", "guyan_reduce", "below_zero_energy", "check_supported_modes", "DENSE_LIMIT",
            "ZERO_ENERGY_RATIO"]
 
 #: Problems with at most this many DOF are solved densely (exact, no iteration).
@@ -186,6 +186,15 @@ def solve_modes(model: PlateModel, n_modes: int = 6, *, guyan: bool = True,
     )
 
 
+def below_zero_energy(modal: ModalModel) -> np.ndarray:
+    """(n_modes,) bool: ω² at or below ``modal.zero_energy_omega2``, what round-off leaves of
+    zero in the model (all False for modes read from a file, whose bound is unknown)."""
+    freq = np.asarray(modal.frequencies_hz, dtype=float)
+    if modal.zero_energy_omega2 is None:
+        return np.zeros(freq.shape, dtype=bool)
+    return (2.0 * np.pi * freq) ** 2 <= modal.zero_energy_omega2
+
+
 def check_supported_modes(modal: ModalModel, source: str) -> None:
     """Refuse zero-energy modes of a structure its supports hold (a deck with SPCs).
 
@@ -198,16 +207,13 @@ def check_supported_modes(modal: ModalModel, source: str) -> None:
     below this model's 0.4 Hz zero, and the next mode's ω² and Rayleigh quotient differed by
     3.5e-4, as ε‖K‖/‖M‖ / ω² predicts). A free deck (no SPC) keeps its rigid-body modes.
     """
-    bound = modal.zero_energy_omega2
-    if bound is None:
-        return
-    omega2 = (2.0 * np.pi * np.asarray(modal.frequencies_hz, dtype=float)) ** 2
-    zero = np.flatnonzero(omega2 <= bound)
+    zero = np.flatnonzero(below_zero_energy(modal))
     if zero.size:
+        omega2 = (2.0 * np.pi * modal.frequencies_hz[zero[0]]) ** 2
         listed = ", ".join(f"{f:.6g}" for f in modal.frequencies_hz)
         raise StructureInputError(
             f"{source}: natural frequencies {listed} Hz: mode {zero[0] + 1} is no vibration "
-            f"(omega^2 = {omega2[zero[0]]:.3g} rad^2/s^2, at most {bound:.3g}, what round-off "
+            f"(omega^2 = {omega2:.3g} rad^2/s^2, at most {modal.zero_energy_omega2:.3g}, what round-off "
             "leaves of zero in this model) although the SPCs hold the deck: a motion that "
             "strains no element (a part attached by one GRID, a missing element, a triangle held "
             "at one corner only), or a part so much softer or heavier than the rest (a GRID far "

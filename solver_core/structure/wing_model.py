@@ -165,10 +165,11 @@ def check_cantilever_frequencies(modal, source: str) -> None:
     freq = np.asarray(modal.frequencies_hz, dtype=float)
     omega2 = (2.0 * np.pi * freq) ** 2
     bad = ~np.isfinite(freq) | ~(omega2 > MIN_OMEGA2_RATIO * np.nanmax(np.append(omega2, 0.0)))
-    if modal.zero_energy_omega2 is not None:
-        # what round-off leaves of zero in this model (structure.modes.ZERO_ENERGY_RATIO):
-        # the ratio above has nothing to compare a single mode with
-        bad |= ~(omega2 > modal.zero_energy_omega2)
+    from solver_core.structure.modes import below_zero_energy
+
+    # what round-off leaves of zero in this model: the ratio above has nothing to compare a
+    # single mode with
+    bad |= below_zero_energy(modal)
     if bad.any():
         i = int(np.argmax(bad))
         listed = ", ".join(f"{f:.6g}" for f in freq)

@@ -20,7 +20,8 @@ from solver_core.wing.root_support import ROOT_SUPPORT_KINDS, RootSupport
 from solver_core.wing.thickness import ThicknessDistribution
 
 __all__ = ["Material", "StructuralMeshDensity", "AeroMeshDensity", "WingDefinition",
-           "ROOT_CONDITIONS", "CLUSTERINGS", "MAX_DIVISIONS", "MAX_AERO_DIVISIONS"]
+           "ROOT_CONDITIONS", "CLUSTERINGS", "MAX_DIVISIONS", "MAX_AERO_DIVISIONS",
+           "is_division_count"]
 
 #: Root boundary conditions a definition may state (:mod:`solver_core.wing.root_support`).
 #: "clamped": every degree of freedom on the root chord (y = 0) fixed — the cantilever of
@@ -62,9 +63,14 @@ class Material:
         return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
 
 
+def is_division_count(value, high: int) -> bool:
+    """True for a mesh division count: an integer (not a bool) in [1, ``high``]."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool) \
+        and 1 <= value <= high
+
+
 def _count(name: str, value, high: int) -> int:
-    require(isinstance(value, numbers.Integral) and not isinstance(value, bool)
-            and 1 <= value <= high, name, value, f"must be an integer in [1, {high}]")
+    require(is_division_count(value, high), name, value, f"must be an integer in [1, {high}]")
     return int(value)
 
 

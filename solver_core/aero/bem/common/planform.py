@@ -111,15 +111,14 @@ def build_surface_mesh(wing, n_chord: int | None = None, n_span: int | None = No
     ``clustering`` ("uniform" or "cosine", chordwise toward both edges of every segment
     between thickness kinks) defaults to ``wing.aero_mesh.clustering``.
     """
-    from solver_core.wing.definition import MAX_AERO_DIVISIONS
+    from solver_core.wing.definition import MAX_AERO_DIVISIONS, is_division_count
     from solver_core.wing.grid import planform_grid
 
     mesh_def = wing.aero_mesh
     nc = mesh_def.n_chord if n_chord is None else n_chord
     ns = mesh_def.n_span if n_span is None else n_span
     for name, value in (("n_chord", nc), ("n_span", ns)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
-                or not 1 <= value <= MAX_AERO_DIVISIONS:
+        if not is_division_count(value, MAX_AERO_DIVISIONS):
             raise BemMeshError(f"BEM mesh: {name} = {value!r}: must be an integer in "
                                f"[1, {MAX_AERO_DIVISIONS}]")
     spacing = mesh_def.clustering if clustering is None else clustering
