@@ -126,6 +126,30 @@ def test_case_control_spc_of_a_set_the_deck_does_not_have_is_refused(tmp_path):
         load_bdf(deck)
 
 
+def test_an_spc_set_holding_only_grids_no_element_connects_is_refused(tmp_path):
+    """A deck whose root elements are gone (cut, damaged: the fuzz campaign's find) still
+    constrains the root GRIDs, which now carry nothing: the plate was solved free, three 0 Hz
+    modes with exit 0. Refused; with one root element left the constraint holds."""
+    from solver_core.structure.errors import BdfImportError
+
+    deck = write_deck(tmp_path / "plate.bdf", 2)
+    text = deck.read_text()
+    root_elements = ["CQUAD4  1       1       1       2       5       4       ",
+                     "CQUAD4  2       1       2       3       6       5       "]
+    assert all(line in text for line in root_elements)
+    cut = tmp_path / "cut.bdf"
+    cut.write_text("".join(line for line in text.splitlines(keepends=True)
+                           if not any(line.startswith(r) for r in root_elements)))
+    with pytest.raises(BdfImportError, match=r"^cut\.bdf: SPC set 7 constrains only GRIDs no "
+                                             r"element connects \(1, 2, 3\): it holds nothing"):
+        load_bdf(cut)
+    one_left = tmp_path / "one_left.bdf"
+    one_left.write_text("".join(line for line in text.splitlines(keepends=True)
+                                if not line.startswith(root_elements[0])))
+    # GRIDs 2 and 3 still carry element 2: clamped there, no rigid-body mode
+    assert solve_modes(load_bdf(one_left), 3).omega.min() > 1.0
+
+
 @pytest.mark.parametrize("components", ["", "0"])
 def test_spc1_with_no_grid_components_is_refused_not_solved_free(tmp_path, components):
     """Nastran's SPC1 C: digits 1-6 for GRIDs, blank or 0 only for scalar points. A blank C
@@ -140,3 +164,4 @@ def test_spc1_with_no_grid_components_is_refused_not_solved_free(tmp_path, compo
     with pytest.raises(BdfImportError, match=r"SPC1 7: C = .*(required: the degrees of freedom|"
                                              r"must be the degrees of freedom of a GRID)"):
         load_bdf(deck)
+
