@@ -19,7 +19,11 @@ average printed beside it, and every ratio formed from figures of this same run:
    (1, 2, 4, all 15 k), one run each;
 4. the bundled 11 × 15 table as the precompute node builds it (structure, spline, all
    Mach numbers; ``build_or_reuse`` with reuse off), batched, and by the reference path
-   unless ``--skip-reference-table`` (it takes minutes).
+   unless ``--skip-reference-table`` (it takes minutes);
+5. (issue 12, part 2) the same table on a local Dask cluster of 2 worker processes (one
+   thread each, cluster start and stop included) against the in-process batched build on
+   the default threads, measured one after the other in this run; the two tables' content
+   hashes are compared.
 
 Targets (issue 12): 15 k ≤ 2 × one k; one (M, k) at 2,000 elements ≤ 1.5 s incl. the solve;
 the 11 × 15 table ≤ 60 s on 2 cores (goal 30 s).
@@ -76,7 +80,7 @@ def big_case(wing, repeat, **options) -> float:
     return median_seconds(run, repeat)[0]
 
 
-def bundled_table(repeat, reference: bool) -> float:
+def bundled_table(repeat, reference: bool, workers=None) -> float:
     from flutter_ros.make_flights import DEFAULT_TABLE_REQUEST
     from flutter_ros.table_build import build_or_reuse
     from solver_core.coupling import table_builder
@@ -92,7 +96,7 @@ def bundled_table(repeat, reference: bool) -> float:
                 table_builder.make_aero_model = make
             try:
                 return build_or_reuse(DEFAULT_TABLE_REQUEST(), Path(tmp) / "t.npz",
-                                      reuse=False)
+                                      reuse=False, workers=workers)
             finally:
                 table_builder.make_aero_model = original
         return median_seconds(run, repeat)[0]
@@ -103,8 +107,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--skip-reference-table", action="store_true",
                     help="do not build the 11 x 15 table by the reference path (minutes)")
-    ap.add_argument("--sections", type=int, nargs="+", default=[1, 2, 3, 4],
-                    metavar="N", help="which of the four figures to measure (default all)")
+    ap.add_argument("--sections", type=int, nargs="+", default=[1, 2, 3, 4, 5],
+                    metavar="N", help="which of the five figures to measure (default all)")
     args = ap.parse_args()
     wing = load_wing(WING)
     modal = wing_modes(wing, 10)
@@ -123,6 +127,8 @@ def main() -> None:
         section_three(wing, modal)
     if 4 in args.sections:
         section_four(args.repeat, args.skip_reference_table, threads)
+    if 5 in args.sections:
+        section_five(args.repeat, threads)
     print(f"bench_qtable: end {load()}; {os.cpu_count()} cores")
 
 
@@ -171,6 +177,29 @@ def section_four(repeat, skip_reference, threads) -> None:
         line += f"   reference {rt:6.1f} s   ratio {rt / tt:4.2f}"
     print(f"4. bundled 11 x 15 table, structure to file, {threads} threads ({load()}):")
     print(line)
+
+
+def section_five(repeat, threads) -> None:
+    from flutter_ros.make_flights import DEFAULT_TABLE_REQUEST
+    from flutter_ros.table_build import build_or_reuse
+
+    tables = {}
+
+    def timed(workers):
+        with tempfile.TemporaryDirectory() as tmp:
+            def run():
+                tables[workers] = build_or_reuse(DEFAULT_TABLE_REQUEST(), Path(tmp) / "t.npz",
+                                                 reuse=False, workers=workers)[0]
+            return median_seconds(run, repeat)[0]
+
+    serial = timed(None)
+    load_serial = load()
+    on_dask = timed(2)
+    same = tables[None].content_hash == tables[2].content_hash
+    print(f"5. bundled 11 x 15 table, in process ({threads} threads; {load_serial}) against a "
+          f"local Dask cluster of 2 workers x 1 thread ({load()}):")
+    print(f"   in process {serial:6.1f} s   Dask {on_dask:6.1f} s   ratio {on_dask / serial:4.2f}; "
+          f"content hash {'identical' if same else 'DIFFERENT'} ({tables[2].content_hash[:12]})")
 
 
 if __name__ == "__main__":

@@ -18,3 +18,5 @@
     announce_topic: flutter/table
     hardware_id: ""         # of the /diagnostics statuses; empty: the node's name
     exit_when_done: false   # stay up serving the latched announcement
+    workers: 0              # > 0: Mach rows on a local Dask cluster of that many processes
+    scheduler: ""           # tcp://HOST:PORT: Mach rows on that existing Dask cluster

@@ -65,6 +65,10 @@ PARAMETERS = [
               "name", read_only=True, kind=TEXT),
     ParamSpec("exit_when_done", False, "exit after announcing instead of staying up",
               read_only=True),
+    ParamSpec("workers", 0, "Mach rows on a local Dask cluster of this many worker processes; "
+              "0: in this process", unit="processes", low=0, high=256, read_only=True),
+    ParamSpec("scheduler", "", "Mach rows on the existing Dask cluster of this scheduler "
+              "address (tcp://HOST:PORT); empty: none", read_only=True, kind=TEXT),
 ]
 
 
@@ -117,7 +121,9 @@ class PrecomputeNode(Node):
         try:
             table, path, reused = build_or_reuse(request, p["output"], reuse=p["reuse"],
                                                  progress=self._progress,
-                                                 log=self.get_logger().info)
+                                                 log=self.get_logger().info,
+                                                 workers=p["workers"] or None,
+                                                 scheduler=p["scheduler"] or None)
         except (FlutterCoreError, OSError) as exc:
             self.get_logger().error(f"table build failed: {exc}")
             self._status(DiagnosticStatus.ERROR, f"table build failed: {exc}")

@@ -108,15 +108,20 @@ def check_output(output: str | os.PathLike, *, workdir: str | os.PathLike | None
 
 def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: bool = True,
                    progress: Optional[Callable[[int, int, float, float, float], None]] = None,
-                   log: Callable[[str], None] = lambda s: None):
+                   log: Callable[[str], None] = lambda s: None,
+                   workers: Optional[int] = None, scheduler: Optional[str] = None):
     """(QTable, path, reused) for ``request`` at ``output``.
 
     ``progress(done, total, mach, k, elapsed_s)`` is called after each (M, k) point of a
-    build. Raises solver_core errors (InputError subclasses) for a bad wing or grid and,
+    serial build, after each Mach row (all its k at once) of a sweep. ``workers`` (a local
+    Dask cluster of that many processes) or ``scheduler`` (an existing cluster's address)
+    run the Mach rows on Dask (:mod:`solver_core.coupling.table_sweep`; the same table).
+    Raises solver_core errors (InputError subclasses) for a bad wing, grid or cluster and,
     before anything is built or created, for an ``output`` outside the allowed places
     (:func:`check_output`).
     """
-    from solver_core.coupling.table_builder import build_qtable, check_grid
+    from solver_core.coupling.table_builder import check_grid, plan_qtable
+    from solver_core.coupling.table_sweep import check_cluster_options
     from solver_core.errors import InputError
     from solver_core.tables import TableError, load_table, save_table
     from solver_core.wing import load_wing
@@ -125,6 +130,7 @@ def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: b
         raise InputError(f"precompute: n_modes = {request.n_modes}: must be >= 1")
     check_grid("mach", request.machs, minimum=1.0, strict_min=True, min_count=1)
     check_grid("reduced_frequency", request.ks, minimum=0.0, strict_min=False, min_count=2)
+    check_cluster_options(workers, scheduler or None, prefix="precompute: ")
     output = check_output(output, inputs=[request.wing])
     wing = load_wing(request.wing)
     if reuse and output.is_file():
@@ -146,10 +152,28 @@ def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: b
         options["formulation"] = request.bem_formulation
     if request.aero_mesh is not None:
         options |= {"n_chord": int(request.aero_mesh[0]), "n_span": int(request.aero_mesh[1])}
-    table = build_qtable(wing, modal, request.machs, request.ks, method=request.method,
-                         thickness=request.thickness, n_modes=int(request.n_modes),
-                         aero_options=options, progress=progress,
-                         description=f"flutter_ros precompute {Path(request.wing).name}")
+    plan = plan_qtable(wing, modal, request.machs, request.ks, method=request.method,
+                       thickness=request.thickness, n_modes=int(request.n_modes),
+                       aero_options=options, label=Path(request.wing).name,
+                       threads=1 if workers else None,
+                       description=f"flutter_ros precompute {Path(request.wing).name}")
+    if workers or scheduler:
+        from solver_core.coupling.table_sweep import cluster, sweep_rows
+
+        n_k = plan.reduced_frequency.size
+
+        def row_done(done, total, label, mach, elapsed):
+            if progress is not None:
+                progress(done * n_k, total * n_k, mach, float(plan.reduced_frequency[-1]),
+                         elapsed)
+
+        with cluster(workers, scheduler or None) as client:
+            log(f"sweeping {plan.mach.size} Mach rows on "
+                + (f"{workers} local worker processes" if workers else f"the cluster of {scheduler}"))
+            rows = sweep_rows(client, [plan.job], [plan.mach], progress=row_done)[0]
+    else:
+        rows = plan.serial_rows(progress, start)
+    table = plan.table(rows)
     output.parent.mkdir(parents=True, exist_ok=True)
     path = save_table(table, output)
     log(f"built {path} in {time.perf_counter() - start:.1f} s (hash {table.content_hash[:12]})")

@@ -12,11 +12,14 @@ command that reads or writes files also declares them, and :func:`main` checks t
 before ``run`` starts (:func:`check_paths`):
 
     INPUTS: dict[str, str]             argument dest -> what it names ("wing file"): each
-                                       must be a regular file (solver_core.input_paths)
+                                       must be a regular file (solver_core.input_paths); a
+                                       list-valued argument names several
     OUTPUTS: tuple[str, ...]           argument dests of the files it writes (None: not
                                        asked for), each checked by solver_core.output_paths
                                        against every input and every other output
     implicit_inputs(args) -> list      (optional) files read that no argument names
+    outputs(args) -> dict              (optional) label -> file written, in place of
+                                       OUTPUTS where the files follow from the arguments
 
 Errors a user can cause (:class:`solver_core.errors.FlutterCoreError`) are printed as
 one line naming the field and value, with exit status 2, never as a traceback.
@@ -128,15 +131,20 @@ def check_paths(args, module) -> None:
 
     inputs = []
     for dest, what in getattr(module, "INPUTS", {}).items():
-        check_input(getattr(args, dest), label=what)
-        inputs.append(getattr(args, dest))
+        value = getattr(args, dest)
+        for path in value if isinstance(value, (list, tuple)) else [value]:
+            check_input(path, label=what)
+            inputs.append(path)
     if hasattr(module, "implicit_inputs"):
         inputs += module.implicit_inputs(args)
     written: dict[str, str] = {}
-    for dest in getattr(module, "OUTPUTS", ()):
-        value = getattr(args, dest)
+    if hasattr(module, "outputs"):
+        declared = module.outputs(args)
+    else:
+        declared = {"--" + dest.replace("_", "-"): getattr(args, dest)
+                    for dest in getattr(module, "OUTPUTS", ())}
+    for label, value in declared.items():
         if value is not None:
-            label = "--" + dest.replace("_", "-")
             check_output(value, label=label, inputs=inputs, outputs=written)
             written[label] = value
 

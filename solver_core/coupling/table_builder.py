@@ -12,17 +12,17 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
 
 from solver_core.aero.registry import AERO_MODELS, BEM_FORMULATIONS, DEFAULT_BEM_FORMULATION, METHODS
-from solver_core.coupling.generalized_forces import (generalized_forces,
-                                                     generalized_forces_at_frequencies)
+from solver_core.coupling.mach_rows import MachRowJob
 from solver_core.coupling.shape_transfer import CouplingInputError, modes_at_points
 from solver_core.numtext import given
 
-__all__ = ["build_qtable", "make_aero_model", "METHODS", "BEM_FORMULATIONS", "check_grid", "piston_modal_Q0_Q1"]
+__all__ = ["build_qtable", "plan_qtable", "TableBuild", "make_aero_model", "METHODS", "BEM_FORMULATIONS", "check_grid", "piston_modal_Q0_Q1"]
 
 #: progress(done, total, mach, k, elapsed_s) after each (M, k) point.
 Progress = Callable[[int, int, float, float, float], None]
@@ -75,21 +75,49 @@ def make_aero_model(wing, method: str, thickness: bool, **options):
     return entry.model_class()(wing, thickness=thickness, **(entry.table_defaults | options))
 
 
-def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float], *,
-                 method: str = "bem", thickness: bool = True, n_modes: int | None = None,
-                 progress: Progress | None = None, transfer: str = "spline",
-                 aero_model=None, aero_options: dict | None = None, description: str = ""):
-    """Q_hh over ``machs`` × ``ks`` for the first ``n_modes`` modes; returns a QTable.
+@dataclass
+class TableBuild:
+    """A Q table ready to be computed: its Mach rows (:class:`MachRowJob`, one per Mach
+    number, the unit of work of a sweep) and what the table carries besides Q."""
 
-    ``wing``: the wing definition (reference chord, content hash, aero mesh);
-    ``modal_model``: a :class:`~solver_core.structure.ModalModel` (node_xyz,
-    displacement, modal_mass, modal_stiffness, frequencies_hz, sample);
-    ``machs`` strictly increasing, > 1; ``ks`` strictly increasing, ≥ 0, at least two;
-    ``aero_model``: an already built AeroModel (then ``method`` only labels the table).
-    Q has shape (n_mach, n_k, n, n), m² per unit modal coordinate².
-    """
+    job: MachRowJob
+    mach: np.ndarray
+    reduced_frequency: np.ndarray
+    fields: dict
+
+    def table(self, rows):
+        """The QTable of ``rows`` (one (n_k, n, n) array per Mach number, in order)."""
+        from solver_core.tables import QTable
+
+        q = np.zeros((self.mach.size, self.reduced_frequency.size) + rows[0].shape[1:],
+                     dtype=complex)
+        for i, row in enumerate(rows):
+            q[i] = row
+        return QTable(mach=self.mach, reduced_frequency=self.reduced_frequency, Q=q,
+                      **self.fields)
+
+    def serial_rows(self, progress: Progress | None = None, start: float | None = None):
+        """The rows computed one after the other in this process; ``progress`` after each
+        (M, k) point, elapsed time from ``start`` (perf_counter; default now)."""
+        start = time.perf_counter() if start is None else start
+        n_k, total = self.reduced_frequency.size, self.mach.size * self.reduced_frequency.size
+        rows = []
+        for i, m in enumerate(self.mach):
+            def after_k(j, kk, i=i, m=float(m)):
+                if progress is not None:
+                    progress(i * n_k + j + 1, total, m, kk, time.perf_counter() - start)
+            rows.append(self.job.row(float(m), after_k))
+        return rows
+
+
+def plan_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float], *,
+                method: str = "bem", thickness: bool = True, n_modes: int | None = None,
+                transfer: str = "spline", aero_model=None, aero_options: dict | None = None,
+                description: str = "", label: str = "", threads: int | None = None) -> TableBuild:
+    """The :class:`TableBuild` of :func:`build_qtable` (same arguments; ``label`` names the
+    wing in a sweep's messages, ``threads`` the assembly threads of whoever computes a row):
+    grids checked, aerodynamic model built, modes transferred to its force points."""
     from solver_core import __version__
-    from solver_core.tables import QTable
 
     mach = check_grid("mach", machs, minimum=1.0, strict_min=True, min_count=1)
     k = check_grid("reduced_frequency", ks, minimum=0.0, strict_min=False, min_count=2)
@@ -102,21 +130,9 @@ def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float],
                             n_modes=n_modes)
     n = modes.deflection.shape[1]
     b_ref = 0.5 * float(wing.reference_chord)
-    q = np.zeros((mach.size, k.size, n, n), dtype=complex)
-    total, start = mach.size * k.size, time.perf_counter()
-    # the direct BEM assembles all k of one Mach number in one pass; other models per k
-    batched = hasattr(model, "forces_at_frequencies")
-    for i, m in enumerate(mach):
-        if batched:
-            q[i] = generalized_forces_at_frequencies(model, modes, float(m), k, b_ref)
-        for j, kk in enumerate(k):
-            if not batched:
-                q[i, j] = generalized_forces(model, modes, float(m), float(kk), b_ref)
-            if progress is not None:
-                progress(i * k.size + j + 1, total, float(m), float(kk),
-                         time.perf_counter() - start)
-    return QTable(
-        mach=mach, reduced_frequency=k, Q=q,
+    job = MachRowJob(model, modes, tuple(float(x) for x in k), b_ref, label=label,
+                     threads=threads)
+    fields = dict(
         modal_mass=np.asarray(modal_model.modal_mass)[:n, :n],
         modal_stiffness=np.asarray(modal_model.modal_stiffness)[:n, :n],
         modal_damping=np.zeros((n, n)), semichord_ref=b_ref,
@@ -130,6 +146,29 @@ def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float],
                   **({"formulation_options": model.formulation_options}
                      if hasattr(model, "formulation_options") else {}),
                   "structure_source": str(getattr(modal_model, "source", ""))})
+    return TableBuild(job, mach, k, fields)
+
+
+def build_qtable(wing, modal_model, machs: Sequence[float], ks: Sequence[float], *,
+                 method: str = "bem", thickness: bool = True, n_modes: int | None = None,
+                 progress: Progress | None = None, transfer: str = "spline",
+                 aero_model=None, aero_options: dict | None = None, description: str = ""):
+    """Q_hh over ``machs`` × ``ks`` for the first ``n_modes`` modes; returns a QTable.
+
+    ``wing``: the wing definition (reference chord, content hash, aero mesh);
+    ``modal_model``: a :class:`~solver_core.structure.ModalModel` (node_xyz,
+    displacement, modal_mass, modal_stiffness, frequencies_hz, sample);
+    ``machs`` strictly increasing, > 1; ``ks`` strictly increasing, ≥ 0, at least two;
+    ``aero_model``: an already built AeroModel (then ``method`` only labels the table).
+    Q has shape (n_mach, n_k, n, n), m² per unit modal coordinate². The Mach rows are
+    computed here one after the other (on a Dask cluster: :mod:`.table_sweep`); the direct
+    BEM assembles all k of one Mach number in one pass, other models go k by k.
+    """
+    start = time.perf_counter()
+    plan = plan_qtable(wing, modal_model, machs, ks, method=method, thickness=thickness,
+                       n_modes=n_modes, transfer=transfer, aero_model=aero_model,
+                       aero_options=aero_options, description=description)
+    return plan.table(plan.serial_rows(progress, start))
 
 
 def piston_modal_Q0_Q1(wing, modal_model, mach: float, *, thickness: bool = True,

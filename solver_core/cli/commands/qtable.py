@@ -2,13 +2,19 @@
 
     flutter-core qtable WING.yaml --mach 1.2 1.3 1.4 --k 0 0.1 0.2 0.4 \\
         [--method bem|piston] [--no-thickness] [--modes N] [--threads N] -o TABLE.npz
+    flutter-core qtable A.yaml B.yaml ... --mach ... --k ... -o DIR/    (one table per wing,
+        DIR/A.npz, DIR/B.npz)
+    ... [--workers N | --scheduler tcp://HOST:PORT]                     (a Dask cluster)
 
 Structure: the wing's plate model and its first N natural modes; aerodynamics: the BEM
 (default) or piston theory on the wing's aerodynamic mesh; coupling: the infinite plate
 spline (``--transfer direct`` uses the plate's shape functions instead). The direct BEM
 assembles all k of a Mach number in one pass (docs/DIRECT_BEM.md §8) on ``--threads``
-threads. Progress goes to stderr; the table is written through
-:func:`solver_core.tables.save_table`.
+threads. With ``--workers N`` the Mach rows (one Mach number of one wing, all k: the unit of
+work) run on a local Dask cluster of N worker processes, with ``--scheduler`` on an existing
+cluster (:mod:`solver_core.coupling.table_sweep`); the tables are the same either way.
+Progress goes to stderr; the tables are written through
+:func:`solver_core.tables.save_table`, all of them only once every row is done.
 """
 from __future__ import annotations
 
@@ -21,6 +27,7 @@ COMMAND = "qtable"
 HELP = "build the generalized aerodynamic force table Q(Mach, k) of a wing"
 INPUTS = {"wing": "wing file"}
 OUTPUTS = ("output",)
+TABLE_SUFFIX = ".npz"
 
 from solver_core.defaults import N_MODES as DEFAULT_MODES
 
@@ -40,7 +47,9 @@ def add_formulation_argument(parser) -> None:
 def add_arguments(parser) -> None:
     from solver_core.aero.registry import DEFAULT_METHOD, METHODS
 
-    parser.add_argument("wing", metavar="WING.yaml", help="wing definition file")
+    parser.add_argument("wing", metavar="WING.yaml", nargs="+",
+                        help="wing definition file(s): several build one table each "
+                             "(-o then names a directory)")
     parser.add_argument("--mach", type=real_argument, nargs="+", required=True, metavar="M",
                         help="Mach numbers (> 1, increasing)")
     parser.add_argument("--k", type=real_argument, nargs="+", required=True, metavar="K",
@@ -64,10 +73,19 @@ def add_arguments(parser) -> None:
     parser.add_argument("--van-dyke", action="store_true",
                         help="piston theory: Van Dyke's C1 = M/β, C2 coefficients")
     parser.add_argument("-o", "--output", required=True, metavar="TABLE",
-                        help="output table file (.npz)")
+                        help="output table file (.npz); with several wings a directory "
+                             "ending in '/', one table per wing named after its file "
+                             "(DIR/WING.npz)")
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="run the sweep on a local Dask cluster of N worker processes "
+                             "(one Mach number of one wing per task)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="run the sweep on the existing Dask cluster of this scheduler "
+                             "(e.g. tcp://10.0.0.5:8786; workers need flutter_ros installed)")
     parser.add_argument("--threads", type=int, metavar="N",
                         help="threads of the direct BEM's assembly (default: Numba's, all "
-                             "cores or NUMBA_NUM_THREADS); the table does not depend on it")
+                             "cores or NUMBA_NUM_THREADS; 1 per worker with --workers, the "
+                             "workers' own with --scheduler); the table does not depend on it")
     parser.add_argument("--quiet", action="store_true", help="no progress display")
 
 
@@ -92,8 +110,53 @@ class _ProgressDisplay:
             print(text, file=self.stream, flush=True)
 
 
+class _SweepProgressDisplay(_ProgressDisplay):
+    """:class:`_ProgressDisplay` for a sweep: rows (tasks) done of all, the wing and Mach
+    number of the last, time left."""
+
+    def __call__(self, done, total, label, mach, elapsed):
+        remaining = elapsed / done * (total - done)
+        text = (f"qtable: {done}/{total} Mach rows  {label} M = {mach:g}  "
+                f"{elapsed:.1f} s elapsed, ~{remaining:.0f} s left")
+        if self.tty:
+            self.stream.write("\r" + text + ("\n" if done == total else ""))
+            self.stream.flush()
+        elif done == total or (done * 10 // total != (done - 1) * 10 // total
+                               and elapsed - self.last >= 2.0):
+            self.last = elapsed
+            print(text, file=self.stream, flush=True)
+
+
+def outputs(args) -> dict:
+    """The table file of each wing, by label: ``-o`` itself for one wing; for several,
+    ``-o`` must name a directory (ending in '/') and each wing writes
+    ``DIR/<wing file stem>.npz``. InputError when several wings are given without a
+    directory, or two wings would write one file."""
+    import os
+    from pathlib import Path
+
+    from solver_core.errors import InputError
+
+    wings = list(args.wing)
+    if len(wings) == 1:
+        return {"--output": args.output}
+    if not args.output.endswith(("/", os.sep)):
+        raise InputError(f"--output = {args.output!r}: {len(wings)} wings make one table each: "
+                         f"give a directory (ending in '/')")
+    out: dict = {}
+    by_path: dict = {}
+    for wing in wings:
+        path = args.output + Path(wing).stem + TABLE_SUFFIX
+        if path in by_path:
+            raise InputError(f"wing files {by_path[path]!r} and {wing!r} would both write "
+                             f"{path!r}: rename one")
+        by_path[path] = wing
+        out[f"--output (table of {wing})"] = path
+    return out
+
+
 def run(args) -> int:
-    from solver_core.coupling.table_builder import build_qtable, check_grid
+    from solver_core.coupling.table_builder import check_grid
     from solver_core.errors import InputError
     from solver_core.tables import save_table
     from solver_core.wing import load_wing
@@ -113,26 +176,53 @@ def run(args) -> int:
     check_mesh_counts("--aero-mesh", args.aero_mesh, MAX_AERO_DIVISIONS)
     check_grid("mach", args.mach, minimum=1.0, strict_min=True, min_count=1)
     check_grid("reduced_frequency", args.k, minimum=0.0, strict_min=False, min_count=2)
+    from solver_core.coupling.table_builder import plan_qtable
+    from solver_core.coupling.table_sweep import check_cluster_options
     from solver_core.structure.wing_model import wing_modes
 
+    check_cluster_options(args.workers, args.scheduler)
+    targets = list(outputs(args).values())
     start = time.perf_counter()
-    wing = load_wing(args.wing)
-    modal = wing_modes(wing, args.modes)
     options = ({"order": args.piston_order, "van_dyke": args.van_dyke}
                if args.method == "piston" else {"formulation": args.bem_formulation})
     if args.aero_mesh is not None:
         options |= {"n_chord": args.aero_mesh[0], "n_span": args.aero_mesh[1]}
-    if not args.quiet:
-        print(f"qtable: {wing.name}: {args.modes} modes "
-              f"({', '.join(f'{f:.1f}' for f in modal.frequencies_hz)} Hz), "
-              f"{args.method}{'' if args.no_thickness else ' + thickness'}, "
-              f"{len(args.mach)} Mach × {len(args.k)} k", file=sys.stderr)
-    table = build_qtable(wing, modal, args.mach, args.k, method=args.method,
-                         thickness=not args.no_thickness, n_modes=args.modes,
-                         transfer=args.transfer, aero_options=options,
-                         progress=None if args.quiet else _ProgressDisplay(),
-                         description=f"flutter-core qtable {args.wing}")
-    path = save_table(table, args.output)
-    if not args.quiet:
-        print(f"qtable: wrote {path} ({time.perf_counter() - start:.1f} s)", file=sys.stderr)
+    on_cluster = args.workers is not None or bool(args.scheduler)
+    threads = args.threads if args.threads is not None else (1 if args.workers else None)
+    plans = []
+    for wing_file in args.wing:
+        from pathlib import Path
+
+        wing = load_wing(wing_file)
+        modal = wing_modes(wing, args.modes)
+        if not args.quiet:
+            print(f"qtable: {wing.name}: {args.modes} modes "
+                  f"({', '.join(f'{f:.1f}' for f in modal.frequencies_hz)} Hz), "
+                  f"{args.method}{'' if args.no_thickness else ' + thickness'}, "
+                  f"{len(args.mach)} Mach × {len(args.k)} k", file=sys.stderr)
+        plans.append(plan_qtable(wing, modal, args.mach, args.k, method=args.method,
+                                 thickness=not args.no_thickness, n_modes=args.modes,
+                                 transfer=args.transfer, aero_options=dict(options),
+                                 description=f"flutter-core qtable {wing_file}",
+                                 label=Path(wing_file).name,
+                                 threads=threads if on_cluster else None))
+    if on_cluster:
+        from solver_core.coupling.table_sweep import cluster, sweep_rows
+
+        with cluster(args.workers, args.scheduler) as client:
+            if not args.quiet:
+                where = (f"{args.workers} local worker processes" if args.workers
+                         else f"the cluster of {args.scheduler}")
+                print(f"qtable: {sum(p.mach.size for p in plans)} Mach rows on {where}",
+                      file=sys.stderr)
+            rows = sweep_rows(client, [p.job for p in plans], [p.mach for p in plans],
+                              progress=None if args.quiet else _SweepProgressDisplay())
+    else:
+        rows = [p.serial_rows(None if args.quiet else _ProgressDisplay(), start) for p in plans]
+    # every table once every row is done: a failed sweep writes none
+    tables = [p.table(r) for p, r in zip(plans, rows)]
+    for table, target in zip(tables, targets):
+        path = save_table(table, target)
+        if not args.quiet:
+            print(f"qtable: wrote {path} ({time.perf_counter() - start:.1f} s)", file=sys.stderr)
     return 0
