@@ -99,7 +99,7 @@ def test_precompute_on_a_local_dask_cluster_builds_the_serial_table(ros_node_fac
     output = tmp_path / "swept.npz"
     ros_node_factory("precompute", overrides={
         "machs": "[1.3, 1.6, 2.0]", "ks": "[0.0, 0.05, 0.1]", "n_modes": 4,
-        "method": "piston", "output": str(output), "workers": 2, "exit_when_done": True})
+        "method": "piston", "output": str(output), "workers": 2})
     build = lambda: [s for d in probe.diagnostics for s in d.status  # noqa: E731
                      if s.name == "/precompute: table build"]
     assert probe.wait_until(lambda: any(s.message.startswith("built") for s in build()), 240.0), \
