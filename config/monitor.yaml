@@ -40,7 +40,9 @@
     diagnostics_period: 1.0        # [s] margin status on /diagnostics this often (node clock) and
                                    #     at once on a change of level or table; 0: every answer
                                    #     (the per-sample answer is flutter/status, FlutterMargin)
-    executor: single_threaded      # single_threaded | events (rclpy.experimental.EventsExecutor)
+    executor: fast_path            # fast_path: inputs on their own wait set, other callbacks on a
+                                   #     second thread | single_threaded | events (one rclpy
+                                   #     executor for all; events: rclpy.experimental.EventsExecutor)
     gc_freeze: true                # gc.freeze() after start-up: no collection walks the start-up heap
     cpu_affinity: ""               # CPUs of every monitor thread (e.g. "1", "0,2-3"); empty: any
     realtime_priority: 0           # SCHED_FIFO priority 1-99 of every monitor thread where

@@ -24,10 +24,12 @@ executor (``rclpy.spin``) the node solves every sample as it closes.
 from __future__ import annotations
 
 import contextlib
+import functools
 import gc
 import json
 import os
 import sys
+import threading
 import time
 from typing import Optional
 
@@ -39,7 +41,8 @@ for _blas_threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREAD
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.callback_groups import CallbackGroup
+from rclpy.executors import ExternalShutdownException, ShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.time import Time
 from rclpy.clock import Clock, ClockType
@@ -59,17 +62,23 @@ from flutter_ros.status_beat import StatusBeat
 from solver_core import defaults
 from solver_core.resources import resolve_user_path
 
-__all__ = ["MonitorNode", "PARAMETERS", "main", "TABLE_STATUS_NAME", "spin", "MAX_DRAIN_SECONDS",
-           "announcer", "EXECUTORS", "make_executor"]
+__all__ = ["MonitorNode", "PARAMETERS", "main", "TABLE_STATUS_NAME", "spin", "spin_fast_path",
+           "MAX_DRAIN_SECONDS", "announcer", "EXECUTORS", "make_executor", "InputCallbackGroup"]
 
 #: Longest wall time (s) :func:`spin` keeps taking waiting inputs before it solves the
 #: pending sample anyway (inputs arriving faster than they can even be paired would
 #: otherwise starve the solver).
 MAX_DRAIN_SECONDS = 0.02
 
-#: The executors :func:`spin` can use (parameter ``executor``): rclpy's
-#: SingleThreadedExecutor, or the EventsExecutor of ``rclpy.experimental``.
-EXECUTORS = ("single_threaded", "events")
+#: The ways :func:`spin` can run the node (parameter ``executor``): ``fast_path`` (the inputs
+#: on their own wait set in the spinning thread, every other callback on a
+#: SingleThreadedExecutor in a second thread), rclpy's SingleThreadedExecutor for all, or
+#: the EventsExecutor of ``rclpy.experimental`` for all.
+EXECUTORS = ("fast_path", "single_threaded", "events")
+
+#: Longest wait (s) of the fast path's input wait set before it looks at the context
+#: again (a shutdown also wakes it at once through the SIGINT guard condition).
+FAST_PATH_WAIT_SECONDS = 0.25
 
 #: Name of the default-named monitor's /diagnostics status about the table (``<node>:
 #: table`` for any other): ERROR when an offered table is refused (naming the file, why,
@@ -133,8 +142,9 @@ PARAMETERS = [
     ParamSpec("diagnostics_period", 1.0, "period of the margin status on /diagnostics (node "
               "clock; at once on a change of level or table); 0: with every answer",
               unit="s", low=0.0, high=3600.0, read_only=True),
-    ParamSpec("executor", "single_threaded", "rclpy executor that spins the node",
-              choices=EXECUTORS, read_only=True),
+    ParamSpec("executor", "fast_path", "how the node is spun: fast_path (inputs taken on "
+              "their own wait set, the other callbacks on a second thread), single_threaded "
+              "or events (one rclpy executor for all)", choices=EXECUTORS, read_only=True),
     ParamSpec("gc_freeze", True, "after start-up, move every object into the garbage "
               "collector's permanent generation (gc.freeze), so that no collection on the "
               "sample path walks the start-up heap", read_only=True),
@@ -186,11 +196,45 @@ def announcer(node: Node, topic: str, info) -> dict[str, str]:
             "announcer_gid": "one of " + ", ".join(g for _, g in known)}
 
 
+class InputCallbackGroup(CallbackGroup):
+    """Callback group of the air-data subscriptions: executable by any executor, except
+    while :func:`spin`'s fast path takes their messages on its own wait set; the executor
+    that runs the node's other callbacks then leaves them out of its waits."""
+
+    def __init__(self):
+        super().__init__()
+        #: True while the fast path takes the inputs (read by the executor's thread)
+        self.taken_over = False
+
+    def can_execute(self, entity) -> bool:
+        return not self.taken_over
+
+    def beginning_execution(self, entity) -> bool:
+        return not self.taken_over
+
+    def ending_execution(self, entity) -> None:
+        pass
+
+
+def _holding_lock(method):
+    """``method`` run while holding the node's lock (:attr:`MonitorNode.lock`): with the
+    fast path, timers, parameter changes and table announcements run on another thread
+    than the inputs, and all of them read and change the one MonitorCore."""
+    @functools.wraps(method)
+    def run(self, *args, **kwargs):
+        with self.lock:
+            return method(self, *args, **kwargs)
+    return run
+
+
 class MonitorNode(Node):
     """The monitor: ROS plumbing around one :class:`MonitorCore`."""
 
     def __init__(self, **kwargs):
         super().__init__("monitor", **kwargs)
+        #: held by every callback that touches the core (re-entrant: a table taken from an
+        #: announcement sets table_path, whose parameter callback runs on the same thread)
+        self.lock = threading.RLock()
         self._p = declare(self, PARAMETERS, on_change=self._on_parameters)
         self._fqn = self.get_fully_qualified_name()
         self._hardware_id = self._p["hardware_id"] or self.get_name()
@@ -239,15 +283,17 @@ class MonitorNode(Node):
         # Created density, altitude, then Mach: when several are ready in one wait, the
         # executor takes them in creation order, so the Mach value of a step (the one a
         # STALE check hangs on) is handled after the other two (docs/ROS.md, pairing).
+        self.input_group = InputCallbackGroup()
         self._inputs = []
         for name in ("density", "altitude", "mach"):
             self._inputs.append((name, self.create_subscription(
                 Float64, self._p[f"{name}_topic"], lambda msg, n=name: self._on_input(n, msg.data),
-                qos)))
+                qos, callback_group=self.input_group)))
         # the stamped input: one message is one complete sample (after the three, so that
         # a round of take_waiting_inputs keeps the pairing order)
         self._air_data = self.create_subscription(AirData, self._p["air_data_topic"],
-                                                  self._on_air_data, qos)
+                                                  self._on_air_data, qos,
+                                                  callback_group=self.input_group)
         self._watchdog = self.create_timer(self._p["stale_timeout"] / 2.0, self._on_watchdog)
         # /clock stopping stops the watchdog (a timer on the node clock): a wall-clock timer
         # says so (only on sim time; the system clock does not stop)
@@ -426,6 +472,7 @@ class MonitorNode(Node):
             self._mirroring_table_path = False
 
     # -- callbacks ----------------------------------------------------------------------
+    @_holding_lock
     def _on_parameters(self, changes: dict) -> Optional[str]:
         """Apply checked run-time changes (all of one SetParameters call at once); returns
         the reason to refuse them (then nothing is changed), or None.
@@ -470,6 +517,7 @@ class MonitorNode(Node):
                                                self._on_watchdog)
         return None
 
+    @_holding_lock
     def _on_announcement(self, msg: String, info) -> None:
         # (two arguments: rclpy hands over the message info, with the publisher's GID)
         who = announcer(self, self._table_sub.topic_name, info)
@@ -488,18 +536,21 @@ class MonitorNode(Node):
         if self._load_table(path, digest, "announcement", who=who, announced_wing=wing) is None:
             self._mirror_table_path()
 
+    @_holding_lock
     def _on_input(self, name: str, value: float) -> None:
         receive = self.core.receive_ns if self.coalesce else self.core.on_input_ns
         answer = receive(name, value, self._now_ns())
         if answer is not None:
             self._publish(answer)
 
+    @_holding_lock
     def _on_air_data(self, msg) -> None:
         receive = self.core.receive_sample_ns if self.coalesce else self.core.on_sample_ns
         answer = receive(msg.mach, msg.density, msg.altitude, self._now_ns())
         if answer is not None:
             self._publish(answer)
 
+    @_holding_lock
     def solve_pending(self) -> None:
         """Solve and publish the pending sample, if any (see :func:`spin`)."""
         answer = self.core.solve_pending()
@@ -528,6 +579,7 @@ class MonitorNode(Node):
                 self._on_air_data(got[0])
         return taken
 
+    @_holding_lock
     def _on_watchdog(self) -> None:
         now = self._now_ns()
         if now == 0:
@@ -536,6 +588,7 @@ class MonitorNode(Node):
         if answer is not None:
             self._publish(answer)
 
+    @_holding_lock
     def _on_clock_watch(self) -> None:
         if not self.get_parameter("use_sim_time").value:
             return      # the system clock does not stop
@@ -545,6 +598,7 @@ class MonitorNode(Node):
             # the node clock stands: its period cannot pass, the wall clock's does
             self._publish(answer, wall_clock=True)
 
+    @_holding_lock
     def _on_heartbeat(self) -> None:
         """Repeat the latest margin status (current counts, stamped now) when nothing went
         out on /diagnostics for ``diagnostics_period`` s of wall time (not on sim time)."""
@@ -611,7 +665,8 @@ class MonitorNode(Node):
 
 
 def make_executor(kind: str, context):
-    """The executor named ``kind`` (:data:`EXECUTORS`) in ``context``."""
+    """The executor named ``kind`` (:data:`EXECUTORS`) in ``context``: for ``fast_path``,
+    the SingleThreadedExecutor of the node's other callbacks."""
     if kind == "events":
         from rclpy.experimental import EventsExecutor
 
@@ -622,14 +677,20 @@ def make_executor(kind: str, context):
 def spin(node: MonitorNode, executor=None) -> None:
     """Run ``node`` until its context shuts down, solving only the newest sample.
 
-    Callbacks run one at a time in a SingleThreadedExecutor, as with ``rclpy.spin``. When
-    one leaves a complete sample pending, the input messages already waiting are taken at
-    once (:meth:`MonitorNode.take_waiting_inputs`, for at most :data:`MAX_DRAIN_SECONDS`),
-    and then the newest pending sample is solved; the samples it replaced are dropped and
+    With the parameter ``executor`` at ``fast_path`` (the default) and no ``executor``
+    given: :func:`spin_fast_path`. Otherwise the given executor (or the one the parameter
+    names) runs every callback, one at a time, with ``spin_once``; when one leaves a
+    complete sample pending, the input messages already waiting are taken at once
+    (:meth:`MonitorNode.take_waiting_inputs`, for at most :data:`MAX_DRAIN_SECONDS`), and
+    then the newest pending sample is solved; the samples it replaced are dropped and
     counted by the core. Under no load nothing is waiting and every sample is solved.
     """
+    kind = node.get_parameter("executor").value
+    if executor is None and kind == "fast_path":
+        spin_fast_path(node)
+        return
     if executor is None:
-        executor = make_executor(node.get_parameter("executor").value, node.context)
+        executor = make_executor(kind, node.context)
         executor.add_node(node)
     node.coalesce = True
     # The executor keeps the ready list of its last wait across spin_once calls made with
@@ -646,11 +707,79 @@ def spin(node: MonitorNode, executor=None) -> None:
         while node.context.ok():
             executor.spin_once(timeout_sec=forever[turn])
             if node.core.pending and node.context.ok():
-                node.take_waiting_inputs(time.monotonic() + MAX_DRAIN_SECONDS)
-                node.solve_pending()
+                with node.lock:
+                    node.take_waiting_inputs(time.monotonic() + MAX_DRAIN_SECONDS)
+                    node.solve_pending()
                 turn = 1 - turn
     finally:
         node.coalesce = False
+
+
+def spin_fast_path(node: MonitorNode) -> None:
+    """Run ``node`` until its context shuts down: the air-data inputs in this thread, on
+    a wait set of their own, everything else on a SingleThreadedExecutor in a second one.
+
+    rclpy's executor rebuilds its wait set from every entity of the node (11 here: the
+    inputs, timers, parameter services) and dispatches in Python on every wake-up; that
+    costs more than the DDS transfer of a sample (docs/ROS.md, "Speed"). Here a wake-up
+    for an input is one wait on the four input subscriptions (and the SIGINT guard
+    condition) and one take per message; the timers, the table announcements, /clock and
+    the parameter services keep rclpy's executor, in a thread of their own, so an input
+    never waits behind them (the node's :attr:`~MonitorNode.lock` serialises the work on
+    the core). Coalescing is :func:`spin`'s: every message waiting is taken and paired
+    (for at most :data:`MAX_DRAIN_SECONDS`), then the newest complete sample is solved.
+
+    An exception in a callback of the second thread ends this function with it, as a
+    callback's exception ends :func:`spin`."""
+    from contextlib import ExitStack
+
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+    from rclpy.signals import SignalHandlerGuardCondition
+
+    executor = SingleThreadedExecutor(context=node.context)
+    failure = []
+
+    def run_others():
+        try:
+            executor.spin()
+        except (ExternalShutdownException, ShutdownException):
+            pass
+        except BaseException as exc:     # handed to the fast path's thread, which raises it
+            failure.append(exc)
+
+    subscriptions = [sub for _, sub in node._inputs] + [node._air_data]
+    sigint = SignalHandlerGuardCondition(context=node.context)
+    wait_set = _rclpy.WaitSet(len(subscriptions), 1, 0, 0, 0, 0, node.context.handle)
+    timeout_ns = int(FAST_PATH_WAIT_SECONDS * 1e9)
+    node.input_group.taken_over = True
+    node.coalesce = True
+    executor.add_node(node)
+    others = threading.Thread(target=run_others, name="monitor-callbacks", daemon=True)
+    others.start()
+    try:
+        with ExitStack() as handles:
+            for sub in subscriptions:
+                handles.enter_context(sub.handle)
+            handles.enter_context(sigint.handle)
+            while node.context.ok() and not failure:
+                wait_set.clear_entities()
+                for sub in subscriptions:
+                    wait_set.add_subscription(sub.handle)
+                wait_set.add_guard_condition(sigint.handle)
+                wait_set.wait(timeout_ns)
+                if not node.context.ok():
+                    break
+                with node.lock:
+                    node.take_waiting_inputs(time.monotonic() + MAX_DRAIN_SECONDS)
+                    node.solve_pending()
+        if failure:
+            raise failure[0]
+    finally:
+        node.coalesce = False
+        node.input_group.taken_over = False
+        executor.shutdown(timeout_sec=5.0)
+        others.join(timeout=5.0)
+        sigint.destroy()
 
 
 def main(args=None) -> int:
