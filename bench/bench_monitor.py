@@ -5,7 +5,7 @@ samples answered and dropped.
                                             [--no-matched-point] [--qos reliable|sensor_data]
                                             [--mach-lag 0] [--warmup 10] [--stale-timeout 1]
                                             [--load N] [-p NAME:=VALUE ...] [--monitor-tree DIR]
-                                            [--stamped]
+                                            [--stamped] [--receiver wait_set|executor]
 
 Starts the monitor as a separate process (loopback only, own ROS_DOMAIN_ID) on a 10-mode
 table (default: the bundled BEM table of the HA145 aluminium wing), feeds it density,
@@ -149,6 +149,11 @@ def main(argv=None) -> int:
                              "waits for a core")
     parser.add_argument("--stamped", action="store_true",
                         help="feed the stamped AirData input instead of the three Float64 topics")
+    parser.add_argument("--receiver", choices=("wait_set", "executor"), default="wait_set",
+                        help="how this feeder takes the answers during the feed: on a wait set "
+                             "of its own, timed as the wait returns (default), or with rclpy's "
+                             "SingleThreadedExecutor (as before issue 18's fast path; adds the "
+                             "executor's own dispatch to every latency)")
     parser.add_argument("--trace", help="write sample, sent (s from the feed start), latency "
                         "(ms, empty: dropped) per sample to this CSV file")
     args = parser.parse_args(argv)
@@ -201,6 +206,35 @@ def _start_burner():
     return subprocess.Popen([sys.executable, "-S", "-c", "while True: pass"],
                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
+
+
+class _WaitSetPump:
+    """The feeder's receiving side during the feed without rclpy's executor: one wait set
+    on the answer and /diagnostics subscriptions, the arrival time read as the wait
+    returns (before any Python dispatch), then every waiting message taken and handed to
+    its callback with that time. (rclpy's executor, rebuilding its wait set and
+    dispatching in Python, added about 0.3-0.6 ms to every measured latency here.)"""
+
+    def __init__(self, context, subscriptions):
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+        self._subscriptions = subscriptions
+        self._wait_set = _rclpy.WaitSet(len(subscriptions), 0, 0, 0, 0, 0, context.handle)
+
+    def spin_once(self, timeout_sec: float) -> None:
+        ws = self._wait_set
+        ws.clear_entities()
+        for sub, _ in self._subscriptions:
+            ws.add_subscription(sub.handle)
+        ws.wait(max(0, int(timeout_sec * 1e9)))
+        now = time.perf_counter()
+        for sub, callback in self._subscriptions:
+            while True:
+                with sub.handle:
+                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+                if got is None:
+                    break
+                callback(got[0], now)
 
 
 def _run(args, extra, burners) -> int:
@@ -265,8 +299,8 @@ def _run(args, extra, burners) -> int:
     counts: dict[str, int] = {}       # the monitor's counts, from its latest status
     phase = ["before"]                # before, feed, after (the feed)
 
-    def on_answer(msg):
-        now = time.perf_counter()
+    def on_answer(msg, now=None):
+        now = time.perf_counter() if now is None else now
         if msg.level == FlutterMargin.STALE:
             # the watchdog (or an incomplete sample): no sample's answer to time
             seen["stale"] += phase[0] == "feed"
@@ -278,8 +312,8 @@ def _run(args, extra, burners) -> int:
         elif key in sent_at:
             latency[key] = now - sent_at[key]
 
-    def on_diag(msg):
-        now = time.perf_counter()
+    def on_diag(msg, now=None):
+        now = time.perf_counter() if now is None else now
         seen["diag_feed"] += phase[0] == "feed"
         for s in msg.status:
             if s.name != STATUS_NAME:
@@ -298,8 +332,11 @@ def _run(args, extra, burners) -> int:
                                                      and level_name(s.level) == "STALE")
 
     out_qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, out_qos)
+    diag_sub = node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, out_qos)
     status_sub = node.create_subscription(FlutterMargin, "/flutter/status", on_answer, out_qos)
+    pump = executor
+    if args.receiver == "wait_set":
+        pump = _WaitSetPump(context, [(status_sub, on_answer), (diag_sub, on_diag)])
     rss_trace = []
     feeder_rt = []
     if args.feeder_priority:
@@ -328,7 +365,7 @@ def _run(args, extra, burners) -> int:
                 left = due - time.perf_counter()
                 if left <= 0:
                     break
-                executor.spin_once(timeout_sec=min(left, 0.002))
+                pump.spin_once(timeout_sec=min(left, 0.002))
             key = repr(float(m))
             if args.stamped:
                 air.header.stamp = node.get_clock().now().to_msg()
@@ -340,11 +377,11 @@ def _run(args, extra, burners) -> int:
                 pubs["altitude"].publish(Float64(data=h))
                 lag_end = time.perf_counter() + args.mach_lag
                 while time.perf_counter() < lag_end:
-                    executor.spin_once(timeout_sec=max(0.0, min(lag_end - time.perf_counter(),
-                                                                0.001)))
+                    pump.spin_once(timeout_sec=max(0.0, min(lag_end - time.perf_counter(),
+                                                            0.001)))
                 sent_at[key] = time.perf_counter()
                 pubs["mach"].publish(Float64(data=float(m)))
-            executor.spin_once(timeout_sec=0.0)
+            pump.spin_once(timeout_sec=0.0)
             if sent_at[key] >= next_rss:
                 rss_trace.append((sent_at[key] - t0, _proc_rss_mb(proc.pid)))
                 next_rss += 1.0
@@ -392,7 +429,7 @@ def _run(args, extra, burners) -> int:
           f"{args.duration:g} s ({n} samples, fed in {feed_wall:.1f} s), QoS {args.qos}, "
           f"matched point {'on' if args.matched_point else 'off'}, "
           f"{'stamped AirData input' if args.stamped else f'Mach lag {args.mach_lag * 1e3:g} ms'}, "
-          f"--load {len(burners)}; monitor parameters {extra or 'as config/monitor.yaml'}"
+          f"--load {len(burners)}, receiver {args.receiver}; monitor parameters {extra or 'as config/monitor.yaml'}"
           f"{'; monitor from ' + args.monitor_tree if args.monitor_tree else ''}")
     ran = [line.split("flutter_ros from", 1)[1].strip() for line in
            log.read_text(errors="replace").splitlines() if "flutter_ros from" in line]
