@@ -89,29 +89,22 @@ def test_precompute_bad_wing_reports_error_and_exits(ros_node_factory, probe, tm
 def test_precompute_on_a_local_dask_cluster_builds_the_serial_table(ros_node_factory, probe,
                                                                     tmp_path):
     """Parameter workers: 2 runs the Mach rows on a local Dask cluster (issue 12); the table
-    the node announces is the serial build's, bit for bit, and the log shows the sweep's
-    progress."""
-    from solver_core.cli import main as cli_main
+    is the node's serial build, bit for bit (same content hash), and the log shows the
+    sweep's progress. (Both builds in node processes: the structural modes of a process
+    with other BLAS settings, e.g. this one, can differ in the last bits.)"""
     from solver_core.tables import load_table
 
-    from flutter_ros.processes import PACKAGE_ROOT
-
-    output = tmp_path / "swept.npz"
-    ros_node_factory("precompute", overrides={
-        "machs": "[1.3, 1.6, 2.0]", "ks": "[0.0, 0.05, 0.1]", "n_modes": 4,
-        "method": "piston", "output": str(output), "workers": 2})
-    build = lambda: [s for d in probe.diagnostics for s in d.status  # noqa: E731
-                     if s.name == "/precompute: table build"]
-    assert probe.wait_until(lambda: any(s.message.startswith("built") for s in build()), 240.0), \
-        ros_node_factory.logs()
+    outputs = {}
+    for workers in (0, 2):
+        outputs[workers] = tmp_path / f"workers{workers}.npz"
+        proc = ros_node_factory("precompute", overrides={
+            "machs": "[1.3, 1.6, 2.0]", "ks": "[0.0, 0.05, 0.1]", "n_modes": 4,
+            "method": "piston", "output": str(outputs[workers]), "workers": workers,
+            "exit_when_done": True})
+        assert probe.wait_until(lambda: proc.poll() is not None, 240.0), ros_node_factory.logs()
+        assert proc.returncode == 0 and outputs[workers].is_file(), ros_node_factory.logs()
     logs = ros_node_factory.logs()
     assert "sweeping 3 Mach rows on 2 local worker processes" in logs
     assert "9/9 points" in logs
-    serial = tmp_path / "serial.npz"
-    wing = PACKAGE_ROOT / "config/wings/ha145_aluminium.yaml"
-    assert cli_main(["qtable", str(wing), "--mach", "1.3", "1.6", "2.0", "--k", "0.0", "0.05",
-                     "0.1", "--modes", "4", "--method", "piston", "-o", str(serial),
-                     "--quiet"]) == 0
-    swept, reference = load_table(output), load_table(serial)
-    assert swept.content_hash != "" and (swept.Q == reference.Q).all()
-    assert (swept.modal_stiffness == reference.modal_stiffness).all()
+    swept, serial = load_table(outputs[2]), load_table(outputs[0])
+    assert swept.content_hash == serial.content_hash
