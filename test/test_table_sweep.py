@@ -244,3 +244,22 @@ def test_several_wings_need_a_directory_of_distinct_names(wings, output, message
     code = _qtable(*wings, *GRID, "-o", f"{tmp_path}/{output}")
     err = capsys.readouterr().err.strip()
     assert code == 2 and message in err and len(err.splitlines()) == 1, err
+
+
+def test_a_row_is_the_same_bits_whatever_the_process_blas_threads():
+    """The bundled wing's own mesh, 10 modes: a Mach row computed in a process whose BLAS
+    runs 2 threads equals the row of a process with 1 (a Dask worker starts with one);
+    OpenBLAS alone gives 2e-16 apart at this size (measured), so MachRowJob.row forces one."""
+    from threadpoolctl import threadpool_limits
+
+    from solver_core.coupling.table_builder import plan_qtable
+    from solver_core.structure.wing_model import wing_modes
+    from solver_core.wing import load_wing
+
+    wing = load_wing(ALUMINIUM)
+    plan = plan_qtable(wing, wing_modes(wing, 10), [1.3], [0.0, 0.2])
+    rows = {}
+    for n in (1, 2):
+        with threadpool_limits(limits=n, user_api="blas"):
+            rows[n] = plan.job.row(1.3)
+    assert (rows[1] == rows[2]).all()

@@ -44,11 +44,24 @@ class MachRowJob:
     def row(self, mach: float,
             after_k: Optional[Callable[[int, float], None]] = None) -> np.ndarray:
         """Q_hh at ``mach`` for every k; ``after_k(j, k_j)`` after each k is done (for a
-        batched model, after the whole row)."""
+        batched model, after the whole row).
+
+        Computed with one BLAS thread, whatever the process's setting: OpenBLAS splits the
+        system's block products and the generalized-force products differently with its
+        thread count, and the bundled table's Q came out 2e-15 apart (relative) between the
+        2-thread main process and a Dask worker (which starts with one), so no two ways of
+        building a table would give the same content hash. The assembly's Numba threads
+        (``threads``) do not change the result."""
+        from threadpoolctl import threadpool_limits
+
         if self.threads is not None:
             import numba
 
             numba.set_num_threads(min(int(self.threads), numba.config.NUMBA_NUM_THREADS))
+        with threadpool_limits(limits=1, user_api="blas"):
+            return self._row(float(mach), after_k)
+
+    def _row(self, mach, after_k):
         ks = self.reduced_frequencies
         if self.batched:
             q = generalized_forces_at_frequencies(self.aero_model, self.modes, float(mach),
