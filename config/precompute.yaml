@@ -10,7 +10,7 @@
     # flutter, up to 1.5 keeps all ten modes inside the table at 300 m/s and up
     ks: [0.0, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5]
     method: bem             # bem (the paper's method) | piston
-    bem_formulation: direct # direct (closed-surface BEM, ~8 min for this grid) | mean-plane (~2 min)
+    bem_formulation: direct # direct (closed-surface BEM, ~30 s for this grid on 2 cores) | mean-plane
     thickness: true
     n_modes: 10
     output: flutter_table.npz
