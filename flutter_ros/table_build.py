@@ -157,22 +157,17 @@ def build_or_reuse(request: TableRequest, output: str | os.PathLike, *, reuse: b
                        aero_options=options, label=Path(request.wing).name,
                        threads=1 if workers else None,
                        description=f"flutter_ros precompute {Path(request.wing).name}")
-    if workers or scheduler:
-        from solver_core.coupling.table_sweep import cluster, sweep_rows
+    from solver_core.coupling.table_sweep import table_rows
 
-        n_k = plan.reduced_frequency.size
+    n_k = plan.reduced_frequency.size
 
-        def row_done(done, total, label, mach, elapsed):
-            if progress is not None:
-                progress(done * n_k, total * n_k, mach, float(plan.reduced_frequency[-1]),
-                         elapsed)
+    def row_done(done, total, label, mach, elapsed):
+        if progress is not None:
+            progress(done * n_k, total * n_k, mach, float(plan.reduced_frequency[-1]), elapsed)
 
-        with cluster(workers, scheduler or None) as client:
-            log(f"sweeping {plan.mach.size} Mach rows on "
-                + (f"{workers} local worker processes" if workers else f"the cluster of {scheduler}"))
-            rows = sweep_rows(client, [plan.job], [plan.mach], progress=row_done)[0]
-    else:
-        rows = plan.serial_rows(progress, start)
+    rows = table_rows([plan], workers=workers, scheduler=scheduler or None, start=start,
+                      point_progress=progress, row_progress=row_done,
+                      announce=lambda text: log(f"sweeping {text}"))[0]
     table = plan.table(rows)
     output.parent.mkdir(parents=True, exist_ok=True)
     path = save_table(table, output)

@@ -18,7 +18,8 @@ from typing import Callable, Optional, Sequence
 
 from solver_core.errors import FlutterCoreError, InputError
 
-__all__ = ["SweepError", "cluster", "sweep_rows", "check_cluster_options", "MAX_LOCAL_WORKERS"]
+__all__ = ["SweepError", "cluster", "sweep_rows", "table_rows", "check_cluster_options",
+           "MAX_LOCAL_WORKERS"]
 
 #: Most worker processes ``--workers`` may start on this machine (a local cluster).
 MAX_LOCAL_WORKERS = 256
@@ -142,6 +143,27 @@ def sweep_rows(client, jobs: Sequence, machs: Sequence[Sequence[float]],
         for item in scattered:
             item.release()
     return rows
+
+
+def table_rows(plans: Sequence, *, workers: Optional[int] = None,
+               scheduler: Optional[str] = None, point_progress=None,
+               row_progress: Optional[SweepProgress] = None,
+               announce: Optional[Callable[[str], None]] = None,
+               start: Optional[float] = None) -> list[list]:
+    """The Mach rows of every :class:`~.table_builder.TableBuild` in ``plans``: one after
+    the other in this process without ``workers`` or ``scheduler`` (``point_progress`` after
+    each (M, k) point, elapsed from ``start``), else on Dask (:func:`cluster`,
+    :func:`sweep_rows`; ``row_progress`` after each row, ``announce("<n> Mach rows on
+    <where>")`` once the cluster is up). ``rows[p][i]`` in the order given."""
+    if workers is None and not scheduler:
+        return [plan.serial_rows(point_progress, start) for plan in plans]
+    with cluster(workers, scheduler) as client:
+        if announce is not None:
+            where = (f"{workers} local worker processes" if workers
+                     else f"the cluster of {scheduler}")
+            announce(f"{sum(plan.mach.size for plan in plans)} Mach rows on {where}")
+        return sweep_rows(client, [plan.job for plan in plans], [plan.mach for plan in plans],
+                          progress=row_progress)
 
 
 def _failure(label: str, mach: float, exc) -> str:

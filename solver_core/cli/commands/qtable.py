@@ -98,9 +98,12 @@ class _ProgressDisplay:
         self.last = -1.0
 
     def __call__(self, done, total, mach, k, elapsed):
+        self.show(f"qtable: {done}/{total}  M = {mach:g}  k = {k:g}", done, total, elapsed)
+
+    def show(self, head, done, total, elapsed):
+        """``head`` with the time elapsed and left, as the display's mode says."""
         remaining = elapsed / done * (total - done)
-        text = (f"qtable: {done}/{total}  M = {mach:g}  k = {k:g}  "
-                f"{elapsed:.1f} s elapsed, ~{remaining:.0f} s left")
+        text = f"{head}  {elapsed:.1f} s elapsed, ~{remaining:.0f} s left"
         if self.tty:
             self.stream.write("\r" + text + ("\n" if done == total else ""))
             self.stream.flush()
@@ -115,16 +118,8 @@ class _SweepProgressDisplay(_ProgressDisplay):
     number of the last, time left."""
 
     def __call__(self, done, total, label, mach, elapsed):
-        remaining = elapsed / done * (total - done)
-        text = (f"qtable: {done}/{total} Mach rows  {label} M = {mach:g}  "
-                f"{elapsed:.1f} s elapsed, ~{remaining:.0f} s left")
-        if self.tty:
-            self.stream.write("\r" + text + ("\n" if done == total else ""))
-            self.stream.flush()
-        elif done == total or (done * 10 // total != (done - 1) * 10 // total
-                               and elapsed - self.last >= 2.0):
-            self.last = elapsed
-            print(text, file=self.stream, flush=True)
+        self.show(f"qtable: {done}/{total} Mach rows  {label} M = {mach:g}", done, total,
+                  elapsed)
 
 
 def outputs(args) -> dict:
@@ -181,13 +176,13 @@ def run(args) -> int:
     from solver_core.structure.wing_model import wing_modes
 
     check_cluster_options(args.workers, args.scheduler)
+    on_cluster = args.workers is not None or bool(args.scheduler)
     targets = list(outputs(args).values())
     start = time.perf_counter()
     options = ({"order": args.piston_order, "van_dyke": args.van_dyke}
                if args.method == "piston" else {"formulation": args.bem_formulation})
     if args.aero_mesh is not None:
         options |= {"n_chord": args.aero_mesh[0], "n_span": args.aero_mesh[1]}
-    on_cluster = args.workers is not None or bool(args.scheduler)
     threads = args.threads if args.threads is not None else (1 if args.workers else None)
     plans = []
     for wing_file in args.wing:
@@ -206,19 +201,13 @@ def run(args) -> int:
                                  description=f"flutter-core qtable {wing_file}",
                                  label=Path(wing_file).name,
                                  threads=threads if on_cluster else None))
-    if on_cluster:
-        from solver_core.coupling.table_sweep import cluster, sweep_rows
+    from solver_core.coupling.table_sweep import table_rows
 
-        with cluster(args.workers, args.scheduler) as client:
-            if not args.quiet:
-                where = (f"{args.workers} local worker processes" if args.workers
-                         else f"the cluster of {args.scheduler}")
-                print(f"qtable: {sum(p.mach.size for p in plans)} Mach rows on {where}",
-                      file=sys.stderr)
-            rows = sweep_rows(client, [p.job for p in plans], [p.mach for p in plans],
-                              progress=None if args.quiet else _SweepProgressDisplay())
-    else:
-        rows = [p.serial_rows(None if args.quiet else _ProgressDisplay(), start) for p in plans]
+    rows = table_rows(plans, workers=args.workers, scheduler=args.scheduler, start=start,
+                      point_progress=None if args.quiet else _ProgressDisplay(),
+                      row_progress=None if args.quiet else _SweepProgressDisplay(),
+                      announce=None if args.quiet else
+                      lambda text: print(f"qtable: {text}", file=sys.stderr))
     # every table once every row is done: a failed sweep writes none
     tables = [p.table(r) for p, r in zip(plans, rows)]
     for table, target in zip(tables, targets):
