@@ -97,8 +97,9 @@ def _flight(n, rate):
     return [(1.5 + 0.3 * i / max(n - 1, 1), density, altitude) for i in range(n)]
 
 
-def baseline(table, samples, params):
-    """Per-sample seconds of MonitorCore on the same inputs, in this process."""
+def baseline(table, samples, params, gap: float = 0.0):
+    """Per-sample seconds of MonitorCore on the same inputs, in this process, back to back
+    or with ``gap`` s asleep before each sample (the feed's cadence: bench_ros_floor)."""
     from flutter_ros.monitor_core import MonitorCore, MonitorSettings
     from flutter_ros.table_solver import TableSolver
     from solver_core.flutter import standard_atmosphere
@@ -112,6 +113,8 @@ def baseline(table, samples, params):
     for i, (m, rho, h) in enumerate(samples):
         core.on_input("density", rho, i * 0.01)
         core.on_input("altitude", h, i * 0.01)
+        if gap:
+            time.sleep(gap)
         start = time.perf_counter()
         core.on_input("mach", m, i * 0.01)
         times.append(time.perf_counter() - start)
@@ -209,10 +212,10 @@ def _start_burner():
 
 
 class _WaitSetPump:
-    """The feeder's receiving side during the feed without rclpy's executor: one wait set
-    on the answer and /diagnostics subscriptions, the arrival time read as the wait
-    returns (before any Python dispatch), then every waiting message taken and handed to
-    its callback with that time. (rclpy's executor, rebuilding its wait set and
+    """A receiving side without rclpy's executor (the feeder's during the feed, both sides
+    of bench_ros_floor's echo): one wait set on ``subscriptions`` ((subscription, callback)
+    pairs), the arrival time read as the wait returns (before any Python dispatch), then
+    every waiting message taken and handed to its callback with that time. (rclpy's executor, rebuilding its wait set and
     dispatching in Python, added about 0.3-0.6 ms to every measured latency here.)"""
 
     def __init__(self, context, subscriptions):

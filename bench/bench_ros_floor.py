@@ -35,6 +35,8 @@ sys.path.insert(0, str(REPO))
 for _blas_threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_blas_threads, "1")
 
+from bench.bench_monitor import _WaitSetPump, _flight, _percentile, baseline  # noqa: E402
+
 PING, PONG = "/bench_floor/ping", "/bench_floor/pong"
 MODES = ("executor", "wait_set")
 
@@ -43,31 +45,6 @@ def _qos():
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     return QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-
-
-class _WaitSet:
-    """One wait set on ``subscriptions``: wait, then take each waiting message."""
-
-    def __init__(self, context, subscriptions):
-        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-
-        self._subscriptions = subscriptions
-        self._ws = _rclpy.WaitSet(len(subscriptions), 0, 0, 0, 0, 0, context.handle)
-
-    def spin_once(self, timeout_sec: float) -> None:
-        ws = self._ws
-        ws.clear_entities()
-        for sub in self._subscriptions:
-            ws.add_subscription(sub.handle)
-        ws.wait(max(0, int(timeout_sec * 1e9)))
-        now = time.perf_counter()
-        for sub in self._subscriptions:
-            while True:
-                with sub.handle:
-                    got = sub.handle.take_message(sub.msg_type, sub.raw)
-                if got is None:
-                    break
-                sub.callback(got[0], now)
 
 
 def echo(mode: str) -> int:
@@ -87,7 +64,7 @@ def echo(mode: str) -> int:
         pub.publish(out)
 
     sub = node.create_subscription(AirData, PING, answer, _qos())
-    pump = _WaitSet(node.context, [sub])
+    pump = _WaitSetPump(node.context, [(sub, answer)])
     if mode == "executor":
         pump = SingleThreadedExecutor()
         pump.add_node(node)
@@ -103,8 +80,6 @@ def echo(mode: str) -> int:
 
 
 def _stats(values_ms) -> str:
-    from bench.bench_monitor import _percentile
-
     if not values_ms:
         return "no answer"
     return (f"p50 {_percentile(values_ms, 50):.3f} ms, p99 {_percentile(values_ms, 99):.3f} ms, "
@@ -137,7 +112,7 @@ def round_trips(echo_mode: str, feeder_mode: str, n: int, rate: float, domain: i
     sub = node.create_subscription(FlutterMargin, PONG, on_answer, _qos())
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
-    pump = executor if feeder_mode == "executor" else _WaitSet(context, [sub])
+    pump = executor if feeder_mode == "executor" else _WaitSetPump(context, [(sub, on_answer)])
     sent: dict[float, float] = {}
     try:
         end = time.monotonic() + 60.0
@@ -174,24 +149,11 @@ def round_trips(echo_mode: str, feeder_mode: str, n: int, rate: float, domain: i
 
 
 def solve_at_cadence(table: str, n: int, gap: float):
-    """ms per sample of MonitorCore on bench_monitor's inputs, ``gap`` s asleep between."""
-    from bench.bench_monitor import _flight
-    from flutter_ros.monitor_core import MonitorCore, MonitorSettings
-    from flutter_ros.table_solver import TableSolver
-    from solver_core.flutter import standard_atmosphere
-
-    solver = TableSolver(table, structural_damping=0.03, speed_range=(100.0, 2000.0))
-    solver.warm_up()
-    core = MonitorCore(solver, MonitorSettings(matched_point=True, stale_timeout=60.0),
-                       standard_atmosphere)
-    out = []
-    for i, (m, rho, h) in enumerate(_flight(n, 100.0)):
-        if gap:
-            time.sleep(gap)
-        start = time.perf_counter()
-        core.on_sample_ns(m, rho, h, i * 10_000_000)
-        out.append((time.perf_counter() - start) * 1e3)
-    return out
+    """ms per sample of MonitorCore on bench_monitor's inputs, ``gap`` s asleep between
+    (bench_monitor's baseline, with the monitor's default damping and speed range there)."""
+    params = {"structural_damping": 0.03, "speed_min": 100.0, "speed_max": 2000.0,
+              "matched_point": True}
+    return [t * 1e3 for t in baseline(table, _flight(n, 100.0), params, gap)]
 
 
 def eigenvalues_after(gap: float, n: int = 300):
