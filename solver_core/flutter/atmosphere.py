@@ -12,7 +12,7 @@ import math
 from solver_core.errors import InputError
 from solver_core.numtext import given
 
-__all__ = ["standard_atmosphere", "ALTITUDE_RANGE"]
+__all__ = ["standard_atmosphere", "pressure_altitude_state", "ALTITUDE_RANGE", "GAS_CONSTANT"]
 
 _G0 = 9.80665            # m/s²
 _R_STAR = 8.31432        # J/(mol·K), the 1976 standard's value
@@ -23,6 +23,8 @@ _EARTH_RADIUS = 6356766.0
 _LAYERS = ((0.0, -0.0065), (11000.0, 0.0), (20000.0, 0.001), (32000.0, 0.0028),
            (47000.0, 0.0), (51000.0, -0.0028), (71000.0, -0.002))
 _TOP_GEOPOTENTIAL = 84852.0
+#: The specific gas constant of air R*/M, J/(kg·K), of the 1976 standard.
+GAS_CONSTANT = _R_STAR / _MOLAR_MASS
 #: Geometric altitudes (m) the function accepts.
 ALTITUDE_RANGE = (-610.0, 86000.0)
 
@@ -68,3 +70,21 @@ def standard_atmosphere(altitude_m: float) -> tuple[float, float, float, float]:
     rho = p * _MOLAR_MASS / (_R_STAR * T)
     a = math.sqrt(_GAMMA * _R_STAR * T / _MOLAR_MASS)
     return T, p, rho, a
+
+
+def pressure_altitude_state(geopotential_m: float) -> tuple[float, float]:
+    """(T K, p Pa) of the standard atmosphere at geopotential altitude ``geopotential_m`` (m):
+    the static pressure that a pressure altitude (an altimeter set to 1013.25 hPa) stands
+    for. InputError outside the layers (−610 m to 84 852 m geopotential)."""
+    H = float(geopotential_m)
+    lo = _EARTH_RADIUS * ALTITUDE_RANGE[0] / (_EARTH_RADIUS + ALTITUDE_RANGE[0])
+    if not (math.isfinite(H) and lo <= H <= _TOP_GEOPOTENTIAL):
+        raise InputError(f"atmosphere: pressure altitude = {given(geopotential_m)} m: the "
+                         f"standard atmosphere covers {lo:.0f} to {_TOP_GEOPOTENTIAL:g} m "
+                         "geopotential")
+    base = _BASES[0]
+    for layer in _BASES:
+        if H >= layer[0]:
+            base = layer
+    H_b, L, T_b, p_b = base
+    return _step(H - H_b, L, T_b, p_b)

@@ -1,0 +1,331 @@
+"""The streaming Chapter 10 decoder: checked packets in, air-data steps and accelerometer
+samples out, with every refusal counted by reason (the summary of ``ch10-to-bag`` and the
+bridge node's diagnostics).
+
+Packets come from :mod:`solver_core.telemetry.ch10_stream` (a file, or UDP datagrams put
+back together by :mod:`solver_core.telemetry.udp_transfer`); pychapter10 parses each one.
+A word gives **no value** — it is counted under its reason instead — when its parity is
+wrong (the word's own parity or the packet's parity-error flag), its SSM says failure
+warning, no computed data or functional test, a BCD digit is not 0-9, a 1553 message is
+flagged in error or too short, or the value lies outside the map's ``valid`` range.
+"""
+from __future__ import annotations
+
+from collections import Counter, defaultdict
+from dataclasses import dataclass
+
+import numpy as np
+
+from solver_core.telemetry import arinc429, ms1553
+from solver_core.telemetry.accelerometers import Decimator, analog_counts
+from solver_core.telemetry.air_data import AirDataAssembler
+from solver_core.telemetry.ch10_stream import PACKET_TYPES, Ch10Error, RawPacket, parse_packet
+from solver_core.telemetry.clock import Ch10Clock, tmats_year
+from solver_core.telemetry.telemetry_map import ArincSource, Ms1553Source, TelemetryMap
+
+__all__ = ["Ch10Decoder", "AccelBlock", "REASONS"]
+
+#: Refusal reasons, in the order the summary lists them.
+REASONS = ("parity", "failure warning", "no computed data", "functional test", "bad BCD digit",
+           "1553 message error", "1553 word missing", "out of range")
+_MASK48 = (1 << 48) - 1
+
+
+@dataclass(frozen=True)
+class AccelBlock:
+    """Published samples of one accelerometer: times (ns, int64) and acceleration (m/s²)."""
+
+    name: str
+    times_ns: np.ndarray
+    values: np.ndarray
+
+
+class Ch10Decoder:
+    """Decode packets with a :class:`TelemetryMap`; ``year`` (with ``year_source``, e.g.
+    "option --year") overrides the TMATS record's year for day-format time packets."""
+
+    def __init__(self, telemetry_map: TelemetryMap, *, year: int | None = None,
+                 year_source: str = "option", where: str = "Chapter 10 data"):
+        self.map, self.where = telemetry_map, where
+        self.clock = Ch10Clock(telemetry_map.max_gap_s, telemetry_map.jump_tolerance_s)
+        self._year_given = year is not None
+        if year is not None:
+            self.clock.set_year(year, year_source)
+        self.air = AirDataAssembler(telemetry_map)
+        self.packets: Counter = Counter()
+        self.untimed_packets = 0
+        self.values: Counter = Counter()
+        self.refused: dict[str, Counter] = defaultdict(Counter)
+        self.words_seen: Counter = Counter()        # per quantity, valid or not
+        self.other_words = 0
+        self.other_channels: Counter = Counter()
+        self.analog_problems: Counter = Counter()
+        self.steps = 0
+        self.first_ns: int | None = None
+        self.last_ns: int | None = None
+        self.bytes = 0
+        self._arinc: dict[int, list] = defaultdict(list)
+        self._ms1553: dict[int, list] = defaultdict(list)
+        for q in telemetry_map.quantities.values():
+            if isinstance(q.source, ArincSource):
+                self._arinc[q.source.channel_id].append(q)
+            else:
+                self._ms1553[q.source.channel_id].append(q)
+        # the step quantity last among those of one 1553 message (they share its time)
+        for items in self._ms1553.values():
+            items.sort(key=lambda q: q.name == telemetry_map.step_quantity)
+        self._accels = defaultdict(list)
+        self.accel_samples: Counter = Counter()
+        self.accel_published: Counter = Counter()
+        self._decimators = {}
+        for a in telemetry_map.accelerometers:
+            self._accels[a.channel_id].append(a)
+            self._decimators[a.name] = Decimator(a.decimation)
+
+    # -- packets ---------------------------------------------------------------------------
+    def feed(self, raw: RawPacket) -> list:
+        """Decode one checked packet; the air-data steps and accelerometer blocks it gives, in
+        time order per kind. Raises :class:`Ch10Error` for a packet pychapter10 cannot read
+        or a time packet that cannot be dated."""
+        self.bytes += len(raw.data)
+        kind = PACKET_TYPES.get(raw.data_type)
+        self.packets[kind or f"type 0x{raw.data_type:02X}"] += 1
+        if kind is None:
+            return []
+        if raw.data_type == 0x01:
+            return self._tmats(raw)
+        if raw.data_type == 0x11:
+            if raw.channel_id == self.map.time_channel:
+                self._time(raw)
+            else:
+                self.other_channels[raw.channel_id] += 1
+            return []
+        handlers = {0x38: (self._arinc, self._arinc429), 0x19: (self._ms1553, self._1553),
+                    0x21: (self._accels, self._analog)}
+        table, handler = handlers[raw.data_type]
+        if raw.channel_id not in table:
+            self.other_channels[raw.channel_id] += 1
+            return []
+        packet_ns = self.clock.time_ns(raw.rtc)
+        if packet_ns is None:
+            self.untimed_packets += 1
+            return []
+        self.clock.check_silence(packet_ns, raw.offset)
+        packet = parse_packet(raw, self.where)
+        return handler(raw, packet, packet_ns)
+
+    def _tmats(self, raw: RawPacket) -> list:
+        if not self._year_given:
+            packet = parse_packet(raw, self.where)
+            year = tmats_year(packet.data)
+            if year is not None:
+                self.clock.set_year(year, "TMATS G\\OD")
+        return []
+
+    def _time(self, raw: RawPacket) -> None:
+        packet = parse_packet(raw, self.where)
+        try:
+            self.clock.on_time_packet(packet, raw.offset)
+        except ValueError as exc:
+            raise Ch10Error(f"{self.where}: byte offset {raw.offset}: {exc}", raw.offset) from None
+
+    def _seen(self, time_ns: int) -> None:
+        if self.first_ns is None or time_ns < self.first_ns:
+            self.first_ns = time_ns
+        if self.last_ns is None or time_ns > self.last_ns:
+            self.last_ns = time_ns
+
+    def _offer(self, q, time_ns: int, value: float, out: list) -> None:
+        """A decoded value (map unit): range check, then into the step assembler."""
+        lo, hi = q.valid
+        if not lo <= value <= hi:
+            self.refused[q.name]["out of range"] += 1
+            return
+        self.values[q.name] += 1
+        step = self.air.accept(q.name, time_ns, self.air.to_si(q.name, value))
+        if step is not None:
+            self.steps += 1
+            self._seen(time_ns)
+            out.append(step)
+
+    def _arinc429(self, raw, packet, packet_ns: int) -> list:
+        messages = list(packet)
+        if not messages:
+            return []
+        words = np.fromiter((int.from_bytes(m.data[:4], "little") for m in messages),
+                            dtype=np.uint32, count=len(messages))
+        gaps = np.fromiter((m.gap_time for m in messages), dtype=np.int64, count=len(messages))
+        times = packet_ns + np.cumsum(gaps) * 100
+        labels = arinc429.label_of(words)
+        parity = arinc429.parity_ok(words)
+        ssm = arinc429.ssm_of(words)
+        sdi = arinc429.sdi_of(words)
+        out: list = []
+        wanted = self._arinc[raw.channel_id]
+        by_label = defaultdict(list)
+        for q in wanted:
+            by_label[q.source.label].append(q)
+        for i, m in enumerate(messages):
+            quantities = by_label.get(int(labels[i]))
+            matched = False
+            for q in quantities or ():
+                src = q.source
+                if (src.bus is not None and m.bus != src.bus) or \
+                        (src.sdi is not None and int(sdi[i]) != src.sdi):
+                    continue
+                matched = True
+                self.words_seen[q.name] += 1
+                if m.parity_error or not parity[i]:
+                    self.refused[q.name]["parity"] += 1
+                    continue
+                if src.encoding == "bnr":
+                    reason = arinc429.SSM_REASONS_BNR.get(int(ssm[i]))
+                    if reason:
+                        self.refused[q.name][reason] += 1
+                        continue
+                    value = float(arinc429.bnr_values(words[i:i + 1], src.significant_bits,
+                                                      src.range_)[0])
+                else:
+                    reason = arinc429.SSM_REASONS_BCD.get(int(ssm[i]))
+                    if reason:
+                        self.refused[q.name][reason] += 1
+                        continue
+                    vals, ok = arinc429.bcd_values(words[i:i + 1], src.digits, src.resolution)
+                    if not ok[0]:
+                        self.refused[q.name]["bad BCD digit"] += 1
+                        continue
+                    value = float(vals[0])
+                self._offer(q, int(times[i]), value, out)
+            if not matched:
+                self.other_words += 1
+        return out
+
+    def _1553(self, raw, packet, packet_ns: int) -> list:
+        out: list = []
+        wanted = self._ms1553[raw.channel_id]
+        for m in packet:
+            if packet.ipts_source:
+                time_ns = packet_ns      # IPTS in secondary-header format: the packet's time
+            else:
+                time_ns = self.clock.time_ns(int(m.ipts) & _MASK48)
+            found = ms1553.data_words(m)
+            error = ms1553.message_error(m)
+            for q in wanted:
+                src: Ms1553Source = q.source
+                if found is None:
+                    continue
+                command, data = found
+                if (command.rt, command.subaddress, command.transmit) != \
+                        (src.rt, src.subaddress, src.transmit):
+                    continue
+                self.words_seen[q.name] += 1
+                if error:
+                    self.refused[q.name]["1553 message error"] += 1
+                    continue
+                if src.word > len(data):
+                    self.refused[q.name]["1553 word missing"] += 1
+                    continue
+                count = int(data[src.word - 1])
+                if src.encoding == "twos_complement" and count >= 0x8000:
+                    count -= 0x10000
+                self._offer(q, time_ns, count * src.lsb, out)
+        return out
+
+    def _analog(self, raw, packet, packet_ns: int) -> list:
+        try:
+            counts = analog_counts(packet)
+        except ValueError as exc:
+            self.analog_problems[f"channel {raw.channel_id}: {exc}"] += 1
+            return []
+        out: list = []
+        for a in self._accels[raw.channel_id]:
+            if a.subchannel > counts.shape[1]:
+                self.analog_problems[f"{a.name}: channel {a.channel_id} has no subchannel "
+                                     f"{a.subchannel}"] += 1
+                continue
+            n = counts.shape[0]
+            step = 1e9 / a.sample_rate_hz
+            times = packet_ns + np.rint(np.arange(n) * step).astype(np.int64)
+            values = a.scale * counts[:, a.subchannel - 1].astype(float) + a.offset
+            self.accel_samples[a.name] += n
+            t_out, v_out = self._decimators[a.name].push(times, values)
+            if len(t_out):
+                self.accel_published[a.name] += len(t_out)
+                self._seen(int(t_out[0]))
+                self._seen(int(t_out[-1]))
+                out.append(AccelBlock(a.name, t_out, v_out))
+        return out
+
+    # -- the end ---------------------------------------------------------------------------
+    def missing(self) -> list[str]:
+        """Air-data quantities the map names that never came (a word with the label, valid
+        or not): the map does not fit the data."""
+        out = []
+        for q in self.map.quantities.values():
+            if not self.words_seen[q.name]:
+                src = q.source
+                where = (f"ARINC 429 label {src.label_octal} on channel {src.channel_id}"
+                         if isinstance(src, ArincSource) else
+                         f"1553 RT {src.rt} subaddress {src.subaddress} on channel "
+                         f"{src.channel_id}")
+                out.append(f"{q.name} ({where})")
+        return out
+
+    def missing_accelerometers(self) -> list[str]:
+        """Accelerometers the map names that never came (a recording may carry none)."""
+        out = []
+        for a in self.map.accelerometers:
+            if not self.accel_samples[a.name]:
+                out.append(f"accelerometer {a.name} (analog channel {a.channel_id} subchannel "
+                           f"{a.subchannel})")
+        return out
+
+    def refused_total(self) -> Counter:
+        total: Counter = Counter()
+        for c in self.refused.values():
+            total.update(c)
+        return total
+
+    def summary_lines(self) -> list[str]:
+        """The conversion's summary: packets, time span and time source, values and refused
+        words per quantity by reason, density rules, accelerometer samples."""
+        from solver_core.telemetry.clock import _iso
+
+        lines = []
+        kinds = ", ".join(f"{k} {n}" for k, n in sorted(self.packets.items()))
+        lines.append(f"packets: {sum(self.packets.values())} ({kinds}); {self.bytes} bytes")
+        if self.untimed_packets:
+            lines.append(f"packets before the first time packet (no time, not used): "
+                         f"{self.untimed_packets}")
+        if self.other_channels:
+            lines.append("channels not in the map (skipped): " + ", ".join(
+                f"{c} ({n} packets)" for c, n in sorted(self.other_channels.items())))
+        if self.first_ns is not None:
+            span = (self.last_ns - self.first_ns) / 1e9
+            lines.append(f"time: {_iso(self.first_ns)} to {_iso(self.last_ns)} ({span:.3f} s); "
+                         f"{self.clock.time_packets} time packets; year "
+                         f"{self.clock.year if self.clock.year else '-'} "
+                         f"({self.clock.year_source})")
+        else:
+            lines.append(f"time: no value was timed; {self.clock.time_packets} time packets")
+        events = self.clock.events
+        lines.append("time gaps and jumps: " + ("none" if not events else f"{len(events)}"))
+        lines.extend(f"  {e.kind}: {e.text}" for e in events)
+        for q in self.map.quantities.values():
+            refused = self.refused[q.name]
+            why = ", ".join(f"{r} {refused[r]}" for r in REASONS if refused[r])
+            lines.append(f"{q.name}: {self.values[q.name]} values; refused "
+                         f"{sum(refused.values())}" + (f" ({why})" if why else ""))
+        if self.other_words:
+            lines.append(f"ARINC 429 words of other labels, buses or SDIs: {self.other_words}")
+        rules = self.air.rules
+        lines.append(f"steps: {self.steps}; density from static pressure "
+                     f"{rules['static pressure']}, from pressure altitude "
+                     f"{rules['pressure altitude']}, none {rules['none']}")
+        for a in self.map.accelerometers:
+            lines.append(f"accelerometer {a.name}: {self.accel_samples[a.name]} samples at "
+                         f"{a.sample_rate_hz:g} Hz -> {self.accel_published[a.name]} published "
+                         f"at {a.publish_rate_hz:g} Hz")
+        for text, n in sorted(self.analog_problems.items()):
+            lines.append(f"analog packets not used: {text} ({n})")
+        return lines
