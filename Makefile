@@ -12,7 +12,7 @@ STAMP := $(VENV)/.installed
 MSGS := msgs/flutter_ros_msgs
 MSGS_SOURCES := $(MSGS)/package.xml $(MSGS)/CMakeLists.txt $(wildcard $(MSGS)/msg/*.msg)
 
-.PHONY: all demo test test-fast lint bench fuzz venv clean
+.PHONY: all demo demo-ch10 test test-fast lint bench fuzz venv clean
 
 all: test
 
@@ -39,6 +39,11 @@ $(STAMP): requirements.txt setup.py setup.cfg $(MSGS_SOURCES) flutter_ros/build_
 
 demo: $(STAMP)
 	$(PY) -m flutter_ros.demo
+
+# The same end to end from a recorded flight in IRIG 106 Chapter 10 form:
+# .c10 -> flutter-core ch10-to-bag -> monitor -> margins and plot.
+demo-ch10: $(STAMP)
+	$(PY) -m flutter_ros.demo --ch10
 
 # The linter first (ruff.toml: a small set of real defects), then every test.
 test: lint

@@ -39,6 +39,7 @@ setup(
             "flutter-core = solver_core.cli:main",
             "precompute = flutter_ros.precompute_node:main",
             "monitor = flutter_ros.monitor_node:main",
+            "ch10_bridge = flutter_ros.ch10_bridge_node:main",
             "flutter-replay = flutter_ros.replay:main",
         ],
     },

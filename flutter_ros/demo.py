@@ -15,6 +15,12 @@ its inputs (the flight, the bundled table, the wing, the params files) or lie in
 flight bag, whatever ``--out`` says.
 
     python -m flutter_ros.demo [--flight NAME] [--out DIR] [--rebuild]
+    python -m flutter_ros.demo --ch10 [NAME]      (make demo-ch10)
+
+With ``--ch10`` the flight is a bundled Chapter 10 recording instead (test/data/ch10/NAME.c10,
+default accel_12km: ARINC 429 air data and four accelerometers): it is first converted by
+``flutter-core ch10-to-bag`` into out/demo/NAME_ch10 (its summary printed), and that bag
+is replayed: .c10 → bag → monitor → margins and plot.
 """
 from __future__ import annotations
 
@@ -26,7 +32,38 @@ from pathlib import Path
 
 from flutter_ros.processes import PACKAGE_ROOT
 
-__all__ = ["main"]
+__all__ = ["main", "CH10_DIR", "CH10_FLIGHTS"]
+
+#: The bundled Chapter 10 recordings (test/data/ch10/README.md) and the map each needs.
+CH10_DIR = PACKAGE_ROOT / "test" / "data" / "ch10"
+CH10_FLIGHTS = {"accel_12km": "air_data_arinc429.yaml", "climb": "air_data_ms1553.yaml",
+                "leave_table": "air_data_arinc429.yaml",
+                "density_dropout": "air_data_arinc429.yaml"}
+
+
+def convert_ch10(name: str, bag: Path) -> bool:
+    """``flutter-core ch10-to-bag`` of the bundled recording ``name`` into ``bag`` (the
+    demo's own output: a previous one is replaced, atomically); False if it failed."""
+    import shutil
+    import tempfile
+
+    from solver_core.cli import main as flutter_core
+    from solver_core.resources import share_root
+
+    bag.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{bag.name}.", dir=bag.parent))
+    try:
+        status = flutter_core(["ch10-to-bag", str(CH10_DIR / f"{name}.c10"), "-o",
+                               str(staging / bag.name), "--map",
+                               str(share_root() / "config" / "telemetry" / CH10_FLIGHTS[name])])
+        if status != 0:
+            return False
+        if bag.exists():
+            shutil.rmtree(bag)
+        os.replace(staging / bag.name, bag)
+        return True
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
 
 
 def main(argv=None) -> int:
@@ -37,8 +74,13 @@ def main(argv=None) -> int:
     parser.add_argument("--flight", default="accel_12km", choices=sorted(FLIGHTS))
     parser.add_argument("--out", default=str(PACKAGE_ROOT / "out"), help="output directory")
     parser.add_argument("--rebuild", action="store_true", help="rebuild the table even if it matches")
+    parser.add_argument("--ch10", nargs="?", const="accel_12km", default=None, metavar="NAME",
+                        choices=sorted(CH10_FLIGHTS), help="replay a bundled Chapter 10 "
+                        "recording (default accel_12km) converted to a bag first")
     args = parser.parse_args(argv)
     out = Path(args.out)
+    if args.ch10:
+        args.flight = args.ch10
 
     from flutter_ros.processes import (clean_shared_memory, free_domain_id, ros_environment,
                                        start_node, stop_node)
@@ -49,14 +91,20 @@ def main(argv=None) -> int:
     from solver_core.output_paths import BAG, FILE, check_output
 
     request = DEFAULT_TABLE_REQUEST()
-    out_bag = out / "demo" / f"{args.flight}_out"
-    png = out / "demo" / f"{args.flight}.png"
+    suffix = "_ch10" if args.ch10 else ""
+    flight_bag = out / "demo" / f"{args.flight}_ch10" if args.ch10 else FLIGHT_DIR / args.flight
+    out_bag = out / "demo" / f"{args.flight}{suffix}_out"
+    png = out / "demo" / f"{args.flight}{suffix}.png"
     log_path = out / "demo" / "monitor.log"
     built_table = out / "tables" / DEFAULT_TABLE.name
     try:
         # every file the demo writes, before a table build of minutes: none is an input, and
         # none lies inside the flight bag; the demo makes the folders under --out itself
         inputs = [FLIGHT_DIR / args.flight, DEFAULT_TABLE, request.wing, *REPLAY_PARAMS]
+        if args.ch10:
+            inputs[0] = CH10_DIR / f"{args.ch10}.c10"
+            check_output(flight_bag, label="demo: converted bag", inputs=inputs, kind=BAG,
+                         create_within=out)
         outputs: dict = {}
         for label, path, kind in (("output bag", out_bag, BAG), ("plot", png, FILE),
                                   ("monitor log", log_path, FILE), ("table", built_table, FILE)):
@@ -96,6 +144,10 @@ def main(argv=None) -> int:
     except FlutterCoreError as exc:
         print(f"demo: error: {exc}", file=sys.stderr)
         return 2
+    if args.ch10:
+        print(f"demo: converting {CH10_DIR.name}/{args.ch10}.c10 (Chapter 10) -> {flight_bag}")
+        if not convert_ch10(args.ch10, flight_bag):
+            return 2
     domain = free_domain_id()
     os.environ.update(ros_environment(domain))
     log_path.parent.mkdir(parents=True, exist_ok=True)
@@ -105,7 +157,7 @@ def main(argv=None) -> int:
                       log_path=log_path)
     try:
         print(f"demo: replaying {args.flight} ({FLIGHTS[args.flight].description})")
-        summary = replay(FLIGHT_DIR / args.flight, out_bag, overwrite=True, log=lambda s: None)
+        summary = replay(flight_bag, out_bag, overwrite=True, log=lambda s: None)
     except Exception as exc:      # report, with the monitor's log, then fail
         print(f"demo: replay failed: {exc}\n--- monitor log\n{log_path.read_text()}", file=sys.stderr)
         return 1
@@ -113,6 +165,15 @@ def main(argv=None) -> int:
         stop_node(proc)
         clean_shared_memory()
     rows = read_timeline(out_bag)
+    if args.ch10 and rows:
+        # bag time is Chapter 10 time (ns since 1970): the timeline counts from the first answer
+        import dataclasses
+        import datetime as dt
+
+        origin = rows[0].time
+        start = dt.datetime.fromtimestamp(origin, dt.timezone.utc).isoformat(timespec="milliseconds")
+        print(f"demo: times below in s since the first answer, {start} (Chapter 10 time)")
+        rows = [dataclasses.replace(r, time=r.time - origin) for r in rows]
     print(f"demo: {summary['answered']} answers to {summary['steps']} samples; timeline "
           "(every 10th row and every change of level):")
     print(format_timeline(rows, every=10))

@@ -96,7 +96,16 @@ class Ch10Clock:
     anchor_ns: int | None = None
     events: list[TimeEvent] = field(default_factory=list)
     time_packets: int = 0
+    day_format_packets: int = 0
     _gap_reported: bool = False
+
+    def year_text(self) -> str:
+        """Where the dates came from, for summaries: the year and its source."""
+        if self.time_packets and not self.day_format_packets:
+            return "date from the time packets (month-and-year format)"
+        if self.year is None:
+            return "no year"
+        return f"year {self.year} from {self.year_source} (IRIG day format time packets)"
 
     def set_year(self, year: int, source: str) -> None:
         """Use ``year`` for day format time packets; ``source`` says where it came from."""
@@ -110,6 +119,7 @@ class Ch10Clock:
         """Take a time packet (pychapter10 ``TimeF1``) as the new anchor, reporting a gap or a
         jump against the previous one. ValueError for a day-format packet with no year."""
         when, day_format = time_packet_datetime(packet, self.year)
+        self.day_format_packets += day_format
         ns = (when - _EPOCH) // dt.timedelta(microseconds=1) * 1000
         rtc = int(packet.rtc)
         if day_format and bool(packet.leap) != _leap(when.year) and not any(

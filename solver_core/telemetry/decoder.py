@@ -58,6 +58,7 @@ class Ch10Decoder:
         self.refused: dict[str, Counter] = defaultdict(Counter)
         self.words_seen: Counter = Counter()        # per quantity, valid or not
         self.other_words = 0
+        self.words = 0                               # ARINC 429 and 1553 words read
         self.other_channels: Counter = Counter()
         self.analog_problems: Counter = Counter()
         self.steps = 0
@@ -150,6 +151,7 @@ class Ch10Decoder:
 
     def _arinc429(self, raw, packet, packet_ns: int) -> list:
         messages = list(packet)
+        self.words += len(messages)
         if not messages:
             return []
         words = np.fromiter((int.from_bytes(m.data[:4], "little") for m in messages),
@@ -209,6 +211,7 @@ class Ch10Decoder:
             else:
                 time_ns = self.clock.time_ns(int(m.ipts) & _MASK48)
             found = ms1553.data_words(m)
+            self.words += len(m.data) // 2
             error = ms1553.message_error(m)
             for q in wanted:
                 src: Ms1553Source = q.source
@@ -303,9 +306,7 @@ class Ch10Decoder:
         if self.first_ns is not None:
             span = (self.last_ns - self.first_ns) / 1e9
             lines.append(f"time: {_iso(self.first_ns)} to {_iso(self.last_ns)} ({span:.3f} s); "
-                         f"{self.clock.time_packets} time packets; year "
-                         f"{self.clock.year if self.clock.year else '-'} "
-                         f"({self.clock.year_source})")
+                         f"{self.clock.time_packets} time packets; {self.clock.year_text()}")
         else:
             lines.append(f"time: no value was timed; {self.clock.time_packets} time packets")
         events = self.clock.events
