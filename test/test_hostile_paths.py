@@ -76,10 +76,15 @@ WRITERS = {
     "vg --plot": (TABLE, lambda i, o: ["vg", i, "--mach", "2", "--density", "0.3", "--speed-range",
                                        "100", "700", "--n-speeds", "3", "--plot", o]),
     "modes --write-modes": (DECK, lambda i, o: ["modes", i, "--n", "2", "--write-modes", o]),
+    "ch10-to-bag": (REPO / "test" / "data" / "ch10" / "leave_table.c10",
+                    lambda i, o: ["ch10-to-bag", i, "-o", o]),
     # reads the shipped wing files (here: copies, wings_dir patched), names none of them
     "paper-tables": (WING, lambda i, o: ["paper-tables", "--cases", "swept_m13", "--structure",
                                          "plate", "-o", o]),
 }
+
+#: writers whose output is a rosbag2 directory
+BAG_WRITERS = {"ch10-to-bag"}
 
 #: what the expensive step of each writer is (replaced by must_not_run where the test says so)
 HEAVY = {"qtable": "solver_core.structure.solve_modes",
@@ -87,7 +92,8 @@ HEAVY = {"qtable": "solver_core.structure.solve_modes",
          "vg --csv": "solver_core.flutter.vg_diagram.vg_diagram",
          "vg --plot": "solver_core.flutter.vg_diagram.vg_diagram",
          "modes --write-modes": "solver_core.structure.solve_modes",
-         "paper-tables": "solver_core.validation.run_paper_tables"}
+         "paper-tables": "solver_core.validation.run_paper_tables",
+         "ch10-to-bag": "solver_core.telemetry.ch10_stream.iter_packets"}
 
 
 def writer_input(writer: str, tmp_path: Path, monkeypatch) -> Path:
@@ -169,7 +175,7 @@ def test_every_cli_writer_goes_through_the_guard():
                 found.add(f"{name} {action.dest}")
     assert found == declared
     covered = {"qtable output", "import-nastran output", "vg csv", "vg plot",
-               "modes write_modes", "paper-tables output"}
+               "modes write_modes", "paper-tables output", "ch10-to-bag output"}
     assert covered == declared, "a writer was added: give it a row in WRITERS"
 
 
@@ -204,6 +210,8 @@ BAD_OUTPUTS = ["missing directory", "../ through a missing directory", "existing
 @pytest.mark.parametrize("case", BAD_OUTPUTS)
 @pytest.mark.parametrize("writer", list(WRITERS))
 def test_bad_output_is_one_line_before_any_work(writer, case, tmp_path, monkeypatch, capsys):
+    if writer in BAG_WRITERS and case == "trailing slash":
+        pytest.skip("a bag is a directory: OUT/ names it (output_paths kind BAG)")
     inp = writer_input(writer, tmp_path, monkeypatch)
     monkeypatch.setattr(HEAVY[writer], must_not_run)
     out, word = _bad(tmp_path, case)

@@ -17,6 +17,8 @@ before ``run`` starts (:func:`check_paths`):
     OUTPUTS: tuple[str, ...]           argument dests of the files it writes (None: not
                                        asked for), each checked by solver_core.output_paths
                                        against every input and every other output
+    OUTPUT_KINDS: dict[str, str]       (optional) dest -> solver_core.output_paths kind
+                                       (FILE by default; BAG for a rosbag2 directory)
     implicit_inputs(args) -> list      (optional) files read that no argument names
     outputs(args) -> dict              (optional) label -> file written, in place of
                                        OUTPUTS where the files follow from the arguments
@@ -138,6 +140,8 @@ def check_paths(args, module) -> None:
     if hasattr(module, "implicit_inputs"):
         inputs += module.implicit_inputs(args)
     written: dict[str, str] = {}
+    kinds = {"--" + dest.replace("_", "-"): kind
+             for dest, kind in getattr(module, "OUTPUT_KINDS", {}).items()}
     if hasattr(module, "outputs"):
         declared = module.outputs(args)
     else:
@@ -145,7 +149,8 @@ def check_paths(args, module) -> None:
                     for dest in getattr(module, "OUTPUTS", ())}
     for label, value in declared.items():
         if value is not None:
-            check_output(value, label=label, inputs=inputs, outputs=written)
+            check_output(value, label=label, inputs=inputs, outputs=written,
+                         **({"kind": kinds[label]} if label in kinds else {}))
             written[label] = value
 
 

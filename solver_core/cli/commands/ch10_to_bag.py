@@ -22,6 +22,8 @@ from __future__ import annotations
 COMMAND = "ch10-to-bag"
 HELP = "convert an IRIG 106 Chapter 10 recording into a flight bag for flutter-replay"
 INPUTS = {"recording": "Chapter 10 file"}
+OUTPUTS = ("output",)
+OUTPUT_KINDS = {"output": "bag"}
 DEFAULT_MAP = "config/telemetry/air_data_arinc429.yaml"
 
 
@@ -41,10 +43,6 @@ def implicit_inputs(args) -> list:
     return [_map_path(args)]
 
 
-def outputs(args) -> dict:
-    return {}       # a bag directory: checked in run() as a bag (kind BAG)
-
-
 def _map_path(args):
     from solver_core.resources import resolve_user_path
 
@@ -56,7 +54,6 @@ def run(args) -> int:
     import sys
 
     from solver_core.errors import InputError
-    from solver_core.output_paths import BAG, check_output
     from solver_core.telemetry.ch10_stream import Ch10Error, iter_packets, open_recording
     from solver_core.telemetry.decoder import Ch10Decoder
     from solver_core.telemetry.telemetry_map import load_map
@@ -65,10 +62,9 @@ def run(args) -> int:
         raise InputError(f"--year = {args.year}: must be in [1970, 2200]")
     map_path = _map_path(args)
     telemetry_map = load_map(map_path)
-    check_output(args.output, label="-o", kind=BAG, inputs=[args.recording, map_path],
-                 create_within=os.getcwd())
     if os.path.lexists(args.output):
-        raise InputError(f"-o = {args.output!r}: already exists (a bag is never overwritten)")
+        raise InputError(f"--output = {args.output!r}: already exists (a bag is never "
+                         "overwritten)")
     from flutter_ros.bags import write_bag
     from flutter_ros.ch10_bag import convert
 
