@@ -75,9 +75,10 @@ def test_install_tree_layout(install_tree):
     assert msgs == install / "flutter_ros_msgs"
     assert (msgs / "share/flutter_ros_msgs/msg/FlutterMargin.msg").is_file()
     assert (prefix / "share/ament_index/resource_index/packages/flutter_ros").is_file()
-    for exe in ("monitor", "precompute", "flutter-replay"):
+    for exe in ("monitor", "precompute", "ch10_bridge", "flutter-replay"):
         assert os.access(prefix / "lib/flutter_ros" / exe, os.X_OK), exe
     assert (prefix / "share/flutter_ros/config/monitor.yaml").is_file()
+    assert (prefix / "share/flutter_ros/config/telemetry/air_data_arinc429.yaml").is_file()
     assert (prefix / "share/flutter_ros/package.xml").is_file()
 
 
