@@ -199,3 +199,22 @@ def test_bad_map_encoding_is_one_line(ros_domain, tmp_path):
     text = log.read_text()
     assert "ch10_bridge: error:" in text and "encoding = 'bnx'" in text
     assert "Traceback" not in text
+
+
+def test_a_map_label_that_never_comes_is_a_warning(ros_node_factory, rclpy_node, tmp_path):
+    """A map naming label 216 for the static pressure, on a recording that sends 217: the
+    bridge keeps publishing (density from the pressure altitude) and WARNs naming what has
+    not come."""
+    bad = tmp_path / "map.yaml"
+    bad.write_text((REPO / "config" / "telemetry" / "air_data_arinc429.yaml").read_text()
+                   .replace('label: "217"', 'label: "216"'))
+    ros_node_factory("ch10_bridge", [], {"source": "file", "map_path": str(bad),
+                                         "file_path": str(CH10 / "leave_table.c10"),
+                                         "rate": 4.0, "diagnostics_period": 0.2,
+                                         "stale_timeout": 1.0})
+    listen = _Listener(rclpy_node)
+    assert listen.wait_until(lambda: any("not come" in m for _, m, _ in listen.bridge), 60.0), \
+        (listen.bridge[-3:], ros_node_factory.logs())
+    level, message, values = next(b for b in listen.bridge if "not come" in b[1])
+    assert level == "WARN" and "static_pressure (ARINC 429 label 216 on channel 3)" in message
+    assert int(values["air_data_published"]) > 0
