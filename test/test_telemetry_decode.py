@@ -412,3 +412,76 @@ def test_density_from_pressure_altitude_when_static_pressure_is_absent(tmp_path)
     assert steps and all(s.density_rule == "pressure altitude" for s in steps)
     assert all(math.isclose(s.values["density"], rho, rel_tol=2e-3) for s in steps)
     assert decoder.air.rules["pressure altitude"] == len(steps)
+
+
+# -- time jumps, and the UDP transfer format --------------------------------------------------
+
+def _recording_with_time(times_s, jump_at=None, jump_s=0.0):
+    """TMATS, then per second a time packet (its time off by ``jump_s`` from second
+    ``jump_at`` on) and one ARINC frame of the four labels, made with the test encoder."""
+    import datetime as dt
+
+    rec = enc.Recorder()
+    rec.tmats("G\\106:15;\r\nG\\OD:07-14-2026;\r\n", rtc=100, version=0x0B)
+    start = dt.datetime(2026, 7, 14, 10, 0, 0)
+    for s in times_s:
+        shift = jump_s if jump_at is not None and s >= jump_at else 0.0
+        rtc = 10_000 + s * enc.RTC_HZ
+        rec.time(start + dt.timedelta(seconds=s + shift), rtc=rtc, date_format=0)
+        words = [enc.bnr_word("203", 40000.0, 17, 131072.0), enc.bnr_word("213", -56.5, 11, 512.0),
+                 enc.bnr_word("217", 5.0, 16, 64.0), enc.bnr_word("205", 1.6, 16, 4.096)]
+        rec.arinc429([(w, 0 if i == 0 else enc.ARINC_LOW_SPEED_GAP) for i, w in enumerate(words)],
+                     rtc=rtc + 1000, channel_id=3)
+    return rec.data()
+
+
+def test_a_time_jump_is_reported_and_the_new_time_taken():
+    data = _recording_with_time(range(6), jump_at=3, jump_s=2.0)
+    decoder = Ch10Decoder(load_map(ARINC_MAP))
+    steps = [s for raw in iter_packets(io.BytesIO(data), "j") for s in decoder.feed(raw)]
+    events = decoder.clock.events
+    assert [e.kind for e in events] == ["jump"] and "+2.000000 s" in events[0].text
+    gaps = np.diff([s.time_ns for s in steps]) / 1e9
+    assert np.allclose(gaps, [1, 1, 3, 1, 1], atol=1e-9)
+
+
+def test_a_missing_time_packet_is_a_gap_and_values_are_timed_by_the_counter():
+    data = _recording_with_time([0, 1, 4, 5])
+    decoder = Ch10Decoder(load_map(ARINC_MAP))
+    steps = [s for raw in iter_packets(io.BytesIO(data), "g") for s in decoder.feed(raw)]
+    assert [e.kind for e in decoder.clock.events] == ["gap"]
+    assert "no time packet for 3.000 s" in decoder.clock.events[0].text
+    assert np.allclose(np.diff([s.time_ns for s in steps]) / 1e9, [1, 3, 1], atol=1e-9)
+
+
+def test_udp_transfer_whole_and_segmented_packets_come_back_byte_for_byte():
+    """accel_12km's packets through the test encoder's datagrams (whole packets several to
+    a datagram, the analog ones cut into segments) and back."""
+    from solver_core.telemetry.udp_transfer import UdpReassembler
+
+    packets = [p.data for p in _packets()]
+    datagrams = enc.udp_datagrams(packets, 1000)
+    assert any(d[0] >> 4 == 1 for d in datagrams) and any(d[0] >> 4 == 0 for d in datagrams)
+    r = UdpReassembler()
+    blobs = [b for d in datagrams for b in r.datagram(d)]
+    again = [p.data for b in blobs for p in iter_packets(io.BytesIO(b), "udp")]
+    assert again == packets and r.lost == 0 and not r.problems
+
+
+def test_udp_transfer_counts_losses_and_drops_a_broken_segment_chain():
+    from solver_core.telemetry.udp_transfer import UdpReassembler, UdpTransferError
+
+    packets = [p.data for p in _packets()]
+    analog = next(p for p in packets if p[15] == 0x21)
+    datagrams = enc.udp_datagrams([packets[0], analog, packets[0]], 600)
+    assert len(datagrams) >= 5
+    r = UdpReassembler()
+    out = []
+    for i, d in enumerate(datagrams):
+        if i == 2:                      # a middle segment of the analog packet is lost
+            continue
+        out += r.datagram(d)
+    assert r.lost == 1 and r.problems["segment out of order (packet dropped)"] == 1
+    assert out == [packets[0], packets[0]]
+    with pytest.raises(UdpTransferError, match="UDP transfer format 2"):
+        r.datagram(b"\x02\x00\x00\x00" + packets[0])
