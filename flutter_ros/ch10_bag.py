@@ -9,6 +9,7 @@ velocity marked absent by covariance[0] = -1). Bag time = Chapter 10 time (ns si
 from __future__ import annotations
 
 import struct
+from dataclasses import dataclass, field
 from typing import Callable, Iterable, Iterator
 
 import numpy as np
@@ -19,7 +20,7 @@ from solver_core.telemetry.air_data import AirDataStep
 from solver_core.telemetry.decoder import AccelBlock
 
 __all__ = ["IMU", "ACCEL_TOPIC", "step_messages", "accel_messages", "ImuEncoder",
-           "Float64Encoder", "convert"]
+           "Float64Encoder", "convert", "Conversion", "convert_recording"]
 
 IMU = "sensor_msgs/msg/Imu"
 ACCEL_TOPIC = "/flutter/accel/{name}"
@@ -90,3 +91,167 @@ def convert(packets: Iterable, decoder, on_step=None) -> Iterator[BagMessage]:
                 yield from step_messages(item, float64)
             else:
                 yield from accel_messages(item, imus[item.name])
+
+
+@dataclass
+class Conversion:
+    """What a conversion found, filled in when its message stream is exhausted: messages
+    yielded, the decoder's summary lines, the air-data quantities and the accelerometers of
+    the map that never came, and the damage that ended it (message, byte offset) if any."""
+
+    messages: int = 0
+    summary: list = field(default_factory=list)
+    missing: list = field(default_factory=list)
+    missing_accelerometers: list = field(default_factory=list)
+    damage: tuple | None = None
+
+
+def _serial(path, map_path, year, where, result: Conversion) -> Iterator[BagMessage]:
+    from solver_core.telemetry.ch10_stream import Ch10Error, iter_packets, open_recording
+    from solver_core.telemetry.decoder import Ch10Decoder
+    from solver_core.telemetry.telemetry_map import load_map
+
+    decoder = Ch10Decoder(load_map(map_path), year=year, year_source="option --year",
+                          where=where)
+
+    def packets():
+        with open_recording(path) as stream:
+            yield from iter_packets(stream, where)
+
+    try:
+        for message in convert(packets(), decoder):
+            result.messages += 1
+            yield message
+    except Ch10Error as exc:            # damage, or a time packet that cannot be dated
+        result.damage = (str(exc), exc.offset)
+    result.summary = decoder.summary_lines()
+    result.missing = decoder.missing()
+    result.missing_accelerometers = decoder.missing_accelerometers()
+
+
+# The two-process conversion: the child decodes, the parent makes the messages and writes
+# the bag, so that the rosbags writer (about 7 us a message) and the decoder share the two
+# cores. Decoded items cross the pipe in batches of bytes: a step as its time, the three
+# values and which of them it has; an accelerometer block as its index, sample count, and
+# the times and values arrays. Nothing is pickled but the final summary.
+_STEP = struct.Struct("<cqdddB")
+_BLOCK = struct.Struct("<cHI")
+_BATCH_BYTES = 1 << 20
+
+
+def _child(path, map_path, year, where, conn) -> None:
+    from solver_core.telemetry.ch10_stream import Ch10Error, iter_packets, open_recording
+    from solver_core.telemetry.decoder import Ch10Decoder
+    from solver_core.telemetry.telemetry_map import load_map
+
+    try:
+        telemetry_map = load_map(map_path)
+        decoder = Ch10Decoder(telemetry_map, year=year, year_source="option --year",
+                              where=where)
+        accel_index = {a.name: i for i, a in enumerate(telemetry_map.accelerometers)}
+        batch: list[bytes] = []
+        size = 0
+        damage = None
+        nan = float("nan")
+        try:
+            with open_recording(path) as stream:
+                for raw in iter_packets(stream, where):
+                    for item in decoder.feed(raw):
+                        if isinstance(item, AirDataStep):
+                            v = item.values
+                            mask = sum(1 << i for i, n in enumerate(_ORDER) if n in v)
+                            batch.append(_STEP.pack(b"S", item.time_ns, v.get("density", nan),
+                                                    v.get("altitude", nan), v.get("mach", nan),
+                                                    mask))
+                            size += _STEP.size
+                        else:
+                            batch.append(_BLOCK.pack(b"A", accel_index[item.name],
+                                                     len(item.times_ns)))
+                            batch.append(item.times_ns.astype("<i8").tobytes())
+                            batch.append(item.values.astype("<f8").tobytes())
+                            size += _BLOCK.size + 16 * len(item.times_ns)
+                    if size >= _BATCH_BYTES:
+                        conn.send_bytes(b"".join(batch))
+                        batch, size = [], 0
+        except Ch10Error as exc:        # damage, or a time packet that cannot be dated
+            damage = (str(exc), exc.offset)
+        if batch:
+            conn.send_bytes(b"".join(batch))
+        conn.send_bytes(b"")
+        conn.send(("done", {"summary": decoder.summary_lines(), "missing": decoder.missing(),
+                            "missing_accelerometers": decoder.missing_accelerometers(),
+                            "damage": damage}))
+    except BaseException as exc:    # to the parent as one line; it raises it there
+        conn.send_bytes(b"")
+        conn.send(("error", str(exc) if isinstance(exc, ValueError)
+                   else f"{type(exc).__name__}: {exc}"))
+    finally:
+        conn.close()
+
+
+def _parallel(path, map_path, year, where, result: Conversion) -> Iterator[BagMessage]:
+    import multiprocessing
+
+    from solver_core.errors import InputError
+    from solver_core.telemetry.telemetry_map import load_map
+
+    accelerometers = load_map(map_path).accelerometers
+    float64 = Float64Encoder()
+    imus = [ImuEncoder(a.name) for a in accelerometers]
+    topics = [ACCEL_TOPIC.format(name=a.name) for a in accelerometers]
+    air_topics = [INPUT_TOPICS[n] for n in _ORDER]
+    context = multiprocessing.get_context("spawn")
+    receive, send = context.Pipe(duplex=False)
+    child = context.Process(target=_child, args=(str(path), str(map_path), year, where, send),
+                            name="ch10-decoder", daemon=True)
+    child.start()
+    send.close()
+    try:
+        while True:
+            blob = receive.recv_bytes()
+            if not blob:
+                break
+            offset, end = 0, len(blob)
+            while offset < end:
+                if blob[offset:offset + 1] == b"S":
+                    _, stamp, *values, mask = _STEP.unpack_from(blob, offset)
+                    offset += _STEP.size
+                    for i in range(3):
+                        if mask >> i & 1:
+                            result.messages += 1
+                            yield BagMessage(air_topics[i], FLOAT64, stamp, float64(values[i]))
+                else:
+                    _, index, n = _BLOCK.unpack_from(blob, offset)
+                    offset += _BLOCK.size
+                    times = np.frombuffer(blob, "<i8", n, offset).tolist()
+                    values = np.frombuffer(blob, "<f8", n, offset + 8 * n).tolist()
+                    offset += 16 * n
+                    imu, topic = imus[index], topics[index]
+                    result.messages += n
+                    for t, v in zip(times, values):
+                        yield BagMessage(topic, IMU, t, imu(t, v))
+        kind, payload = receive.recv()
+        if kind == "error":
+            raise InputError(payload)
+        result.summary, result.missing = payload["summary"], payload["missing"]
+        result.missing_accelerometers = payload["missing_accelerometers"]
+        result.damage = payload["damage"]
+    except EOFError:
+        raise InputError(f"{where}: the decoding process ended without a result "
+                         f"(exit status {child.exitcode})") from None
+    finally:
+        receive.close()
+        child.join(timeout=10)
+        if child.is_alive():
+            child.kill()
+
+
+def convert_recording(path, map_path, *, year: int | None = None, where: str = "",
+                      jobs: int = 1) -> tuple[Iterator[BagMessage], Conversion]:
+    """(the bag messages of the Chapter 10 file ``path`` decoded with the map file
+    ``map_path``, the :class:`Conversion` they fill in as they are consumed). ``jobs`` 2:
+    decoded in a second process while this one writes (the same messages in the same order,
+    a test holds them equal); 1: in this process."""
+    result = Conversion()
+    run = _parallel if jobs > 1 else _serial
+    return run(path, map_path, year, where, result), result

@@ -97,6 +97,20 @@ def test_encoder_and_decoder_agree_on_every_bit_pattern_of_a_label():
     words = np.array([enc.bnr_word("213", v, 11, 512.0) for v in values], dtype=np.uint32)
     assert np.array_equal(arinc429.bnr_values(words, 11, 512.0), values)
     assert arinc429.parity_ok(words).all() and (arinc429.label_of(words) == 0o213).all()
+    # the decoder's one-word path equals the array path on every pattern
+    assert [arinc429.word_bnr(int(w), 11, 512.0) for w in words] == list(values)
+    assert all(arinc429.word_parity_ok(int(w)) and not arinc429.word_parity_ok(int(w) ^ 1 << 31)
+               and arinc429.word_label(int(w)) == 0o213 for w in words)
+
+
+def test_bcd_one_word_path_equals_the_array_path():
+    rng = np.random.default_rng(7)
+    words = rng.integers(0, 2 ** 32, 5000, dtype=np.uint64).astype(np.uint32)
+    for digits in (3, 5):
+        values, ok = arinc429.bcd_values(words, digits, 0.01)
+        for w, v, good in zip(words.tolist(), values, ok):
+            one = arinc429.word_bcd(w, digits, 0.01)
+            assert (one is None) == (not good) and (one is None or one == v)
 
 
 # -- the bundled recordings -------------------------------------------------------------------
@@ -485,3 +499,22 @@ def test_udp_transfer_counts_losses_and_drops_a_broken_segment_chain():
     assert out == [packets[0], packets[0]]
     with pytest.raises(UdpTransferError, match="UDP transfer format 2"):
         r.datagram(b"\x02\x00\x00\x00" + packets[0])
+
+
+@pytest.mark.parametrize("name", ["accel_12km", "damaged"])
+def test_one_process_and_two_give_the_same_bag(name, tmp_path, capsys):
+    """--jobs 1 (decoded and written in this process) and --jobs 2 (decoded in a second
+    process): the same messages in the same order, the same summary and exit status."""
+    from flutter_ros.bags import read_bag
+    from solver_core.cli import main
+
+    runs = []
+    for jobs in (1, 2):
+        out = tmp_path / f"j{jobs}.mcap"
+        status = main(["ch10-to-bag", str(CH10 / f"{name}.c10"), "-o", str(out), "--jobs",
+                       str(jobs)])
+        captured = capsys.readouterr()
+        runs.append((status, captured.out.replace(out.name, "OUT"), captured.err,
+                     read_bag(out)))
+    assert runs[0] == runs[1]
+    assert runs[0][0] == (2 if name == "damaged" else 0) and len(runs[0][3]) > 280

@@ -50,12 +50,15 @@ class Decimator:
         self._next = 0          # index of the next input sample
 
     def push(self, times_ns: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Feed input samples (times ns, values); return the outputs now complete (times of
-        the centre samples, filtered values)."""
+        """Feed input samples (times ns, values: one column per channel, or a vector); return
+        the outputs now complete (times of the centre samples, filtered values)."""
+        values = np.asarray(values, dtype=float)
         if self.factor == 1:
-            return np.asarray(times_ns, dtype=np.int64), np.asarray(values, dtype=float)
+            return np.asarray(times_ns, dtype=np.int64), values
         n_taps = len(self.taps)
-        x = np.concatenate([self._history, np.asarray(values, dtype=float)])
+        if not len(self._history):
+            self._history = np.zeros((0,) + values.shape[1:])
+        x = np.concatenate([self._history, values])
         t = np.concatenate([self._history_times, np.asarray(times_ns, dtype=np.int64)])
         first = self._next - len(self._history)       # global index of x[0]
         # outputs at global indices m (m % factor == 0) with a full window x[m-taps+1 .. m]
@@ -63,10 +66,10 @@ class Decimator:
         m0 += (-m0) % self.factor
         last = first + len(x) - 1
         if m0 > last:
-            out_t, out_v = np.zeros(0, dtype=np.int64), np.zeros(0)
+            out_t, out_v = np.zeros(0, dtype=np.int64), np.zeros((0,) + values.shape[1:])
         else:
             ms = np.arange(m0, last + 1, self.factor)
-            windows = np.lib.stride_tricks.sliding_window_view(x, n_taps)
+            windows = np.lib.stride_tricks.sliding_window_view(x, n_taps, axis=0)
             out_v = windows[ms - first - n_taps + 1] @ self.taps[::-1]
             out_t = t[ms - first - self.delay]
         self._next += len(values)

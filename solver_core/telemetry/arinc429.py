@@ -21,7 +21,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["reverse_label", "label_of", "sdi_of", "ssm_of", "parity_ok", "bnr_values",
-           "bcd_values", "SSM_BNR_NORMAL", "SSM_REASONS_BNR", "SSM_REASONS_BCD"]
+           "bcd_values", "word_label", "word_parity_ok", "word_bnr", "word_bcd",
+           "SSM_BNR_NORMAL", "SSM_REASONS_BNR", "SSM_REASONS_BCD"]
 
 SSM_BNR_NORMAL = 0b11
 #: SSM values that give no number, with the reason counted (BNR).
@@ -86,3 +87,37 @@ def bcd_values(words: np.ndarray, digits: int, resolution: float) -> tuple[np.nd
         total = total * 10 + d
     sign = np.where(ssm_of(w) == 0b11, -1.0, 1.0)
     return total * float(resolution) * sign, ok
+
+
+# -- one word at a time: the decoder's path (a packet holds a handful of words, and numpy's
+# per-call cost is ten times the arithmetic); the array functions above are its reference,
+# and a test holds the two equal on every bit pattern of a label
+
+def word_label(word: int) -> int:
+    """The label value of one data word."""
+    return int(_REVERSED[word & 0xFF])
+
+
+def word_parity_ok(word: int) -> bool:
+    """True when the word has odd parity over its 32 bits."""
+    return word.bit_count() & 1 == 1
+
+
+def word_bnr(word: int, significant_bits: int, range_: float) -> float:
+    """The BNR value of one word, as :func:`bnr_values`."""
+    n = significant_bits
+    field = (word >> (28 - n)) & ((1 << (n + 1)) - 1)
+    if field >= 1 << n:
+        field -= 1 << (n + 1)
+    return field * (range_ / 2 ** n)
+
+
+def word_bcd(word: int, digits: int, resolution: float) -> float | None:
+    """The BCD value of one word (None for a digit above 9), as :func:`bcd_values`."""
+    total = 0
+    for shift, width in ((26, 3), (22, 4), (18, 4), (14, 4), (10, 4))[:digits]:
+        d = (word >> shift) & ((1 << width) - 1)
+        if d > 9:
+            return None
+        total = total * 10 + d
+    return total * resolution * (-1.0 if (word >> 29) & 0x3 == 0b11 else 1.0)

@@ -40,6 +40,16 @@ class AccelBlock:
     values: np.ndarray
 
 
+@dataclass
+class _AccelGroup:
+    accelerometers: list
+    columns: np.ndarray
+    scales: np.ndarray
+    offsets: np.ndarray
+    step_ns: float
+    decimator: Decimator
+
+
 class Ch10Decoder:
     """Decode packets with a :class:`TelemetryMap`; ``year`` (with ``year_source``, e.g.
     "option --year") overrides the TMATS record's year for day-format time packets."""
@@ -66,10 +76,12 @@ class Ch10Decoder:
         self.last_ns: int | None = None
         self.bytes = 0
         self._arinc: dict[int, list] = defaultdict(list)
+        self._arinc_labels: dict[int, dict[int, list]] = defaultdict(lambda: defaultdict(list))
         self._ms1553: dict[int, list] = defaultdict(list)
         for q in telemetry_map.quantities.values():
             if isinstance(q.source, ArincSource):
                 self._arinc[q.source.channel_id].append(q)
+                self._arinc_labels[q.source.channel_id][q.source.label].append(q)
             else:
                 self._ms1553[q.source.channel_id].append(q)
         # the step quantity last among those of one 1553 message (they share its time)
@@ -78,10 +90,17 @@ class Ch10Decoder:
         self._accels = defaultdict(list)
         self.accel_samples: Counter = Counter()
         self.accel_published: Counter = Counter()
-        self._decimators = {}
+        # accelerometers of one channel, rate and decimation are filtered as one 2-D stream
+        self._accel_groups: dict[int, list[_AccelGroup]] = defaultdict(list)
+        keyed = defaultdict(list)
         for a in telemetry_map.accelerometers:
             self._accels[a.channel_id].append(a)
-            self._decimators[a.name] = Decimator(a.decimation)
+            keyed[(a.channel_id, a.sample_rate_hz, a.decimation)].append(a)
+        for (channel, rate, factor), accels in keyed.items():
+            self._accel_groups[channel].append(_AccelGroup(
+                accels, np.array([a.subchannel - 1 for a in accels]),
+                np.array([a.scale for a in accels]), np.array([a.offset for a in accels]),
+                1e9 / rate, Decimator(factor)))
 
     # -- packets ---------------------------------------------------------------------------
     def feed(self, raw: RawPacket) -> list:
@@ -152,52 +171,39 @@ class Ch10Decoder:
     def _arinc429(self, raw, packet, packet_ns: int) -> list:
         messages = list(packet)
         self.words += len(messages)
-        if not messages:
-            return []
-        words = np.fromiter((int.from_bytes(m.data[:4], "little") for m in messages),
-                            dtype=np.uint32, count=len(messages))
-        gaps = np.fromiter((m.gap_time for m in messages), dtype=np.int64, count=len(messages))
-        times = packet_ns + np.cumsum(gaps) * 100
-        labels = arinc429.label_of(words)
-        parity = arinc429.parity_ok(words)
-        ssm = arinc429.ssm_of(words)
-        sdi = arinc429.sdi_of(words)
         out: list = []
-        wanted = self._arinc[raw.channel_id]
-        by_label = defaultdict(list)
-        for q in wanted:
-            by_label[q.source.label].append(q)
-        for i, m in enumerate(messages):
-            quantities = by_label.get(int(labels[i]))
+        by_label = self._arinc_labels[raw.channel_id]
+        ticks = 0
+        for m in messages:
+            ticks += m.gap_time
+            word = int.from_bytes(m.data[:4], "little")
+            quantities = by_label.get(arinc429.word_label(word))
             matched = False
             for q in quantities or ():
                 src = q.source
                 if (src.bus is not None and m.bus != src.bus) or \
-                        (src.sdi is not None and int(sdi[i]) != src.sdi):
+                        (src.sdi is not None and (word >> 8) & 0x3 != src.sdi):
                     continue
                 matched = True
                 self.words_seen[q.name] += 1
-                if m.parity_error or not parity[i]:
+                if m.parity_error or not arinc429.word_parity_ok(word):
                     self.refused[q.name]["parity"] += 1
                     continue
+                ssm = (word >> 29) & 0x3
                 if src.encoding == "bnr":
-                    reason = arinc429.SSM_REASONS_BNR.get(int(ssm[i]))
-                    if reason:
-                        self.refused[q.name][reason] += 1
-                        continue
-                    value = float(arinc429.bnr_values(words[i:i + 1], src.significant_bits,
-                                                      src.range_)[0])
+                    reason = arinc429.SSM_REASONS_BNR.get(ssm)
+                    value = None if reason else arinc429.word_bnr(word, src.significant_bits,
+                                                                  src.range_)
                 else:
-                    reason = arinc429.SSM_REASONS_BCD.get(int(ssm[i]))
-                    if reason:
-                        self.refused[q.name][reason] += 1
-                        continue
-                    vals, ok = arinc429.bcd_values(words[i:i + 1], src.digits, src.resolution)
-                    if not ok[0]:
-                        self.refused[q.name]["bad BCD digit"] += 1
-                        continue
-                    value = float(vals[0])
-                self._offer(q, int(times[i]), value, out)
+                    reason = arinc429.SSM_REASONS_BCD.get(ssm)
+                    value = None if reason else arinc429.word_bcd(word, src.digits,
+                                                                  src.resolution)
+                    if value is None and not reason:
+                        reason = "bad BCD digit"
+                if reason:
+                    self.refused[q.name][reason] += 1
+                    continue
+                self._offer(q, packet_ns + ticks * 100, value, out)
             if not matched:
                 self.other_words += 1
         return out
@@ -241,22 +247,26 @@ class Ch10Decoder:
             self.analog_problems[f"channel {raw.channel_id}: {exc}"] += 1
             return []
         out: list = []
-        for a in self._accels[raw.channel_id]:
-            if a.subchannel > counts.shape[1]:
-                self.analog_problems[f"{a.name}: channel {a.channel_id} has no subchannel "
-                                     f"{a.subchannel}"] += 1
-                continue
-            n = counts.shape[0]
-            step = 1e9 / a.sample_rate_hz
-            times = packet_ns + np.rint(np.arange(n) * step).astype(np.int64)
-            values = a.scale * counts[:, a.subchannel - 1].astype(float) + a.offset
-            self.accel_samples[a.name] += n
-            t_out, v_out = self._decimators[a.name].push(times, values)
+        n = counts.shape[0]
+        for group in self._accel_groups[raw.channel_id]:
+            accels = [a for a in group.accelerometers if a.subchannel <= counts.shape[1]]
+            for a in group.accelerometers:
+                if a.subchannel > counts.shape[1]:
+                    self.analog_problems[f"{a.name}: channel {a.channel_id} has no "
+                                         f"subchannel {a.subchannel}"] += 1
+            if len(accels) < len(group.accelerometers):
+                continue        # a group is filtered together: all its columns or none
+            times = packet_ns + np.rint(np.arange(n) * group.step_ns).astype(np.int64)
+            values = counts[:, group.columns] * group.scales + group.offsets
+            t_out, v_out = group.decimator.push(times, values)
+            for j, a in enumerate(accels):
+                self.accel_samples[a.name] += n
+                if len(t_out):
+                    self.accel_published[a.name] += len(t_out)
+                    out.append(AccelBlock(a.name, t_out, v_out[:, j]))
             if len(t_out):
-                self.accel_published[a.name] += len(t_out)
                 self._seen(int(t_out[0]))
                 self._seen(int(t_out[-1]))
-                out.append(AccelBlock(a.name, t_out, v_out))
         return out
 
     # -- the end ---------------------------------------------------------------------------

@@ -25,6 +25,8 @@ INPUTS = {"recording": "Chapter 10 file"}
 OUTPUTS = ("output",)
 OUTPUT_KINDS = {"output": "bag"}
 DEFAULT_MAP = "config/telemetry/air_data_arinc429.yaml"
+#: Recordings larger than this are decoded in a second process by default (--jobs).
+PARALLEL_FROM_BYTES = 16 << 20
 
 
 def add_arguments(parser) -> None:
@@ -37,6 +39,10 @@ def add_arguments(parser) -> None:
                         help="year of the recording, for time packets in IRIG day format "
                              "(default: from the TMATS record's G\\OD)")
     parser.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
+    parser.add_argument("--jobs", type=int, choices=(1, 2), default=None,
+                        help="2: decode in a second process while this one writes the bag "
+                             "(default for recordings over 16 MB when there are two cores); "
+                             "1: all in this process. The bag is the same")
 
 
 def implicit_inputs(args) -> list:
@@ -54,8 +60,6 @@ def run(args) -> int:
     import sys
 
     from solver_core.errors import InputError
-    from solver_core.telemetry.ch10_stream import Ch10Error, iter_packets, open_recording
-    from solver_core.telemetry.decoder import Ch10Decoder
     from solver_core.telemetry.telemetry_map import load_map
 
     if args.year is not None and not 1970 <= args.year <= 2200:
@@ -66,49 +70,40 @@ def run(args) -> int:
         raise InputError(f"--output = {args.output!r}: already exists (a bag is never "
                          "overwritten)")
     from flutter_ros.bags import write_bag
-    from flutter_ros.ch10_bag import convert
+    from flutter_ros.ch10_bag import convert_recording
+    from solver_core.telemetry.ch10_stream import Ch10Error
 
     name = os.path.basename(args.recording)
-    decoder = Ch10Decoder(telemetry_map, year=args.year, year_source="option --year",
-                          where=name)
-    damage: list[Ch10Error] = []
-
-    def packets():
-        with open_recording(args.recording) as stream:
-            try:
-                yield from iter_packets(stream, name)
-            except Ch10Error as exc:
-                damage.append(exc)
-
-    counted = [0]
+    # a second process costs about 2 s to start: worth it from some tens of seconds of work
+    large = os.path.getsize(args.recording) > PARALLEL_FROM_BYTES
+    jobs = args.jobs if args.jobs is not None else (min(2, os.cpu_count() or 1) if large else 1)
+    stream, result = convert_recording(args.recording, map_path, year=args.year, where=name,
+                                       jobs=jobs)
 
     class _Refused(Exception):
         """Raised inside the bag writer's loop so that it removes its staging directory."""
 
     def messages():
-        for message in convert(packets(), decoder):
-            counted[0] += 1
-            yield message
-        missing = decoder.missing()
-        if missing and not damage:
+        yield from stream
+        if result.missing and result.damage is None:
             raise _Refused(InputError(f"map {telemetry_map.name}: never came in {name}: "
-                                      + "; ".join(missing)))
-        if not counted[0]:
-            raise _Refused(damage[0] if damage else InputError(
+                                      + "; ".join(result.missing)))
+        if not result.messages:
+            raise _Refused(Ch10Error(*result.damage) if result.damage else InputError(
                 f"{name}: no air-data step could be decoded (nothing written)"))
 
     try:
         write_bag(args.output, messages(), storage=args.storage)
     except _Refused as refused:
         raise refused.args[0] from None
-    missing = decoder.missing() + decoder.missing_accelerometers()
-    print(f"{name} -> {args.output}: {counted[0]} messages (map {telemetry_map.name})")
-    for line in decoder.summary_lines():
+    missing = result.missing + result.missing_accelerometers
+    print(f"{name} -> {args.output}: {result.messages} messages (map {telemetry_map.name})")
+    for line in result.summary:
         print(f"  {line}")
     if missing:
         print("  named in the map, never came: " + "; ".join(missing))
-    if damage:
-        print(f"flutter-core ch10-to-bag: error: {damage[0]} (everything before it was "
-              "converted)", file=sys.stderr)
+    if result.damage:
+        print(f"flutter-core ch10-to-bag: error: {result.damage[0]} (everything before it "
+              "was converted)", file=sys.stderr)
         return 2
     return 0
