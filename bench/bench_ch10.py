@@ -287,8 +287,10 @@ def _child_cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def convert_once(rec_path: Path, work_dir: Path, run: int, keep: bool, profile: str | None = None):
-    """One ``ch10-to-bag`` child: (wall s, CPU s, stdout lines, bag bytes, return code, stderr)."""
+def convert_once(rec_path: Path, work_dir: Path, run: int, keep: bool, profile: str | None = None,
+                 jobs: int | None = None):
+    """One ``ch10-to-bag`` child (``jobs`` None: the command's default): (wall s, CPU s,
+    stdout lines, bag bytes, return code, stderr)."""
     bag = work_dir / f"bench_ch10_bag_{os.getpid()}_{run}"
     if bag.exists():
         shutil.rmtree(bag)
@@ -299,7 +301,7 @@ def convert_once(rec_path: Path, work_dir: Path, run: int, keep: bool, profile: 
     if profile:
         cmd += ["-m", "cProfile", "-o", str(Path(profile).resolve())]
     cmd += ["-m", "solver_core", "ch10-to-bag", str(rec_path.resolve()), "-o", bag.name,
-            "--map", str(MAP)]
+            "--map", str(MAP)] + ([] if jobs is None else ["--jobs", str(jobs)])
     cpu0, t0 = _child_cpu(), time.perf_counter()
     out = subprocess.run(cmd, cwd=work_dir, env=env, capture_output=True, text=True)
     wall, cpu = time.perf_counter() - t0, _child_cpu() - cpu0
@@ -325,6 +327,7 @@ def section_conversion(args, rec_path: Path, meta: dict, work_dir: Path) -> dict
     print(f"1. conversion: python -m solver_core ch10-to-bag, {seconds / 60:g} min recording, "
           f"median of {args.repeat} ({_loads()})", flush=True)
     walls, cpus, lines, size, code, err = [], [], [], 0, 0, ""
+    baseline = []
     for run in range(args.repeat):
         wall, cpu, lines, size, code, err, bag = convert_once(rec_path, work_dir, run,
                                                               args.keep_bag)
@@ -335,7 +338,17 @@ def section_conversion(args, rec_path: Path, meta: dict, work_dir: Path) -> dict
         if code != 0:
             print(f"   FAILED: {err.splitlines()[-1] if err else '(no message)'}")
             break
+        if args.baseline:
+            # the one-process path, interleaved so that both see the same machine
+            b_wall, b_cpu, *_rest = convert_once(rec_path, work_dir, run + 1000, False, jobs=1)
+            baseline.append(b_wall)
+            print(f"   run {run + 1}, --jobs 1 (baseline): {b_wall:6.1f} s wall, {b_cpu:6.1f} s "
+                  f"CPU ({_loads()})", flush=True)
     wall = statistics.median(walls)
+    if baseline:
+        print(f"   default (two processes) / --jobs 1: {wall:.1f} s / "
+              f"{statistics.median(baseline):.1f} s = {wall / statistics.median(baseline):.2f} "
+              "(medians, same run)")
     cpu = statistics.median(cpus)
     messages = None
     if lines and " messages (map " in lines[0]:
@@ -708,6 +721,8 @@ def main(argv=None) -> int:
                         help="s of streaming measured (default 60)")
     parser.add_argument("--warmup", type=float, default=5.0,
                         help="s of streaming before the measured window (default 5)")
+    parser.add_argument("--no-baseline", dest="baseline", action="store_false",
+                        help="skip the --jobs 1 runs (the one-process baseline)")
     parser.add_argument("--skip-conversion", action="store_true")
     parser.add_argument("--skip-bridge", action="store_true")
     parser.add_argument("--keep-bag", action="store_true", help="keep the converted bag")
