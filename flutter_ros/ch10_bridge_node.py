@@ -59,7 +59,7 @@ PARAMETERS = [
     ParamSpec("rate", 1.0, "playback speed of a recording (1: recorded speed)", unit="1",
               low=0.01, high=1000.0, read_only=True),
     ParamSpec("year", 0, "year of the data for time packets in IRIG day format; 0: from the "
-              "TMATS record (G\\OD)", low=0, high=2200, read_only=True),
+              "TMATS record (G\\OD)", low=0, high=2037, read_only=True),
     ParamSpec("output", "stamped", "air data as flutter_ros_msgs/AirData (stamped) or as the "
               "three Float64 topics (topics)", choices=("stamped", "topics"), read_only=True),
     ParamSpec("air_data_topic", "air_data/sample", "stamped air-data output (AirData)",
@@ -100,6 +100,13 @@ class Ch10BridgeNode(Node):
             raise ParameterValueError("file_path = '': source file needs a recording to play")
         self.map = load_map(resolve_user_path(self._p["map_path"]))
         year = self._p["year"] or None
+        from solver_core.telemetry.clock import YEARS
+
+        if year is not None and not YEARS[0] <= year <= YEARS[1]:
+            from flutter_ros.params import ParameterValueError
+
+            raise ParameterValueError(f"year = {year}: must be 0 (from the TMATS record) or in "
+                                      f"{YEARS[0]} to {YEARS[1]}")
         self.decoder = Ch10Decoder(self.map, year=year, year_source="parameter year",
                                    where=self._p["file_path"] or "UDP stream")
         self.udp = UdpReassembler()
@@ -121,12 +128,16 @@ class Ch10BridgeNode(Node):
         self.incomplete_steps = 0
         self.datagram_problems: Counter = Counter()
         self.damaged = 0
+        self.time_errors = 0
+        self._last_air_packet: float | None = None
+        self._air_channels = {q.source.channel_id for q in self.map.quantities.values()}
         self.fatal: str | None = None
         self.last_error: str | None = None
         self._started = time.monotonic()
         self._first_packet: float | None = None
         self._last_packet: float | None = None
-        self._period_mark = (time.monotonic(), 0, 0, Counter(), 0, 0, 0, 0)
+        self._period_mark: tuple[dict, Counter] = ({}, Counter())
+        self._words_seen: dict[str, tuple[int, float | None]] = {}
         self._stop = threading.Event()
         self._socket = None
         if self._p["source"] == "udp":
@@ -158,7 +169,10 @@ class Ch10BridgeNode(Node):
                 data = self._socket.recv(65536)
             except socket.timeout:
                 continue
-            except OSError:
+            except OSError as exc:
+                if not self._stop.is_set():
+                    with self.lock:
+                        self.fatal = f"UDP socket failed: {exc}"
                 return
             try:
                 blobs = self.udp.datagram(data)
@@ -170,6 +184,8 @@ class Ch10BridgeNode(Node):
                 self._packets_of(blob)
 
     def _packets_of(self, blob: bytes) -> None:
+        """The packets of one datagram's payload; damage drops the rest of that payload
+        (counted) and the stream goes on."""
         import io
 
         from solver_core.telemetry.ch10_stream import Ch10Error, iter_packets
@@ -183,6 +199,10 @@ class Ch10BridgeNode(Node):
                 self.last_error = str(exc)
 
     def _read_file(self) -> None:
+        """Play the recording at its recorded speed × rate, paced by the relative time counter
+        from the first time or data packet (a setup record's counter may be anything); a
+        counter that goes back (a recorder restart) starts the pacing again there. Damage
+        ends the playback, as it ends ``ch10-to-bag``."""
         from solver_core.telemetry.ch10_stream import Ch10Error, iter_packets, open_recording
 
         path = resolve_user_path(self._p["file_path"])
@@ -193,20 +213,26 @@ class Ch10BridgeNode(Node):
                 for raw in iter_packets(stream, str(self._p["file_path"])):
                     if self._stop.is_set():
                         return
-                    if origin is None:
-                        origin = (time.monotonic(), raw.rtc)
-                    ticks = (raw.rtc - origin[1]) % (1 << 48)
-                    if ticks < (1 << 47):      # a counter gone back plays at once
+                    if raw.data_type != 0x01:
+                        if origin is None:
+                            origin = (time.monotonic(), raw.rtc)
+                        ticks = (raw.rtc - origin[1]) % (1 << 48)
+                        if ticks >= (1 << 47):
+                            origin, ticks = (time.monotonic(), raw.rtc), 0
                         delay = origin[0] + ticks / 1e7 / rate - time.monotonic()
                         if delay > 0 and self._stop.wait(delay):
                             return
-                    self._handle(raw)
+                    if not self._handle(raw):
+                        return
             except Ch10Error as exc:
                 with self.lock:
                     self.damaged += 1
                     self.fatal = f"recording damaged: {exc}"
 
-    def _handle(self, raw) -> None:
+    def _handle(self, raw) -> bool:
+        """Decode and publish one packet. False when a recording must stop here (a packet
+        that cannot be decoded or dated: the whole file is then suspect, as for
+        ch10-to-bag); on a UDP stream such a packet is counted and the stream goes on."""
         from solver_core.telemetry.air_data import AirDataStep
         from solver_core.telemetry.ch10_stream import Ch10Error
 
@@ -218,17 +244,23 @@ class Ch10BridgeNode(Node):
             try:
                 items = self.decoder.feed(raw)
             except Ch10Error as exc:
+                if self._p["source"] == "file":
+                    self.fatal = f"recording cannot be decoded: {exc}"
+                    return False
                 if raw.data_type == 0x11:
-                    self.fatal = str(exc)
+                    self.time_errors += 1
                 else:
                     self.damaged += 1
-                    self.last_error = str(exc)
-                return
+                self.last_error = str(exc)
+                return True
+            if raw.data_type in (0x19, 0x38) and raw.channel_id in self._air_channels:
+                self._last_air_packet = now
         for item in items:
             if isinstance(item, AirDataStep):
                 self._publish_step(item)
             else:
                 self._publish_accel(item)
+        return True
 
     def _publish_step(self, step) -> None:
         values = step.values
@@ -268,26 +300,35 @@ class Ch10BridgeNode(Node):
 
     # -- diagnostics -------------------------------------------------------------------------
     def snapshot(self) -> tuple[int, str, dict]:
-        """(level, message, values) of the telemetry status now (see the module docstring)."""
+        """(level, message, values) of the telemetry status now (see the module docstring).
+        Counts that grew since the previous snapshot are what the period's WARN names."""
         d = self.decoder
         now = time.monotonic()
         with self.lock:
             refused = d.refused_total()
-            t0, packets0, words0, refused0, incomplete0, damaged0, lost0, problems0 = \
-                self._period_mark
-            packets, words = sum(d.packets.values()), d.words
+            counts = {"packets": sum(d.packets.values()), "words": d.words,
+                      "incomplete": self.incomplete_steps, "damaged": self.damaged,
+                      "lost": self.udp.lost, "late": self.udp.late,
+                      "problems": sum(self.datagram_problems.values()),
+                      "time_errors": self.time_errors, "events": len(d.clock.events),
+                      "analog_breaks": d.analog_breaks}
+            before, refused_before = self._period_mark
+            t0 = before.get("at", self._started)
+            grew = {k: v - before.get(k, 0) for k, v in counts.items()}
             span = max(now - t0, 1e-9)
-            problems = sum(self.datagram_problems.values())
-            period_refused = refused - refused0
+            for name, seen in d.words_seen.items():
+                if seen != self._words_seen.get(name, (0, None))[0]:
+                    self._words_seen[name] = (seen, now)
             values = {
-                "packets_per_s": f"{(packets - packets0) / span:.1f}",
-                "words_per_s": f"{(words - words0) / span:.1f}",
-                "packets": packets, "words": words,
+                "packets_per_s": f"{grew['packets'] / span:.1f}",
+                "words_per_s": f"{grew['words'] / span:.1f}",
+                "packets": counts["packets"], "words": counts["words"],
                 "air_data_published": self.published["air data"],
                 "incomplete_steps": self.incomplete_steps,
                 "time_source": self._time_state(),
-                "datagrams_lost": self.udp.lost, "damaged_packets": self.damaged,
-                "untimed_packets": d.untimed_packets,
+                "datagrams_lost": self.udp.lost, "datagrams_late": self.udp.late,
+                "damaged_packets": self.damaged, "time_packets_refused": self.time_errors,
+                "untimed_packets": d.untimed_packets, "analog_breaks": d.analog_breaks,
             }
             for reason in sorted(refused):
                 values[f"refused_{reason.replace(' ', '_')}"] = refused[reason]
@@ -295,39 +336,51 @@ class Ch10BridgeNode(Node):
                 values[f"accel_{a.name}_published"] = self.published[a.name]
             if self.last_error:
                 values["last_error"] = self.last_error
+            self._period_mark = ({**counts, "at": now}, Counter(refused))
+            period_refused = refused - refused_before
             events = d.clock.events
-            self._period_mark = (now, packets, words, Counter(refused), self.incomplete_steps,
-                                 self.damaged, self.udp.lost, problems)
-            events_in_period = len(events) - getattr(self, "_events_seen", 0)
-            self._events_seen = len(events)
-            missing = d.missing()
-            waited = self._first_packet is not None and \
-                now - self._first_packet > self._p["stale_timeout"]
+            stale = self._p["stale_timeout"]
+            waited = self._first_packet is not None and now - self._first_packet > stale
             if self.fatal:
                 return DiagnosticStatus.ERROR, self.fatal, values
             if self._last_packet is None:
                 return DiagnosticStatus.STALE, "no Chapter 10 packet yet", values
             silent = now - self._last_packet
-            if silent > self._p["stale_timeout"]:
+            if silent > stale:
                 return DiagnosticStatus.STALE, f"no Chapter 10 packet for {silent:.1f} s", values
+            if not d.clock.synchronised and self.time_errors:
+                return DiagnosticStatus.ERROR, (f"the data cannot be dated: {self.last_error}"), \
+                    values
             warnings = []
             if not d.clock.synchronised:
                 warnings.append("no time packet yet: values are not published")
+            free = d.clock.free_running_s(d.latest_packet_ns)
+            if free is not None:
+                warnings.append(f"time free-running: no time packet for {free:.1f} s, values "
+                                "timed by the relative time counter")
             if period_refused:
                 warnings.append("refused words: " + ", ".join(
                     f"{r} {n}" for r, n in sorted(period_refused.items())))
-            if self.incomplete_steps > incomplete0:
-                warnings.append(f"{self.incomplete_steps - incomplete0} incomplete air-data steps")
-            if events_in_period:
-                warnings.extend(e.text for e in events[-min(events_in_period, 3):])
-            if self.udp.lost > lost0:
-                warnings.append(f"{self.udp.lost - lost0} datagrams lost")
-            if problems > problems0:
-                warnings.append(f"{problems - problems0} datagrams not used")
-            if self.damaged > damaged0:
-                warnings.append(f"{self.damaged - damaged0} damaged packets: {self.last_error}")
+            if grew["incomplete"]:
+                warnings.append(f"{grew['incomplete']} incomplete air-data steps")
+            if grew["events"]:
+                warnings.extend(e.text for e in events[-min(grew["events"], 3):])
+            for key, text in (("lost", "datagrams lost"), ("late", "datagrams late or twice "
+                              "(dropped)"), ("problems", "datagrams not used"),
+                              ("analog_breaks", "analog packets not following on (filter "
+                               "restarted)")):
+                if grew[key]:
+                    warnings.append(f"{grew[key]} {text}")
+            if grew["damaged"] or grew["time_errors"]:
+                warnings.append(f"{grew['damaged'] + grew['time_errors']} packets not decoded: "
+                                f"{self.last_error}")
+            missing = d.missing()
             if missing and waited:
                 warnings.append("named in the map, not come: " + "; ".join(missing))
+            quiet = [f"{name} ({now - at:.1f} s)" for name, (_, at) in sorted(self._words_seen.items())
+                     if at is not None and now - at > stale]
+            if quiet:
+                warnings.append("no words for over stale_timeout: " + ", ".join(quiet))
             if warnings:
                 return DiagnosticStatus.WARN, "; ".join(warnings), values
             return DiagnosticStatus.OK, (f"{values['packets_per_s']} packets/s, "

@@ -48,13 +48,14 @@ class _Listener:
         from sensor_msgs.msg import Imu
 
         from flutter_ros.diagnostics import level_name, status_values
-        from flutter_ros_msgs.msg import FlutterMargin
+        from flutter_ros_msgs.msg import AirData, FlutterMargin
 
         self.node = node
         self.executor = SingleThreadedExecutor(context=node.context)
         self.executor.add_node(node)
         qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
-        self.answers, self.imu, self.bridge = [], [], []
+        self.answers, self.imu, self.bridge, self.air = [], [], [], []
+        node.create_subscription(AirData, "/air_data/sample", self.air.append, qos)
         node.create_subscription(FlutterMargin, "/flutter/status", self.answers.append, qos)
         node.create_subscription(Imu, "/flutter/accel/tip_front", self.imu.append, qos)
 
@@ -128,7 +129,7 @@ def test_udp_stream_reaches_the_monitor_and_it_answers(ros_node_factory, rclpy_n
         # the watchdog's STALE answers (before the stream, and once Mach falls silent) aside
         return [a for a in listen.answers if a.sample > 0 and a.level != 3]
     assert listen.wait_until(lambda: answered() and answered()[-1].sample == steps, 30.0), \
-        (len(answered()), ros_node_factory.logs())
+        (len(answered()), len(listen.air), listen.bridge[-1:], ros_node_factory.logs()[-1500:])
     assert 250 <= len(answered()) <= steps
     assert listen.wait_until(lambda: listen.bridge and listen.bridge[-1][0] == "STALE"
                              and "no Chapter 10 packet for" in listen.bridge[-1][1], 10.0)
@@ -147,6 +148,19 @@ def test_udp_stream_reaches_the_monitor_and_it_answers(ros_node_factory, rclpy_n
     assert all(b - a == 5_000_000 for a, b in zip(stamps, stamps[1:]))
     flight_start = 1784023200 * 10 ** 9           # 2026-07-14T10:00:00Z
     assert flight_start + 10 ** 9 <= stamps[0] < stamps[-1] < flight_start + 30 * 10 ** 9
+    # the stamped air data against the truth bag of the independent encoder: same Chapter 10
+    # times, same values
+    from flutter_ros.bags import decode, read_bag
+
+    truth = {}
+    for m in read_bag(CH10 / "accel_12km_truth"):
+        truth.setdefault(m.timestamp, {})[m.topic.rsplit("/", 1)[1]] = decode(m).data
+    assert len(listen.air) == steps
+    for msg in listen.air:
+        stamp = msg.header.stamp.sec * 10 ** 9 + msg.header.stamp.nanosec
+        want = truth[stamp]
+        assert (msg.mach, msg.density, msg.altitude) == pytest.approx(
+            (want["mach"], want["density"], want["altitude"]), rel=1e-13)
     assert monitor.poll() is None and bridge.poll() is None
 
 

@@ -518,3 +518,181 @@ def test_one_process_and_two_give_the_same_bag(name, tmp_path, capsys):
                      read_bag(out)))
     assert runs[0] == runs[1]
     assert runs[0][0] == (2 if name == "damaged" else 0) and len(runs[0][3]) > 280
+
+
+# -- damage found in review: every one a one-line error or a counted refusal ------------------
+
+def _write(tmp_path, name, packets):
+    path = tmp_path / name
+    path.write_bytes(b"".join(packets))
+    return path
+
+
+def _fix_header(packet: bytearray) -> bytearray:
+    """Header checksum recomputed after editing header fields (the standard: 16-bit sum of
+    the first eleven 16-bit words)."""
+    words = np.frombuffer(bytes(packet[:22]), dtype="<u2")
+    packet[22:24] = (int(words.sum()) & 0xFFFF).to_bytes(2, "little")
+    return packet
+
+
+def test_a_packet_with_a_secondary_header_is_read(tmp_path):
+    """A 12-byte secondary header (time, reserved, its checksum) inserted into every ARINC
+    packet of leave_table, the flag set and the lengths and checksums redone by hand: the
+    same bag as without it (pychapter10 1.1.19 alone cannot read such a packet)."""
+    out = []
+    for p in _packets_of("leave_table"):
+        raw = bytearray(p.data)
+        if p.data_type == 0x38:
+            secondary = bytearray(8) + bytearray(2)
+            secondary += (int(np.frombuffer(bytes(secondary), "<u2").sum()) & 0xFFFF
+                          ).to_bytes(2, "little")
+            raw = raw[:24] + secondary + raw[24:]
+            raw[14] |= 0x80
+            raw[4:8] = (len(raw)).to_bytes(4, "little")
+            _fix_header(raw)
+        out.append(bytes(raw))
+    decoder, steps, _, _, damage = decode_file(_write(tmp_path, "s.c10", out), ARINC_MAP)
+    plain = decode_file(CH10 / "leave_table.c10", ARINC_MAP)[1]
+    assert damage is None and [(s.time_ns, s.values) for s in steps] == \
+        [(s.time_ns, s.values) for s in plain]
+    bad = bytearray(out[3])
+    assert bad[15] == 0x38
+    bad[24] ^= 1                                   # the secondary header's time, not its sum
+    _, _, _, _, damage = decode_file(_write(tmp_path, "b.c10", out[:3] + [bytes(bad)]), ARINC_MAP)
+    assert damage is not None and "secondary header checksum" in str(damage)
+
+
+def _packets_of(name):
+    return list(iter_packets(io.BytesIO((CH10 / f"{name}.c10").read_bytes()), name))
+
+
+def test_a_body_too_short_for_its_type_is_a_one_line_error(tmp_path, capsys):
+    """A time packet whose data length leaves 2 bytes of body (cbitstruct would raise
+    TypeError inside pychapter10): one line naming the offset, what came before kept."""
+    packets = _packets_of("leave_table")
+    k = next(i for i, p in enumerate(packets) if p.data_type == 0x11 and i > 20)
+    raw = bytearray(packets[k].data)
+    raw[8:12] = (6).to_bytes(4, "little")
+    _fix_header(raw)
+    path = _write(tmp_path, "short.c10", [p.data for p in packets[:k]] + [bytes(raw)]
+                  + [p.data for p in packets[k + 1:]])
+    for jobs in ("1", "2"):
+        out = tmp_path / f"o{jobs}.mcap"
+        status, err = _run_cli(["ch10-to-bag", str(path), "-o", str(out), "--jobs", jobs], capsys)
+        assert status == 2 and err.count("\n") == 1 and "Traceback" not in err, err
+        assert f"byte offset {packets[k].offset}" in err and out.exists()
+
+
+def test_time_packet_digits_above_nine_are_refused():
+    import types
+
+    from solver_core.telemetry.clock import time_packet_datetime
+
+    fields = dict(Hmn=0, Tmn=0, Sn=0, TSn=0, Mn=0, TMn=0, Hn=0, THn=1, Dn=5, TDn=9, HDn=1,
+                  date_format=0)
+    assert time_packet_datetime(types.SimpleNamespace(**fields), 2026)[0].isoformat() == \
+        "2026-07-14T10:00:00"
+    for name, value in (("Mn", 10), ("TMn", 6), ("THn", 3), ("HDn", 4)):
+        with pytest.raises(ValueError, match=f"digit {name} = {value}"):
+            time_packet_datetime(types.SimpleNamespace(**{**fields, name: value}), 2026)
+
+
+def test_a_1553_message_without_its_data_is_refused_and_counted(tmp_path):
+    """An RT that did not answer (only the command word recorded): each quantity refused as
+    '1553 word missing', none 'never came'."""
+    rec = enc.Recorder()
+    rec.tmats("G\\106:17;\r\n", rtc=0, version=0x0C)
+    import datetime as dt
+
+    start = dt.datetime(2026, 7, 14, 10, 0, 0)
+    for s in range(3):
+        rtc = 10_000 + s * enc.RTC_HZ
+        rec.time(start + dt.timedelta(seconds=s), rtc=rtc, date_format=1)
+        rec.ms1553([(rtc + 10, [enc.command_word(5, 2, 4, True)])], rtc=rtc + 10, channel_id=5)
+    decoder, steps, _, _, damage = decode_file(_write(tmp_path, "t.c10", [rec.data()]),
+                                               MS1553_MAP)
+    assert damage is None and not steps and decoder.missing() == []
+    assert decoder.refused["mach"]["1553 word missing"] == 3
+
+
+def test_udp_late_and_duplicate_datagrams_are_dropped_and_counted():
+    from solver_core.telemetry.udp_transfer import UdpReassembler
+
+    packets = [p.data for p in _packets_of("leave_table")[1:7]]   # past the large TMATS
+    datagrams = enc.udp_datagrams(packets, 70)       # one packet a datagram
+    assert len(datagrams) == 6
+    r = UdpReassembler()
+    order = [0, 2, 1, 3, 3, 4, 5]
+    got = [b for i in order for b in r.datagram(datagrams[i])]
+    assert r.lost == 1 and r.late == 2
+    assert got == [packets[i] for i in (0, 2, 3, 4, 5)]
+
+
+def test_arinc_format_error_flag_and_a_word_count_that_disagrees(tmp_path):
+    from chapter10.arinc429 import ARINC429F0
+
+    packets = _packets_of("leave_table")
+    k = next(i for i, p in enumerate(packets) if p.data_type == 0x38 and i > 10)
+    words = [enc.bnr_word("203", 40000.0, 17, 131072.0), enc.bnr_word("213", -56.5, 11, 512.0),
+             enc.bnr_word("217", 5.0, 16, 64.0), enc.bnr_word("205", 1.6, 16, 4.096)]
+
+    def packet(count, format_error):
+        p = ARINC429F0(channel_id=3, data_type=0x38, rtc=packets[k].rtc,
+                       header_version=7, sequence_number=200)
+        for i, w in enumerate(words):
+            p.append(ARINC429F0.Message(data=int(w).to_bytes(4, "little"),
+                                        gap_time=0 if i == 0 else 28800, bus=0,
+                                        format_error=int(format_error and i == 3)))
+        p.count = count
+        return bytes(p)
+
+    before = [p.data for p in packets[:k]]
+    decoder, _, _, _, damage = decode_file(_write(tmp_path, "f.c10", before + [packet(4, True)]),
+                                           ARINC_MAP)
+    assert damage is None and decoder.refused["mach"]["format error"] == 1
+    _, _, _, _, damage = decode_file(_write(tmp_path, "c.c10", before + [packet(2, False)]),
+                                     ARINC_MAP)
+    assert damage is not None and "word count 2 does not fill its data length 36" in str(damage)
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--year", "2100"], "--year = 2100: must be in [1970, 2037]"),
+    (["--year", "1969"], "--year = 1969"),
+])
+def test_years_a_bag_cannot_hold_are_refused(tmp_path, capsys, args, says):
+    status, err = _run_cli(["ch10-to-bag", str(CH10 / "leave_table.c10"), "-o",
+                            str(tmp_path / "o.mcap"), *args], capsys)
+    assert status == 2 and err.count("\n") == 1 and says in err
+
+
+def test_a_tmats_year_a_bag_cannot_hold_is_a_one_line_error(tmp_path, capsys):
+    packets = _packets_of("leave_table")
+    data = bytearray(packets[0].data)
+    at = data.find(b"07-14-2026")
+    data[at:at + 10] = b"07-14-9999"
+    # the setup record has no data checksum; only the text changed
+    path = _write(tmp_path, "y.c10", [bytes(data)] + [p.data for p in packets[1:]])
+    status, err = _run_cli(["ch10-to-bag", str(path), "-o", str(tmp_path / "o.mcap")], capsys)
+    assert status == 2 and err.count("\n") == 1 and "year = 9999 (TMATS G\\OD)" in err
+
+
+def test_a_lost_analog_packet_restarts_the_filter_and_is_reported(tmp_path):
+    packets = _packets_of("accel_12km")
+    k = [i for i, p in enumerate(packets) if p.data_type == 0x21][100]
+    path = _write(tmp_path, "a.c10", [p.data for i, p in enumerate(packets) if i != k])
+    decoder, _, blocks, _, damage = decode_file(path, ARINC_MAP)
+    assert damage is None and decoder.analog_breaks == 1
+    assert any("not following on" in line for line in decoder.summary_lines())
+    times = np.concatenate([b.times_ns for b in blocks if b.name == "tip_front"])
+    # 100 ms lost and the filter's 40 ms start-up again: no output across the break
+    assert np.max(np.diff(times)) == 100_000_000 + 80 * 500_000 + 5_000_000
+
+
+def test_a_decimation_beyond_the_bound_is_refused():
+    from solver_core.strict_yaml import parse_yaml
+
+    data = parse_yaml(ARINC_MAP.read_text(), "map")
+    data["accelerometers"][0]["publish_rate_hz"] = 1e-9
+    with pytest.raises(MapError, match="publish_rate_hz = 1e-09: must be a finite number in"):
+        parse_map(data, "m.yaml")

@@ -2,8 +2,8 @@
 # words are encoded. Read by `flutter-core ch10-to-bag --map` and the ch10_bridge node
 # (parameter map_path); docs/TELEMETRY.md describes every key.
 #
-# The air-data computer's ARINC 429 words, labels of ARINC 706 (Mark 5 Subsonic/Supersonic
-# Air Data System), all BNR (two's complement, sign in bit 29, data from bit 28 down):
+# The air-data computer's ARINC 429 words, labels of ARINC Characteristic 706 (the Mark 5
+# air data system), all BNR (two's complement, sign in bit 29, data from bit 28 down):
 #
 #   label  quantity                        range           sig. bits  resolution (LSB)
 #   203    pressure altitude (1013.25 hPa)  +-131 072 ft    17         1 ft

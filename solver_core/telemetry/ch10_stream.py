@@ -85,6 +85,11 @@ def _check_body(packet: bytes, offset: int, where: str) -> None:
     """Data length within the packet, and the data checksum where the header has one."""
     flags = packet[14]
     header_len = HEADER_BYTES + (SECONDARY_BYTES if flags & 0x80 else 0)
+    if flags & 0x80:
+        secondary = packet[HEADER_BYTES:HEADER_BYTES + SECONDARY_BYTES]
+        if _sum16(secondary[:10]) != int.from_bytes(secondary[10:12], "little"):
+            raise Ch10Error(f"{where}: byte offset {offset}: secondary header checksum does not "
+                            "match the secondary header", offset)
     data_length = int.from_bytes(packet[8:12], "little")
     kind = flags & 0x3
     width = (0, 1, 2, 4)[kind]
@@ -142,20 +147,37 @@ def check_packet(data: bytes, where: str, offset: int = 0) -> RawPacket:
 
 def parse_packet(raw: RawPacket, where: str):
     """The packet as pychapter10's object of its type (``chapter10.c10.TYPES``), or None for
-    a type pychapter10 does not know. Raises :class:`Ch10Error` if pychapter10 refuses it."""
-    from chapter10 import TYPES, InvalidPacket, Packet
+    a type pychapter10 does not know. Raises :class:`Ch10Error` — never another exception —
+    if pychapter10 cannot read it.
+
+    A secondary header (its checksum checked by :func:`iter_packets`) is taken out before
+    pychapter10 sees the packet: pychapter10 1.1.19 reads it twice and then runs out of
+    body (measured). Times here come from the relative time counter, not from it."""
+    from chapter10 import TYPES, Packet
     from chapter10.util import Buffer
 
     handler = TYPES.get(raw.data_type)
     if handler is None:
         return None
-    buffer = Buffer(io.BytesIO(raw.data))
+    data = raw.data
+    header = Packet.FORMAT.unpack(data[:HEADER_BYTES])
+    if header["secondary_header"]:
+        header.update(secondary_header=0, packet_length=header["packet_length"] - SECONDARY_BYTES)
+        header["header_checksum"] = _sum16(Packet.FORMAT.pack(header)[:HEADER_BYTES - 2])
+        data = data[:HEADER_BYTES] + data[HEADER_BYTES + SECONDARY_BYTES:]
+    buffer = Buffer(io.BytesIO(data))
+    buffer.read(HEADER_BYTES)
     try:
-        header = Packet.FORMAT.unpack(buffer.read(HEADER_BYTES))
         return handler(buffer, **header)
-    except (InvalidPacket, EOFError, ValueError, KeyError, IndexError) as exc:
+    except Exception as exc:    # cbitstruct's TypeError, pychapter10's InvalidPacket, EOFError...
+        why = str(exc) or "its body ends too soon"
         raise Ch10Error(f"{where}: byte offset {raw.offset}: packet type 0x{raw.data_type:02X} "
-                        f"on channel {raw.channel_id} cannot be read: {exc}", raw.offset) from None
+                        f"on channel {raw.channel_id} cannot be read: {type(exc).__name__}: "
+                        f"{why}", raw.offset) from None
+
+
+def _sum16(data: bytes) -> int:
+    return int(np.frombuffer(data, dtype="<u2").sum()) & 0xFFFF
 
 
 def open_recording(path: str | os.PathLike) -> BinaryIO:

@@ -17,12 +17,22 @@ from __future__ import annotations
 import datetime as dt
 from dataclasses import dataclass, field
 
-__all__ = ["Ch10Clock", "TimeEvent", "time_packet_datetime", "tmats_year", "RTC_HZ"]
+__all__ = ["Ch10Clock", "TimeEvent", "time_packet_datetime", "tmats_year", "RTC_HZ",
+           "YEARS", "LAST_TIME"]
 
 RTC_HZ = 10_000_000
 _RTC_MODULUS = 1 << 48
 _NS_PER_TICK = 1_000_000_000 // RTC_HZ
 _EPOCH = dt.datetime(1970, 1, 1)
+#: Years a recording may carry: a bag's time (ROS builtin_interfaces/Time) holds int32 seconds.
+YEARS = (1970, 2037)
+#: The last instant such a time can hold.
+LAST_TIME = _EPOCH + dt.timedelta(seconds=2 ** 31 - 1)
+#: (field, largest value) of the BCD digits of a time packet (format 1).
+_DIGITS = (("Hmn", 9), ("Tmn", 9), ("Sn", 9), ("TSn", 5), ("Mn", 9), ("TMn", 5), ("Hn", 9),
+           ("THn", 2), ("Dn", 9), ("TDn", 9))
+_DAY_DIGITS = (("HDn", 3),)
+_YEAR_DIGITS = (("On", 9), ("TOn", 1), ("Yn", 9), ("TYn", 9), ("HYn", 9), ("OYn", 9))
 
 
 @dataclass(frozen=True)
@@ -52,6 +62,10 @@ def tmats_year(text: bytes | str) -> int | None:
 def time_packet_datetime(packet, year: int | None) -> tuple[dt.datetime, bool]:
     """(UTC time, day_format) of a pychapter10 ``TimeF1`` packet. Day format needs ``year``
     (ValueError without it); month-and-year format carries its own."""
+    for name, largest in _DIGITS + (_DAY_DIGITS if not packet.date_format else _YEAR_DIGITS):
+        if getattr(packet, name) > largest:
+            raise ValueError(f"time packet digit {name} = {getattr(packet, name)}: not a digit "
+                             f"of its place (0 to {largest})")
     ms = packet.Hmn * 100 + packet.Tmn * 10
     second = packet.Sn + 10 * packet.TSn
     minute = packet.Mn + 10 * packet.TMn
@@ -67,12 +81,18 @@ def time_packet_datetime(packet, year: int | None) -> tuple[dt.datetime, bool]:
         date = dt.datetime(year, 1, 1) + dt.timedelta(days=day - 1)
     else:
         y = packet.Yn + 10 * packet.TYn + 100 * packet.HYn + 1000 * packet.OYn
+        if not YEARS[0] <= y <= YEARS[1]:
+            raise ValueError(f"time packet year = {y}: outside {YEARS[0]} to {YEARS[1]} (a "
+                             "bag's time has 32-bit seconds)")
         date = dt.datetime(y, packet.On + 10 * packet.TOn, packet.Dn + 10 * packet.TDn)
     if hour > 23 or minute > 59 or second > 59:
         raise ValueError(f"time packet time of day {hour:02d}:{minute:02d}:{second:02d} is "
                          "not possible")
-    return date.replace(hour=hour, minute=minute, second=second, microsecond=ms * 1000), \
-        not packet.date_format
+    when = date.replace(hour=hour, minute=minute, second=second, microsecond=ms * 1000)
+    if when > LAST_TIME:
+        raise ValueError(f"time packet time {when.isoformat()} is after {LAST_TIME.isoformat()}, "
+                         "the last a bag's 32-bit seconds can hold")
+    return when, not packet.date_format
 
 
 def _leap(year: int) -> bool:
@@ -97,6 +117,7 @@ class Ch10Clock:
     events: list[TimeEvent] = field(default_factory=list)
     time_packets: int = 0
     day_format_packets: int = 0
+    invalid_time_packets: int = 0
     _gap_reported: bool = False
 
     def year_text(self) -> str:
@@ -108,7 +129,11 @@ class Ch10Clock:
         return f"year {self.year} from {self.year_source} (IRIG day format time packets)"
 
     def set_year(self, year: int, source: str) -> None:
-        """Use ``year`` for day format time packets; ``source`` says where it came from."""
+        """Use ``year`` for day format time packets; ``source`` says where it came from.
+        ValueError outside :data:`YEARS`."""
+        if not YEARS[0] <= year <= YEARS[1]:
+            raise ValueError(f"year = {year} ({source}): must be in {YEARS[0]} to {YEARS[1]} "
+                             "(a bag's time has 32-bit seconds)")
         self.year, self.year_source = year, source
 
     @property
@@ -118,6 +143,17 @@ class Ch10Clock:
     def on_time_packet(self, packet, offset: int) -> None:
         """Take a time packet (pychapter10 ``TimeF1``) as the new anchor, reporting a gap or a
         jump against the previous one. ValueError for a day-format packet with no year."""
+        invalid = [why for why, bad in (("time source none", packet.time_source == 15),
+                                        ("time format 'payload invalid'", packet.time_format == 15),
+                                        ("RTC sync error", packet.rtc_sync_error)) if bad]
+        if invalid:
+            # the recorder says this time is not to be used: reported, never an anchor
+            self.invalid_time_packets += 1
+            if self.invalid_time_packets == 1:
+                self.events.append(TimeEvent("invalid", offset, self.anchor_ns or 0, (
+                    f"time packet at byte offset {offset} marked invalid ({', '.join(invalid)})"
+                    "; such packets are not used")))
+            return
         when, day_format = time_packet_datetime(packet, self.year)
         self.day_format_packets += day_format
         ns = (when - _EPOCH) // dt.timedelta(microseconds=1) * 1000
@@ -141,6 +177,14 @@ class Ch10Clock:
         self.anchor_rtc, self.anchor_ns = rtc, ns
         self._gap_reported = False
         self.time_packets += 1
+
+    def free_running_s(self, time_ns: int | None) -> float | None:
+        """Seconds since the newest time packet at ``time_ns``, when more than ``max_gap_s``
+        (values are then timed by the counter alone); None otherwise."""
+        if self.anchor_ns is None or time_ns is None:
+            return None
+        since = (time_ns - self.anchor_ns) / 1e9
+        return since if since > self.max_gap_s else None
 
     def time_ns(self, rtc: int) -> int | None:
         """Absolute time (ns since 1970-01-01 UTC) at counter value ``rtc``; None before the

@@ -26,8 +26,9 @@ from solver_core.telemetry.telemetry_map import ArincSource, Ms1553Source, Telem
 __all__ = ["Ch10Decoder", "AccelBlock", "REASONS"]
 
 #: Refusal reasons, in the order the summary lists them.
-REASONS = ("parity", "failure warning", "no computed data", "functional test", "bad BCD digit",
-           "1553 message error", "1553 word missing", "out of range")
+REASONS = ("parity", "format error", "failure warning", "no computed data", "functional test",
+           "bad BCD digit", "1553 message error", "1553 word missing",
+           "1553 time stamp not in counter format", "out of range")
 _MASK48 = (1 << 48) - 1
 
 
@@ -48,6 +49,7 @@ class _AccelGroup:
     offsets: np.ndarray
     step_ns: float
     decimator: Decimator
+    next_ns: int | None = None
 
 
 class Ch10Decoder:
@@ -60,7 +62,7 @@ class Ch10Decoder:
         self.clock = Ch10Clock(telemetry_map.max_gap_s, telemetry_map.jump_tolerance_s)
         self._year_given = year is not None
         if year is not None:
-            self.clock.set_year(year, year_source)
+            self.clock.set_year(year, year_source)       # ValueError outside clock.YEARS
         self.air = AirDataAssembler(telemetry_map)
         self.packets: Counter = Counter()
         self.untimed_packets = 0
@@ -69,10 +71,13 @@ class Ch10Decoder:
         self.words_seen: Counter = Counter()        # per quantity, valid or not
         self.other_words = 0
         self.words = 0                               # ARINC 429 and 1553 words read
+        self.empty_1553 = 0                          # 1553 messages without a command word
+        self.analog_breaks = 0                       # analog packets not following on
         self.other_channels: Counter = Counter()
         self.analog_problems: Counter = Counter()
         self.steps = 0
         self.first_ns: int | None = None
+        self.latest_packet_ns: int | None = None
         self.last_ns: int | None = None
         self.bytes = 0
         self._arinc: dict[int, list] = defaultdict(list)
@@ -131,23 +136,36 @@ class Ch10Decoder:
             self.untimed_packets += 1
             return []
         self.clock.check_silence(packet_ns, raw.offset)
+        self.latest_packet_ns = packet_ns
         packet = parse_packet(raw, self.where)
-        return handler(raw, packet, packet_ns)
+        try:
+            return handler(raw, packet, packet_ns)
+        except Ch10Error:
+            raise
+        except Exception as exc:    # anything a damaged body makes pychapter10 or numpy raise
+            raise Ch10Error(f"{self.where}: byte offset {raw.offset}: packet type "
+                            f"0x{raw.data_type:02X} on channel {raw.channel_id} cannot be "
+                            f"decoded: {type(exc).__name__}: {exc}", raw.offset) from None
 
     def _tmats(self, raw: RawPacket) -> list:
         if not self._year_given:
             packet = parse_packet(raw, self.where)
             year = tmats_year(packet.data)
             if year is not None:
-                self.clock.set_year(year, "TMATS G\\OD")
+                try:
+                    self.clock.set_year(year, "TMATS G\\OD")
+                except ValueError as exc:
+                    raise Ch10Error(f"{self.where}: byte offset {raw.offset}: TMATS: {exc}",
+                                    raw.offset) from None
         return []
 
     def _time(self, raw: RawPacket) -> None:
         packet = parse_packet(raw, self.where)
         try:
             self.clock.on_time_packet(packet, raw.offset)
-        except ValueError as exc:
-            raise Ch10Error(f"{self.where}: byte offset {raw.offset}: {exc}", raw.offset) from None
+        except Exception as exc:    # ValueError of a date that is none, OverflowError...
+            raise Ch10Error(f"{self.where}: byte offset {raw.offset}: time packet: {exc}",
+                            raw.offset) from None
 
     def _seen(self, time_ns: int) -> None:
         if self.first_ns is None or time_ns < self.first_ns:
@@ -169,6 +187,13 @@ class Ch10Decoder:
             out.append(step)
 
     def _arinc429(self, raw, packet, packet_ns: int) -> list:
+        # pychapter10 reads as many words as the channel-specific word says: that count must
+        # fill the data length (4-byte CSDW, 8 bytes a word) or words would vanish or be read
+        # from filler
+        if packet.data_length != 4 + 8 * packet.count:
+            raise Ch10Error(f"{self.where}: byte offset {raw.offset}: ARINC 429 packet: word "
+                            f"count {packet.count} does not fill its data length "
+                            f"{packet.data_length} (4 + 8 per word)", raw.offset)
         messages = list(packet)
         self.words += len(messages)
         out: list = []
@@ -188,6 +213,9 @@ class Ch10Decoder:
                 self.words_seen[q.name] += 1
                 if m.parity_error or not arinc429.word_parity_ok(word):
                     self.refused[q.name]["parity"] += 1
+                    continue
+                if m.format_error:
+                    self.refused[q.name]["format error"] += 1
                     continue
                 ssm = (word >> 29) & 0x3
                 if src.encoding == "bnr":
@@ -209,21 +237,24 @@ class Ch10Decoder:
         return out
 
     def _1553(self, raw, packet, packet_ns: int) -> list:
+        messages = list(packet)
+        body = 4 + sum(ms1553.IPH_BYTES + m.length + m.length % 2 for m in messages)
+        if len(messages) != packet.count or body != packet.data_length:
+            raise Ch10Error(f"{self.where}: byte offset {raw.offset}: 1553 packet: "
+                            f"{len(messages)} messages of {body - 4} bytes where the packet "
+                            f"says {packet.count} in {packet.data_length - 4}", raw.offset)
         out: list = []
         wanted = self._ms1553[raw.channel_id]
-        for m in packet:
-            if packet.ipts_source:
-                time_ns = packet_ns      # IPTS in secondary-header format: the packet's time
-            else:
-                time_ns = self.clock.time_ns(int(m.ipts) & _MASK48)
+        for m in messages:
             found = ms1553.data_words(m)
             self.words += len(m.data) // 2
+            if found is None:
+                self.empty_1553 += 1
+                continue
+            command, data = found
             error = ms1553.message_error(m)
             for q in wanted:
                 src: Ms1553Source = q.source
-                if found is None:
-                    continue
-                command, data = found
                 if (command.rt, command.subaddress, command.transmit) != \
                         (src.rt, src.subaddress, src.transmit):
                     continue
@@ -234,10 +265,14 @@ class Ch10Decoder:
                 if src.word > len(data):
                     self.refused[q.name]["1553 word missing"] += 1
                     continue
+                if packet.ipts_source:
+                    # the time stamp is in the secondary header's format, which is not read
+                    self.refused[q.name]["1553 time stamp not in counter format"] += 1
+                    continue
                 count = int(data[src.word - 1])
                 if src.encoding == "twos_complement" and count >= 0x8000:
                     count -= 0x10000
-                self._offer(q, time_ns, count * src.lsb, out)
+                self._offer(q, self.clock.time_ns(int(m.ipts) & _MASK48), count * src.lsb, out)
         return out
 
     def _analog(self, raw, packet, packet_ns: int) -> list:
@@ -256,6 +291,13 @@ class Ch10Decoder:
                                          f"subchannel {a.subchannel}"] += 1
             if len(accels) < len(group.accelerometers):
                 continue        # a group is filtered together: all its columns or none
+            if packet.data_overflow_error or (
+                    group.next_ns is not None and abs(packet_ns - group.next_ns) > group.step_ns / 2):
+                # samples lost (or the recorder says it overflowed): filtering across the
+                # break would mix both sides, so the filter starts again
+                self.analog_breaks += 1
+                group.decimator = Decimator(group.decimator.factor)
+            group.next_ns = packet_ns + int(round(n * group.step_ns))
             times = packet_ns + np.rint(np.arange(n) * group.step_ns).astype(np.int64)
             values = counts[:, group.columns] * group.scales + group.offsets
             t_out, v_out = group.decimator.push(times, values)
@@ -319,6 +361,9 @@ class Ch10Decoder:
                          f"{self.clock.time_packets} time packets; {self.clock.year_text()}")
         else:
             lines.append(f"time: no value was timed; {self.clock.time_packets} time packets")
+        if self.clock.invalid_time_packets:
+            lines.append(f"time packets marked invalid (not used): "
+                         f"{self.clock.invalid_time_packets}")
         events = self.clock.events
         lines.append("time gaps and jumps: " + ("none" if not events else f"{len(events)}"))
         lines.extend(f"  {e.kind}: {e.text}" for e in events)
@@ -337,6 +382,11 @@ class Ch10Decoder:
             lines.append(f"accelerometer {a.name}: {self.accel_samples[a.name]} samples at "
                          f"{a.sample_rate_hz:g} Hz -> {self.accel_published[a.name]} published "
                          f"at {a.publish_rate_hz:g} Hz")
+        if self.analog_breaks:
+            lines.append(f"analog packets not following on from the previous one (lost samples "
+                         f"or overflow; the filter restarted): {self.analog_breaks}")
+        if self.empty_1553:
+            lines.append(f"1553 messages without a command word: {self.empty_1553}")
         for text, n in sorted(self.analog_problems.items()):
             lines.append(f"analog packets not used: {text} ({n})")
         return lines

@@ -14,7 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Command", "command_word", "data_words", "ERROR_FLAGS", "message_error"]
+__all__ = ["Command", "command_word", "data_words", "ERROR_FLAGS", "message_error",
+           "IPH_BYTES"]
+
+#: The intra-packet header of a 1553 format 1 message: time stamp, block status, gap
+#: times, length (bytes).
+IPH_BYTES = 14
 
 #: Block status bits of the message's intra-packet header that make its words unusable.
 ERROR_FLAGS = ("me", "fe", "timeout", "le", "se", "we")
@@ -43,8 +48,10 @@ def message_error(message) -> str | None:
 
 
 def data_words(message) -> tuple[Command, np.ndarray] | None:
-    """(the command word that addresses the data, the data words as uint16) of a pychapter10
-    1553 message; None if the message is too short for its own word count."""
+    """(the command word that addresses the data, its data words as uint16 — fewer than the
+    word count when the message is short, e.g. an RT that did not answer) of a pychapter10
+    1553 message; None if not even the command word is there. An RT-to-RT message is
+    matched by its transmit command."""
     words = np.frombuffer(message.data[: len(message.data) // 2 * 2], dtype="<u2")
     if getattr(message, "rt2rt", 0):
         if len(words) < 3:
@@ -56,7 +63,4 @@ def data_words(message) -> tuple[Command, np.ndarray] | None:
             return None
         command = command_word(int(words[0]))
         start = 2 if command.transmit else 1
-    data = words[start:start + command.word_count]
-    if len(data) < command.word_count:
-        return None
-    return command, data
+    return command, words[start:start + command.word_count]

@@ -20,6 +20,8 @@ __all__ = ["TelemetryMap", "ArincSource", "Ms1553Source", "QuantityMap", "Accele
 FORMAT = "flutter_ros telemetry map 1"
 MAX_MAP_BYTES = 256 * 1024
 #: The air-data quantities a map can carry; the first three are required.
+#: The largest decimation of an accelerometer (the filter has 8 x decimation + 1 taps).
+MAX_DECIMATION = 1000
 QUANTITIES = ("mach", "pressure_altitude", "static_air_temperature", "static_pressure")
 _REQUIRED = QUANTITIES[:3]
 
@@ -112,7 +114,6 @@ class TelemetryMap:
     max_age_s: float
     quantities: Mapping[str, QuantityMap]
     accelerometers: tuple[AccelerometerMap, ...]
-    year: int | None = None
 
     def channels(self) -> set[int]:
         """Every channel ID the map reads (time channel included)."""
@@ -235,7 +236,7 @@ def _accelerometer(source: str, item: Any, index: int) -> AccelerometerMap:
     if not isinstance(name, str) or not name.isidentifier():
         raise r.fail("name", name, "must be a name of letters, digits and underscores")
     rate = r.real("sample_rate_hz", 0.0, 1e6, open_low=True)
-    publish = r.real("publish_rate_hz", 0.0, rate, open_low=True)
+    publish = r.real("publish_rate_hz", rate / MAX_DECIMATION, rate)
     factor = rate / publish
     if abs(factor - round(factor)) > 1e-9 * factor:
         raise r.fail("publish_rate_hz", publish, f"must divide sample_rate_hz = {rate:g} "
@@ -282,9 +283,6 @@ def parse_map(data: Any, source: str) -> TelemetryMap:
         if slots.count((a.channel_id, a.subchannel)) > 1:
             raise MapError(f"{source}: accelerometers: channel {a.channel_id} subchannel "
                            f"{a.subchannel} is given twice")
-    year = root.get("year", None)
-    if year is not None:
-        year = root.integer("year", 1970, 2200)
     root.finish()
     air = {qm.source.channel_id for qm in quantities.values()}
     for a in accels:
@@ -295,8 +293,7 @@ def parse_map(data: Any, source: str) -> TelemetryMap:
         raise MapError(f"{source}: time.channel_id = {time_channel} is also an air-data channel")
     return TelemetryMap(name=os.path.basename(source), time_channel=time_channel,
                         max_gap_s=max_gap, jump_tolerance_s=jump, step_quantity=step,
-                        max_age_s=max_age, quantities=quantities, accelerometers=accels,
-                        year=year)
+                        max_age_s=max_age, quantities=quantities, accelerometers=accels)
 
 
 def load_map(path: str | os.PathLike) -> TelemetryMap:

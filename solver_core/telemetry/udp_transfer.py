@@ -8,7 +8,8 @@ bits and the segment's byte offset within the packet (32 bits).
 
 :class:`UdpReassembler` counts what it cannot use instead of guessing: datagrams lost
 (gaps in the sequence number), segments that do not continue the packet being put
-together (its remainder is dropped), and datagrams of another format.
+together (its remainder is dropped), datagrams that come late or twice (behind the
+sequence number expected: dropped), and datagrams of another format.
 """
 from __future__ import annotations
 
@@ -30,6 +31,7 @@ class UdpReassembler:
     def __init__(self):
         self.expected_seq: int | None = None
         self.lost = 0
+        self.late = 0
         self.problems: Counter = Counter()
         self.datagrams = 0
         self._partial: dict[int, tuple[int, bytearray]] = {}
@@ -46,7 +48,13 @@ class UdpReassembler:
             raise UdpTransferError(f"UDP transfer format {fmt}: only format 1 is read")
         self.datagrams += 1
         if self.expected_seq is not None and seq != self.expected_seq:
-            self.lost += (seq - self.expected_seq) % _SEQ_MODULUS
+            ahead = (seq - self.expected_seq) % _SEQ_MODULUS
+            if ahead >= _SEQ_MODULUS // 2:
+                # behind the expected number: late or a duplicate. Dropped, so that nothing is
+                # published twice or out of order (and counted, not taken for 16 million lost)
+                self.late += 1
+                return []
+            self.lost += ahead
         self.expected_seq = (seq + 1) % _SEQ_MODULUS
         if kind == 0:
             return [bytes(data[4:])] if len(data) > 4 else []

@@ -1,8 +1,8 @@
 """Units a telemetry map may name, and their factors to SI (m, K, Pa).
 
-Conversions are exact by definition: 1 ft = 0.3048 m (international foot), 1 inHg =
-3386.389 Pa (the conventional inch of mercury, at 0 degC and standard gravity),
-1 hPa = 100 Pa, T/K = T/degC + 273.15.
+1 ft = 0.3048 m (the international foot, exact), 1 inHg = 3386.389 Pa (the conventional
+inch of mercury at 0 degC and standard gravity, as NIST rounds it: 13 595.1 kg/m³ ×
+9.806 65 m/s² × 0.0254 m = 3386.3886 Pa), 1 hPa = 100 Pa, T/K = T/degC + 273.15.
 """
 from __future__ import annotations
 

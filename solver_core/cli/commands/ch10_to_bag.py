@@ -62,8 +62,11 @@ def run(args) -> int:
     from solver_core.errors import InputError
     from solver_core.telemetry.telemetry_map import load_map
 
-    if args.year is not None and not 1970 <= args.year <= 2200:
-        raise InputError(f"--year = {args.year}: must be in [1970, 2200]")
+    from solver_core.telemetry.clock import YEARS
+
+    if args.year is not None and not YEARS[0] <= args.year <= YEARS[1]:
+        raise InputError(f"--year = {args.year}: must be in [{YEARS[0]}, {YEARS[1]}] (a bag's "
+                         "time has 32-bit seconds)")
     map_path = _map_path(args)
     telemetry_map = load_map(map_path)
     if os.path.lexists(args.output):
