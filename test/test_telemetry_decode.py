@@ -696,3 +696,35 @@ def test_a_decimation_beyond_the_bound_is_refused():
     data["accelerometers"][0]["publish_rate_hz"] = 1e-9
     with pytest.raises(MapError, match="publish_rate_hz = 1e-09: must be a finite number in"):
         parse_map(data, "m.yaml")
+
+
+@pytest.mark.parametrize("name", ["accel_12km", "climb"])
+def test_random_damage_is_a_ch10_error_or_nothing_never_another_exception(name):
+    """200 copies of a bundled recording, each with a few random bytes changed in one packet
+    (header fields, bodies, checksums, time digits), its header checksum redone half of the
+    time so that the damage gets past the header check to pychapter10 and the decoder:
+    reading and decoding raises Ch10Error or nothing, never another exception."""
+    rng = np.random.default_rng(17)
+    original = (CH10 / f"{name}.c10").read_bytes()
+    offsets = [p.offset for p in iter_packets(io.BytesIO(original), name)]
+    telemetry_map = load_map(MAPS[name])
+    outcomes = {"clean": 0, "Ch10Error": 0}
+    for case in range(200):
+        data = bytearray(original)
+        start = offsets[int(rng.integers(1, len(offsets)))]
+        for _ in range(int(rng.integers(1, 4))):
+            position = start + int(rng.integers(0, 64))
+            if position < len(data):
+                data[position] = int(rng.integers(0, 256))
+        if case % 2 and data[start:start + 2] == b"\x25\xeb":
+            head = bytearray(data[start:start + 24])
+            _fix_header(head)
+            data[start:start + 24] = head
+        decoder = Ch10Decoder(telemetry_map)
+        try:
+            for raw in iter_packets(io.BytesIO(bytes(data)), name):
+                decoder.feed(raw)
+            outcomes["clean"] += 1
+        except Ch10Error:
+            outcomes["Ch10Error"] += 1
+    assert sum(outcomes.values()) == 200 and outcomes["Ch10Error"] > 20
