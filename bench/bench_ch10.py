@@ -11,7 +11,7 @@ and reused while its parameters are unchanged): a TMATS record first (G\\OD give
 of the IRIG day-format time packets), a time packet (channel 1) each second, air data at
 50 Hz (one ARINC 429 packet on channel 3 per 20 ms frame with the labels 203, 213, 217, 205
 of config/telemetry/air_data_arinc429.yaml, the words built with numpy from the standard's
-bit layout and checked against test/telemetry_encoder.py's bnr_word), four accelerometers
+bit layout and read back through the decoder's word functions), four accelerometers
 at 2 kHz (one analog packet on channel 16 per 100 ms: 200 instants x 4 interleaved 16-bit
 samples, written as ONE pychapter10 message holding the whole sample block; building 28.8
 million one-sample messages per hour would take longer than the conversion measured).
@@ -63,23 +63,23 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
-sys.path.insert(0, str(REPO / "test"))          # telemetry_encoder: the independent encoder
 
 for _blas_threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_blas_threads, "1")
 
 import numpy as np  # noqa: E402
 
-import telemetry_encoder as enc  # noqa: E402
-
 MAP = REPO / "config" / "telemetry" / "air_data_arinc429.yaml"
 DEFAULT_WORK_DIR = REPO / "out" / "bench_ch10"
 #: Bump when the recording's content changes (the cache is keyed on it).
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 
 START = datetime(2026, 7, 14, 10, 0, 0)
 RTC0 = 0x0012_3456_7890
-RTC_HZ = enc.RTC_HZ
+RTC_HZ = 10_000_000
+RTC_MASK = (1 << 48) - 1
+ARINC_LOW_SPEED_GAP = 28_800      # 0.1 us: a 32-bit word and a 4-bit gap at 12.5 kbit/s
+SSM_NORMAL = 0b11
 FRAME_HZ = 50                      # ARINC 429 frames (air data)
 FRAME_RTC = RTC_HZ // FRAME_HZ
 ACCEL_HZ = 2000
@@ -153,28 +153,83 @@ def _parity(words: np.ndarray) -> np.ndarray:
 
 def arinc_words(t: np.ndarray) -> np.ndarray:
     """(frames, 4) uint32 BNR words (SSM normal, SDI 0) of the frames at times ``t``, in
-    :data:`LABELS` order: the bit layout of telemetry_encoder.bnr_word, vectorised."""
+    :data:`LABELS` order, from the standard's bit layout (docs/TELEMETRY.md), vectorised."""
     values = _flight(t)
     out = np.empty((len(t), len(LABELS)), dtype=np.uint32)
     for j, (label, name, bits, range_) in enumerate(LABELS):
         count = np.rint(values[name] / (range_ / 2 ** bits)).astype(np.int64)  # half to even
         field = (count & ((1 << (bits + 1)) - 1)).astype(np.uint32)
-        word = (np.uint32(enc.label_bits(label)) | (field << np.uint32(18 - bits + 10))
-                | np.uint32(enc.SSM_NORMAL << 29))
+        word = (np.uint32(_label_bits(label)) | (field << np.uint32(18 - bits + 10))
+                | np.uint32(SSM_NORMAL << 29))
         out[:, j] = _parity(word)
     return out
 
 
+def _label_bits(label: str) -> int:
+    """The low byte of a data word holding octal ``label``: ARINC sends the label's most
+    significant bit first, and bit 1 on the bus is bit 0 here."""
+    return int(f"{int(label, 8):08b}"[::-1], 2)
+
+
 def _check_words(t: np.ndarray, words: np.ndarray) -> None:
-    """The numpy words equal telemetry_encoder.bnr_word's at some frames (the generator's
-    own consistency; a mismatch stops the benchmark before it measures anything)."""
+    """The words read back as the values they were made from, to within half an LSB, at
+    some frames (the generator's own consistency; a mismatch stops the benchmark before it
+    measures anything)."""
+    from solver_core.telemetry.arinc429 import word_bnr, word_label, word_parity_ok
+
     values = _flight(t)
     for i in np.unique(np.linspace(0, len(t) - 1, 50).astype(int)):
         for j, (label, name, bits, range_) in enumerate(LABELS):
-            ref = enc.bnr_word(label, float(values[name][i]), bits, range_)
-            if ref != int(words[i, j]):
-                raise RuntimeError(f"generator: frame {i} label {label}: word "
-                                   f"0x{int(words[i, j]):08X}, telemetry_encoder 0x{ref:08X}")
+            w = int(words[i, j])
+            back = word_bnr(w, bits, range_)
+            if word_label(w) != int(label, 8) or not word_parity_ok(w) or \
+                    abs(back - float(values[name][i])) > range_ / 2 ** bits / 2:
+                raise RuntimeError(f"generator: frame {i} label {label}: word 0x{w:08X} reads "
+                                   f"{back}, made from {float(values[name][i])}")
+
+
+def _tmats_packet(text: str) -> bytes:
+    from chapter10.computer import ComputerF1
+
+    return bytes(ComputerF1(channel_id=0, data_type=0x01, rtc=RTC0, header_version=0x07,
+                            version=0x0B, data=text.encode("ascii")))
+
+
+def _time_packet(when: datetime, rtc: int, sequence: int) -> bytes:
+    from chapter10.time import TimeF1
+
+    # pychapter10 1.1.19 replaces a time given to TimeF1() by now(): set it afterwards
+    p = TimeF1(channel_id=TIME_CHANNEL, data_type=0x11, rtc=rtc & RTC_MASK, header_version=0x07,
+               sequence_number=sequence % 256, date_format=0, time_source=1, time_format=0)
+    p.time = when
+    return bytes(p)
+
+
+def _arinc_packet(words: list[int], rtc: int, sequence: int) -> bytes:
+    from chapter10.arinc429 import ARINC429F0
+
+    p = ARINC429F0(channel_id=ARINC_CHANNEL, data_type=0x38, rtc=rtc & RTC_MASK,
+                   header_version=0x07, sequence_number=sequence % 256)
+    for i, w in enumerate(words):
+        p.append(ARINC429F0.Message(data=w.to_bytes(4, "little"),
+                                    gap_time=0 if i == 0 else ARINC_LOW_SPEED_GAP, bus=0))
+    p.count = len(words)      # pychapter10 does not count the appended words itself
+    return bytes(p)
+
+
+def udp_datagrams(packet: bytes, sequence: int) -> list[bytes]:
+    """IRIG 106 UDP transfer format 1 datagrams of one packet from sequence number
+    ``sequence``: whole (message type 0) if it fits in :data:`MAX_DATAGRAM`, else segments
+    (type 1: channel ID, channel sequence number, reserved, byte offset)."""
+    def header(kind: int, seq: int) -> bytes:
+        return (1 | kind << 4 | (seq & 0xFFFFFF) << 8).to_bytes(4, "little")
+
+    if 4 + len(packet) <= MAX_DATAGRAM:
+        return [header(0, sequence) + packet]
+    step = MAX_DATAGRAM - 12
+    return [header(1, sequence + i) + packet[2:4] + packet[13:14] + b"\x00"
+            + offset.to_bytes(4, "little") + packet[offset:offset + step]
+            for i, offset in enumerate(range(0, len(packet), step))]
 
 
 def accel_counts(first_sample: int, n: int, rng) -> np.ndarray:
@@ -209,7 +264,7 @@ def analog_packet(counts: np.ndarray, *, rtc: int, sequence: int) -> bytes:
     back to back, so one message of 1600 bytes = 800 messages of 2)."""
     from chapter10.analog import AnalogF1
 
-    p = AnalogF1(channel_id=ANALOG_CHANNEL, data_type=enc.TYPE_ANALOG, rtc=rtc & enc.RTC_MASK,
+    p = AnalogF1(channel_id=ANALOG_CHANNEL, data_type=0x21, rtc=rtc & RTC_MASK,
                  sequence_number=sequence % 256, header_version=0x07, data_checksum=0, mode=0,
                  length=16, subchannel=1, subchannel_count=counts.shape[1], same=1, factor=0)
     p.append(AnalogF1.Message(counts.astype("<i2").tobytes()))
@@ -221,25 +276,22 @@ def generate(path: Path, seconds: int) -> dict:
     t_frames = np.arange(seconds * FRAME_HZ) / FRAME_HZ
     words = arinc_words(t_frames)
     _check_words(t_frames, words)
-    gaps = [0] + [enc.ARINC_LOW_SPEED_GAP] * (len(LABELS) - 1)
     rng = np.random.default_rng(20260714)
-    rec = enc.Recorder(0x07)
     packets = {"tmats": 0, "time": 0, "arinc429": 0, "analog": 0}
     tmp = path.with_name(path.name + ".part")
     per_packet = FRAME_HZ // ANALOG_PACKET_HZ
     with open(tmp, "wb", buffering=1 << 20) as f:
-        f.write(rec.tmats(tmats_text(), rtc=RTC0, version=0x0B))
+        f.write(_tmats_packet(tmats_text()))
         packets["tmats"] += 1
         analog_seq = 0
         for s in range(seconds):
-            f.write(rec.time(START + timedelta(seconds=s), rtc=RTC0 + s * RTC_HZ,
-                             date_format=0, channel_id=TIME_CHANNEL))
+            f.write(_time_packet(START + timedelta(seconds=s), RTC0 + s * RTC_HZ, s))
             packets["time"] += 1
             counts = accel_counts(s * ACCEL_HZ, ACCEL_HZ, rng)
             for k in range(FRAME_HZ):
                 rtc = RTC0 + s * RTC_HZ + k * FRAME_RTC
                 frame = words[s * FRAME_HZ + k].tolist()
-                f.write(rec.arinc429(list(zip(frame, gaps)), rtc=rtc, channel_id=ARINC_CHANNEL))
+                f.write(_arinc_packet(frame, rtc, packets["arinc429"]))
                 packets["arinc429"] += 1
                 if k % per_packet == 0:
                     j = k // per_packet
@@ -247,7 +299,6 @@ def generate(path: Path, seconds: int) -> dict:
                                           sequence=analog_seq))
                     analog_seq += 1
                     packets["analog"] += 1
-            rec.packets.clear()
     os.replace(tmp, path)
     return packets
 
@@ -605,7 +656,7 @@ def section_bridge(args, rec_path: Path, meta: dict) -> dict:
                          "threads": _threads_cpu_seconds(proc.pid),
                          "me": _proc_cpu_seconds(os.getpid()), "wall": time.perf_counter(),
                          "packets": sent["packets"], "air": got["air"], "imu": got["imu"]}
-            for d in enc.udp_datagrams([raw], MAX_DATAGRAM, first_sequence=seq):
+            for d in udp_datagrams(raw, seq):
                 sock.sendto(d, ("127.0.0.1", port))
                 seq += 1
                 sent["datagrams"] += 1
