@@ -96,9 +96,11 @@ def test_udp_stream_reaches_the_monitor_and_it_answers(ros_node_factory, rclpy_n
     assert listen.wait_until(lambda: rclpy_node.count_publishers("/flutter/status") > 0
                              and rclpy_node.count_publishers("/flutter/accel/tip_front") > 0
                              and listen.bridge, 180.0), ros_node_factory.logs()
-    # the monitor says OK/STALE only once its table is warm: wait for its margin status
-    assert listen.wait_until(lambda: rclpy_node.count_subscribers("/air_data/sample") > 0, 60.0)
-    listen.spin(2.0)
+    # the monitor answers only once its table is warm (minutes if its compiled kernels are
+    # not cached): its watchdog's first STALE answer says it is
+    assert listen.wait_until(lambda: rclpy_node.count_subscribers("/air_data/sample") > 0
+                             and listen.answers, 300.0), ros_node_factory.logs()
+    listen.spin(1.0)
     assert listen.bridge[-1][0] == "STALE" and "no Chapter 10 packet yet" in listen.bridge[-1][1]
 
     packets = _packets("accel_12km")
@@ -129,7 +131,7 @@ def test_udp_stream_reaches_the_monitor_and_it_answers(ros_node_factory, rclpy_n
         # the watchdog's STALE answers (before the stream, and once Mach falls silent) aside
         return [a for a in listen.answers if a.sample > 0 and a.level != 3]
     assert listen.wait_until(lambda: answered() and answered()[-1].sample == steps, 30.0), \
-        (len(answered()), len(listen.air), listen.bridge[-1:], ros_node_factory.logs()[-1500:])
+        (len(answered()), len(listen.air), listen.bridge[-1:], ros_node_factory.logs())
     assert 250 <= len(answered()) <= steps
     assert listen.wait_until(lambda: listen.bridge and listen.bridge[-1][0] == "STALE"
                              and "no Chapter 10 packet for" in listen.bridge[-1][1], 10.0)
