@@ -19,8 +19,9 @@ flight bag, whatever ``--out`` says.
 
 With ``--ch10`` the flight is a bundled Chapter 10 recording instead (test/data/ch10/NAME.c10,
 default accel_12km: ARINC 429 air data and four accelerometers): it is first converted by
-``flutter-core ch10-to-bag`` into out/demo/NAME_ch10 (its summary printed), and that bag
-is replayed: .c10 → bag → monitor → margins and plot.
+``flutter-core ch10-to-bag`` into out/demo/NAME_ch10 (its summary printed; the bag of an
+earlier demo run is removed first), and that bag is replayed: .c10 → bag → monitor →
+margins and plot.
 """
 from __future__ import annotations
 
@@ -42,28 +43,19 @@ CH10_FLIGHTS = {"accel_12km": "air_data_arinc429.yaml", "climb": "air_data_ms155
 
 
 def convert_ch10(name: str, bag: Path) -> bool:
-    """``flutter-core ch10-to-bag`` of the bundled recording ``name`` into ``bag`` (the
-    demo's own output: a previous one is replaced, atomically); False if it failed."""
+    """``flutter-core ch10-to-bag`` of the bundled recording ``name`` into ``bag``, the demo's
+    own output (a previous one is removed first: the command never replaces a bag); False
+    if it failed."""
     import shutil
-    import tempfile
 
     from solver_core.cli import main as flutter_core
     from solver_core.resources import share_root
 
     bag.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{bag.name}.", dir=bag.parent))
-    try:
-        status = flutter_core(["ch10-to-bag", str(CH10_DIR / f"{name}.c10"), "-o",
-                               str(staging / bag.name), "--map",
-                               str(share_root() / "config" / "telemetry" / CH10_FLIGHTS[name])])
-        if status != 0:
-            return False
-        if bag.exists():
-            shutil.rmtree(bag)
-        os.replace(staging / bag.name, bag)
-        return True
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    if (bag / "metadata.yaml").is_file():
+        shutil.rmtree(bag)
+    return flutter_core(["ch10-to-bag", str(CH10_DIR / f"{name}.c10"), "-o", str(bag), "--map",
+                         str(share_root() / "config" / "telemetry" / CH10_FLIGHTS[name])]) == 0
 
 
 def main(argv=None) -> int:
@@ -178,7 +170,8 @@ def main(argv=None) -> int:
           "(every 10th row and every change of level):")
     print(format_timeline(rows, every=10))
     png = plot_timeline(rows, png,
-                        title=f"{args.flight}: {FLIGHTS[args.flight].description}")
+                        title=f"{args.flight}{' (from Chapter 10)' if args.ch10 else ''}: "
+                              f"{FLIGHTS[args.flight].description}")
     print(f"demo: output bag {out_bag}\ndemo: plot {png}")
     return 0
 
