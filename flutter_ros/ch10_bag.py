@@ -77,20 +77,17 @@ def accel_messages(block: AccelBlock, imu: ImuEncoder) -> Iterator[BagMessage]:
         yield BagMessage(topic, IMU, t, imu(t, v))
 
 
-def convert(packets: Iterable, decoder, on_step=None) -> Iterator[BagMessage]:
-    """Bag messages of ``packets`` (checked RawPackets) decoded by ``decoder``, in the order
-    decoded: air data by step, accelerometers by block (the bag writer orders nothing; a
-    reader sorts by bag time)."""
+def convert(items: Iterable, accelerometers) -> Iterator[BagMessage]:
+    """Bag messages of decoded ``items`` (AirDataStep and AccelBlock, as the decoder gives
+    them; ``accelerometers`` the map's), in the order given: air data by step,
+    accelerometers by block (the bag writer orders nothing; a reader sorts by bag time)."""
     float64 = Float64Encoder()
-    imus = {a.name: ImuEncoder(a.name) for a in decoder.map.accelerometers}
-    for raw in packets:
-        for item in decoder.feed(raw):
-            if isinstance(item, AirDataStep):
-                if on_step is not None:
-                    on_step(item)
-                yield from step_messages(item, float64)
-            else:
-                yield from accel_messages(item, imus[item.name])
+    imus = {a.name: ImuEncoder(a.name) for a in accelerometers}
+    for item in items:
+        if isinstance(item, AirDataStep):
+            yield from step_messages(item, float64)
+        else:
+            yield from accel_messages(item, imus[item.name])
 
 
 @dataclass
@@ -106,27 +103,37 @@ class Conversion:
     damage: tuple | None = None
 
 
-def _serial(path, map_path, year, where, result: Conversion) -> Iterator[BagMessage]:
+def _decode(path, telemetry_map, year, where, result: Conversion) -> Iterator:
+    """The decoded items of the recording ``path``, in order; at the end (after damage, or
+    a time packet that cannot be dated: then ``result.damage``) the decoder's summary and
+    what never came are put into ``result``."""
     from solver_core.telemetry.ch10_stream import Ch10Error, iter_packets, open_recording
     from solver_core.telemetry.decoder import Ch10Decoder
-    from solver_core.telemetry.telemetry_map import load_map
 
-    decoder = Ch10Decoder(load_map(map_path), year=year, year_source="option --year",
-                          where=where)
-
-    def packets():
-        with open_recording(path) as stream:
-            yield from iter_packets(stream, where)
-
+    decoder = Ch10Decoder(telemetry_map, year=year, year_source="option --year", where=where)
     try:
-        for message in convert(packets(), decoder):
-            result.messages += 1
-            yield message
-    except Ch10Error as exc:            # damage, or a time packet that cannot be dated
+        with open_recording(path) as stream:
+            for raw in iter_packets(stream, where):
+                yield from decoder.feed(raw)
+    except Ch10Error as exc:
         result.damage = (str(exc), exc.offset)
     result.summary = decoder.summary_lines()
     result.missing = decoder.missing()
     result.missing_accelerometers = decoder.missing_accelerometers()
+
+
+def _counted(messages: Iterable[BagMessage], result: Conversion) -> Iterator[BagMessage]:
+    for message in messages:
+        result.messages += 1
+        yield message
+
+
+def _serial(path, map_path, year, where, result: Conversion) -> Iterator[BagMessage]:
+    from solver_core.telemetry.telemetry_map import load_map
+
+    telemetry_map = load_map(map_path)
+    items = _decode(path, telemetry_map, year, where, result)
+    return _counted(convert(items, telemetry_map.accelerometers), result)
 
 
 # The two-process conversion: the child decodes, the parent makes the messages and writes
@@ -139,48 +146,55 @@ _BLOCK = struct.Struct("<cHI")
 _BATCH_BYTES = 1 << 20
 
 
+def _pack(item, accel_index) -> list[bytes]:
+    if isinstance(item, AirDataStep):
+        v, nan = item.values, float("nan")
+        mask = sum(1 << i for i, n in enumerate(_ORDER) if n in v)
+        return [_STEP.pack(b"S", item.time_ns, *(v.get(n, nan) for n in _ORDER), mask)]
+    return [_BLOCK.pack(b"A", accel_index[item.name], len(item.times_ns)),
+            item.times_ns.astype("<i8").tobytes(), item.values.astype("<f8").tobytes()]
+
+
+def _unpack(blob: bytes, accelerometers) -> Iterator:
+    """The items of one batch, as :func:`_pack` wrote them."""
+    offset, end = 0, len(blob)
+    while offset < end:
+        if blob[offset:offset + 1] == b"S":
+            _, stamp, *values, mask = _STEP.unpack_from(blob, offset)
+            offset += _STEP.size
+            yield AirDataStep(stamp, {n: values[i] for i, n in enumerate(_ORDER) if mask >> i & 1},
+                              None)
+        else:
+            _, index, n = _BLOCK.unpack_from(blob, offset)
+            offset += _BLOCK.size
+            yield AccelBlock(accelerometers[index].name,
+                             np.frombuffer(blob, "<i8", n, offset),
+                             np.frombuffer(blob, "<f8", n, offset + 8 * n))
+            offset += 16 * n
+
+
 def _child(path, map_path, year, where, conn) -> None:
-    from solver_core.telemetry.ch10_stream import Ch10Error, iter_packets, open_recording
-    from solver_core.telemetry.decoder import Ch10Decoder
     from solver_core.telemetry.telemetry_map import load_map
 
     try:
         telemetry_map = load_map(map_path)
-        decoder = Ch10Decoder(telemetry_map, year=year, year_source="option --year",
-                              where=where)
         accel_index = {a.name: i for i, a in enumerate(telemetry_map.accelerometers)}
+        result = Conversion()
         batch: list[bytes] = []
         size = 0
-        damage = None
-        nan = float("nan")
-        try:
-            with open_recording(path) as stream:
-                for raw in iter_packets(stream, where):
-                    for item in decoder.feed(raw):
-                        if isinstance(item, AirDataStep):
-                            v = item.values
-                            mask = sum(1 << i for i, n in enumerate(_ORDER) if n in v)
-                            batch.append(_STEP.pack(b"S", item.time_ns, v.get("density", nan),
-                                                    v.get("altitude", nan), v.get("mach", nan),
-                                                    mask))
-                            size += _STEP.size
-                        else:
-                            batch.append(_BLOCK.pack(b"A", accel_index[item.name],
-                                                     len(item.times_ns)))
-                            batch.append(item.times_ns.astype("<i8").tobytes())
-                            batch.append(item.values.astype("<f8").tobytes())
-                            size += _BLOCK.size + 16 * len(item.times_ns)
-                    if size >= _BATCH_BYTES:
-                        conn.send_bytes(b"".join(batch))
-                        batch, size = [], 0
-        except Ch10Error as exc:        # damage, or a time packet that cannot be dated
-            damage = (str(exc), exc.offset)
+        for item in _decode(path, telemetry_map, year, where, result):
+            parts = _pack(item, accel_index)
+            batch += parts
+            size += sum(map(len, parts))
+            if size >= _BATCH_BYTES:
+                conn.send_bytes(b"".join(batch))
+                batch, size = [], 0
         if batch:
             conn.send_bytes(b"".join(batch))
         conn.send_bytes(b"")
-        conn.send(("done", {"summary": decoder.summary_lines(), "missing": decoder.missing(),
-                            "missing_accelerometers": decoder.missing_accelerometers(),
-                            "damage": damage}))
+        conn.send(("done", {"summary": result.summary, "missing": result.missing,
+                            "missing_accelerometers": result.missing_accelerometers,
+                            "damage": result.damage}))
     except BaseException as exc:    # to the parent as one line; it raises it there
         conn.send_bytes(b"")
         conn.send(("error", str(exc) if isinstance(exc, ValueError)
@@ -196,40 +210,22 @@ def _parallel(path, map_path, year, where, result: Conversion) -> Iterator[BagMe
     from solver_core.telemetry.telemetry_map import load_map
 
     accelerometers = load_map(map_path).accelerometers
-    float64 = Float64Encoder()
-    imus = [ImuEncoder(a.name) for a in accelerometers]
-    topics = [ACCEL_TOPIC.format(name=a.name) for a in accelerometers]
-    air_topics = [INPUT_TOPICS[n] for n in _ORDER]
     context = multiprocessing.get_context("spawn")
     receive, send = context.Pipe(duplex=False)
     child = context.Process(target=_child, args=(str(path), str(map_path), year, where, send),
                             name="ch10-decoder", daemon=True)
     child.start()
     send.close()
-    try:
+
+    def items():
         while True:
             blob = receive.recv_bytes()
             if not blob:
-                break
-            offset, end = 0, len(blob)
-            while offset < end:
-                if blob[offset:offset + 1] == b"S":
-                    _, stamp, *values, mask = _STEP.unpack_from(blob, offset)
-                    offset += _STEP.size
-                    for i in range(3):
-                        if mask >> i & 1:
-                            result.messages += 1
-                            yield BagMessage(air_topics[i], FLOAT64, stamp, float64(values[i]))
-                else:
-                    _, index, n = _BLOCK.unpack_from(blob, offset)
-                    offset += _BLOCK.size
-                    times = np.frombuffer(blob, "<i8", n, offset).tolist()
-                    values = np.frombuffer(blob, "<f8", n, offset + 8 * n).tolist()
-                    offset += 16 * n
-                    imu, topic = imus[index], topics[index]
-                    result.messages += n
-                    for t, v in zip(times, values):
-                        yield BagMessage(topic, IMU, t, imu(t, v))
+                return
+            yield from _unpack(blob, accelerometers)
+
+    try:
+        yield from _counted(convert(items(), accelerometers), result)
         kind, payload = receive.recv()
         if kind == "error":
             raise InputError(payload)
