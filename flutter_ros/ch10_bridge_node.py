@@ -29,7 +29,6 @@ from collections import Counter
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64
@@ -414,25 +413,11 @@ class Ch10BridgeNode(Node):
 def main(args=None) -> int:
     """Entry point of ``lib/flutter_ros/ch10_bridge``: a bad parameter or map, or a port that
     cannot be bound: one line ``ch10_bridge: error: …`` on stderr, exit status 2."""
-    from flutter_ros.params import config_errors, init_rclpy, one_line
+    from flutter_ros.params import run_node
     from solver_core.errors import FlutterCoreError
 
-    if not init_rclpy("ch10_bridge", args if args is not None else sys.argv):
-        return 2
-    node = None
-    try:
-        node = Ch10BridgeNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except config_errors() + (FlutterCoreError, OSError) as exc:
-        print(f"ch10_bridge: error: {one_line(exc)}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node("ch10_bridge", args, Ch10BridgeNode, rclpy.spin,
+                    errors=(FlutterCoreError, OSError))
 
 
 if __name__ == "__main__":

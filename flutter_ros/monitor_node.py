@@ -40,7 +40,6 @@ for _blas_threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREAD
     os.environ.setdefault(_blas_threads, "1")
 from pathlib import Path
 
-import rclpy
 from rclpy.callback_groups import CallbackGroup
 from rclpy.executors import ExternalShutdownException, ShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -788,25 +787,13 @@ def main(args=None) -> int:
     A bad parameter (value, type, a topic name rclpy would refuse, a ``table_path`` that is
     not there) or a params file rcl cannot read: one line ``monitor: error: …`` on stderr,
     exit status 2, before any subscription is made."""
-    from flutter_ros.params import config_errors, init_rclpy, one_line
+    from flutter_ros.params import run_node
 
-    if not init_rclpy("monitor", args if args is not None else sys.argv):
-        return 2
-    node = None
-    try:
-        node = MonitorNode()
+    def settle_and_spin(node):
         node.settle()
         spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except config_errors() as exc:
-        print(f"monitor: error: {one_line(exc)}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+
+    return run_node("monitor", args, MonitorNode, settle_and_spin)
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 
 __all__ = ["ParamSpec", "ParameterValueError", "declare", "check_value", "config_errors",
-           "init_rclpy", "one_line", "TOPIC", "FILE", "OUTPUT", "TEXT", "HASH", "HASHES"]
+           "init_rclpy", "run_node", "one_line", "TOPIC", "FILE", "OUTPUT", "TEXT", "HASH", "HASHES"]
 
 #: ``ParamSpec.kind`` of a string that names a ROS 2 topic (relative, private ``~/`` and
 #: ``{node}`` substitutions allowed; checked with rclpy's validators after expansion).
@@ -330,3 +330,30 @@ def init_rclpy(program: str, args) -> bool:
         print(f"{program}: error: {one_line(failure)}", file=sys.stderr)
         return False
     return True
+
+
+def run_node(program: str, args, make_node: Callable[[], Any], spin: Callable[[Any], None],
+             errors: tuple = ()) -> int:
+    """A node's entry point: rclpy initialised from ``args`` (default sys.argv), the node
+    made and spun until Ctrl-C or shutdown, then destroyed. A bad parameter
+    (:func:`config_errors`, plus ``errors``) is one line ``<program>: error: …`` on stderr
+    and exit status 2."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    if not init_rclpy(program, args if args is not None else sys.argv):
+        return 2
+    node = None
+    try:
+        node = make_node()
+        spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except config_errors() + tuple(errors) as exc:
+        print(f"{program}: error: {one_line(exc)}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
