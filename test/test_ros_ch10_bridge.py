@@ -38,44 +38,34 @@ def _packets(name):
     return list(iter_packets(io.BytesIO((CH10 / f"{name}.c10").read_bytes()), name))
 
 
-class _Listener:
-    """FlutterMargin answers, Imu samples of one accelerometer and the bridge's statuses."""
+def _listener(node):
+    """conftest's Probe (the monitor's FlutterMargin answers as ``answers``, /diagnostics,
+    ``wait_until``, ``spin``) with the stamped air data, the Imu samples of one accelerometer,
+    and the bridge's statuses as (level, message, key-values) in ``bridge``."""
+    from conftest import Probe
 
-    def __init__(self, node):
-        from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
-        from sensor_msgs.msg import Imu
+    class Listener(Probe):
+        def __init__(self, node):
+            from rclpy.qos import QoSProfile, ReliabilityPolicy
+            from sensor_msgs.msg import Imu
 
-        from flutter_ros.diagnostics import level_name, status_values
-        from flutter_ros_msgs.msg import AirData, FlutterMargin
+            from flutter_ros_msgs.msg import AirData
 
-        self.node = node
-        self.executor = SingleThreadedExecutor(context=node.context)
-        self.executor.add_node(node)
-        qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
-        self.answers, self.imu, self.bridge, self.air = [], [], [], []
-        node.create_subscription(AirData, "/air_data/sample", self.air.append, qos)
-        node.create_subscription(FlutterMargin, "/flutter/status", self.answers.append, qos)
-        node.create_subscription(Imu, "/flutter/accel/tip_front", self.imu.append, qos)
+            super().__init__(node)
+            self.answers = self.margins
+            qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
+            self.air, self.imu = [], []
+            node.create_subscription(AirData, "/air_data/sample", self.air.append, qos)
+            node.create_subscription(Imu, "/flutter/accel/tip_front", self.imu.append, qos)
 
-        def on_diagnostics(msg):
-            for s in msg.status:
-                if s.name.endswith(": telemetry"):
-                    self.bridge.append((level_name(s.level), s.message, status_values(s)))
+        @property
+        def bridge(self):
+            from flutter_ros.diagnostics import level_name, status_values
 
-        node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, qos)
+            return [(level_name(s.level), s.message, status_values(s))
+                    for d in self.diagnostics for s in d.status if s.name.endswith(": telemetry")]
 
-    def wait_until(self, condition, timeout):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if condition():
-                return True
-            self.executor.spin_once(timeout_sec=0.01)
-        return condition()
-
-    def spin(self, seconds):
-        self.wait_until(lambda: False, seconds)
+    return Listener(node)
 
 
 @pytest.mark.slow
@@ -92,7 +82,7 @@ def test_udp_stream_reaches_the_monitor_and_it_answers(ros_node_factory, rclpy_n
                                                           "input_qos": "reliable"})
     bridge = ros_node_factory("ch10_bridge", [], {"port": port, "stale_timeout": 1.0,
                                                   "diagnostics_period": 0.25})
-    listen = _Listener(rclpy_node)
+    listen = _listener(rclpy_node)
     assert listen.wait_until(lambda: rclpy_node.count_publishers("/flutter/status") > 0
                              and rclpy_node.count_publishers("/flutter/accel/tip_front") > 0
                              and listen.bridge, 180.0), ros_node_factory.logs()
@@ -173,7 +163,7 @@ def test_damaged_recording_played_from_file_says_what_it_refused(ros_node_factor
     ros_node_factory("ch10_bridge", [], {"source": "file",
                                          "file_path": str(CH10 / "damaged.c10"), "rate": 5.0,
                                          "diagnostics_period": 0.2, "stale_timeout": 60.0})
-    listen = _Listener(rclpy_node)
+    listen = _listener(rclpy_node)
     assert listen.wait_until(lambda: listen.bridge and listen.bridge[-1][0] == "ERROR", 60.0), \
         (listen.bridge[-3:], ros_node_factory.logs())
     level, message, values = listen.bridge[-1]
@@ -228,7 +218,7 @@ def test_a_map_label_that_never_comes_is_a_warning(ros_node_factory, rclpy_node,
                                          "file_path": str(CH10 / "leave_table.c10"),
                                          "rate": 4.0, "diagnostics_period": 0.2,
                                          "stale_timeout": 1.0})
-    listen = _Listener(rclpy_node)
+    listen = _listener(rclpy_node)
     assert listen.wait_until(lambda: any("not come" in m for _, m, _ in listen.bridge), 60.0), \
         (listen.bridge[-3:], ros_node_factory.logs())
     level, message, values = next(b for b in listen.bridge if "not come" in b[1])
