@@ -128,8 +128,6 @@ class Ch10BridgeNode(Node):
         self.datagram_problems: Counter = Counter()
         self.damaged = 0
         self.time_errors = 0
-        self._last_air_packet: float | None = None
-        self._air_channels = {q.source.channel_id for q in self.map.quantities.values()}
         self.fatal: str | None = None
         self.last_error: str | None = None
         self._started = time.monotonic()
@@ -252,8 +250,6 @@ class Ch10BridgeNode(Node):
                     self.damaged += 1
                 self.last_error = str(exc)
                 return True
-            if raw.data_type in (0x19, 0x38) and raw.channel_id in self._air_channels:
-                self._last_air_packet = now
         for item in items:
             if isinstance(item, AirDataStep):
                 self._publish_step(item)

@@ -80,26 +80,22 @@ class Ch10Decoder:
         self.latest_packet_ns: int | None = None
         self.last_ns: int | None = None
         self.bytes = 0
-        self._arinc: dict[int, list] = defaultdict(list)
         self._arinc_labels: dict[int, dict[int, list]] = defaultdict(lambda: defaultdict(list))
         self._ms1553: dict[int, list] = defaultdict(list)
         for q in telemetry_map.quantities.values():
             if isinstance(q.source, ArincSource):
-                self._arinc[q.source.channel_id].append(q)
                 self._arinc_labels[q.source.channel_id][q.source.label].append(q)
             else:
                 self._ms1553[q.source.channel_id].append(q)
         # the step quantity last among those of one 1553 message (they share its time)
         for items in self._ms1553.values():
             items.sort(key=lambda q: q.name == telemetry_map.step_quantity)
-        self._accels = defaultdict(list)
         self.accel_samples: Counter = Counter()
         self.accel_published: Counter = Counter()
         # accelerometers of one channel, rate and decimation are filtered as one 2-D stream
         self._accel_groups: dict[int, list[_AccelGroup]] = defaultdict(list)
         keyed = defaultdict(list)
         for a in telemetry_map.accelerometers:
-            self._accels[a.channel_id].append(a)
             keyed[(a.channel_id, a.sample_rate_hz, a.decimation)].append(a)
         for (channel, rate, factor), accels in keyed.items():
             self._accel_groups[channel].append(_AccelGroup(
@@ -125,8 +121,8 @@ class Ch10Decoder:
             else:
                 self.other_channels[raw.channel_id] += 1
             return []
-        handlers = {0x38: (self._arinc, self._arinc429), 0x19: (self._ms1553, self._1553),
-                    0x21: (self._accels, self._analog)}
+        handlers = {0x38: (self._arinc_labels, self._arinc429),
+                    0x19: (self._ms1553, self._1553), 0x21: (self._accel_groups, self._analog)}
         table, handler = handlers[raw.data_type]
         if raw.channel_id not in table:
             self.other_channels[raw.channel_id] += 1
